@@ -452,6 +452,28 @@ impl WheelRoad {
         }
     }
 
+    /// The last time (s) at which every wheel's profile is still defined: a sampled profile
+    /// ends, an analytic one does not (`None`). A run beyond it would see a made-up road.
+    pub fn defined_until_s(&self) -> Option<f64> {
+        self.sites
+            .iter()
+            .filter_map(|site| {
+                let shape = match site.side {
+                    Side::Right => &self.road.right,
+                    _ => &self.road.left,
+                };
+                let Shape::Table(t) = shape else {
+                    return None;
+                };
+                let end = *t.xi.last()?;
+                Some(match self.road.mode {
+                    Mode::Time => end,
+                    Mode::Distance { speed_mps } => (end - site.x_m) / speed_mps,
+                })
+            })
+            .reduce(f64::min)
+    }
+
     /// Exact jumps after t = 0, in time order.
     pub fn jumps(&self) -> &[Jump] {
         &self.jumps

@@ -98,25 +98,29 @@ fn energy_drift(integrator: &str) -> f64 {
     let mut plant = wishbone::experiment::simulate::build_plant(case).unwrap();
     let road = case.road.bind(plant.wheel_sites());
     let dt = case.sim.dt_s;
-    plant.reset(&road, dt);
     let mut e0 = None;
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;
-    for k in 0..10000 {
-        let t = k as f64 * dt;
-        if (t - 1.0).abs() < 1e-12 {
-            plant.jump(0, 0.1);
-        }
-        plant.step(t, dt, &road, &[0.0]);
-        if t > 1.0 {
-            let e = plant.energy().unwrap();
-            let base = *e0.get_or_insert(e);
-            worst = worst.max((e - base).abs());
-            // Scale: the largest kinetic energy of the motion.
-            let x = plant.state();
-            scale = scale.max(0.5 * (241.5 * x[2] * x[2] + 41.5 * x[3] * x[3]));
-        }
-    }
+    // The shared stepping loop applies the scene's 0.1 m step at t = 1 s.
+    wishbone::experiment::simulate::step_loop(
+        plant.as_mut(),
+        &road,
+        dt,
+        10000,
+        &mut [],
+        |_, t, plant, _| {
+            if t > 1.0 + 1e-9 {
+                let e = plant.energy().unwrap();
+                let base = *e0.get_or_insert(e);
+                worst = worst.max((e - base).abs());
+                // Scale: the largest kinetic energy of the motion.
+                let x = plant.state();
+                scale = scale.max(0.5 * (241.5 * x[2] * x[2] + 41.5 * x[3] * x[3]));
+            }
+            Ok(())
+        },
+    )
+    .expect("the run completes");
     worst / scale
 }
 

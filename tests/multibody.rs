@@ -44,7 +44,8 @@ fn sig(p: &dyn Plant, name: &str) -> f64 {
     p.signal(i)
 }
 
-/// Step a plant through a road for `n` steps of `dt`, calling `f` after each.
+/// Step a plant through a road for `n` steps of `dt` with the library's one stepping loop
+/// (jumps at their instant, divergence guards), calling `f` after each step.
 fn run(
     p: &mut dyn Plant,
     road: &WheelRoad,
@@ -52,18 +53,14 @@ fn run(
     n: usize,
     mut f: impl FnMut(usize, &dyn Plant),
 ) {
-    p.reset(road, dt);
-    let jumps = road.jumps().to_vec();
-    let mut next = 0;
-    for k in 0..n {
-        let t = k as f64 * dt;
-        p.step(t, dt, road, &[0.0]);
-        while next < jumps.len() && jumps[next].time_s <= t + dt + 1e-12 {
-            p.jump(0, jumps[next].dz_m);
-            next += 1;
+    use wishbone::experiment::simulate::{step_loop, At};
+    step_loop(p, road, dt, n, &mut [], |at, _, p, _| {
+        if let At::Step(k) = at {
+            f(k, p);
         }
-        f(k, p);
-    }
+        Ok(())
+    })
+    .expect("the run completes");
 }
 
 #[test]

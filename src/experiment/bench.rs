@@ -124,11 +124,14 @@ pub fn cases() -> Vec<(String, Case)> {
     ]
 }
 
-/// The multibody benchmark case: the passenger-car corner, 10 s at 1 ms, a 20 mm step.
+/// The shipped passenger-car corner, built into the binary so that `bench` runs anywhere.
+const CORNER_URDF: &str = include_str!("../../urdf/quarter_car_double_wishbone.urdf");
+
+/// The multibody benchmark case: the passenger-car corner (built in), 10 s at 1 ms, a 20 mm
+/// step.
 pub fn multibody_case(iterations: usize) -> crate::Result<Case> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf/quarter_car_double_wishbone.urdf");
-    let mech = crate::model::urdf::load(&path)?;
+    let path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
+    let mech = crate::model::urdf::parse(&path, CORNER_URDF)?;
     let params = crate::model::params::Multibody {
         urdf: path.display().to_string(),
         wheel_rate_n_per_m: None,
@@ -177,15 +180,18 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
         let road = c.road.bind(plant.wheel_sites());
         let n = c.sim.steps();
         let dt = c.sim.dt_s;
-        let u = vec![0.0; plant.actuators().len()];
+        // Stepping alone: the shared loop (jumps, guards) with nothing recorded.
+        let mut err = None;
         let step_time = best(reps, || {
-            plant.reset(&road, dt);
-            for k in 0..n {
-                plant.step(k as f64 * dt, dt, &road, &u);
+            let r =
+                super::simulate::step_loop(plant.as_mut(), &road, dt, n, &mut [], |_, _, _, _| {
+                    Ok(())
+                });
+            if let Err(h) = r {
+                err = Some(crate::Error::usage(format!("bench {name}: stopped: {h:?}")));
             }
             std::hint::black_box(plant.signal(0));
         });
-        let mut err = None;
         let run_time = best(reps, || {
             if let Err(e) = super::simulate::run(&c, plant.as_mut()) {
                 err = Some(e);
@@ -204,4 +210,31 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
         });
     }
     Ok(out)
+}
+
+/// The recording-overhead row: the multibody case run and recorded by `record` (which runs
+/// the case itself and logs it) against the same case run alone, best of two each. Its ratio
+/// column is recorded / unrecorded, measured in this run.
+pub fn recording_overhead(
+    mut record: impl FnMut(&Case) -> crate::Result<()>,
+) -> crate::Result<BenchResult> {
+    let case = multibody_case(4)?;
+    let best2 = |f: &mut dyn FnMut() -> crate::Result<()>| -> crate::Result<f64> {
+        let mut b = f64::INFINITY;
+        for _ in 0..2 {
+            let t = Instant::now();
+            f()?;
+            b = b.min(t.elapsed().as_secs_f64());
+        }
+        Ok(b)
+    };
+    let plain = best2(&mut || super::simulate::run_case(&case).map(|_| ()))?;
+    let recorded = best2(&mut || record(&case))?;
+    Ok(BenchResult {
+        name: "multibody_recorded_rrd".into(),
+        steps_per_s: case.sim.steps() as f64 / recorded,
+        run_10s_s: recorded,
+        s_per_sim_s: recorded / case.sim.duration_s,
+        ratio_to_quarter_car_rk4: recorded / plain,
+    })
 }

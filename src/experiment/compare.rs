@@ -2,8 +2,6 @@
 //! whose parameters are derived from the same URDF ([`crate::linkage::equivalent`]), with the
 //! same road and the same controller code.
 
-use serde::Serialize;
-
 use super::simulate::{self, CaseResult};
 use crate::error::{Error, Result};
 use crate::linkage::{self, Equivalent};
@@ -13,6 +11,8 @@ use crate::model::scene::{Case, ModelSpec, Scene};
 /// The comparison of one case.
 #[derive(Debug, Clone)]
 pub struct CaseComparison {
+    /// The 2-DOF derived from this case's own multibody.
+    pub equivalent: Equivalent,
     pub multibody: CaseResult,
     pub quarter_car: CaseResult,
     /// NRMSE of body acceleration and displacement: RMS of the difference over the
@@ -22,13 +22,6 @@ pub struct CaseComparison {
     /// Where the two models part most: the time (s) of the largest body-acceleration gap.
     pub worst_time_s: f64,
     pub worst_gap_mps2: f64,
-}
-
-/// The equivalent 2-DOF and what it came from.
-#[derive(Debug, Clone, Serialize)]
-pub struct Derived {
-    #[serde(flatten)]
-    pub equivalent: Equivalent,
 }
 
 /// Derive the quarter car equivalent to a multibody case.
@@ -56,16 +49,11 @@ pub fn equivalent_case(case: &Case) -> Result<(Case, Equivalent)> {
     Ok((c, eq))
 }
 
+/// RMS of a − b over the peak-to-peak of a; the two series have the same length.
 fn nrmse(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let rms = (a
-        .iter()
-        .zip(b)
-        .take(n)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        / n as f64)
-        .sqrt();
+    let n = a.len();
+    let rms =
+        (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n.max(1) as f64).sqrt();
     let (lo, hi) = a
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
@@ -74,19 +62,18 @@ fn nrmse(a: &[f64], b: &[f64]) -> f64 {
     rms / (hi - lo).max(1e-300)
 }
 
-/// Run every case of a multibody scene on both models (3D frames of the multibody every
-/// `visual_dt` s when given).
-pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<(Vec<CaseComparison>, Equivalent)> {
+/// Run every case of a multibody scene on both models, each case against the 2-DOF derived
+/// from its own multibody (3D frames of the multibody every `visual_dt` s when given).
+pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<Vec<CaseComparison>> {
     use rayon::prelude::*;
     let pairs: Vec<(Case, Case, Equivalent)> = scene
         .cases
         .iter()
         .map(|c| equivalent_case(c).map(|(q, e)| (c.clone(), q, e)))
         .collect::<Result<_>>()?;
-    let eq = pairs[0].2.clone();
-    let out = pairs
+    pairs
         .par_iter()
-        .map(|(mb, qc, _)| {
+        .map(|(mb, qc, eq)| {
             let (a, b) = rayon::join(
                 || simulate::run_case_with_frames(mb, visual_dt),
                 || simulate::run_case(qc),
@@ -94,6 +81,15 @@ pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<(Vec<CaseComparison>
             let (mut a, b) = (a?, b?);
             // The record's model names tell the two apart in the tidy CSV.
             a.record.model = "multibody".into();
+            if a.record.time != b.record.time {
+                return Err(Error::usage(format!(
+                    "case '{}': the multibody and the 2-DOF were sampled at different times \
+                     ({} and {} samples): nothing to compare point by point",
+                    mb.name,
+                    a.record.time.len(),
+                    b.record.time.len()
+                )));
+            }
             let get =
                 |r: &CaseResult, s: &str| r.record.get(s).map(|c| c.to_vec()).unwrap_or_default();
             let (az_a, az_b) = (get(&a, "body_az_mps2"), get(&b, "body_az_mps2"));
@@ -104,6 +100,7 @@ pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<(Vec<CaseComparison>
                 .map(|(i, (x, y))| (i, (x - y).abs()))
                 .fold((0, 0.0), |m, v| if v.1 > m.1 { v } else { m });
             Ok(CaseComparison {
+                equivalent: eq.clone(),
                 nrmse_body_az: nrmse(&az_a, &az_b),
                 nrmse_body_z: nrmse(&get(&a, "body_z_m"), &get(&b, "body_z_m")),
                 worst_time_s: a.record.time.get(worst_i).copied().unwrap_or(0.0),
@@ -112,6 +109,5 @@ pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<(Vec<CaseComparison>
                 quarter_car: b,
             })
         })
-        .collect::<Result<Vec<_>>>()?;
-    Ok((out, eq))
+        .collect()
 }

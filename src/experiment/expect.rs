@@ -1,6 +1,9 @@
 //! Scripted tests: every expectation of a scene, evaluated on its cases.
 
-use crate::experiment::simulate::CaseResult;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::experiment::simulate::{self, CaseResult};
 use crate::metrics;
 use crate::model::scene::Scene;
 
@@ -61,4 +64,51 @@ pub fn evaluate(scene: &Scene, results: &[CaseResult]) -> Vec<Outcome> {
         }
     }
     out
+}
+
+/// The scene files named by `paths`: files as given, folders by their `.toml` files in name
+/// order.
+pub fn scene_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+                .map_err(|e| Error::usage(format!("{}: cannot read folder: {e}", p.display())))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "toml"))
+                .collect();
+            v.sort();
+            files.extend(v);
+        } else {
+            files.push(p.clone());
+        }
+    }
+    Ok(files)
+}
+
+/// Run a test suite: every scene of `files` is loaded and validated first (bad input fails
+/// before anything runs), then each scene with expectations is run and its outcomes
+/// evaluated. `on_scene` sees each scene's results and outcomes (to record or print them) as
+/// they come.
+pub fn run_suite(
+    files: &[impl AsRef<Path>],
+    visual_dt: Option<f64>,
+    mut on_scene: impl FnMut(&Scene, &[CaseResult], &[Outcome]) -> Result<()>,
+) -> Result<Vec<Outcome>> {
+    let scenes: Vec<Scene> = files
+        .iter()
+        .map(|f| {
+            let sc = Scene::load(f.as_ref(), &[])?;
+            simulate::validate(&sc)?;
+            Ok(sc)
+        })
+        .collect::<Result<_>>()?;
+    let mut out = Vec::new();
+    for sc in scenes.iter().filter(|s| !s.expects.is_empty()) {
+        let results = simulate::run_scene_with_frames(sc, visual_dt)?;
+        let outcomes = evaluate(sc, &results);
+        on_scene(sc, &results, &outcomes)?;
+        out.extend(outcomes);
+    }
+    Ok(out)
 }

@@ -184,3 +184,31 @@ pub fn sweep(m: &Mechanism, min: f64, max: f64, n: usize) -> Result<Vec<Characte
 pub fn design(m: &Mechanism) -> Result<Characteristics, String> {
     Ok(sweep(m, -1e-9, 1e-9, 2)?.remove(0))
 }
+
+/// The linkage's pose at each travel of a sweep (for a 3D view of it).
+pub fn poses(
+    m: &Mechanism,
+    rows: &[Characteristics],
+) -> Result<(Geometry, Vec<(f64, Pose)>), String> {
+    let g = Geometry::from_mechanism(m)?;
+    let mut solver = Solver::new(g.clone());
+    let poses = rows
+        .iter()
+        .map(|r| solver.solve_travel(r.travel_m).map(|p| (r.travel_m, p)))
+        .collect::<Result<_, String>>()?;
+    Ok((g, poses))
+}
+
+/// A sweep as a record on the travel axis (m), one column per characteristic.
+pub fn record(rows: &[Characteristics]) -> crate::record::Record {
+    let mut rec = crate::record::Record::new(
+        "sweep",
+        "kinematics",
+        COLUMNS[1..].iter().map(|s| s.to_string()).collect(),
+    );
+    for r in rows {
+        let v = r.values();
+        rec.push(v[0], &v[1..]);
+    }
+    rec
+}

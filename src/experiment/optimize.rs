@@ -11,9 +11,10 @@ use crate::ga;
 use crate::metrics;
 use crate::model::scene::{Case, ModelSpec, OptimizeSpec, Scene};
 
-/// The outcome at one speed.
+/// The outcome for one case at one speed.
 #[derive(Debug, Clone, Serialize)]
 pub struct SpeedResult {
+    pub case: String,
     pub speed_kmh: f64,
     pub baseline_objective: f64,
     pub best_objective: f64,
@@ -23,6 +24,12 @@ pub struct SpeedResult {
     pub history: Vec<f64>,
     pub best_peak_susp_defl_m: f64,
     pub best_dyn_tire_ratio: f64,
+    /// GA evaluations run, and how many of them failed (diverged or could not be built);
+    /// a failed evaluation costs infinity.
+    pub evaluations: usize,
+    pub failed_evaluations: usize,
+    /// The first failure's message, when any failed.
+    pub first_failure: Option<String>,
 }
 
 /// Replace model keys of a lumped case (through its serialised parameters).
@@ -85,24 +92,41 @@ fn with_params(case: &Case, keys: &[(String, f64, f64)], x: &[f64]) -> Result<Ca
 fn evaluate(case: &Case, spec: &OptimizeSpec) -> Result<(f64, f64, f64)> {
     let r = simulate::run_case(case)?;
     let obj = metrics::evaluate(&spec.objective, &r.record, &r.ctx).unwrap_or(f64::INFINITY);
-    let (mut defl, mut tire) = (0.0f64, 0.0f64);
-    for (n, col) in r.record.names.iter().zip(&r.record.columns) {
-        if n.ends_with("susp_defl_m") {
-            defl = defl.max(col.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    let defl = match metrics::peak_over_corners(&r.record, "susp_defl_m") {
+        Some(d) => d,
+        None if spec.max_susp_defl_m.is_some() => {
+            return Err(Error::usage(format!(
+                "{}: optimize.max_susp_defl_m: the model reports no suspension deflection",
+                case.name
+            )))
         }
+        None => 0.0,
+    };
+    let mut tire = 0.0f64;
+    for (n, col) in r.record.names.iter().zip(&r.record.columns) {
         if n.ends_with("tire_force_n") && !col.is_empty() && col[0] > 0.0 {
             let dyn_rms = metrics::evaluate(&format!("rms_dyn_{n}"), &r.record, &r.ctx)
                 .unwrap_or(f64::INFINITY);
             tire = tire.max(dyn_rms / col[0]);
         }
     }
+    if spec.max_dyn_tire_ratio.is_some()
+        && !r.record.names.iter().any(|n| n.ends_with("tire_force_n"))
+    {
+        return Err(Error::usage(format!(
+            "{}: optimize.max_dyn_tire_ratio: the model reports no tyre force",
+            case.name
+        )));
+    }
     Ok((obj, defl, tire))
 }
 
-/// Run the optimisation at every speed.
+/// Run the optimisation of each chosen case (`case` None: every case of the scene) at every
+/// speed. Fails when more than half of a GA's evaluations fail.
 pub fn run(
     scene: &Scene,
     sets: &[String],
+    case: Option<&str>,
     p: &ga::Params,
     progress: bool,
 ) -> Result<Vec<SpeedResult>> {
@@ -112,13 +136,45 @@ pub fn run(
             scene.path.display()
         ))
     })?;
+    let chosen: Vec<usize> = match case {
+        Some(n) => vec![scene
+            .cases
+            .iter()
+            .position(|c| c.name == n)
+            .ok_or_else(|| {
+                Error::usage(format!(
+                    "{}: --case {n}: no such case",
+                    scene.path.display()
+                ))
+            })?],
+        None => (0..scene.cases.len()).collect(),
+    };
     let mut out = Vec::new();
-    for &v in &spec.speeds_kmh {
+    for &ci in &chosen {
+        for &v in &spec.speeds_kmh {
+            out.push(run_one(scene, sets, ci, v, &spec, p, progress)?);
+        }
+    }
+    Ok(out)
+}
+
+/// The GA for case `ci` of the scene at `v` km/h.
+fn run_one(
+    scene: &Scene,
+    sets: &[String],
+    ci: usize,
+    v: f64,
+    spec: &OptimizeSpec,
+    p: &ga::Params,
+    progress: bool,
+) -> Result<SpeedResult> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    {
         let mut s = sets.to_vec();
         s.push(format!("road.speed_kmh={v}"));
         let sc = Scene::load(&scene.path, &s)?;
-        let base = sc.cases[0].clone();
-        let (baseline, ..) = evaluate(&base, &spec)?;
+        let base = sc.cases[ci].clone();
+        let (baseline, ..) = evaluate(&base, spec)?;
         // A multibody case is rebuilt from its scene with the keys set (its force elements come
         // from the URDF and the derived preload); a lumped one has its parameters replaced.
         let multibody = matches!(base.model, ModelSpec::Multibody(_));
@@ -131,7 +187,7 @@ pub fn run(
                         .zip(x)
                         .map(|((k, ..), v)| format!("{k}={v}")),
                 );
-                Ok(Scene::load(&scene.path, &s2)?.cases[0].clone())
+                Ok(Scene::load(&scene.path, &s2)?.cases[ci].clone())
             } else {
                 with_params(&base, &spec.bounds, x)
             }
@@ -148,12 +204,23 @@ pub fn run(
         } else {
             indicatif::ProgressBar::hidden()
         };
-        bar.set_message(format!("{v} km/h"));
+        bar.set_message(format!("{} {v} km/h", base.name));
+        let (evals, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        let first_failure = std::sync::Mutex::new(None::<String>);
+        let fail = |e: Error| {
+            failed.fetch_add(1, Ordering::Relaxed);
+            if let Ok(mut f) = first_failure.lock() {
+                f.get_or_insert_with(|| e.to_string());
+            }
+            f64::INFINITY
+        };
         let cost = |x: &[f64]| -> f64 {
-            let Ok(c) = make(x) else {
-                return f64::INFINITY;
+            evals.fetch_add(1, Ordering::Relaxed);
+            let c = match make(x) {
+                Ok(c) => c,
+                Err(e) => return fail(e),
             };
-            match evaluate(&c, &spec) {
+            match evaluate(&c, spec) {
                 Ok((obj, defl, tire)) => {
                     let over =
                         |val: f64, lim: Option<f64>| lim.map_or(0.0, |l| (val / l - 1.0).max(0.0));
@@ -162,15 +229,27 @@ pub fn run(
                             * (over(defl, spec.max_susp_defl_m)
                                 + over(tire, spec.max_dyn_tire_ratio)))
                 }
-                Err(_) => f64::INFINITY,
+                Err(e) => fail(e),
             }
         };
         let bounds: Vec<(f64, f64)> = spec.bounds.iter().map(|(_, lo, hi)| (*lo, *hi)).collect();
         let res = ga::minimize(cost, &bounds, p, |_, _| bar.inc(1));
         bar.finish_and_clear();
+        let (evaluations, failed_evaluations) = (evals.into_inner(), failed.into_inner());
+        let first_failure = first_failure.into_inner().ok().flatten();
+        if 2 * failed_evaluations > evaluations {
+            return Err(Error::usage(format!(
+                "{}: case '{}' at {v} km/h: {failed_evaluations} of {evaluations} GA evaluations \
+                 failed; the first: {}",
+                scene.path.display(),
+                base.name,
+                first_failure.as_deref().unwrap_or("?")
+            )));
+        }
         let best_case = make(&res.best)?;
-        let (obj, defl, tire) = evaluate(&best_case, &spec)?;
-        out.push(SpeedResult {
+        let (obj, defl, tire) = evaluate(&best_case, spec)?;
+        Ok(SpeedResult {
+            case: base.name.clone(),
             speed_kmh: v,
             baseline_objective: baseline,
             best_objective: obj,
@@ -183,7 +262,9 @@ pub fn run(
             history: res.history,
             best_peak_susp_defl_m: defl,
             best_dyn_tire_ratio: tire,
-        });
+            evaluations,
+            failed_evaluations,
+            first_failure,
+        })
     }
-    Ok(out)
 }

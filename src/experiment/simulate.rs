@@ -92,6 +92,89 @@ pub fn bind_controllers(
         .collect()
 }
 
+/// Why [`step_loop`] stopped before its last step.
+#[derive(Debug)]
+pub enum Halt {
+    /// The plant could not be set up for this run (its reset, or a road too short).
+    Setup(String),
+    /// The state left what the plant can represent: the time (s) and what happened.
+    Diverged { time_s: f64, what: String },
+    /// Ctrl-C, at this time (s).
+    Interrupted { time_s: f64 },
+    /// The observer's own error.
+    Observer(Error),
+}
+
+/// Where [`step_loop`] calls its observer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum At {
+    /// After the reset, at t = 0.
+    Start,
+    /// After step `k` (0-based), at t = (k + 1)·dt.
+    Step(usize),
+}
+
+/// The one stepping loop of every experiment, benchmark and test: reset `plant` to its static
+/// equilibrium, then `n` steps of `dt` under `road`, each controller updated from its signal
+/// before the step, each step split at the road's exact jumps (applied at their instant), the
+/// divergence guards after every step. `after(at, t, plant, controllers)` sees the state at
+/// t = 0 ([`At::Start`]) and after each step. Refuses a road whose sampled profile ends
+/// before the run does.
+pub fn step_loop(
+    plant: &mut dyn Plant,
+    road: &WheelRoad,
+    dt: f64,
+    n: usize,
+    ctrls: &mut [(Controller, Option<usize>)],
+    mut after: impl FnMut(At, f64, &dyn Plant, &[(Controller, Option<usize>)]) -> Result<()>,
+) -> std::result::Result<(), Halt> {
+    let t_end = n as f64 * dt;
+    if let Some(until) = road.defined_until_s() {
+        if until < t_end - 1e-9 * t_end.max(1.0) {
+            return Err(Halt::Setup(format!(
+                "road: the profile ends at t = {until:.3} s under a wheel but the run lasts \
+                 {t_end} s; lengthen the profile or shorten sim.duration_s"
+            )));
+        }
+    }
+    plant.reset(road, dt).map_err(Halt::Setup)?;
+    ctrls.iter_mut().for_each(|c| c.0.reset());
+    after(At::Start, 0.0, plant, ctrls).map_err(Halt::Observer)?;
+    let mut u = vec![0.0; plant.actuators().len()];
+    let jumps = road.jumps().to_vec();
+    let mut next_jump = 0;
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let t1 = (k + 1) as f64 * dt;
+        for (ui, (c, idx)) in u.iter_mut().zip(ctrls.iter_mut()) {
+            if let Some(i) = idx {
+                *ui = c.update(plant.signal(*i), dt);
+            }
+        }
+        let mut ta = t;
+        while next_jump < jumps.len() && jumps[next_jump].time_s <= t1 {
+            let j = jumps[next_jump];
+            if j.time_s > ta {
+                plant.step(ta, j.time_s - ta, road, &u);
+                ta = j.time_s;
+            }
+            plant.jump(j.wheel, j.dz_m);
+            next_jump += 1;
+        }
+        if t1 > ta {
+            plant.step(ta, t1 - ta, road, &u);
+        }
+        if let Some(what) = plant.divergence() {
+            return Err(Halt::Diverged { time_s: t1, what });
+        }
+        if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(Halt::Interrupted { time_s: t1 });
+        }
+        after(At::Step(k), t1, plant, ctrls).map_err(Halt::Observer)?;
+    }
+    Ok(())
+}
+
 /// Run one case on `plant`; the record holds every output sample.
 pub fn run(case: &Case, plant: &mut dyn Plant) -> Result<Record> {
     run_with_frames(case, plant, None).map(|r| r.0)
@@ -110,8 +193,6 @@ pub fn run_with_frames(
     let road: WheelRoad = case.road.bind(plant.wheel_sites());
     let mut ctrls = bind_controllers(case, plant)
         .map_err(|m| Error::usage(format!("case '{}': controller: {m}", case.name)))?;
-    plant.reset(&road, dt);
-    ctrls.iter_mut().for_each(|c| c.0.reset());
     let n = case.sim.steps();
     let decim = case.sim.decimation();
     let names = plant.signals().to_vec();
@@ -119,46 +200,29 @@ pub fn run_with_frames(
     let mut snaps: Vec<f64> = Vec::with_capacity((n / decim + 1) * w);
     let mut times: Vec<f64> = Vec::with_capacity(n / decim + 1);
     let mut snap = vec![0.0; w];
-    plant.snapshot(&mut snap);
-    snaps.extend_from_slice(&snap);
-    times.push(0.0);
-    let mut u = vec![0.0; ctrls.len()];
     // The controller's P, I and D terms (N) of the first actuator, recorded beside the signals.
     let active = ctrls.first().is_some_and(|c| c.1.is_some());
     let mut terms: [Vec<f64>; 3] = Default::default();
-    if active {
-        terms.iter_mut().for_each(|t| t.push(0.0));
-    }
-    let jumps = road.jumps().to_vec();
-    let mut next_jump = 0;
     let every = visual_dt.map(|v| ((v / dt).round() as usize).max(1));
     let mut frames = Vec::new();
-    if every.is_some() {
-        if let Some(f) = plant.frame3d() {
-            frames.push((0.0, f));
-        }
-    }
-    for k in 0..n {
-        let t = k as f64 * dt;
-        let t1 = (k + 1) as f64 * dt;
-        for (ui, (c, idx)) in u.iter_mut().zip(ctrls.iter_mut()) {
-            if let Some(i) = idx {
-                *ui = c.update(plant.signal(*i), dt);
+    let halt = step_loop(plant, &road, dt, n, &mut ctrls, |at, t1, plant, ctrls| {
+        let k = match at {
+            At::Start => {
+                plant.snapshot(&mut snap);
+                snaps.extend_from_slice(&snap);
+                times.push(0.0);
+                if active {
+                    terms.iter_mut().for_each(|t| t.push(0.0));
+                }
+                if every.is_some() {
+                    if let Some(f) = plant.frame3d() {
+                        frames.push((0.0, f));
+                    }
+                }
+                return Ok(());
             }
-        }
-        let mut ta = t;
-        while next_jump < jumps.len() && jumps[next_jump].time_s <= t1 {
-            let j = jumps[next_jump];
-            if j.time_s > ta {
-                plant.step(ta, j.time_s - ta, &road, &u);
-                ta = j.time_s;
-            }
-            plant.jump(j.wheel, j.dz_m);
-            next_jump += 1;
-        }
-        if t1 > ta {
-            plant.step(ta, t1 - ta, &road, &u);
-        }
+            At::Step(k) => k,
+        };
         if (k + 1) % decim == 0 {
             plant.snapshot(&mut snap);
             snaps.extend_from_slice(&snap);
@@ -170,12 +234,6 @@ pub fn run_with_frames(
                 }
             }
         }
-        if let Some(cause) = plant.divergence() {
-            return Err(diverged(case, t1, cause, plant));
-        }
-        if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
-            return Err(Error::Interrupted { time_s: t1 });
-        }
         if let Some(e) = every {
             if (k + 1) % e == 0 {
                 if let Some(f) = plant.frame3d() {
@@ -183,6 +241,14 @@ pub fn run_with_frames(
                 }
             }
         }
+        Ok(())
+    });
+    match halt {
+        Ok(()) => {}
+        Err(Halt::Setup(m)) => return Err(Error::usage(format!("case '{}': {m}", case.name))),
+        Err(Halt::Diverged { time_s, what }) => return Err(diverged(case, time_s, what, plant)),
+        Err(Halt::Interrupted { time_s }) => return Err(Error::Interrupted { time_s }),
+        Err(Halt::Observer(e)) => return Err(e),
     }
     let columns = plant.signals_from_snapshots(&snaps);
     for (name, col) in names.iter().zip(&columns) {
@@ -226,6 +292,44 @@ fn diverged(case: &Case, t: f64, what: String, _plant: &dyn Plant) -> Error {
         time_s: t,
         cause: format!("{what} (likely cause: {cause})"),
     }
+}
+
+/// The checks of a loaded scene that need its plants: the step size, the controllers'
+/// signals, the road's defined range and the expectations' metrics. Errors name the file.
+pub fn validate(sc: &Scene) -> Result<()> {
+    let file = sc.path.display();
+    for c in &sc.cases {
+        let plant = build_plant(c)
+            .map_err(|m| Error::usage(format!("{file}: case '{}': model: {m}", c.name)))?;
+        plant
+            .check_dt(c.sim.dt_s)
+            .map_err(|m| Error::usage(format!("{file}: case '{}': sim.dt_s: {m}", c.name)))?;
+        bind_controllers(c, plant.as_ref())
+            .map_err(|m| Error::usage(format!("{file}: case '{}': controller: {m}", c.name)))?;
+        let road = c.road.bind(plant.wheel_sites());
+        if let Some(until) = road.defined_until_s() {
+            if until < c.sim.duration_s - 1e-9 * c.sim.duration_s.max(1.0) {
+                return Err(Error::usage(format!(
+                    "{file}: case '{}': road: the profile ends at t = {until:.3} s under a \
+                     wheel but sim.duration_s is {} s",
+                    c.name, c.sim.duration_s
+                )));
+            }
+        }
+        for (i, e) in &sc.expects {
+            if e.case.as_deref().is_none_or(|n| n == c.name)
+                && !metrics::is_known(&e.metric, plant.signals())
+            {
+                return Err(Error::usage(format!(
+                    "{}: expect[{i}].metric: unknown metric '{}' for case '{}'",
+                    sc.expect_location(*i),
+                    e.metric,
+                    c.name
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Run one case from its description: build, simulate, evaluate.

@@ -120,3 +120,48 @@ pub fn run(
     bar.finish_and_clear();
     Ok((spec, rows))
 }
+
+/// The (case, model) pairs of a sweep's rows, in first-seen order.
+pub fn groups(rows: &[Row]) -> Vec<(String, String)> {
+    let mut g: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        let k = (r.case.clone(), r.model.clone());
+        if !g.contains(&k) {
+            g.push(k);
+        }
+    }
+    g
+}
+
+/// The grid axes of a table or heat map: columns from the last axis, rows from the first
+/// (one row for a one-axis sweep).
+pub fn grid_axes(spec: &SweepSpec) -> (Vec<f64>, Vec<f64>) {
+    match spec.axes.len() {
+        1 => (spec.axes[0].values.clone(), vec![0.0]),
+        _ => (spec.axes[1].values.clone(), spec.axes[0].values.clone()),
+    }
+}
+
+/// Metric `m` of one (case, model) over the grid: `grid[row][column]` as [`grid_axes`].
+pub fn grid(
+    spec: &SweepSpec,
+    rows: &[Row],
+    case: &str,
+    model: &str,
+    m: usize,
+) -> Vec<Vec<Option<f64>>> {
+    let (xs, ys) = grid_axes(spec);
+    let at = |axis: usize, v: f64| spec.axes[axis].values.iter().position(|x| *x == v);
+    let mut g = vec![vec![None; xs.len()]; ys.len()];
+    for r in rows.iter().filter(|r| r.case == case && r.model == model) {
+        let cell = if spec.axes.len() == 1 {
+            at(0, r.values[0]).map(|i| (i, 0))
+        } else {
+            at(1, r.values[1]).zip(at(0, r.values[0]))
+        };
+        if let Some((i, j)) = cell {
+            g[j][i] = r.metrics[m];
+        }
+    }
+    g
+}

@@ -32,6 +32,7 @@ pub struct Outcome {
     pub ki: f64,
     pub kd: f64,
     pub objective: f64,
+    /// The largest suspension deflection of any corner, m.
     pub peak_susp_defl_m: f64,
     pub peak_actuator_force_n: f64,
 }
@@ -77,13 +78,21 @@ fn evaluate_or_divergence(
     match simulate::run_case(&c) {
         Ok(r) => {
             let m = |k: &str| metrics::evaluate(k, &r.record, &r.ctx).unwrap_or(f64::NAN);
+            // Every corner is held to the deflection limit; a model without one is refused.
+            let defl = metrics::peak_over_corners(&r.record, "susp_defl_m").ok_or_else(|| {
+                Error::usage(format!(
+                    "case '{}': --max-defl: the model reports no suspension deflection",
+                    case.name
+                ))
+            })?;
+            let force = metrics::peak_over_corners(&r.record, "actuator_force_n").unwrap_or(0.0);
             Ok(Ok(Outcome {
                 kp: g[0],
                 ki: g[1],
                 kd: g[2],
                 objective: m(&goal.objective),
-                peak_susp_defl_m: m("peak_susp_defl_m"),
-                peak_actuator_force_n: m("peak_actuator_force_n"),
+                peak_susp_defl_m: defl,
+                peak_actuator_force_n: force,
             }))
         }
         Err(Error::Diverged { time_s, .. }) => Ok(Err(time_s)),
@@ -106,7 +115,7 @@ impl CostFunction for Problem {
         Ok(match out {
             // Diverged: worse the sooner, so the search still has a slope to follow.
             Err(t) => 1e6 * (2.0 - t / self.case.sim.duration_s),
-            Ok(o) if !o.objective.is_finite() => 1e6,
+            Ok(o) if !(o.objective.is_finite() && o.peak_susp_defl_m.is_finite()) => 1e6,
             Ok(o) => {
                 let excess = (o.peak_susp_defl_m / self.goal.max_defl_m - 1.0).max(0.0);
                 o.objective * (1.0 + 100.0 * excess)
@@ -179,4 +188,58 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
     let after = evaluate(case, g, goal)?
         .ok_or_else(|| Error::usage("the tuned gains diverge on the scene's own model"))?;
     Ok((before, after))
+}
+
+/// A tuning run: the case, its passive outcome (None when passive diverges), the starting
+/// gains' and the tuned gains' outcomes.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Report {
+    pub case: String,
+    pub passive: Option<Outcome>,
+    pub before: Outcome,
+    pub after: Outcome,
+}
+
+/// Tune case `case` of a scene (None: the first with a controller, else the first), after
+/// checking the goal's limits.
+pub fn run_scene(
+    scene: &crate::model::scene::Scene,
+    case: Option<&str>,
+    goal: &Goal,
+) -> Result<Report> {
+    for (k, v) in [
+        ("--max-defl", goal.max_defl_m),
+        ("--max-force", goal.max_force_n),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::usage(format!(
+                "{k} {v}: must be a finite number above zero"
+            )));
+        }
+    }
+    let c = match case {
+        Some(n) => scene.cases.iter().find(|c| c.name == n).ok_or_else(|| {
+            Error::usage(format!(
+                "{}: --case {n}: no such case",
+                scene.path.display()
+            ))
+        })?,
+        None => scene
+            .cases
+            .iter()
+            .find(|c| c.controller != ControllerSpec::Passive)
+            .unwrap_or(&scene.cases[0]),
+    };
+    let passive = {
+        let mut p = c.clone();
+        p.controller = ControllerSpec::Passive;
+        evaluate(&p, [0.0, 0.0, 0.0], goal)?
+    };
+    let (before, after) = tune(c, goal)?;
+    Ok(Report {
+        case: c.name.clone(),
+        passive,
+        before,
+        after,
+    })
 }

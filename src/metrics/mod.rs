@@ -30,6 +30,17 @@ const STATS: [&str; 10] = [
 ];
 
 /// Whether `name` is a metric the record can be asked for (the signal must exist).
+/// The largest |value| of every signal whose name ends with `suffix` (each corner's
+/// `…susp_defl_m` of a half or full car, say); `None` when the record has no such signal.
+pub fn peak_over_corners(rec: &Record, suffix: &str) -> Option<f64> {
+    rec.names
+        .iter()
+        .zip(&rec.columns)
+        .filter(|(n, _)| n.ends_with(suffix))
+        .map(|(_, c)| c.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+        .reduce(f64::max)
+}
+
 pub fn is_known(name: &str, signals: &[String]) -> bool {
     if [
         "overshoot_pct",

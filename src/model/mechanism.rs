@@ -58,6 +58,9 @@ pub struct Joint {
     pub point: Vector3<f64>,
     /// Unit axis, world frame (revolute, prismatic).
     pub axis: Vector3<f64>,
+    /// Travel limits from the URDF `<limit>` of a revolute or prismatic joint, relative to
+    /// the design position (rad or m, positive about / along `axis`); `None` when unlimited.
+    pub limits: Option<(f64, f64)>,
 }
 
 /// A loop closure: two links joined by a ball joint at a point.
@@ -140,6 +143,14 @@ impl Mechanism {
             .iter()
             .find(|h| h.name == name)
             .map(|h| h.point)
+    }
+    /// The chassis, known by its place in the structure: the link on a prismatic joint to the
+    /// fixed root (the rig's heave slide).
+    pub fn rig_chassis(&self) -> Option<usize> {
+        self.joints
+            .iter()
+            .find(|j| j.parent == self.root && j.kind == JointKind::Prismatic)
+            .map(|j| j.child)
     }
     /// The joint whose child is `link`.
     pub fn parent_joint(&self, link: usize) -> Option<&Joint> {

@@ -298,6 +298,13 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 } else {
                     Vector3::z()
                 };
+                // A continuous joint has no limits; URDF's default <limit> is 0..0 (none).
+                let limits = matches!(
+                    j.joint_type,
+                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
+                )
+                .then_some((j.limit.lower, j.limit.upper))
+                .filter(|(lo, hi)| lo.is_finite() && hi.is_finite() && lo < hi);
                 joints.push(Joint {
                     name: j.name.clone(),
                     kind: *kind,
@@ -305,6 +312,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                     child: *c,
                     point: origin[*c],
                     axis,
+                    limits,
                 });
             }
         }

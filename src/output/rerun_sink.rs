@@ -44,6 +44,9 @@ fn blueprint() -> rerun::blueprint::Blueprint {
     ]))
 }
 
+/// Rate at which 3D frames are logged, s.
+pub const VISUAL_DT: f64 = 0.01;
+
 /// An open recording.
 pub struct Sink {
     rec: RecordingStream,
@@ -371,6 +374,88 @@ impl Sink {
                 r.log(path.as_str(), &rerun::Scalars::single(*v))
                     .map_err(err)?;
             }
+        }
+        Ok(())
+    }
+
+    /// A scene's results: each case's mechanism, frames, the road surface under a wheel that
+    /// drives, and its signals, under `world/{prefix}{case}` and `plots/…`.
+    pub fn scene(
+        &self,
+        sc: &crate::model::scene::Scene,
+        prefix: &str,
+        results: &[crate::experiment::simulate::CaseResult],
+    ) -> Result<()> {
+        use crate::road::{Mode, Side, WheelSite};
+        for (c, r) in sc.cases.iter().zip(results) {
+            let name = format!("{prefix}{}", c.name);
+            if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
+                let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
+                self.mechanism(&name, &m.mechanism, dir)?;
+            }
+            self.frames(&name, &r.frames)?;
+            // A road driven over: its surface under the wheel, at the post's static level.
+            if let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, r.frames.first()) {
+                if let Some((z_post, xy)) = f0.road {
+                    let site = [WheelSite {
+                        x_m: 0.0,
+                        side: Side::Centre,
+                    }];
+                    let wr = c.road.bind(&site);
+                    let (mut z, mut v) = ([0.0], [0.0]);
+                    wr.sample(0.0, false, &mut z, &mut v);
+                    let base = z_post - z[0];
+                    let len = speed_mps * c.sim.duration_s + 4.0;
+                    let profile: Vec<(f64, f64)> = (0..=((len / 0.02) as usize))
+                        .map(|i| {
+                            let xi = -2.0 + i as f64 * 0.02;
+                            wr.sample(xi / speed_mps, false, &mut z, &mut v);
+                            (xy[0] + xi, base + z[0])
+                        })
+                        .collect();
+                    let times: Vec<f64> = r.frames.iter().map(|f| f.0).collect();
+                    self.road_surface(&name, &profile, xy[1], speed_mps, &times, xy[0])?;
+                }
+            }
+            self.plots(&name, &r.record)?;
+        }
+        Ok(())
+    }
+
+    /// A comparison: each case's multibody with the 2-DOF's ghost beside its own chassis and
+    /// wheel (found by the mechanism's structure: the rig's chassis and the tyre's link), and
+    /// both models' signals.
+    pub fn comparison(
+        &self,
+        sc: &crate::model::scene::Scene,
+        cmp: &[crate::experiment::compare::CaseComparison],
+    ) -> Result<()> {
+        for (c, r) in sc.cases.iter().zip(cmp) {
+            if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
+                let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
+                let mech = &m.mechanism;
+                self.mechanism(&c.name, mech, dir)?;
+                let origin = |l: Option<usize>, what: &str| -> Result<[f64; 3]> {
+                    l.map(|l| mech.links[l].frame_origin.into()).ok_or_else(|| {
+                        Error::usage(format!(
+                            "{}: the mechanism has no {what} for the 2-DOF ghost",
+                            m.urdf_path.display()
+                        ))
+                    })
+                };
+                let body = origin(mech.rig_chassis(), "chassis on a rig")?;
+                let wheel = origin(mech.tire.as_ref().map(|t| t.link), "tyre")?;
+                self.ghost(
+                    &c.name,
+                    &r.quarter_car.record,
+                    body,
+                    wheel,
+                    (VISUAL_DT / c.sim.dt_s).round() as usize,
+                )?;
+            }
+            self.frames(&c.name, &r.multibody.frames)?;
+            self.plots(&format!("{}/multibody", c.name), &r.multibody.record)?;
+            self.plots(&format!("{}/quarter_car", c.name), &r.quarter_car.record)?;
         }
         Ok(())
     }

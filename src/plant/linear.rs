@@ -306,7 +306,7 @@ impl<const N: usize> Plant for LinearPlant<N> {
         &self.desc.actuators
     }
 
-    fn reset(&mut self, road: &WheelRoad, dt: f64) {
+    fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
         self.x = std::array::from_fn(|i| self.sys.x_eq[i]);
         let mut u = std::mem::take(&mut self.u);
         u.iter_mut().for_each(|v| *v = 0.0);
@@ -322,6 +322,7 @@ impl<const N: usize> Plant for LinearPlant<N> {
             let (phi, gam, gg) = self.sys.zoh(dt);
             self.zoh = Some((dt, Fixed::new(&phi, &gam, &gg)));
         }
+        Ok(())
     }
 
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {

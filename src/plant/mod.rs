@@ -61,8 +61,9 @@ pub trait Plant: Send {
     fn wheel_sites(&self) -> &[WheelSite];
     /// Actuator names; `step` takes one force per actuator, N, positive extends.
     fn actuators(&self) -> &[String];
-    /// Return to static equilibrium at t = 0, prepared to step at `dt`.
-    fn reset(&mut self, road: &WheelRoad, dt: f64);
+    /// Return to static equilibrium at t = 0, prepared to step at `dt`; the error says why
+    /// the plant cannot be set up.
+    fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String>;
     /// Advance from `t` by `h` with the actuator forces held. The road is sampled inside the
     /// step and at its end as a left limit: jumps are applied by [`Plant::jump`].
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]);

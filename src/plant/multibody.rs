@@ -68,11 +68,14 @@ pub enum Contact {
     Surface,
 }
 
-/// The road as a surface, for [`Contact::Surface`].
+/// The road as a surface, for [`Contact::Surface`]: a window of the road around the wheel,
+/// laid anew ahead of it as it advances, so a run of any length stays on the road.
 struct Surface {
     hf: rapier3d_f64::parry::shape::HeightField,
     /// Road coordinate ξ (m) at the heightfield's centre, and the speed (m/s).
     xi_centre: f64,
+    /// The last road coordinate the window holds, m.
+    xi_end: f64,
     speed: f64,
     /// Lateral position of the road strip (under the wheel), m.
     y: f64,
@@ -133,6 +136,7 @@ pub struct MultibodyPlant {
     actuator: Option<Ends>,
     spring_l0: f64,
     tire_link: usize,
+    tire_radius: f64,
     tire_axis_local: V,
     chassis: usize,
     post_z0: f64,
@@ -152,7 +156,19 @@ pub struct MultibodyPlant {
     /// Tyre deflection and its rate at the last contact query (surface contact).
     last_depth: f64,
     last_rate: f64,
+    /// Something the step could not do (a contact query that failed): reported as divergence.
+    fault: Option<String>,
+    /// Joints with URDF limits: (joint index, lower, upper), rad or m from design.
+    limited: Vec<(usize, f64, f64)>,
 }
+
+/// Cell length of the road surface along the road, m.
+const SURFACE_DX: f64 = 0.002;
+/// Road length a surface window holds ahead of the wheel, m.
+const SURFACE_AHEAD: f64 = 200.0;
+/// Largest loop-closure gap a run may have, m: beyond it the linkage is no longer the one the
+/// URDF describes (gaps are ~1e-6 m in a healthy run).
+pub const LOOP_GAP_LIMIT_M: f64 = 1e-3;
 
 impl MultibodyPlant {
     /// Build the plant from a validated mechanism (a double wishbone with its hardpoints).
@@ -199,10 +215,7 @@ impl MultibodyPlant {
         };
         let tire_axis_local = v(&(mech.links[tire.link].frame_rot.inverse() * axis_w));
         let chassis = mech
-            .joints
-            .iter()
-            .find(|j| j.parent == mech.root && j.kind == JointKind::Prismatic)
-            .map(|j| j.child)
+            .rig_chassis()
             .ok_or("the URDF needs the chassis on a prismatic joint to the root (the rig)")?;
         let wheel_centre = mech.links[tire.link].frame_origin;
         let contact = linkage::contact_point(&wheel_centre, &axis_w, tire.radius);
@@ -221,6 +234,7 @@ impl MultibodyPlant {
             actuator,
             spring_l0,
             tire_link: tire.link,
+            tire_radius: tire.radius,
             tire_axis_local,
             chassis,
             post_z0,
@@ -239,7 +253,16 @@ impl MultibodyPlant {
             t: 0.0,
             last_depth: f64::NAN,
             last_rate: 0.0,
+            fault: None,
+            limited: Vec::new(),
         };
+        p.limited = p
+            .mech
+            .joints
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.limits.map(|(lo, hi)| (i, lo, hi)))
+            .collect();
         p.build_world(1e-3)?;
         Ok(p)
     }
@@ -374,14 +397,14 @@ impl MultibodyPlant {
         let b = self.body(self.tire_link);
         let c = b.translation();
         let a = b.rotation() * self.tire_axis_local;
-        let r = self.mech.tire.as_ref().map_or(0.3, |t| t.radius);
+        let r = self.tire_radius;
         let down = V::Z - a * a.z;
         (c, a, c - down.normalize() * r)
     }
 
     /// Surface contact now: deflection (m, positive in contact), unit normal (out of the road)
     /// and contact point on the tyre.
-    fn surface_contact(&self, s: &Surface) -> Option<(f64, V, V)> {
+    fn surface_contact(&self, s: &Surface) -> Result<Option<(f64, V, V)>, String> {
         use rapier3d_f64::math::{Pose, Rotation};
         let hf_pose = Pose::from_parts(
             V::new(s.xi_centre - s.speed * self.t, s.y, 0.0),
@@ -390,8 +413,8 @@ impl MultibodyPlant {
         let b = self.body(self.tire_link);
         let ball_pose = Pose::from_translation(b.translation());
         let c = rapier3d_f64::parry::query::contact(&hf_pose, &s.hf, &ball_pose, &s.ball, 0.0)
-            .ok()??;
-        (c.dist < 0.0).then_some((-c.dist, c.normal1, c.point2))
+            .map_err(|e| format!("the tyre–road contact query failed: {e:?}"))?;
+        Ok(c.and_then(|c| (c.dist < 0.0).then_some((-c.dist, c.normal1, c.point2))))
     }
 
     /// Tyre force vector (N) and its point for surface contact, with the deflection rate from
@@ -399,7 +422,8 @@ impl MultibodyPlant {
     fn surface_force(&self, lead: f64) -> Option<(V, V, f64)> {
         let s = self.surface.as_ref()?;
         let t = self.mech.tire.as_ref()?;
-        let (depth, normal, point) = self.surface_contact(s)?;
+        // A failed query is caught (and reported) by `step`, which runs it first.
+        let (depth, normal, point) = self.surface_contact(s).ok().flatten()?;
         let rate = if self.last_depth.is_finite() {
             self.last_rate
         } else {
@@ -491,21 +515,23 @@ impl MultibodyPlant {
     }
 
     /// The road as a heightfield strip under the wheel: 2 mm cells along the road, 1 m wide,
-    /// heights from the road profile (sampled at the wheel) plus the post's static height.
-    fn build_surface(&self, road: &WheelRoad, speed: f64) -> Surface {
+    /// heights from the road profile (sampled at the wheel) plus the post's static height,
+    /// from 2 m behind road coordinate `xi` (m) to [`SURFACE_AHEAD`] in front. Cells sit on
+    /// the fixed grid ξ = k·dx, so windows laid at different times agree where they overlap.
+    fn build_surface(&self, road: &WheelRoad, speed: f64, xi: f64) -> Surface {
         use rapier3d_f64::parry::{
             shape::{Ball, HeightField},
             utils::Array2,
         };
         let t = self.mech.tire.as_ref().expect("validated");
-        let dx = 0.002;
-        // Enough road for a long run; the wheel starts at ξ = 0.
-        let (xi0, xi1) = (-2.0, 2.0 + speed * 120.0_f64.min(1e5 / speed));
-        let n = ((xi1 - xi0) / dx).ceil() as usize + 1;
+        let dx = SURFACE_DX;
+        let k0 = ((xi - 2.0) / dx).floor() as i64;
+        let n = (SURFACE_AHEAD / dx).ceil() as usize + 1;
+        let xi0 = k0 as f64 * dx;
         let (mut z, mut v) = ([0.0], [0.0]);
         let heights: Vec<f64> = (0..n)
             .map(|j| {
-                let xi = xi0 + j as f64 * dx;
+                let xi = (k0 + j as i64) as f64 * dx;
                 road.sample(xi / speed, false, &mut z, &mut v);
                 self.post_z0 + z[0]
             })
@@ -519,13 +545,44 @@ impl MultibodyPlant {
             cm[2 * j + 1] = heights[j];
         }
         let hf = HeightField::new(Array2::new(2, n, cm), V::new(len, 1.0, 1.0));
-        let wheel_y = self.body(self.tire_link).translation().y;
+        // The strip stays where it was first laid (the wheel's design track).
+        let wheel_y = self
+            .surface
+            .as_ref()
+            .map_or(self.body(self.tire_link).translation().y, |s| s.y);
         Surface {
             hf,
             xi_centre: xi0 + 0.5 * len,
+            xi_end: xi0 + len,
             speed,
             y: wheel_y,
             ball: Ball::new(t.radius),
+        }
+    }
+
+    /// Coordinate of tree joint `i` from the design position: rotation about its axis (rad)
+    /// for a revolute joint, travel along it (m) for a prismatic one; 0 for others.
+    pub fn joint_coordinate(&self, i: usize) -> f64 {
+        let j = &self.mech.joints[i];
+        let (pl, cl) = (&self.mech.links[j.parent], &self.mech.links[j.child]);
+        let (op, rp) = self.link_pose(j.parent);
+        let (oc, rc) = self.link_pose(j.child);
+        // The axis in the parent's frame (fixed there for both joint kinds).
+        let axis_p = pl.frame_rot.inverse() * j.axis;
+        match j.kind {
+            JointKind::Prismatic => {
+                let now = rp.inverse() * (oc - op);
+                let design = pl.frame_rot.inverse() * (cl.frame_origin - pl.frame_origin);
+                (now - design).dot(&axis_p)
+            }
+            JointKind::Revolute => {
+                let rel_now = rp.inverse() * rc;
+                let rel_design = pl.frame_rot.inverse() * cl.frame_rot;
+                let d = rel_now * rel_design.inverse();
+                d.axis_angle()
+                    .map_or(0.0, |(ax, ang)| ang * ax.dot(&axis_p).signum())
+            }
+            JointKind::Ball | JointKind::Fixed => 0.0,
         }
     }
 
@@ -559,9 +616,10 @@ impl Plant for MultibodyPlant {
         &self.acts
     }
 
-    fn reset(&mut self, road: &WheelRoad, dt: f64) {
+    fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
         // A fresh world at the design position: the same start every run (determinism).
-        let _ = self.build_world(dt);
+        self.build_world(dt)?;
+        self.fault = None;
         let (mut z, mut vz) = ([0.0], [0.0]);
         road.sample(0.0, false, &mut z, &mut vz);
         self.road_z = z[0];
@@ -572,10 +630,11 @@ impl Plant for MultibodyPlant {
         self.t = 0.0;
         self.last_depth = f64::NAN;
         self.last_rate = 0.0;
-        self.surface = match (self.opts.contact, road.speed_mps()) {
-            (Contact::Surface, Some(v)) => Some(self.build_surface(road, v)),
-            _ => None,
-        };
+        self.surface = None;
+        if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
+            self.surface = Some(self.build_surface(road, v, 0.0));
+        }
+        Ok(())
     }
 
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {
@@ -595,8 +654,22 @@ impl Plant for MultibodyPlant {
         self.road_z = z[0];
         self.road_v = vz[0];
         self.t = t + h;
+        // Lay the road ahead before the wheel reaches the end of the window.
         if let Some(s) = &self.surface {
-            let depth = self.surface_contact(s).map_or(0.0, |c| c.0);
+            let xi = s.speed * self.t;
+            if xi > s.xi_end - 10.0 {
+                let speed = s.speed;
+                self.surface = Some(self.build_surface(road, speed, xi));
+            }
+        }
+        if let Some(s) = &self.surface {
+            let depth = match self.surface_contact(s) {
+                Ok(c) => c.map_or(0.0, |c| c.0),
+                Err(e) => {
+                    self.fault = Some(e);
+                    0.0
+                }
+            };
             self.last_rate = if self.last_depth.is_finite() {
                 (depth - self.last_depth) / h
             } else {
@@ -707,6 +780,9 @@ impl Plant for MultibodyPlant {
     }
 
     fn divergence(&self) -> Option<String> {
+        if let Some(f) = &self.fault {
+            return Some(f.clone());
+        }
         for (i, h) in self.bodies.iter().enumerate() {
             let b = &self.world.bodies[*h];
             let p = b.translation();
@@ -717,8 +793,37 @@ impl Plant for MultibodyPlant {
             }
         }
         let gap = self.loop_error();
-        if gap > 0.01 {
-            return Some(format!("a loop closure opened by {gap:.3} m"));
+        if gap > LOOP_GAP_LIMIT_M {
+            return Some(format!(
+                "a loop closure opened by {gap:.3e} m (limit {LOOP_GAP_LIMIT_M:e} m)"
+            ));
+        }
+        for &(i, lo, hi) in &self.limited {
+            let q = self.joint_coordinate(i);
+            if q < lo || q > hi {
+                let j = &self.mech.joints[i];
+                let unit = if j.kind == JointKind::Prismatic {
+                    "m"
+                } else {
+                    "rad"
+                };
+                return Some(format!(
+                    "joint '{}' at {q:.4} {unit}, beyond its URDF limits [{lo}, {hi}] {unit}",
+                    j.name
+                ));
+            }
+        }
+        // The wheel below the road by more than the tyre can deflect: it fell through.
+        if let Some(t) = &self.mech.tire {
+            let (_, _, cp) = self.wheel_geometry();
+            let sink = self.post_z0 + self.road_z - cp.z;
+            if sink > t.radius {
+                return Some(format!(
+                    "the wheel is {sink:.3} m below the road surface, more than the tyre radius \
+                     {} m: it fell through the road",
+                    t.radius
+                ));
+            }
         }
         None
     }

@@ -172,8 +172,143 @@ def full_car_bump():
     )
 
 
+# --- Seed 000's car with tyre damping, anti-roll bars and a skyhook per corner -----------
+def full_car_arb_skyhook():
+    """The 7-DOF of full_car_bump with c_t = 500 N·s/m per tyre (on the road velocity too),
+    anti-roll bars of 20000 and 10000 N·m/rad (front, rear) and an ideal skyhook actuator
+    of 1500 N·s/m at each corner, sampled and held over each 1 ms step as a digital
+    controller is: f_a,i = −c_sky · (vertical velocity of the body over corner i) at the
+    start of the step, pushing the body up and the wheel down.
+
+    An anti-roll bar of K N·m/rad twists by the left-right difference of the corner
+    deflections over the track, (δ_l − δ_r)/t with δ_i = z_body,i − z_wheel,i: its energy
+    is ½ K ((δ_l − δ_r)/t)², so it pushes the left body corner down and the left wheel up
+    with K (δ_l − δ_r)/t², and the right side the other way."""
+    M, Ixx, Iyy, a, b = 1460.0, 460.0, 2460.0, 1.011, 1.803
+    tf = tr = 1.52
+    ks = [19960.0, 19960.0, 17500.0, 17500.0]
+    cs = [1290.0, 1290.0, 1620.0, 1620.0]
+    mu = [40.0, 40.0, 35.5, 35.5]
+    kt = [175500.0] * 4
+    ct = 500.0
+    karb = [(20000.0, tf, 0, 1), (10000.0, tr, 2, 3)]
+    csky = 1500.0
+    xy = [(a, tf / 2), (a, -tf / 2), (-b, tr / 2), (-b, -tr / 2)]
+    v, hb, at, length = 10.0, 0.05, 5.0, 1.0
+    T, dt = 4.0, 1e-3
+
+    def road(t, i):
+        if xy[i][1] < 0:
+            return 0.0, 0.0
+        z, s = cosine_bump(v * t + (xy[i][0] - a), hb, at, length)
+        return z, v * s
+
+    def corner(x, i):
+        xi, yi = xy[i]
+        return x[0] - xi * x[1] + yi * x[2], x[7] - xi * x[8] + yi * x[9]
+
+    def rhs(t, x, fa):
+        zw, vw = x[3:7], x[10:14]
+        F = np.zeros(4)  # up on the body corner, down on the wheel
+        for i in range(4):
+            zb, vb = corner(x, i)
+            F[i] = ks[i] * (zw[i] - zb) + cs[i] * (vw[i] - vb) + fa[i]
+        for K, t_, l, r in karb:
+            dl = corner(x, l)[0] - zw[l]
+            dr = corner(x, r)[0] - zw[r]
+            f = K * (dl - dr) / t_ ** 2
+            F[l] -= f
+            F[r] += f
+        acc = np.zeros(7)
+        acc[0] = (F.sum() - M * G) / M
+        acc[1] = sum(-xy[i][0] * F[i] for i in range(4)) / Iyy
+        acc[2] = sum(xy[i][1] * F[i] for i in range(4)) / Ixx
+        for i in range(4):
+            zr, vr = road(t, i)
+            Ft = kt[i] * (zr - zw[i]) + ct * (vr - vw[i])
+            acc[3 + i] = (-F[i] + Ft - mu[i] * G) / mu[i]
+        return np.concatenate([x[7:14], acc])
+
+    # Static equilibrium: the equations are linear in the positions; solve K q = Q_g.
+    def static_res(q):
+        return rhs(0.0, np.concatenate([q, np.zeros(7)]), np.zeros(4))[7:14]
+
+    r0 = static_res(np.zeros(7))
+    J = np.zeros((7, 7))
+    for j in range(7):
+        dq = np.zeros(7)
+        dq[j] = 1e-3
+        J[:, j] = (static_res(dq) - r0) / 1e-3
+    q = -np.linalg.solve(J, r0)
+    x = np.concatenate([q, np.zeros(7)])
+    n = int(round(T / dt))
+    rows = []
+    every = 10
+    for k in range(n + 1):
+        t = k * dt
+        if k % every == 0:
+            d = x[:7] - q
+            fa_now = [-csky * corner(x, i)[1] for i in range(4)]
+            rows.append([t, d[0], x[7], d[1], x[8], d[2], x[9], d[3], d[4], d[5], d[6], fa_now[0]])
+        if k == n:
+            break
+        fa = [-csky * corner(x, i)[1] for i in range(4)]
+        s = solve_ivp(rhs, (t, t + dt), x, args=(fa,), **OPTS)
+        x = s.y[:, -1]
+    write(
+        "fullcar_arb_skyhook.csv",
+        ["time_s", "body_z_m", "body_vz_mps", "pitch_rad", "pitch_rate_radps", "roll_rad",
+         "roll_rate_radps", "fl_wheel_z_m", "fr_wheel_z_m", "rl_wheel_z_m", "rr_wheel_z_m",
+         "fl_actuator_force_n"],
+        rows,
+    )
+
+
+# --- The 4-DOF half car (seed 003 with axle masses) on the half car's bump and pulse ------
+def half_car_4dof():
+    """Seed 003's body on two axles of n = 2 wheels: each axle of mass n·m_u hangs on its
+    suspensions (n k, n c) and stands on its tyres (n k_t, n c_t); the braking pulse puts the
+    pitch moment −M h a_x on the body (the tyres' longitudinal forces act h below the CG)."""
+    M, I, Lf, Lr = 1200.0, 2100.0, 0.9, 1.2
+    kf, kr, cf, cr, n, hcg = 28000.0, 21000.0, 2500.0, 2000.0, 2.0, 0.5
+    muf = mur = 40.0
+    kt, ct = 200000.0, 300.0
+    v, hb, at, length = 10.0, 0.02, 10.0, 1.0
+    T = 6.0
+
+    def rhs(t, x):
+        Z, vZ, th, vth, zf, vf, zr_, vr_ = x
+        rf, srf = cosine_bump(v * t, hb, at, length)
+        rr, srr = cosine_bump(v * t - (Lf + Lr), hb, at, length)
+        Ff = n * kf * (zf - (Z - Lf * th)) + n * cf * (vf - (vZ - Lf * vth))
+        Fr = n * kr * (zr_ - (Z + Lr * th)) + n * cr * (vr_ - (vZ + Lr * vth))
+        Tf = n * kt * (rf - zf) + n * ct * (v * srf - vf)
+        Tr = n * kt * (rr - zr_) + n * ct * (v * srr - vr_)
+        My = -M * hcg * half_sine(t, -2.943, 3.0, 1.5)
+        return [vZ, (Ff + Fr - M * G) / M, vth, (-Lf * Ff + Lr * Fr + My) / I,
+                vf, (-Ff + Tf - n * muf * G) / (n * muf), vr_, (-Fr + Tr - n * mur * G) / (n * mur)]
+
+    # Equilibrium: tyres carry axle and body shares; suspensions the body's shares.
+    Ff0, Fr0 = M * G * Lr / (Lf + Lr), M * G * Lf / (Lf + Lr)
+    zf0 = -(Ff0 + n * muf * G) / (n * kt)
+    zr0 = -(Fr0 + n * mur * G) / (n * kt)
+    bf = zf0 - Ff0 / (n * kf)  # body height over each axle
+    br = zr0 - Fr0 / (n * kr)
+    th0 = (br - bf) / (Lf + Lr)
+    Z0 = bf + Lf * th0
+    x0 = [Z0, 0.0, th0, 0.0, zf0, 0.0, zr0, 0.0]
+    te = np.round(np.arange(0.0, T + 1e-9, 0.01), 10)
+    s = solve_ivp(rhs, (0, T), x0, t_eval=te, max_step=1e-3, **OPTS)
+    rows = [[t, x[0] - Z0, x[1], x[2] - th0, x[3], x[4] - zf0, x[6] - zr0] for t, x in zip(s.t, s.y.T)]
+    write("halfcar4_bump.csv",
+          ["time_s", "body_z_m", "body_vz_mps", "pitch_rad", "pitch_rate_radps", "front_wheel_z_m", "rear_wheel_z_m"],
+          rows)
+
+
 if __name__ == "__main__":
     quarter_step()
     half_car_bump()
     full_car_bump()
+    full_car_arb_skyhook()
+    half_car_4dof()
     print("fixtures written to", OUT)

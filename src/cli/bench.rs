@@ -1,0 +1,58 @@
+//! `wishbone bench`: built-in benchmarks of every plant (runs from an installed binary).
+
+use std::process::ExitCode;
+
+use wishbone::experiment::{bench, simulate};
+use wishbone::model::scene::ModelSpec;
+use wishbone::output::rerun_sink::{Sink, Target, VISUAL_DT};
+use wishbone::{Error, Result};
+
+/// Built-in benchmarks of every plant.
+#[derive(clap::Args)]
+#[command(after_help = "Example:\n  wishbone bench --reps 3 --json")]
+pub struct Args {
+    /// Print JSON keyed by plant name.
+    #[arg(long)]
+    json: bool,
+    /// Repetitions per benchmark (best is kept).
+    #[arg(long, default_value_t = 5)]
+    reps: usize,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let mut res = bench::run(a.reps.max(1))?;
+    // Recording overhead: 100 Hz frames of the multibody logged to an .rrd.
+    let dir = tempfile::tempdir().map_err(|e| Error::usage(e.to_string()))?;
+    res.push(bench::recording_overhead(|case| {
+        let sink = Sink::open("wishbone", &Target::Save(dir.path().join("b.rrd")))?;
+        let r = simulate::run_case_with_frames(case, Some(VISUAL_DT))?;
+        if let ModelSpec::Multibody(m) = &case.model {
+            sink.mechanism("bench", &m.mechanism, std::path::Path::new("."))?;
+        }
+        sink.frames("bench", &r.frames)?;
+        sink.plots("bench", &r.record)
+    })?);
+    if a.json {
+        let m: serde_json::Map<String, serde_json::Value> = res
+            .iter()
+            .map(|r| (r.name.clone(), serde_json::to_value(r).unwrap_or_default()))
+            .collect();
+        super::print_json(&m.into());
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{:<18} {:>14} {:>12} {:>14} {:>10}",
+        "plant", "steps_per_s", "run_10s_us", "s_per_sim_s", "ratio"
+    );
+    for r in &res {
+        println!(
+            "{:<18} {:>14.0} {:>12.1} {:>14.3e} {:>10.2}",
+            r.name,
+            r.steps_per_s,
+            r.run_10s_s * 1e6,
+            r.s_per_sim_s,
+            r.ratio_to_quarter_car_rk4
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

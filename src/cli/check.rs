@@ -1,0 +1,52 @@
+//! `wishbone check`: validate a scene or a URDF and print a summary.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::simulate;
+use wishbone::model::scene::Scene;
+use wishbone::Result;
+
+/// Validate a scene (.toml) or a URDF (.urdf) and print a summary.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone check urdf/quarter_car_double_wishbone.urdf"
+)]
+pub struct Args {
+    /// Scene (TOML) or URDF file.
+    file: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let file = a.file;
+    if file.extension().is_some_and(|e| e == "urdf") {
+        let m = wishbone::model::urdf::load(&file)?;
+        let names: Vec<&str> = m.links.iter().map(|l| l.name.as_str()).collect();
+        println!(
+            "{}: ok: robot '{}', {} links ({}), {} joints, {} loop closures, {} DoF ({} in the tree)",
+            file.display(),
+            m.name,
+            m.links.len(),
+            names.join(", "),
+            m.joints.len(),
+            m.loops.len(),
+            m.dof(),
+            m.tree_dof()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let sc = Scene::load(&file, &[])?;
+    simulate::validate(&sc)?;
+    let c0 = &sc.cases[0];
+    println!(
+        "{}: ok: scene '{}', model {}, {} case(s), {} s at dt {} s, {} expectation(s)",
+        file.display(),
+        sc.name,
+        c0.model.type_name(),
+        sc.cases.len(),
+        c0.sim.duration_s,
+        c0.sim.dt_s,
+        sc.expects.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,155 @@
+//! `wishbone compare`: the multibody against the 2-DOF derived from it, case by case.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::{compare, simulate};
+use wishbone::model::scene::Scene;
+use wishbone::output::{self, rerun_sink::VISUAL_DT};
+use wishbone::Result;
+
+use super::{SetArgs, ViewArgs};
+
+/// Run a multibody scene on the multibody and on its equivalent 2-DOF; report how far they part.
+///
+/// Each case is compared with the 2-DOF derived from its own URDF and overrides (masses by
+/// kinetic energy, rates through the motion ratio with the preload and gravity terms).
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  wishbone compare scenes/seed002_wishbone_bump.toml --plot cmp.png --csv cmp.csv"
+)]
+pub struct Args {
+    /// Scene file (TOML) with a multibody model.
+    scene: PathBuf,
+    /// Write both models' signals as one tidy CSV (column `model`).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Write a PNG plot of both models.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Print JSON: per case its equivalent, the NRMSE and both models' metrics
+    /// (`equivalent` at the top too when every case has the same one).
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    set: SetArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+/// The metrics shown side by side.
+const KEYS: [&str; 6] = [
+    "peak_body_az_mps2",
+    "rms_body_az_mps2",
+    "peak_susp_defl_m",
+    "settling_time_s",
+    "mode1_freq_hz",
+    "mode2_freq_hz",
+];
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let sc = Scene::load(&a.scene, &a.set.sets)?;
+    simulate::validate(&sc)?;
+    super::check_outputs(a.csv.iter().chain(a.plot.iter()))?;
+    let (sink, sink_err) = a.view.open()?;
+    let cmp = compare::run(&sc, sink.as_ref().map(|_| VISUAL_DT))?;
+    if let Some(s) = &sink {
+        s.comparison(&sc, &cmp)?;
+    }
+    drop(sink);
+    let recs: Vec<&wishbone::record::Record> = cmp
+        .iter()
+        .flat_map(|c| [&c.multibody.record, &c.quarter_car.record])
+        .collect();
+    if let Some(p) = &a.csv {
+        output::csv::write(p, &recs)?;
+    }
+    if let Some(p) = &a.plot {
+        // The preferred panels, as for simulate: road, body, acceleration, deflection, tyre, actuator.
+        let sigs = output::plot::choose_signals(&recs, &[]);
+        output::plot::time_series(p, &format!("{}: multibody vs 2-DOF", sc.name), &recs, &sigs)?;
+    }
+    let metric = |r: &simulate::CaseResult, k: &str| r.metrics.get(k).copied().flatten();
+    if a.json {
+        super::print_json(&json(&cmp));
+    } else {
+        println!(
+            "{}: multibody against the equivalent 2-DOF of each case",
+            sc.name
+        );
+        for c in &cmp {
+            let eq = &c.equivalent;
+            println!(
+                "\ncase {}: equivalent 2-DOF from the URDF: m_s {:.2} kg, m_u {:.2} kg (coupling {:.2} kg), k_eq {:.1} N/m (k·MR² {:.1} with preload and gravity terms), c_eq {:.2} N·s/m, k_t {:.1} N/m, c_t {:.2} N·s/m, motion ratio {:.4}",
+                c.multibody.record.case,
+                eq.sprung_mass_kg,
+                eq.unsprung_mass_kg,
+                eq.coupling_mass_kg,
+                eq.effective_wheel_rate_n_per_m,
+                eq.wheel_rate_n_per_m,
+                eq.wheel_damping_ns_per_m,
+                eq.tire_n_per_m,
+                eq.tire_damping_ns_per_m,
+                eq.motion_ratio
+            );
+            println!(
+                "NRMSE body_az {:.2} %, body_z {:.2} %; largest body-acceleration gap {:.4} m/s² at t = {:.3} s",
+                100.0 * c.nrmse_body_az,
+                100.0 * c.nrmse_body_z,
+                c.worst_gap_mps2,
+                c.worst_time_s
+            );
+            let rows: Vec<(String, Vec<Option<f64>>)> = KEYS
+                .iter()
+                .map(|k| {
+                    (
+                        k.to_string(),
+                        vec![metric(&c.multibody, k), metric(&c.quarter_car, k)],
+                    )
+                })
+                .collect();
+            print!(
+                "{}",
+                output::table::render(&["multibody".into(), "quarter_car".into()], &rows)
+            );
+        }
+    }
+    super::finish(sink_err)
+}
+
+fn json(cmp: &[compare::CaseComparison]) -> serde_json::Value {
+    use serde_json::{json, Map, Value};
+    let metrics = |r: &simulate::CaseResult| -> Value {
+        let m: Map<String, Value> = r
+            .metrics
+            .iter()
+            .map(|(k, v)| (k.clone(), v.map_or(Value::Null, |x| json!(x))))
+            .collect();
+        m.into()
+    };
+    let mut top = Map::new();
+    let eqs: Vec<Value> = cmp
+        .iter()
+        .map(|c| serde_json::to_value(&c.equivalent).unwrap_or_default())
+        .collect();
+    if eqs.windows(2).all(|w| w[0] == w[1]) {
+        if let Some(e) = eqs.first() {
+            top.insert("equivalent".into(), e.clone());
+        }
+    }
+    for (c, eq) in cmp.iter().zip(eqs) {
+        top.insert(
+            c.multibody.record.case.clone(),
+            json!({
+                "equivalent": eq,
+                "nrmse_body_az": c.nrmse_body_az,
+                "nrmse_body_z": c.nrmse_body_z,
+                "worst_gap_time_s": c.worst_time_s,
+                "worst_gap_body_az_mps2": c.worst_gap_mps2,
+                "multibody": metrics(&c.multibody),
+                "quarter_car": metrics(&c.quarter_car),
+            }),
+        );
+    }
+    top.into()
+}

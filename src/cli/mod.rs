@@ -1,0 +1,134 @@
+//! The command line: one module per subcommand, each with its arguments and a short `run`
+//! that loads, calls an experiment and hands the results to outputs. Option groups shared by
+//! several subcommands (viewer targets, `--set`) are defined here once.
+
+pub mod bench;
+pub mod check;
+pub mod compare;
+pub mod kinematics;
+pub mod optimize;
+pub mod simulate;
+pub mod sweep;
+pub mod test;
+pub mod tune;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use wishbone::output::rerun_sink::{Sink, Target};
+use wishbone::{Error, Result};
+
+#[derive(Parser)]
+#[command(
+    name = "wishbone",
+    version,
+    about = "Double-wishbone suspension simulator: multibody and lumped quarter/half/full-car models"
+)]
+#[command(
+    after_help = "Examples:\n  wishbone simulate scenes/default.toml --plot out.png\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --json\n  wishbone simulate scenes/seed003_halfcar_weights.toml --set sim.dt_s=0.0005\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone bench --json"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+pub enum Cmd {
+    Simulate(simulate::Args),
+    Test(test::Args),
+    Compare(compare::Args),
+    Sweep(sweep::Args),
+    Tune(tune::Args),
+    Optimize(optimize::Args),
+    Check(check::Args),
+    Kinematics(kinematics::Args),
+    Bench(bench::Args),
+}
+
+impl Cmd {
+    pub fn run(self) -> Result<ExitCode> {
+        match self {
+            Cmd::Simulate(a) => simulate::run(a),
+            Cmd::Test(a) => test::run(a),
+            Cmd::Compare(a) => compare::run(a),
+            Cmd::Sweep(a) => sweep::run(a),
+            Cmd::Tune(a) => tune::run(a),
+            Cmd::Optimize(a) => optimize::run(a),
+            Cmd::Check(a) => check::run(a),
+            Cmd::Kinematics(a) => kinematics::run(a),
+            Cmd::Bench(a) => bench::run(a),
+        }
+    }
+}
+
+/// `--set KEY=VALUE`, for every case of a scene.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct SetArgs {
+    /// Override a scene key for every case, e.g. --set model.sprung_mass_kg=300.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+}
+
+/// Where to send a rerun recording.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ViewArgs {
+    /// Save a rerun recording (.rrd).
+    #[arg(long, value_name = "FILE.rrd")]
+    rrd: Option<PathBuf>,
+    /// Start a rerun viewer (needs `rerun` 0.36 on PATH: pip install "rerun-sdk==0.36.*").
+    #[arg(long)]
+    spawn: bool,
+    /// Stream to a running viewer (default rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+    connect: Option<String>,
+}
+
+impl ViewArgs {
+    fn target(&self) -> Result<Option<Target>> {
+        let n = self.rrd.is_some() as u8 + self.spawn as u8 + self.connect.is_some() as u8;
+        if n > 1 {
+            return Err(Error::usage("choose one of --rrd, --spawn and --connect"));
+        }
+        Ok(if let Some(p) = &self.rrd {
+            Some(Target::Save(p.clone()))
+        } else if self.spawn {
+            Some(Target::Spawn)
+        } else {
+            self.connect.as_ref().map(|a| Target::Connect(a.clone()))
+        })
+    }
+
+    /// Open the recording; a failure is kept so the run's other outputs are still written.
+    pub fn open(&self) -> Result<(Option<Sink>, Option<Error>)> {
+        Ok(match self.target()? {
+            None => (None, None),
+            Some(t) => match Sink::open("wishbone", &t) {
+                Ok(s) => (Some(s), None),
+                Err(e) => (None, Some(e)),
+            },
+        })
+    }
+}
+
+/// Exit 0, or the recording's error kept while the other outputs were written.
+pub fn finish(sink_err: Option<Error>) -> Result<ExitCode> {
+    match sink_err {
+        Some(e) => Err(e),
+        None => Ok(ExitCode::SUCCESS),
+    }
+}
+
+/// Check that each output file can be written before a long run.
+pub fn check_outputs<'a>(paths: impl IntoIterator<Item = &'a PathBuf>) -> Result<()> {
+    for p in paths {
+        wishbone::output::check_writable(p)?;
+    }
+    Ok(())
+}
+
+/// Pretty JSON on stdout.
+pub fn print_json(v: &serde_json::Value) {
+    println!("{}", serde_json::to_string_pretty(v).unwrap_or_default());
+}

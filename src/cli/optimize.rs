@@ -1,0 +1,168 @@
+//! `wishbone optimize`: the GA over a scene's passive parameters at each speed.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::{optimize, simulate};
+use wishbone::model::scene::Scene;
+use wishbone::output;
+use wishbone::record::Record;
+use wishbone::{Error, Result};
+
+use super::SetArgs;
+
+/// Optimise passive parameters with a genetic algorithm at each speed of [optimize].
+///
+/// Every case of the scene is optimised (or the one given by --case); a table (and JSON)
+/// against the baseline and a convergence plot. JSON is keyed by speed for one case, by case
+/// and then speed for several. Failed evaluations are counted; more than half failing is an
+/// error.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  wishbone optimize scenes/seed000_optimize.toml --population 50 --generations 100 --plot ga.png"
+)]
+pub struct Args {
+    /// Scene file (TOML) with an [optimize] table.
+    scene: PathBuf,
+    /// Optimise only this case (default: every case of the scene).
+    #[arg(long)]
+    case: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Individuals per generation.
+    #[arg(long, default_value_t = 50)]
+    population: usize,
+    /// Generations.
+    #[arg(long, default_value_t = 100)]
+    generations: usize,
+    /// Random seed (results are identical for a seed, whatever the thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Convergence plot (best cost per generation, per case and speed).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    set: SetArgs,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    if a.population < 2 {
+        return Err(Error::usage(format!(
+            "--population {}: at least 2",
+            a.population
+        )));
+    }
+    if a.generations < 1 {
+        return Err(Error::usage("--generations: at least 1"));
+    }
+    let sc = Scene::load(&a.scene, &a.set.sets)?;
+    simulate::validate(&sc)?;
+    super::check_outputs(a.plot.iter())?;
+    let params = wishbone::ga::Params {
+        population: a.population,
+        generations: a.generations,
+        seed: a.seed,
+        ..Default::default()
+    };
+    let t0 = std::time::Instant::now();
+    let res = optimize::run(
+        &sc,
+        &a.set.sets,
+        a.case.as_deref(),
+        &params,
+        std::io::stderr().is_terminal(),
+    )?;
+    let wall = t0.elapsed().as_secs_f64();
+    let several = res.iter().any(|r| r.case != res[0].case);
+    let label = |r: &optimize::SpeedResult| {
+        if several {
+            format!("{} {} km/h", r.case, r.speed_kmh)
+        } else {
+            format!("{} km/h", r.speed_kmh)
+        }
+    };
+    if let Some(p) = &a.plot {
+        let recs: Vec<Record> = res
+            .iter()
+            .map(|r| {
+                let mut rec = Record::new(&label(r), "ga", vec!["best_cost".into()]);
+                for (g, c) in r.history.iter().enumerate() {
+                    rec.push(g as f64, &[*c]);
+                }
+                rec
+            })
+            .collect();
+        let refs: Vec<&Record> = recs.iter().collect();
+        output::plot::series(
+            p,
+            &format!("{}: GA convergence", sc.name),
+            "generation",
+            &refs,
+            &["best_cost".to_string()],
+        )?;
+    }
+    if a.json {
+        super::print_json(&json(&res, several));
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{}: population {} × {} generations, seed {}, {:.1} s wall",
+        sc.name, a.population, a.generations, a.seed, wall
+    );
+    for r in &res {
+        println!(
+            "\n{}: objective {:.4} → {:.4} ({:+.1} %), peak deflection {:.4} m, dynamic tyre load ratio {:.3}",
+            label(r),
+            r.baseline_objective,
+            r.best_objective,
+            100.0 * (r.best_objective / r.baseline_objective - 1.0),
+            r.best_peak_susp_defl_m,
+            r.best_dyn_tire_ratio
+        );
+        if r.failed_evaluations > 0 {
+            println!(
+                "  {} of {} evaluations failed (cost ∞); the first: {}",
+                r.failed_evaluations,
+                r.evaluations,
+                r.first_failure.as_deref().unwrap_or("?")
+            );
+        }
+        for (k, v) in &r.best {
+            println!("  {k:<28} {}", output::fmt_num(*v, 5));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn json(res: &[optimize::SpeedResult], several: bool) -> serde_json::Value {
+    use serde_json::{json, Map, Value};
+    let one = |r: &optimize::SpeedResult| -> Value {
+        let best: Map<String, Value> = r.best.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
+        json!({
+            "baseline_objective": r.baseline_objective,
+            "best_objective": r.best_objective,
+            "best": best,
+            "best_peak_susp_defl_m": r.best_peak_susp_defl_m,
+            "best_dyn_tire_ratio": r.best_dyn_tire_ratio,
+            "evaluations": r.evaluations,
+            "failed_evaluations": r.failed_evaluations,
+        })
+    };
+    let mut top = Map::new();
+    for r in res {
+        let speed = format!("{}", r.speed_kmh);
+        if several {
+            let entry = top
+                .entry(r.case.clone())
+                .or_insert_with(|| Value::Object(Map::new()));
+            if let Value::Object(m) = entry {
+                m.insert(speed, one(r));
+            }
+        } else {
+            top.insert(speed, one(r));
+        }
+    }
+    top.into()
+}

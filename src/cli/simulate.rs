@@ -1,0 +1,81 @@
+//! `wishbone simulate`: every case of a scene; a metrics table or JSON, CSV, PNG, rerun.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::simulate;
+use wishbone::model::scene::Scene;
+use wishbone::output::{self, rerun_sink::VISUAL_DT};
+use wishbone::{Error, Result};
+
+use super::{SetArgs, ViewArgs};
+
+/// Run every case of a scene; print a metrics table (or JSON).
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --plot out.png\n  wishbone simulate scenes/default.toml --set model.damper_ns_per_m=2500 --json"
+)]
+pub struct Args {
+    /// Scene file (TOML).
+    scene: PathBuf,
+    /// Write all signals of all cases as a tidy CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Write a PNG plot of the main signals.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Signals to plot (comma separated); default: the main ones.
+    #[arg(long, value_delimiter = ',')]
+    signals: Vec<String>,
+    /// Print metrics per case as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    set: SetArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let sc = Scene::load(&a.scene, &a.set.sets)?;
+    simulate::validate(&sc)?;
+    let csv = a.csv.or(sc.output.csv.clone());
+    let plot = a.plot.or(sc.output.plot.clone());
+    super::check_outputs(csv.iter().chain(plot.iter()))?;
+    let (sink, sink_err) = a.view.open()?;
+    let results = simulate::run_scene_with_frames(&sc, sink.as_ref().map(|_| VISUAL_DT))?;
+    if let Some(s) = &sink {
+        s.scene(&sc, "", &results)?;
+    }
+    drop(sink);
+    let recs: Vec<&wishbone::record::Record> = results.iter().map(|r| &r.record).collect();
+    if let Some(p) = &csv {
+        output::csv::write(p, &recs)?;
+    }
+    if let Some(p) = &plot {
+        let sigs = output::plot::choose_signals(&recs, &a.signals);
+        if sigs.is_empty() && !a.signals.is_empty() {
+            return Err(Error::usage(format!(
+                "--signals: none of {} is a signal of this scene",
+                a.signals.join(", ")
+            )));
+        }
+        output::plot::time_series(p, &sc.name, &recs, &sigs)?;
+    }
+    if a.json {
+        super::print_json(&output::json::cases(&results));
+    } else {
+        println!(
+            "{}  ({} cases, {})",
+            sc.name,
+            results.len(),
+            results[0].record.model
+        );
+        let cases: Vec<(String, &std::collections::BTreeMap<String, Option<f64>>)> = results
+            .iter()
+            .map(|r| (r.record.case.clone(), &r.metrics))
+            .collect();
+        print!("{}", output::table::from_cases(&cases));
+    }
+    super::finish(sink_err)
+}

@@ -1,0 +1,55 @@
+//! `wishbone test`: the scripted expectations of scenes.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::expect;
+use wishbone::output::rerun_sink::VISUAL_DT;
+use wishbone::Result;
+
+use super::ViewArgs;
+
+/// Run the expectations of scenes (files or folders of .toml).
+///
+/// One PASS/FAIL line per expectation and case, then `N passed, M failed`; exit 1 if any
+/// failed, 2 on bad input.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  wishbone test scenes\n  wishbone test scenes/seed002_wishbone_bump.toml my_scenes/"
+)]
+pub struct Args {
+    /// Scene files or folders (default: scenes).
+    paths: Vec<PathBuf>,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let (sink, sink_err) = a.view.open()?;
+    let paths = if a.paths.is_empty() {
+        vec![PathBuf::from("scenes")]
+    } else {
+        a.paths
+    };
+    let files = expect::scene_files(&paths)?;
+    let visual_dt = sink.as_ref().map(|_| VISUAL_DT);
+    let outcomes = expect::run_suite(&files, visual_dt, |sc, results, outcomes| {
+        if let Some(s) = &sink {
+            s.scene(sc, &format!("{}/", sc.name), results)?;
+        }
+        for o in outcomes {
+            println!("{}", o.line());
+        }
+        Ok(())
+    })?;
+    let passed = outcomes.iter().filter(|o| o.passed).count();
+    let failed = outcomes.len() - passed;
+    println!("{passed} passed, {failed} failed");
+    drop(sink);
+    super::finish(sink_err)?;
+    Ok(if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}

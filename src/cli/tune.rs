@@ -1,0 +1,96 @@
+//! `wishbone tune`: PID gains by Nelder–Mead within deflection and force limits.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::{simulate, tune};
+use wishbone::model::scene::Scene;
+use wishbone::output;
+use wishbone::Result;
+
+use super::SetArgs;
+
+/// Tune a case's PID gains to minimise body acceleration within limits; print before and after.
+///
+/// The deflection limit holds at every corner of a half or full car; a model that reports no
+/// suspension deflection is refused.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  wishbone tune scenes/seed002_wishbone_bump.toml --case active --max-force 500 --max-defl 0.1"
+)]
+pub struct Args {
+    /// Scene file (TOML).
+    scene: PathBuf,
+    /// Case to tune (default: the first with a controller, else the first).
+    #[arg(long)]
+    case: Option<String>,
+    /// rms_body_az_mps2 or wk_rms_body_az_mps2.
+    #[arg(long, default_value = "rms_body_az_mps2")]
+    objective: String,
+    /// Largest suspension deflection allowed at any corner, m.
+    #[arg(long, default_value_t = 0.1)]
+    max_defl: f64,
+    /// Actuator force limit, N.
+    #[arg(long, default_value_t = 1000.0)]
+    max_force: f64,
+    /// Nelder–Mead iterations.
+    #[arg(long, default_value_t = 60)]
+    iterations: u64,
+    /// Tune a multibody case on its equivalent 2-DOF (fast), then verify on the multibody.
+    #[arg(long)]
+    on_equivalent: bool,
+    /// Print passive, before and after as JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    set: SetArgs,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let sc = Scene::load(&a.scene, &a.set.sets)?;
+    simulate::validate(&sc)?;
+    let goal = tune::Goal {
+        objective: a.objective,
+        max_defl_m: a.max_defl,
+        max_force_n: a.max_force,
+        max_iters: a.iterations,
+        on_equivalent: a.on_equivalent,
+    };
+    let r = tune::run_scene(&sc, a.case.as_deref(), &goal)?;
+    if a.json {
+        super::print_json(&serde_json::to_value(&r).unwrap_or_default());
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{}: case '{}', minimising {} with |F| <= {} N and deflection <= {} m",
+        sc.name, r.case, goal.objective, goal.max_force_n, goal.max_defl_m
+    );
+    let (p, b, t) = (r.passive.as_ref(), &r.before, &r.after);
+    let row = |k: &str, f: fn(&tune::Outcome) -> f64, passive: Option<f64>| {
+        (
+            k.to_string(),
+            vec![passive.or(p.map(f)), Some(f(b)), Some(f(t))],
+        )
+    };
+    let zero = p.map(|_| 0.0);
+    let rows = vec![
+        row("kp", |o| o.kp, zero),
+        row("ki", |o| o.ki, zero),
+        row("kd", |o| o.kd, zero),
+        row(&goal.objective, |o| o.objective, None),
+        row("peak_susp_defl_m", |o| o.peak_susp_defl_m, None),
+        row("peak_actuator_force_n", |o| o.peak_actuator_force_n, None),
+    ];
+    print!(
+        "{}",
+        output::table::render(&["passive".into(), "before".into(), "tuned".into()], &rows)
+    );
+    if let Some(p) = p {
+        println!(
+            "tuned / passive {}: {:.3}",
+            goal.objective,
+            t.objective / p.objective
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

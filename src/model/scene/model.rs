@@ -1,0 +1,253 @@
+//! The `[model]` of a scene: model types, the one preset table, and the resolution of a
+//! lumped parameter set or a multibody URDF with its overrides.
+
+use super::*;
+
+/// The model of a case, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelSpec {
+    QuarterCar(QuarterCar),
+    /// Seed 003's 2-DOF half car.
+    HalfCar(HalfCar),
+    /// The 4-DOF half car with axle masses.
+    HalfCar4(HalfCar),
+    FullCar(FullCar),
+    /// The rapier multibody of a URDF, with the mechanism loaded and overrides applied.
+    Multibody(Box<MultibodySpec>),
+}
+
+/// A multibody model: its parameters and the validated mechanism.
+#[derive(Debug, Clone)]
+pub struct MultibodySpec {
+    pub params: crate::model::params::Multibody,
+    pub urdf_path: PathBuf,
+    pub mechanism: std::sync::Arc<crate::model::mechanism::Mechanism>,
+}
+
+impl PartialEq for MultibodySpec {
+    fn eq(&self, o: &Self) -> bool {
+        self.params == o.params && self.urdf_path == o.urdf_path
+    }
+}
+
+impl ModelSpec {
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            ModelSpec::QuarterCar(_) => "quarter_car",
+            ModelSpec::HalfCar(_) => "half_car",
+            ModelSpec::HalfCar4(_) => "half_car_4dof",
+            ModelSpec::FullCar(_) => "full_car",
+            ModelSpec::Multibody(_) => "multibody",
+        }
+    }
+}
+
+/// Model types a scene can name.
+pub const MODEL_TYPES: [&str; 5] = [
+    "multibody",
+    "quarter_car",
+    "half_car",
+    "half_car_4dof",
+    "full_car",
+];
+
+/// A preset's parameters as a scene's `[model]` keys.
+pub(super) fn preset_keys<T: serde::Serialize>(p: T) -> toml::Table {
+    match toml::Value::try_from(p) {
+        Ok(toml::Value::Table(t)) => t,
+        _ => toml::Table::new(),
+    }
+}
+
+/// A named parameter set of a lumped model type.
+pub struct Preset {
+    /// The model type it is for.
+    pub model: &'static str,
+    pub name: &'static str,
+    /// Its parameters as `[model]` keys.
+    pub params: fn() -> toml::Table,
+}
+
+const fn preset(model: &'static str, name: &'static str, params: fn() -> toml::Table) -> Preset {
+    Preset {
+        model,
+        name,
+        params,
+    }
+}
+
+/// The one table of presets: a preset is valid for a model type exactly when it is listed.
+pub const PRESETS: [Preset; 6] = [
+    preset("quarter_car", "seed001", || {
+        preset_keys(QuarterCar::seed001())
+    }),
+    preset("quarter_car", "seed002", || {
+        preset_keys(QuarterCar::seed002())
+    }),
+    preset("quarter_car", "passenger", || {
+        preset_keys(QuarterCar::passenger())
+    }),
+    preset("half_car", "seed003", || preset_keys(HalfCar::seed003())),
+    preset("half_car_4dof", "seed003", || {
+        preset_keys(HalfCar::seed003())
+    }),
+    preset("full_car", "ikenaga2000", || {
+        preset_keys(FullCar::ikenaga2000())
+    }),
+];
+
+pub(super) fn resolve_model(
+    src: &Source,
+    scene: &toml::Table,
+    locate: &dyn Fn(Vec<Seg>) -> Vec<Seg>,
+) -> Result<ModelSpec> {
+    let at = |k: &str| locate(vec![key("model"), key(k)]);
+    let table = match scene.get("model") {
+        Some(toml::Value::Table(t)) => t.clone(),
+        Some(_) => return Err(src.error(&[key("model")], "must be a table ([model])")),
+        None => return Err(src.error(&[], "the scene has no [model] table")),
+    };
+    let types = MODEL_TYPES;
+    let ty = match table.get("type") {
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(_) => return Err(src.error(&at("type"), "must be a string")),
+        None => {
+            return Err(src.error(
+                &[key("model")],
+                format!("needs a type: one of {}", types.join(", ")),
+            ))
+        }
+    };
+    if !types.contains(&ty.as_str()) {
+        return Err(src.error(
+            &at("type"),
+            format!("unknown model '{ty}'; expected one of {}", types.join(", ")),
+        ));
+    }
+    let presets: Vec<&Preset> = PRESETS.iter().filter(|p| p.model == ty).collect();
+    if ty == "multibody" {
+        return resolve_multibody(src, &table, locate);
+    }
+    let mut params = toml::Table::new();
+    if let Some(p) = table.get("preset") {
+        let name = p
+            .as_str()
+            .ok_or_else(|| src.error(&at("preset"), "must be a string"))?;
+        let Some(p) = presets.iter().find(|p| p.name == name) else {
+            let names: Vec<&str> = presets.iter().map(|p| p.name).collect();
+            return Err(src.error(
+                &at("preset"),
+                format!(
+                    "unknown preset '{name}' for {ty}; expected one of {}",
+                    names.join(", ")
+                ),
+            ));
+        };
+        params = (p.params)();
+    }
+    for (k, v) in &table {
+        if k == "type" || k == "preset" {
+            continue;
+        }
+        if !(v.is_float() || v.is_integer()) {
+            return Err(src.error(&at(k), format!("expected a number, found {}", v.type_str())));
+        }
+        params.insert(k.clone(), v.clone());
+    }
+    let v = toml::Value::Table(params);
+    let loc_err = |(k, m): (String, String)| src.error(&at(&k), m);
+    let typed_at = |v: toml::Value| -> Result<toml::Value> { Ok(v) };
+    let v = typed_at(v)?;
+    Ok(match ty.as_str() {
+        "quarter_car" => {
+            let p: QuarterCar = typed(src, &[key("model")], v)?;
+            p.validate().map_err(loc_err)?;
+            ModelSpec::QuarterCar(p)
+        }
+        "half_car" | "half_car_4dof" => {
+            let p: HalfCar = typed(src, &[key("model")], v)?;
+            let four = ty == "half_car_4dof";
+            p.validate(four).map_err(loc_err)?;
+            if four {
+                ModelSpec::HalfCar4(p)
+            } else {
+                ModelSpec::HalfCar(p)
+            }
+        }
+        _ => {
+            let p: FullCar = typed(src, &[key("model")], v)?;
+            p.validate().map_err(loc_err)?;
+            ModelSpec::FullCar(p)
+        }
+    })
+}
+
+pub(super) fn resolve_multibody(
+    src: &Source,
+    table: &toml::Table,
+    locate: &dyn Fn(Vec<Seg>) -> Vec<Seg>,
+) -> Result<ModelSpec> {
+    use crate::model::mechanism::Rate;
+    let at = |k: &str| locate(vec![key("model"), key(k)]);
+    let mut t = table.clone();
+    t.remove("type");
+    if t.contains_key("preset") {
+        return Err(src.error(
+            &at("preset"),
+            "the multibody takes its parameters from its URDF: no preset",
+        ));
+    }
+    let p: crate::model::params::Multibody = typed(src, &[key("model")], toml::Value::Table(t))?;
+    p.validate().map_err(|(k, m)| src.error(&at(&k), m))?;
+    let base = src.path.parent().unwrap_or(Path::new("."));
+    let urdf_path = base.join(&p.urdf);
+    if let Err(e) = std::fs::metadata(&urdf_path) {
+        return Err(src.error(
+            &at("urdf"),
+            format!("cannot read {}: {e}", urdf_path.display()),
+        ));
+    }
+    let mut mech = crate::model::urdf::load(&urdf_path)?;
+    if let Some(co) = mech.coilover.as_mut() {
+        if p.wheel_rate_n_per_m.is_some() || p.wheel_damping_ns_per_m.is_some() {
+            // Overrides are wheel rates; keep the URDF's other value as a wheel rate too.
+            let (k0, c0) = match co.rate {
+                Rate::AtWheel { stiffness, damping } => (stiffness, damping),
+                Rate::AtSpring { .. } => (f64::NAN, f64::NAN),
+            };
+            let k = p.wheel_rate_n_per_m.unwrap_or(k0);
+            let c = p.wheel_damping_ns_per_m.unwrap_or(c0);
+            if !(k.is_finite() && c.is_finite()) {
+                return Err(src.error(&at("wheel_rate_n_per_m"), "the URDF gives its coilover at the spring: override both wheel_rate_n_per_m and wheel_damping_ns_per_m"));
+            }
+            co.rate = Rate::AtWheel {
+                stiffness: k,
+                damping: c,
+            };
+        }
+    }
+    if let Some(tire) = mech.tire.as_mut() {
+        if let Some(k) = p.tire_n_per_m {
+            tire.stiffness = k;
+        }
+        if let Some(c) = p.tire_damping_ns_per_m {
+            tire.damping = c;
+        }
+    }
+    if let Some(m) = p.chassis_mass_kg {
+        let chassis = mech.rig_chassis().ok_or_else(|| {
+            src.error(
+                &at("chassis_mass_kg"),
+                "the URDF has no chassis on a prismatic rig joint",
+            )
+        })?;
+        let l = &mut mech.links[chassis];
+        l.inertia *= m / l.mass;
+        l.mass = m;
+    }
+    Ok(ModelSpec::Multibody(Box::new(MultibodySpec {
+        params: p,
+        urdf_path,
+        mechanism: std::sync::Arc::new(mech),
+    })))
+}
