@@ -72,9 +72,26 @@ fn bad_input_to_test_is_exit_2() {
 fn shipped_scenes_pass_their_expectations() {
     let (code, out, err) = wishbone(&["test", "scenes"], &root());
     assert_eq!(code, 0, "{out}{err}");
+    // Every [[expect]] of every shipped scene, once per case it names (all cases when it
+    // names none), counted from the files themselves.
+    let mut expected = 0;
+    for e in std::fs::read_dir(root().join("scenes")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let t: toml::Table = std::fs::read_to_string(&p).unwrap().parse().unwrap();
+        let cases = t.get("case").and_then(|c| c.as_array()).map_or(1, |c| c.len());
+        for x in t.get("expect").and_then(|c| c.as_array()).into_iter().flatten() {
+            expected += if x.get("case").is_some() { 1 } else { cases };
+        }
+    }
     let last = out.lines().last().unwrap();
-    let passed: usize = last.split(' ').next().unwrap().parse().unwrap();
-    assert!(passed >= 9 && last.ends_with(" 0 failed"), "{last}");
+    assert_eq!(last, format!("{expected} passed, 0 failed"), "{out}");
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("PASS ")).count(),
+        expected
+    );
 }
 
 #[test]

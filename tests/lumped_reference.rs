@@ -46,6 +46,56 @@ fn half_car_bump_matches_scipy() {
     let e = max_error(&r.record, &h, &rows, "pitch_rad", &[]);
     eprintln!("half car pitch_rad: max error {e:e}");
     assert!(e < 1e-6, "pitch_rad: {e:e} rad");
+    for (sig, unit) in [("body_vz_mps", "m/s"), ("pitch_rate_radps", "rad/s")] {
+        let e = max_error(&r.record, &h, &rows, sig, &[]);
+        eprintln!("half car {sig}: max error {e:e}");
+        assert!(e < 1e-5, "{sig}: {e:e} {unit}");
+    }
+}
+
+#[test]
+fn half_car_4dof_matches_scipy() {
+    let r = run_case("scenes/seed003_halfcar_4dof.toml", "mass_1200kg", &[]);
+    let (h, rows) = fixture("halfcar4_bump.csv");
+    for (sig, bound) in [
+        ("body_z_m", 1e-6),
+        ("pitch_rad", 1e-6),
+        ("front_wheel_z_m", 1e-6),
+        ("rear_wheel_z_m", 1e-6),
+        ("body_vz_mps", 1e-5),
+        ("pitch_rate_radps", 1e-5),
+    ] {
+        let e = max_error(&r.record, &h, &rows, sig, &[]);
+        eprintln!("4-DOF half car {sig}: max error {e:e}");
+        assert!(e < bound, "{sig}: {e:e}");
+    }
+}
+
+#[test]
+fn full_car_with_tyre_damping_antiroll_bars_and_skyhook_matches_scipy() {
+    let r = run_case("tests/scenes/ref_fullcar_arb_skyhook.toml", "skyhook", &[]);
+    let (h, rows) = fixture("fullcar_arb_skyhook.csv");
+    for (sig, bound) in [
+        ("body_z_m", 1e-6),
+        ("pitch_rad", 1e-6),
+        ("roll_rad", 1e-6),
+        ("fl_wheel_z_m", 1e-6),
+        ("fr_wheel_z_m", 1e-6),
+        ("rl_wheel_z_m", 1e-6),
+        ("rr_wheel_z_m", 1e-6),
+        ("body_vz_mps", 1e-5),
+        ("pitch_rate_radps", 1e-5),
+        ("roll_rate_radps", 1e-5),
+        // 1500 N·s/m × 1e-5 m/s.
+        ("fl_actuator_force_n", 2e-2),
+    ] {
+        let e = max_error(&r.record, &h, &rows, sig, &[]);
+        eprintln!("7-DOF with ARB and skyhook {sig}: max error {e:e}");
+        assert!(e < bound, "{sig}: {e:e}");
+    }
+    // The case exercises what it says: the bars and the actuators carry load.
+    let roll = r.record.get("roll_rad").unwrap();
+    assert!(roll.iter().fold(0.0f64, |m, v| m.max(v.abs())) > 1e-3);
 }
 
 #[test]

@@ -138,9 +138,12 @@ fn kinematics_match_the_newton_solver() {
         lo < -0.08 && hi > 0.08,
         "the sweep must cover ±80 mm: {lo} to {hi}"
     );
-    assert!(worst_pos < 1e-4, "wheel centre {worst_pos} m");
+    // Measured 3.1e-7 m and 5–8e-5°, at the loop-closure gap (~3e-7 m) and the Newton
+    // solver's tolerance; the bounds leave a factor of ~3 for platform noise, so a real
+    // kinematic regression (a hardpoint off by a millimetre is 1e-3 m) fails.
+    assert!(worst_pos < 1e-6, "wheel centre {worst_pos} m");
     assert!(
-        worst_cam < 0.01 && worst_toe < 0.01 && worst_cas < 0.01,
+        worst_cam < 2.5e-4 && worst_toe < 2.5e-4 && worst_cas < 2.5e-4,
         "{worst_cam} {worst_toe} {worst_cas}"
     );
 }

@@ -45,16 +45,21 @@ fn body_acc_variance(c: f64) -> f64 {
 
 #[test]
 fn ga_finds_the_damping_that_minimises_body_acceleration_variance() {
-    // Fine grid, 1 N·s/m steps.
-    let (mut c_best, mut v_best) = (0.0, f64::INFINITY);
-    let mut c = 50.0;
-    while c <= 5000.0 {
-        let v = body_acc_variance(c);
-        if v < v_best {
-            (c_best, v_best) = (c, v);
+    // Grid of 1 N·s/m steps, then 0.01 N·s/m steps around its best: the optimum to 1e-5.
+    let grid = |from: f64, to: f64, step: f64| {
+        let (mut c_best, mut v_best) = (from, f64::INFINITY);
+        let n = ((to - from) / step).round() as usize;
+        for i in 0..=n {
+            let c = from + i as f64 * step;
+            let v = body_acc_variance(c);
+            if v < v_best {
+                (c_best, v_best) = (c, v);
+            }
         }
-        c += 1.0;
-    }
+        (c_best, v_best)
+    };
+    let (coarse, _) = grid(50.0, 5000.0, 1.0);
+    let (c_best, v_best) = grid(coarse - 2.0, coarse + 2.0, 0.01);
     let p = ga::Params {
         population: 30,
         generations: 40,
@@ -72,8 +77,9 @@ fn ga_finds_the_damping_that_minimises_body_acceleration_variance() {
         out.best[0], out.cost
     );
     assert!(c_best > 60.0 && c_best < 4990.0, "an interior optimum");
+    // The README claims 0.1 %.
     assert!(
-        (out.best[0] / c_best - 1.0).abs() < 0.02,
+        (out.best[0] / c_best - 1.0).abs() < 1e-3,
         "GA {} vs grid {c_best}",
         out.best[0]
     );

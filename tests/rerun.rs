@@ -251,3 +251,79 @@ fn ctrl_c_closes_the_recording() {
     assert!(err.contains("interrupted at t ="), "{err}");
     verify(tool, &dir.path().join("long.rrd"));
 }
+
+/// The corner of urdf/ with every link renamed (lca, uca, knuckle, hub …) and moved 1.5 m
+/// forward: the chassis and the wheel are found by the structure (the rig's slide, the tyre's
+/// link), so compare's 2-DOF ghost stands beside this corner's own chassis and wheel.
+#[test]
+fn compare_ghost_stands_beside_a_renamed_corner() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = std::fs::read_to_string(root().join("urdf/quarter_car_double_wishbone.urdf"))
+        .unwrap();
+    for (a, b) in [
+        ("chassis", "body_shell"),
+        ("lower_arm", "lca"),
+        ("upper_arm", "uca"),
+        ("upright", "knuckle"),
+        ("wheel", "hub"),
+        ("tie_rod", "track_rod"),
+    ] {
+        text = text.replace(&format!("\"{a}\""), &format!("\"{b}\""));
+    }
+    assert!(!text.contains("\"chassis\""));
+    // Move the corner forward: the rig's origin and every world-frame point of the extension.
+    let dx = 1.5;
+    text = text.replace("<origin xyz=\"0 0.3 0.55\"/>", "<origin xyz=\"1.5 0.3 0.55\"/>");
+    let ext = text.find("<wb:ball joint=").unwrap();
+    let (head, tail) = text.split_at(ext);
+    let mut moved = String::new();
+    let mut rest = tail;
+    while let Some(i) = rest.find("xyz") {
+        let q = i + rest[i..].find('"').unwrap() + 1;
+        let e = q + rest[q..].find('"').unwrap();
+        let v: Vec<f64> = rest[q..e]
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        moved.push_str(&rest[..q]);
+        moved.push_str(&format!("{} {} {}", v[0] + dx, v[1], v[2]));
+        rest = &rest[e..];
+    }
+    moved.push_str(rest);
+    let text = format!("{head}{moved}");
+    std::fs::write(dir.path().join("renamed.urdf"), &text).unwrap();
+    std::fs::write(
+        dir.path().join("r.toml"),
+        "[model]\ntype = \"multibody\"\nurdf = \"renamed.urdf\"\n[sim]\nduration_s = 0.1\ndt_s = 0.001\n[road]\ntype = \"flat\"\n[[case]]\nname = \"renamed\"\n",
+    )
+    .unwrap();
+    let (code, _, err) = wishbone(&["compare", "r.toml", "--rrd", "r.rrd"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    verify(tool, &dir.path().join("r.rrd"));
+    let out = Command::new(tool)
+        .args(["rrd", "print", "-vvv", dir.path().join("r.rrd").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    // The first centre logged for an entity, at t = 0 (the design position).
+    let first_centre = |entity: &str| -> [f64; 3] {
+        let at = text
+            .find(&format!(" - {entity} - "))
+            .unwrap_or_else(|| panic!("{entity} not in the recording"));
+        let row = &text[at..][text[at..].find("P0D").unwrap()..];
+        let a = row.find("[[").unwrap() + 2;
+        let b = row.find("]]").unwrap();
+        let v: Vec<f64> = row[a..b]
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect();
+        [v[0], v[1], v[2]]
+    };
+    // The ghost stands 0.6 m outboard (+y) of the chassis and of the wheel centre.
+    let near = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5);
+    let body = first_centre("/world/renamed/ghost_2dof/body");
+    let wheel = first_centre("/world/renamed/ghost_2dof/wheel");
+    assert!(near(body, [dx, 0.3 + 0.6, 0.55]), "body ghost at {body:?}");
+    assert!(near(wheel, [dx, 0.75 + 0.6, 0.30]), "wheel ghost at {wheel:?}");
+}

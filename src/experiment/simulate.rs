@@ -278,6 +278,14 @@ pub fn run_with_frames(
 }
 
 fn diverged(case: &Case, t: f64, what: String, _plant: &dyn Plant) -> Error {
+    // A guard that knows its cause says it.
+    if what.contains("likely cause") {
+        return Error::Diverged {
+            case: case.name.clone(),
+            time_s: t,
+            cause: what,
+        };
+    }
     // The passive plant passed its step-size check, so an active case that diverges has an
     // unstable closed loop.
     let cause = if case.controller != crate::control::ControllerSpec::Passive {

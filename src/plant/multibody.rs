@@ -795,7 +795,8 @@ impl Plant for MultibodyPlant {
         let gap = self.loop_error();
         if gap > LOOP_GAP_LIMIT_M {
             return Some(format!(
-                "a loop closure opened by {gap:.3e} m (limit {LOOP_GAP_LIMIT_M:e} m)"
+                "a loop closure opened by {gap:.3e} m (limit {LOOP_GAP_LIMIT_M:e} m; likely \
+                 cause: the linkage near a locked or singular position, or dt too large)"
             ));
         }
         for &(i, lo, hi) in &self.limited {
@@ -808,7 +809,8 @@ impl Plant for MultibodyPlant {
                     "rad"
                 };
                 return Some(format!(
-                    "joint '{}' at {q:.4} {unit}, beyond its URDF limits [{lo}, {hi}] {unit}",
+                    "joint '{}' at {q:.4} {unit}, beyond its URDF limits [{lo}, {hi}] {unit} \
+                     (likely cause: a road input larger than the corner's travel)",
                     j.name
                 ));
             }
@@ -820,7 +822,8 @@ impl Plant for MultibodyPlant {
             if sink > t.radius {
                 return Some(format!(
                     "the wheel is {sink:.3} m below the road surface, more than the tyre radius \
-                     {} m: it fell through the road",
+                     {} m: it fell through the road (likely cause: a road step higher than the \
+                     tyre can deflect, or a tyre too soft for its load)",
                     t.radius
                 ));
             }

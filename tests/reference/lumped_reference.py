@@ -244,12 +244,12 @@ def full_car_arb_skyhook():
     n = int(round(T / dt))
     rows = []
     every = 10
+    fa = [0.0] * 4  # the force held over the step that just ended (none before t = 0)
     for k in range(n + 1):
         t = k * dt
         if k % every == 0:
             d = x[:7] - q
-            fa_now = [-csky * corner(x, i)[1] for i in range(4)]
-            rows.append([t, d[0], x[7], d[1], x[8], d[2], x[9], d[3], d[4], d[5], d[6], fa_now[0]])
+            rows.append([t, d[0], x[7], d[1], x[8], d[2], x[9], d[3], d[4], d[5], d[6], fa[0]])
         if k == n:
             break
         fa = [-csky * corner(x, i)[1] for i in range(4)]

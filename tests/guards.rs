@@ -1,0 +1,490 @@
+//! No silent wrong answers: each failure found in review reproduced, now refused or right.
+//! Runs that leave what the model can represent stop with the time and a cause (exit 1);
+//! options a model cannot honour are refused (exit 2); partial results are named.
+
+mod common;
+use common::*;
+
+use std::path::Path;
+
+fn write(dir: &Path, name: &str, text: &str) {
+    std::fs::write(dir.join(name), text).unwrap();
+}
+
+fn urdf() -> String {
+    root()
+        .join("urdf/quarter_car_double_wishbone.urdf")
+        .display()
+        .to_string()
+}
+
+/// Ten minutes of driving on an ISO class C surface at 80 km/h (the review's run fell
+/// through the road at 120.5 s): the wheel stays on the road, the body near its ride height.
+#[test]
+fn ten_minutes_on_a_surface_road_stay_on_the_road() {
+    let r = run_case(
+        "scenes/multibody_iso_c_80.toml",
+        "passive",
+        &["sim.duration_s=600", "sim.output_dt_s=0.01"],
+    );
+    let t = &r.record.time;
+    assert!((t[t.len() - 1] - 600.0).abs() < 1e-9, "ran to the end");
+    let peak = |s: &str| {
+        r.record
+            .get(s)
+            .unwrap()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    let defl = peak("susp_defl_m");
+    // The body follows the road's long waves: hold it to the road under it.
+    let bz = r
+        .record
+        .get("body_z_m")
+        .unwrap()
+        .iter()
+        .zip(r.record.get("road_z_m").unwrap())
+        .fold(0.0f64, |m, (b, z)| m.max((b - z).abs()));
+    let tire = r.record.get("tire_force_n").unwrap();
+    // The tyre carries the corner all the way: its mean is the static load (3.3 kN here)
+    // in every minute, which it is not once the wheel has left the road.
+    for minute in tire.chunks_exact(6000) {
+        let mean = minute.iter().sum::<f64>() / minute.len() as f64;
+        assert!(
+            (mean / tire[0] - 1.0).abs() < 0.02,
+            "mean tyre force {mean} N, static {} N",
+            tire[0]
+        );
+    }
+    eprintln!("600 s on ISO C at 80 km/h: peak |body_z − road_z| {bz:.4} m, |defl| {defl:.4} m");
+    // Measured 0.05 m and 0.047 m; a wheel through the road falls metres.
+    assert!(bz < 0.1 && defl < 0.08, "{bz} {defl}");
+}
+
+/// A sampled road shorter than the run is refused before anything runs, naming the case.
+#[test]
+fn a_profile_shorter_than_the_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "p.csv", "time_s,road_z_m\n0,0\n1,0.01\n2,0.0\n");
+    write(
+        dir.path(),
+        "s.toml",
+        "[model]\ntype = \"quarter_car\"\npreset = \"seed001\"\n[sim]\nduration_s = 5.0\ndt_s = 0.001\n[road]\ntype = \"csv\"\nfile = \"p.csv\"\n",
+    );
+    let (code, _, err) = wishbone(&["simulate", "s.toml"], dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("s.toml") && err.contains("road") && err.contains("ends at t = 2.000 s"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // Within its range the same profile runs.
+    let (code, _, err) = wishbone(
+        &["simulate", "s.toml", "--set", "sim.duration_s=2"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+}
+
+/// Travel beyond the URDF's joint limits stops the run with the joint, the time and a cause.
+#[test]
+fn travel_beyond_the_joint_limits_stops_the_run() {
+    let (code, _, err) = wishbone(
+        &[
+            "simulate",
+            "scenes/multibody_step_10cm.toml",
+            "--set",
+            "road.height_m=0.3",
+            "--set",
+            "road.rise_s=0.1",
+        ],
+        &root(),
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("diverged at t = 0.5")
+            && err.contains("beyond its URDF limits [-0.6, 0.6] rad")
+            && err.contains("likely cause"),
+        "{err}"
+    );
+}
+
+/// An instantaneous post step higher than the tyre can deflect: the wheel would be under the
+/// road, so the run stops at the step.
+#[test]
+fn a_wheel_under_the_road_stops_the_run() {
+    let (code, _, err) = wishbone(
+        &[
+            "simulate",
+            "scenes/multibody_step_10cm.toml",
+            "--set",
+            "road.height_m=0.4",
+        ],
+        &root(),
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("t = 0.500000 s") && err.contains("below the road surface"),
+        "{err}"
+    );
+}
+
+/// `tune --max-defl` on a half car holds both corners to the limit (it was NaN, then 0).
+#[test]
+fn tune_holds_every_corner_of_a_half_car() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = std::fs::read_to_string(root().join("scenes/seed003_halfcar_4dof.toml"))
+        .unwrap()
+        .replace(
+            "name = \"mass_1200kg\"",
+            "name = \"active\"\ncontroller = { type = \"pid\", kp = 50.0, ki = 2000.0, kd = 0.0, derivative_filter_s = 0.01 }",
+        )
+        .replace("duration_s = 6.0", "duration_s = 2.0");
+    write(dir.path(), "h.toml", &scene);
+    let (code, out, err) = wishbone(
+        &[
+            "tune",
+            "h.toml",
+            "--max-defl",
+            "0.02",
+            "--max-force",
+            "2000",
+            "--iterations",
+            "15",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The reported deflection is the larger of the two corners', from the run itself:
+    // simulate the tuned gains and read both corners from the CSV.
+    let after = &v["after"];
+    let defl = after["peak_susp_defl_m"]
+        .as_f64()
+        .expect("a number, not NaN");
+    let pid = format!(
+        "controller = {{ type = \"pid\", kp = {}, ki = {}, kd = {}, derivative_filter_s = 0.01, limit_n = 2000.0 }}",
+        after["kp"], after["ki"], after["kd"]
+    );
+    let check = scene.replace(
+        "controller = { type = \"pid\", kp = 50.0, ki = 2000.0, kd = 0.0, derivative_filter_s = 0.01 }",
+        &pid,
+    );
+    write(dir.path(), "c.toml", &check);
+    let (code, _, err) = wishbone(&["simulate", "c.toml", "--csv", "c.csv"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    let mut r = csv::Reader::from_path(dir.path().join("c.csv")).unwrap();
+    let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    let cols: Vec<usize> = ["front_susp_defl_m", "rear_susp_defl_m"]
+        .iter()
+        .map(|c| head.iter().position(|h| h == c).unwrap())
+        .collect();
+    let mut peak = 0.0f64;
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        for &c in &cols {
+            peak = peak.max(rec[c].parse::<f64>().unwrap().abs());
+        }
+    }
+    eprintln!("tuned half car: reported {defl} m, both corners' peak {peak} m");
+    assert!((defl - peak).abs() < 1e-9, "{defl} vs {peak}");
+}
+
+const OPT2: &str = r#"
+[model]
+type = "quarter_car"
+preset = "passenger"
+[sim]
+duration_s = 2.0
+dt_s = 0.001
+integrator = "zoh"
+[road]
+type = "iso8608"
+class = "C"
+speed_kmh = 60.0
+seed = 2
+[[case]]
+name = "light"
+set = { "model.sprung_mass_kg" = 250.0 }
+[[case]]
+name = "heavy"
+set = { "model.sprung_mass_kg" = 450.0 }
+[optimize]
+speeds_kmh = [60.0]
+objective = "rms_body_az_mps2"
+[optimize.bounds]
+"model.damper_ns_per_m" = [200.0, 6000.0]
+"#;
+
+/// `optimize` works on every case (it optimised the first only), or on the one named.
+#[test]
+fn optimize_covers_every_case_or_the_one_named() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "o.toml", OPT2);
+    let args = [
+        "optimize",
+        "o.toml",
+        "--population",
+        "8",
+        "--generations",
+        "4",
+        "--json",
+    ];
+    let (code, out, err) = wishbone(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let best = |c: &str| {
+        v[c]["60"]["best"]["model.damper_ns_per_m"]
+            .as_f64()
+            .unwrap()
+    };
+    let base = |c: &str| v[c]["60"]["baseline_objective"].as_f64().unwrap();
+    // Each case is its own problem: the heavier body has its own baseline and optimum.
+    assert!(base("light") != base("heavy"), "{v}");
+    assert!(best("light") != best("heavy"), "{v}");
+    assert_eq!(v["light"]["60"]["failed_evaluations"].as_u64(), Some(0));
+    let (code, out, err) = wishbone(&[&args[..], &["--case", "heavy"]].concat(), dir.path());
+    assert_eq!(code, 0, "{err}");
+    let one: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(one["60"]["best"], v["heavy"]["60"]["best"]);
+    let (code, _, err) = wishbone(&[&args[..], &["--case", "nope"]].concat(), dir.path());
+    assert_eq!(code, 2);
+    assert!(err.contains("--case nope: no such case"), "{err}");
+}
+
+/// GA evaluations that fail are counted; a run where most fail is an error, not a result.
+#[test]
+fn optimize_fails_when_most_evaluations_fail() {
+    let dir = tempfile::tempdir().unwrap();
+    // Tyres this stiff need a far smaller step than RK4 at 1 ms: every evaluation is refused.
+    let bad = OPT2
+        .replace("integrator = \"zoh\"", "integrator = \"rk4\"")
+        .replace(
+            "\"model.damper_ns_per_m\" = [200.0, 6000.0]",
+            "\"model.tire_n_per_m\" = [1e9, 1e10]",
+        );
+    write(dir.path(), "b.toml", &bad);
+    let (code, _, err) = wishbone(
+        &[
+            "optimize",
+            "b.toml",
+            "--case",
+            "light",
+            "--population",
+            "4",
+            "--generations",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("of 8 GA evaluations failed") && err.contains("sim.dt_s"),
+        "{err}"
+    );
+}
+
+/// `compare` derives the equivalent 2-DOF of each case from that case (it printed the first
+/// case's for every case).
+#[test]
+fn compare_gives_each_case_its_own_equivalent() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "[model]\ntype = \"multibody\"\nurdf = \"{}\"\n[sim]\nduration_s = 0.5\ndt_s = 0.001\n[road]\ntype = \"step\"\nheight_m = 0.01\nat_s = 0.1\n[[case]]\nname = \"light\"\nset = {{ \"model.chassis_mass_kg\" = 250.0 }}\n[[case]]\nname = \"heavy\"\nset = {{ \"model.chassis_mass_kg\" = 450.0 }}\n",
+        urdf()
+    );
+    write(dir.path(), "c.toml", &scene);
+    let (code, out, err) = wishbone(&["compare", "c.toml", "--json"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let ms = |c: &str| v[c]["equivalent"]["sprung_mass_kg"].as_f64().unwrap();
+    // The chassis masses differ by 200 kg; so do the derived sprung masses.
+    assert!(
+        (ms("heavy") - ms("light") - 200.0).abs() < 1e-6,
+        "{} {}",
+        ms("light"),
+        ms("heavy")
+    );
+    assert!(
+        v.get("equivalent").is_none(),
+        "no single equivalent to show"
+    );
+    let (code, out, _) = wishbone(&["compare", "c.toml"], dir.path());
+    assert_eq!(code, 0);
+    assert_eq!(
+        out.matches("equivalent 2-DOF from the URDF").count(),
+        2,
+        "{out}"
+    );
+}
+
+/// `bench` runs from an installed binary in any folder (it read the source tree's URDF).
+#[test]
+fn bench_runs_from_an_installed_binary() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("wishbone");
+    std::fs::copy(env!("CARGO_BIN_EXE_wishbone"), &bin).unwrap();
+    let out = std::process::Command::new(&bin)
+        .args(["bench", "--reps", "1", "--json"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for row in [
+        "quarter_car",
+        "multibody_quarter_car",
+        "multibody_recorded_rrd",
+    ] {
+        assert!(
+            v[row]["steps_per_s"].as_f64().unwrap() > 0.0,
+            "{row}: {}",
+            v[row]
+        );
+    }
+}
+
+/// A small deterministic generator for the mutations below (no test randomness).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+/// Mutate a text: a number pushed to an extreme, a line dropped or doubled, or the file cut.
+fn mutate(text: &str, rng: &mut Lcg) -> String {
+    const EXTREMES: [&str; 9] = [
+        "0", "-1", "1e308", "-1e308", "nan", "inf", "1e-300", "3", "-0.5",
+    ];
+    let lines: Vec<&str> = text.lines().collect();
+    match rng.below(4) {
+        0 => {
+            // Replace one number.
+            let spans: Vec<(usize, usize)> = {
+                let b = text.as_bytes();
+                let mut v = Vec::new();
+                let mut i = 0;
+                while i < b.len() {
+                    if b[i].is_ascii_digit() {
+                        let s = i;
+                        while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
+                            i += 1;
+                        }
+                        v.push((s, i));
+                    }
+                    i += 1;
+                }
+                v
+            };
+            if spans.is_empty() {
+                return text.to_string();
+            }
+            let (a, b) = spans[rng.below(spans.len())];
+            format!(
+                "{}{}{}",
+                &text[..a],
+                EXTREMES[rng.below(EXTREMES.len())],
+                &text[b..]
+            )
+        }
+        1 => {
+            let k = rng.below(lines.len().max(1));
+            lines
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != k)
+                .map(|(_, l)| *l)
+                .collect::<Vec<_>>()
+                .join("\n")
+        }
+        2 => {
+            let k = rng.below(lines.len().max(1));
+            let mut v = lines.clone();
+            if let Some(l) = lines.get(k) {
+                v.insert(k, l);
+            }
+            v.join("\n")
+        }
+        _ => {
+            let mut cut = rng.below(text.len().max(1));
+            while !text.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            text[..cut].to_string()
+        }
+    }
+}
+
+/// Random mutations of the shipped URDFs and scenes never panic: every run ends in exit 0, 1
+/// or 2, and a failure is one line that starts with `error:`.
+#[test]
+fn mutated_inputs_end_in_a_clear_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Lcg(20261214);
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("scenes"))
+        .unwrap()
+        .chain(std::fs::read_dir(root().join("urdf")).unwrap())
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    let mut by_code = [0usize; 3];
+    std::fs::create_dir_all(dir.path().join("scenes")).unwrap();
+    std::fs::create_dir_all(dir.path().join("urdf")).unwrap();
+    for u in [
+        "quarter_car_double_wishbone.urdf",
+        "seed002_double_wishbone.urdf",
+    ] {
+        std::fs::copy(root().join("urdf").join(u), dir.path().join("urdf").join(u)).unwrap();
+    }
+    for (n, f) in files.iter().cycle().take(12 * files.len()).enumerate() {
+        let text = std::fs::read_to_string(f).unwrap();
+        let mutant = mutate(&text, &mut rng);
+        let ext = f.extension().unwrap().to_str().unwrap();
+        // Scenes name their URDF relative to themselves: keep them beside a copy of urdf/.
+        let name = format!("m{n}.{ext}");
+        let path = if ext == "toml" {
+            dir.path().join("scenes").join(&name)
+        } else {
+            dir.path().join("urdf").join(&name)
+        };
+        std::fs::write(&path, &mutant).unwrap();
+        let p = path.to_str().unwrap();
+        // `check` for every mutant; a short `simulate` for every third scene.
+        let mut runs = vec![vec!["check", p]];
+        if ext == "toml" && n % 3 == 0 {
+            runs.push(vec!["simulate", p, "--set", "sim.duration_s=0.05"]);
+        }
+        for args in runs {
+            let (code, _, err) = wishbone(&args, dir.path());
+            assert!(
+                (0..=2).contains(&code),
+                "{args:?} on a mutant of {}: exit {code}\n{err}\n--- mutant ---\n{mutant}",
+                f.display()
+            );
+            assert!(!err.contains("panicked"), "{args:?}: {err}\n{mutant}");
+            if code != 0 {
+                let last = err.trim_end().lines().last().unwrap_or("");
+                assert!(
+                    last.starts_with("error: "),
+                    "{args:?}: {err}\n--- mutant ---\n{mutant}"
+                );
+            }
+            by_code[code as usize] += 1;
+        }
+    }
+    eprintln!(
+        "mutants: exit 0 ×{}, 1 ×{}, 2 ×{}",
+        by_code[0], by_code[1], by_code[2]
+    );
+    assert!(by_code[2] > 0 && by_code[0] > 0, "{by_code:?}");
+}
