@@ -81,8 +81,16 @@ fn shipped_scenes_pass_their_expectations() {
             continue;
         }
         let t: toml::Table = std::fs::read_to_string(&p).unwrap().parse().unwrap();
-        let cases = t.get("case").and_then(|c| c.as_array()).map_or(1, |c| c.len());
-        for x in t.get("expect").and_then(|c| c.as_array()).into_iter().flatten() {
+        let cases = t
+            .get("case")
+            .and_then(|c| c.as_array())
+            .map_or(1, |c| c.len());
+        for x in t
+            .get("expect")
+            .and_then(|c| c.as_array())
+            .into_iter()
+            .flatten()
+        {
             expected += if x.get("case").is_some() { 1 } else { cases };
         }
     }

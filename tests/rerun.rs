@@ -259,8 +259,8 @@ fn ctrl_c_closes_the_recording() {
 fn compare_ghost_stands_beside_a_renamed_corner() {
     let Some(tool) = rerun() else { return };
     let dir = tempfile::tempdir().unwrap();
-    let mut text = std::fs::read_to_string(root().join("urdf/quarter_car_double_wishbone.urdf"))
-        .unwrap();
+    let mut text =
+        std::fs::read_to_string(root().join("urdf/quarter_car_double_wishbone.urdf")).unwrap();
     for (a, b) in [
         ("chassis", "body_shell"),
         ("lower_arm", "lca"),
@@ -274,7 +274,10 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
     assert!(!text.contains("\"chassis\""));
     // Move the corner forward: the rig's origin and every world-frame point of the extension.
     let dx = 1.5;
-    text = text.replace("<origin xyz=\"0 0.3 0.55\"/>", "<origin xyz=\"1.5 0.3 0.55\"/>");
+    text = text.replace(
+        "<origin xyz=\"0 0.3 0.55\"/>",
+        "<origin xyz=\"1.5 0.3 0.55\"/>",
+    );
     let ext = text.find("<wb:ball joint=").unwrap();
     let (head, tail) = text.split_at(ext);
     let mut moved = String::new();
@@ -302,7 +305,12 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
     assert_eq!(code, 0, "{err}");
     verify(tool, &dir.path().join("r.rrd"));
     let out = Command::new(tool)
-        .args(["rrd", "print", "-vvv", dir.path().join("r.rrd").to_str().unwrap()])
+        .args([
+            "rrd",
+            "print",
+            "-vvv",
+            dir.path().join("r.rrd").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
@@ -325,5 +333,8 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
     let body = first_centre("/world/renamed/ghost_2dof/body");
     let wheel = first_centre("/world/renamed/ghost_2dof/wheel");
     assert!(near(body, [dx, 0.3 + 0.6, 0.55]), "body ghost at {body:?}");
-    assert!(near(wheel, [dx, 0.75 + 0.6, 0.30]), "wheel ghost at {wheel:?}");
+    assert!(
+        near(wheel, [dx, 0.75 + 0.6, 0.30]),
+        "wheel ghost at {wheel:?}"
+    );
 }
