@@ -148,12 +148,12 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
     // On body acceleration, Kp adds apparent mass (N per m/s²), Ki is a skyhook damper
     // (N·s/m) and Kd acts on jerk: start at 0.1·m, 10·m (s⁻¹) and 0.001·m (s), whatever the
     // case had.
+    // The sprung mass each actuator carries.
     let mass = match &work_case.model {
         ModelSpec::QuarterCar(q) => q.sprung_mass_kg,
-        ModelSpec::Multibody(_) => compare::equivalent_case(&work_case)
-            .map(|(_, e)| e.sprung_mass_kg)
-            .unwrap_or(300.0),
-        _ => 300.0,
+        ModelSpec::HalfCar(h) | ModelSpec::HalfCar4(h) => 0.5 * h.body_mass_kg,
+        ModelSpec::FullCar(f) => 0.25 * f.body_mass_kg,
+        ModelSpec::Multibody(_) => compare::equivalent_case(&work_case)?.1.sprung_mass_kg,
     };
     let x0 = vec![
         (mass * 0.1).log10(),
