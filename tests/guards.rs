@@ -335,7 +335,8 @@ fn bench_runs_from_an_installed_binary() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for row in [
         "quarter_car",
-        "multibody_quarter_car",
+        "multibody_reference",
+        "multibody_fast",
         "multibody_recorded_rrd",
     ] {
         assert!(

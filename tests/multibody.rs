@@ -11,6 +11,7 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 use wishbone::linkage::{self, Geometry, Solver};
 use wishbone::model::mechanism::{Mechanism, Rate};
+use wishbone::model::params::Accuracy;
 use wishbone::model::params::QuarterCar;
 use wishbone::plant::multibody::{MultibodyPlant, Options};
 use wishbone::plant::{quarter_car, Integrator, Plant};
@@ -63,20 +64,77 @@ fn run(
     .expect("the run completes");
 }
 
+/// The plant's options at an accuracy level (substeps and PGS iterations as the scene key).
+fn at_level(level: Accuracy) -> Options {
+    let (solver_iterations, pgs_iterations) = level.solver();
+    Options {
+        solver_iterations,
+        pgs_iterations,
+        ..Options::default()
+    }
+}
+
+const LEVELS: [Accuracy; 3] = [Accuracy::Reference, Accuracy::Fast, Accuracy::Draft];
+
 #[test]
 fn still_road_stays_still() {
-    let m = Arc::new(mech("urdf/quarter_car_double_wishbone.urdf"));
-    let mut p = MultibodyPlant::new(m, Options::default()).unwrap();
-    let road = Road::with_track(Mode::Time, Shape::Flat, Track::Both).bind(p.wheel_sites());
-    let mut worst = 0.0f64;
-    run(&mut p, &road, 1e-3, 10_000, |_, p| {
-        worst = worst.max(sig(p, "body_z_m").abs())
-    });
-    eprintln!("body drift over 10 s: {worst:e} m");
-    assert!(
-        worst < 1e-6,
-        "body drifts {worst:e} m from the design equilibrium"
-    );
+    for level in LEVELS {
+        let m = Arc::new(mech("urdf/quarter_car_double_wishbone.urdf"));
+        let mut p = MultibodyPlant::new(m, at_level(level)).unwrap();
+        let road = Road::with_track(Mode::Time, Shape::Flat, Track::Both).bind(p.wheel_sites());
+        let mut worst = 0.0f64;
+        run(&mut p, &road, 1e-3, 10_000, |_, p| {
+            worst = worst.max(sig(p, "body_z_m").abs())
+        });
+        eprintln!("{level:?}: body drift over 10 s: {worst:e} m");
+        assert!(
+            worst < 1e-6,
+            "{level:?}: body drifts {worst:e} m from the design equilibrium"
+        );
+    }
+}
+
+/// The faster levels against the reference on two shipped scenes: NRMSE of body acceleration
+/// and wheel motion (RMS difference over the reference's peak-to-peak), and their loop gaps.
+#[test]
+fn accuracy_levels_agree_with_the_reference() {
+    let nrmse = |a: &[f64], b: &[f64]| {
+        let rms =
+            (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt();
+        let (lo, hi) = a
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                (l.min(*v), h.max(*v))
+            });
+        rms / (hi - lo)
+    };
+    // (level, bound on body acceleration NRMSE, on wheel motion NRMSE): the README's figures.
+    for (level, b_az, b_wz) in [
+        (Accuracy::Fast, 0.005, 0.005),
+        (Accuracy::Draft, 0.01, 0.005),
+    ] {
+        for (scene, case) in [
+            ("scenes/seed002_wishbone_bump.toml", "passive"),
+            ("scenes/multibody_bump.toml", "passive"),
+        ] {
+            let set = format!("model.accuracy=\"{}\"", format!("{level:?}").to_lowercase());
+            let reference = run_case(scene, case, &["model.accuracy=\"reference\""]);
+            let r = run_case(scene, case, &[&set]);
+            let get = |r: &wishbone::experiment::simulate::CaseResult, s: &str| {
+                r.record.get(s).unwrap().to_vec()
+            };
+            let az = nrmse(&get(&reference, "body_az_mps2"), &get(&r, "body_az_mps2"));
+            let wz = nrmse(&get(&reference, "wheel_z_m"), &get(&r, "wheel_z_m"));
+            let gap = get(&r, "loop_error_m").into_iter().fold(0.0, f64::max);
+            eprintln!(
+                "{level:?} on {scene}: NRMSE body_az {:.3} %, wheel_z {:.3} %, loop gap {gap:.2e} m",
+                100.0 * az,
+                100.0 * wz
+            );
+            assert!(az < b_az && wz < b_wz, "{level:?} {scene}: {az} {wz}");
+            assert!(gap < 2.5e-6, "{level:?} {scene}: loop gap {gap:e}");
+        }
+    }
 }
 
 #[test]
@@ -223,45 +281,100 @@ fn energy_is_conserved_without_dampers() {
     // A 10 mm road step (no tyre damper, so no impulse) sets the undamped corner ringing.
     // Drift: the change of the mean energy between the first and the last second after the
     // step, relative to the energy of the motion (symplectic schemes oscillate about it).
-    let m = undamped(mech("urdf/quarter_car_double_wishbone.urdf"));
-    let mut p = MultibodyPlant::new(Arc::new(m), Options::default()).unwrap();
+    // Bounds per level: the README's figures (0.27 %, 1.23 %, 1.10 %) with a margin.
+    for (level, bound) in [
+        (Accuracy::Reference, 0.005),
+        (Accuracy::Fast, 0.015),
+        (Accuracy::Draft, 0.015),
+    ] {
+        let m = undamped(mech("urdf/quarter_car_double_wishbone.urdf"));
+        let mut p = MultibodyPlant::new(Arc::new(m), at_level(level)).unwrap();
+        let road = Road::with_track(
+            Mode::Time,
+            Shape::Step {
+                height: 0.01,
+                at: 0.0055,
+                rise: 0.0,
+            },
+            Track::Both,
+        )
+        .bind(p.wheel_sites());
+        let mut e_eq = 0.0;
+        let (mut first, mut last, mut nf, mut nl) = (0.0, 0.0, 0.0, 0.0);
+        let mut gap = 0.0f64;
+        run(&mut p, &road, 1e-3, 11_000, |k, p| {
+            let e = p.energy().unwrap();
+            let t = (k + 1) as f64 * 1e-3;
+            if k == 0 {
+                e_eq = e;
+            }
+            if t > 0.01 && t <= 1.01 {
+                first += e;
+                nf += 1.0;
+            }
+            if t > 10.01 {
+                last += e;
+                nl += 1.0;
+            }
+            gap = gap.max(sig(p, "loop_error_m"));
+        });
+        let (a, b) = (first / nf, last / nl);
+        let motion = a - e_eq;
+        let drift = (b - a) / motion;
+        eprintln!(
+            "{level:?}: energy of the motion {motion:.3} J; mean-energy drift over 10 s {:.3e} J = {:.3} %; loop gap {gap:.2e} m",
+            b - a,
+            100.0 * drift
+        );
+        assert!(motion > 1.0, "the step must excite the suspension");
+        assert!(
+            drift.abs() < bound,
+            "{level:?}: energy drift {:.3} %",
+            100.0 * drift
+        );
+    }
+}
+
+/// Folding the wheel into its upright is exact: the same run with the spin DoF kept.
+#[test]
+fn folding_the_wheel_changes_nothing() {
     let road = Road::with_track(
         Mode::Time,
         Shape::Step {
-            height: 0.01,
-            at: 0.0055,
+            height: 0.02,
+            at: 0.1,
             rise: 0.0,
         },
         Track::Both,
-    )
-    .bind(p.wheel_sites());
-    let mut e_eq = 0.0;
-    let (mut first, mut last, mut nf, mut nl) = (0.0, 0.0, 0.0, 0.0);
-    run(&mut p, &road, 1e-3, 11_000, |k, p| {
-        let e = p.energy().unwrap();
-        let t = (k + 1) as f64 * 1e-3;
-        if k == 0 {
-            e_eq = e;
-        }
-        if t > 0.01 && t <= 1.01 {
-            first += e;
-            nf += 1.0;
-        }
-        if t > 10.01 {
-            last += e;
-            nl += 1.0;
-        }
-    });
-    let (a, b) = (first / nf, last / nl);
-    let motion = a - e_eq;
-    let drift = (b - a) / motion;
-    eprintln!(
-        "energy of the motion {motion:.3} J; mean-energy drift over 10 s {:.3e} J = {:.3} %",
-        b - a,
-        100.0 * drift
     );
-    assert!(motion > 1.0, "the step must excite the suspension");
-    assert!(drift.abs() < 0.005, "energy drift {:.3} %", 100.0 * drift);
+    let runs: Vec<Vec<(f64, f64)>> = [true, false]
+        .into_iter()
+        .map(|merge_wheel| {
+            let m = Arc::new(mech("urdf/quarter_car_double_wishbone.urdf"));
+            let opts = Options {
+                merge_wheel,
+                ..Options::default()
+            };
+            let mut p = MultibodyPlant::new(m, opts).unwrap();
+            assert_eq!(p.wheel_folded(), merge_wheel, "{:?}", p.wheel_spin_kept);
+            let road = road.bind(p.wheel_sites());
+            let mut out = Vec::new();
+            run(&mut p, &road, 1e-3, 2000, |_, p| {
+                out.push((sig(p, "body_z_m"), sig(p, "camber_deg")))
+            });
+            out
+        })
+        .collect();
+    let (mut dz, mut dc) = (0.0f64, 0.0f64);
+    for (a, b) in runs[0].iter().zip(&runs[1]) {
+        dz = dz.max((a.0 - b.0).abs());
+        dc = dc.max((a.1 - b.1).abs());
+    }
+    // The two differ by the solver's own tolerance (loop gaps of ~3e-7 m): 1.6e-7 m and
+    // 2.6e-5° measured. Folding with the wheel's spin inertia left in (wrong: a free wheel
+    // does not turn with the upright about its axis) gives 7.3e-7 m and 1.0e-4°, and fails.
+    eprintln!("folded against spinning wheel: body_z within {dz:e} m, camber {dc:e}°");
+    assert!(dz < 4e-7 && dc < 5e-5, "{dz:e} m {dc:e}°");
 }
 
 #[test]

@@ -127,9 +127,14 @@ pub fn cases() -> Vec<(String, Case)> {
 /// The shipped passenger-car corner, built into the binary so that `bench` runs anywhere.
 const CORNER_URDF: &str = include_str!("../../urdf/quarter_car_double_wishbone.urdf");
 
-/// The multibody benchmark case: the passenger-car corner (built in), 10 s at 1 ms, a 20 mm
-/// step.
-pub fn multibody_case(iterations: usize) -> crate::Result<Case> {
+/// The multibody benchmark case: the passenger-car corner (built in) at an accuracy level,
+/// optionally with `substeps` instead of the level's and the wheel's spin DoF kept; 10 s at
+/// 1 ms, a 20 mm step.
+pub fn multibody_case(
+    accuracy: crate::model::params::Accuracy,
+    substeps: Option<usize>,
+    fold_wheel: bool,
+) -> crate::Result<Case> {
     let path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
     let mech = crate::model::urdf::parse(&path, CORNER_URDF)?;
     let params = crate::model::params::Multibody {
@@ -139,7 +144,10 @@ pub fn multibody_case(iterations: usize) -> crate::Result<Case> {
         tire_n_per_m: None,
         tire_damping_ns_per_m: None,
         chassis_mass_kg: None,
-        solver_iterations: iterations,
+        accuracy,
+        solver_iterations: substeps,
+        pgs_iterations: None,
+        fold_wheel,
         road_contact: Default::default(),
         gravity_mps2: crate::model::params::G,
     };
@@ -168,8 +176,27 @@ pub fn multibody_case(iterations: usize) -> crate::Result<Case> {
 pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
     let mut out: Vec<BenchResult> = Vec::new();
     let mut all = cases();
-    all.push(("multibody_quarter_car".into(), multibody_case(4)?));
-    all.push(("multibody_quarter_car_8it".into(), multibody_case(8)?));
+    use crate::model::params::Accuracy;
+    all.push((
+        "multibody_reference".into(),
+        multibody_case(Accuracy::Reference, None, true)?,
+    ));
+    all.push((
+        "multibody_reference_spin".into(),
+        multibody_case(Accuracy::Reference, None, false)?,
+    ));
+    all.push((
+        "multibody_fast".into(),
+        multibody_case(Accuracy::Fast, None, true)?,
+    ));
+    all.push((
+        "multibody_draft".into(),
+        multibody_case(Accuracy::Draft, None, true)?,
+    ));
+    all.push((
+        "multibody_8_substeps".into(),
+        multibody_case(Accuracy::Reference, Some(8), true)?,
+    ));
     for (name, c) in all {
         let reps = if name.starts_with("multibody") {
             reps.min(2)
@@ -218,7 +245,7 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
 pub fn recording_overhead(
     mut record: impl FnMut(&Case) -> crate::Result<()>,
 ) -> crate::Result<BenchResult> {
-    let case = multibody_case(4)?;
+    let case = multibody_case(crate::model::params::Accuracy::Reference, None, true)?;
     let best2 = |f: &mut dyn FnMut() -> crate::Result<()>| -> crate::Result<f64> {
         let mut b = f64::INFINITY;
         for _ in 0..2 {

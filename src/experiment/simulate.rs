@@ -39,7 +39,9 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
         ModelSpec::Multibody(m) => {
             let opts = plant::multibody::Options {
                 gravity: m.params.gravity_mps2,
-                solver_iterations: m.params.solver_iterations,
+                solver_iterations: m.params.solver().0,
+                pgs_iterations: m.params.solver().1,
+                merge_wheel: m.params.fold_wheel,
                 contact: match m.params.road_contact {
                     crate::model::params::RoadContact::Post => plant::multibody::Contact::Post,
                     crate::model::params::RoadContact::Surface => {

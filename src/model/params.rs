@@ -329,8 +329,35 @@ pub enum RoadContact {
     Surface,
 }
 
-fn four() -> usize {
-    4
+fn yes() -> bool {
+    true
+}
+
+/// How accurately the multibody is stepped: rapier substeps per step and internal
+/// Gauss–Seidel iterations per substep. The measured bounds of each level (loop gap, drift,
+/// energy, agreement with the reference) are in the README and held by tests/multibody.rs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Accuracy {
+    /// 4 substeps, 1 iteration each: the validated level.
+    #[default]
+    Reference,
+    /// 2 substeps, 2 iterations each: ~1.7× faster, within a few tenths of a percent of the
+    /// reference; for sweeps and optimisation.
+    Fast,
+    /// 1 substep, 4 iterations: ~3× faster, within ~2 %; for screening.
+    Draft,
+}
+
+impl Accuracy {
+    /// (substeps, internal PGS iterations per substep).
+    pub fn solver(self) -> (usize, usize) {
+        match self {
+            Accuracy::Reference => (4, 1),
+            Accuracy::Fast => (2, 2),
+            Accuracy::Draft => (1, 4),
+        }
+    }
 }
 
 /// The multibody model of a scene: a URDF and optional overrides of its force elements.
@@ -353,9 +380,19 @@ pub struct Multibody {
     /// Chassis (quarter sprung) mass, kg.
     #[serde(default)]
     pub chassis_mass_kg: Option<f64>,
-    /// Rapier solver iterations per step.
-    #[serde(default = "four")]
-    pub solver_iterations: usize,
+    /// Accuracy level (sets the two below unless they are given).
+    #[serde(default)]
+    pub accuracy: Accuracy,
+    /// Rapier substeps per step (`num_solver_iterations`); default from `accuracy`.
+    #[serde(default)]
+    pub solver_iterations: Option<usize>,
+    /// Internal Gauss–Seidel iterations per substep; default from `accuracy`.
+    #[serde(default)]
+    pub pgs_iterations: Option<usize>,
+    /// Fold the wheel into its upright where that is exact (no torque about the spin axis:
+    /// true of the tyres here); `false` keeps the spin DoF, for checking.
+    #[serde(default = "yes")]
+    pub fold_wheel: bool,
     /// How the tyre meets the road: a post under the wheel, or the road surface itself.
     #[serde(default)]
     pub road_contact: RoadContact,
@@ -364,6 +401,15 @@ pub struct Multibody {
 }
 
 impl Multibody {
+    /// (substeps, internal PGS iterations per substep) this model is stepped with.
+    pub fn solver(&self) -> (usize, usize) {
+        let (s, p) = self.accuracy.solver();
+        (
+            self.solver_iterations.unwrap_or(s),
+            self.pgs_iterations.unwrap_or(p),
+        )
+    }
+
     pub fn validate(&self) -> Result<(), Invalid> {
         for (k, v, z) in [
             ("wheel_rate_n_per_m", self.wheel_rate_n_per_m, false),
@@ -376,11 +422,13 @@ impl Multibody {
                 positive(k, v, z)?;
             }
         }
-        if self.solver_iterations == 0 || self.solver_iterations > 1000 {
-            return Err((
-                "solver_iterations".into(),
-                format!("{} must be from 1 to 1000", self.solver_iterations),
-            ));
+        for (k, v) in [
+            ("solver_iterations", self.solver_iterations),
+            ("pgs_iterations", self.pgs_iterations),
+        ] {
+            if let Some(n) = v.filter(|n| *n == 0 || *n > 1000) {
+                return Err((k.into(), format!("{n} must be from 1 to 1000")));
+            }
         }
         positive("gravity_mps2", self.gravity_mps2, true)
     }

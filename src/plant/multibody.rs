@@ -54,6 +54,64 @@ pub struct Options {
     pub force_lead: Option<f64>,
     /// How the tyre meets the road.
     pub contact: Contact,
+    /// Internal projected Gauss–Seidel iterations per substep (rapier's
+    /// `num_internal_pgs_iterations`): they close the loops tighter at few substeps.
+    pub pgs_iterations: usize,
+    /// Fold the wheel into its upright when that is exact: see [`wheel_merge`].
+    pub merge_wheel: bool,
+}
+
+/// Whether the wheel can be folded into its upright exactly, and why not when it cannot.
+///
+/// An axisymmetric wheel on a revolute spin joint, with its centre of mass on the axis and no
+/// torque about the axis, keeps its absolute spin rate (zero from rest): its spin coordinate is
+/// cyclic with zero momentum, and the Routhian of the corner is that of the upright carrying
+/// the wheel's mass and its inertia with the spin part removed, I_w − I_s·a·aᵀ. Our tyres
+/// apply no torque about the axis: the post's vertical force acts at the rim's lowest point,
+/// whose lever arm lies in the plane of the axis and the vertical; the surface ball's normal
+/// force passes through the wheel centre. A drive or brake torque, or a longitudinal tyre force
+/// at the contact patch, would break this (no such element exists yet).
+pub fn wheel_merge(m: &Mechanism) -> Result<(usize, usize), String> {
+    let tire = m.tire.as_ref().ok_or("no tyre")?;
+    let w = tire.link;
+    let j = m.parent_joint(w).ok_or("the tyre's link has no joint")?;
+    if j.kind != JointKind::Revolute || j.limits.is_some() {
+        return Err("the wheel is not on a free revolute (spin) joint".into());
+    }
+    if m.joints.iter().any(|k| k.parent == w)
+        || m.loops.iter().any(|l| l.link1 == w || l.link2 == w)
+    {
+        return Err("other links hang on the wheel".into());
+    }
+    let mut lines = m.coilover.iter().map(|c| &c.line).chain(m.actuator.iter());
+    if lines.any(|l| l.link1 == w || l.link2 == w) {
+        return Err("a force element acts on the wheel".into());
+    }
+    let l = &m.links[w];
+    let a = j.axis.normalize();
+    let scale = l.inertia.trace().max(1e-12);
+    let ia = l.inertia * a;
+    let is = a.dot(&ia);
+    if (ia - a * is).norm() > 1e-9 * scale {
+        return Err("the spin axis is not a principal axis of the wheel's inertia".into());
+    }
+    let u = a
+        .cross(&Vector3::x())
+        .try_normalize(1e-6)
+        .unwrap_or_else(|| a.cross(&Vector3::y()).normalize());
+    let t = a.cross(&u);
+    let (iu, it, iut) = (
+        u.dot(&(l.inertia * u)),
+        t.dot(&(l.inertia * t)),
+        u.dot(&(l.inertia * t)),
+    );
+    if (iu - it).abs() > 1e-9 * scale || iut.abs() > 1e-9 * scale {
+        return Err("the wheel's inertia is not axisymmetric about its spin axis".into());
+    }
+    if (l.com - j.point).cross(&a).norm() > 1e-9 {
+        return Err("the wheel's centre of mass is off its spin axis".into());
+    }
+    Ok((w, j.parent))
 }
 
 /// How the tyre meets the road.
@@ -92,6 +150,8 @@ impl Default for Options {
             fixed_chassis: false,
             force_lead: None,
             contact: Contact::Post,
+            pgs_iterations: 1,
+            merge_wheel: true,
         }
     }
 }
@@ -160,6 +220,14 @@ pub struct MultibodyPlant {
     fault: Option<String>,
     /// Joints with URDF limits: (joint index, lower, upper), rad or m from design.
     limited: Vec<(usize, f64, f64)>,
+    /// The link whose rapier body carries each link (itself, or the upright for a wheel
+    /// folded into it), and the link's frame in that link's frame.
+    host: Vec<usize>,
+    offset: Vec<rapier3d_f64::math::Pose>,
+    /// The wheel centre in its host's frame.
+    wheel_centre_local: V,
+    /// Why the wheel keeps its spin DoF (None: folded into the upright).
+    pub wheel_spin_kept: Option<String>,
 }
 
 /// Cell length of the road surface along the road, m.
@@ -179,10 +247,32 @@ impl MultibodyPlant {
             .clone()
             .ok_or("the URDF has no <wb:coilover>")?;
         let tire = mech.tire.clone().ok_or("the URDF has no <wb:tire>")?;
+        let mut host: Vec<usize> = (0..mech.links.len()).collect();
+        let wheel_spin_kept = if opts.merge_wheel {
+            match wheel_merge(&mech) {
+                Ok((w, upright)) => {
+                    host[w] = upright;
+                    None
+                }
+                Err(e) => Some(e),
+            }
+        } else {
+            Some("not asked to".into())
+        };
+        // Points of a link in the frame of the body that carries it.
         let local = |l: usize, p: &Vector3<f64>| {
-            let link = &mech.links[l];
+            let link = &mech.links[host[l]];
             v(&(link.frame_rot.inverse() * (p - link.frame_origin)))
         };
+        let offset: Vec<rapier3d_f64::math::Pose> = (0..mech.links.len())
+            .map(|l| {
+                let (h, k) = (&mech.links[host[l]], &mech.links[l]);
+                rapier3d_f64::math::Pose::from_parts(
+                    v(&(h.frame_rot.inverse() * (k.frame_origin - h.frame_origin))),
+                    quat(&(h.frame_rot.inverse() * k.frame_rot)),
+                )
+            })
+            .collect();
         let spring = Ends {
             l1: co.line.link1,
             l2: co.line.link2,
@@ -213,11 +303,12 @@ impl MultibodyPlant {
         } else {
             wheel_joint.axis
         };
-        let tire_axis_local = v(&(mech.links[tire.link].frame_rot.inverse() * axis_w));
+        let tire_axis_local = v(&(mech.links[host[tire.link]].frame_rot.inverse() * axis_w));
         let chassis = mech
             .rig_chassis()
             .ok_or("the URDF needs the chassis on a prismatic joint to the root (the rig)")?;
         let wheel_centre = mech.links[tire.link].frame_origin;
+        let wheel_centre_local = local(tire.link, &wheel_centre);
         let contact = linkage::contact_point(&wheel_centre, &axis_w, tire.radius);
         let post_z0 = contact.z + eq.tire_load_n / tire.stiffness;
         let spring_l0 = (co.line.point1 - co.line.point2).norm();
@@ -255,6 +346,10 @@ impl MultibodyPlant {
             last_rate: 0.0,
             fault: None,
             limited: Vec::new(),
+            host,
+            offset,
+            wheel_centre_local,
+            wheel_spin_kept,
         };
         p.limited = p
             .mech
@@ -273,32 +368,55 @@ impl MultibodyPlant {
         w.gravity = V::new(0.0, 0.0, -self.opts.gravity);
         w.integration_parameters.dt = dt;
         w.integration_parameters.num_solver_iterations = self.opts.solver_iterations.max(1);
+        w.integration_parameters.num_internal_pgs_iterations = self.opts.pgs_iterations.max(1);
+        // Mass properties of link `k` in the frame of link `i` (a folded wheel loses the
+        // inertia about its spin axis: see `wheel_merge`).
+        let props = |i: usize, k: usize| {
+            let (li, lk) = (&m.links[i], &m.links[k]);
+            let rinv = li.frame_rot.inverse();
+            let com = v(&(rinv * (lk.com - li.frame_origin)));
+            let mut inertia = lk.inertia;
+            if k != i {
+                if let Some(j) = m.parent_joint(k) {
+                    let a = j.axis.normalize();
+                    inertia -= a * a.transpose() * a.dot(&(lk.inertia * a));
+                }
+            }
+            let il = rinv.matrix() * inertia * rinv.matrix().transpose();
+            let im = rapier3d_f64::math::Matrix::from_cols(
+                V::new(il[(0, 0)], il[(1, 0)], il[(2, 0)]),
+                V::new(il[(0, 1)], il[(1, 1)], il[(2, 1)]),
+                V::new(il[(0, 2)], il[(1, 2)], il[(2, 2)]),
+            );
+            MassProperties::with_inertia_matrix(com, lk.mass, im)
+        };
         let mut bodies = Vec::with_capacity(m.links.len());
         for (i, l) in m.links.iter().enumerate() {
             let pose = rapier3d_f64::math::Pose::from_parts(v(&l.frame_origin), quat(&l.frame_rot));
             let rb = if i == m.root {
                 RigidBodyBuilder::fixed().pose(pose).build()
+            } else if self.host[i] != i {
+                // Carried by its host: no body of its own.
+                bodies.push(RigidBodyHandle::invalid());
+                continue;
             } else {
-                let rinv = l.frame_rot.inverse();
-                let com = v(&(rinv * (l.com - l.frame_origin)));
-                let il = rinv.matrix() * l.inertia * rinv.matrix().transpose();
-                let im = rapier3d_f64::math::Matrix::from_cols(
-                    V::new(il[(0, 0)], il[(1, 0)], il[(2, 0)]),
-                    V::new(il[(0, 1)], il[(1, 1)], il[(2, 1)]),
-                    V::new(il[(0, 2)], il[(1, 2)], il[(2, 2)]),
-                );
+                let mut mp = props(i, i);
+                for k in (0..m.links.len()).filter(|&k| k != i && self.host[k] == i) {
+                    mp += props(i, k);
+                }
                 RigidBodyBuilder::dynamic()
                     .pose(pose)
-                    .additional_mass_properties(MassProperties::with_inertia_matrix(
-                        com, l.mass, im,
-                    ))
+                    .additional_mass_properties(mp)
                     .can_sleep(false)
                     .build()
             };
             bodies.push(w.bodies.insert(rb));
         }
+        for i in 0..bodies.len() {
+            bodies[i] = bodies[self.host[i]];
+        }
         let mut handles = Vec::new();
-        for j in &m.joints {
+        for j in m.joints.iter().filter(|j| self.host[j.child] == j.child) {
             let (pl, cl) = (&m.links[j.parent], &m.links[j.child]);
             let a1 = v(&(pl.frame_rot.inverse() * (j.point - pl.frame_origin)));
             let a2 = v(&(cl.frame_rot.inverse() * (j.point - cl.frame_origin)));
@@ -395,7 +513,7 @@ impl MultibodyPlant {
     /// Wheel centre, outboard spin axis and contact point (lowest rim point), world.
     fn wheel_geometry(&self) -> (V, V, V) {
         let b = self.body(self.tire_link);
-        let c = b.translation();
+        let c = b.position().transform_point(self.wheel_centre_local);
         let a = b.rotation() * self.tire_axis_local;
         let r = self.tire_radius;
         let down = V::Z - a * a.z;
@@ -410,8 +528,7 @@ impl MultibodyPlant {
             V::new(s.xi_centre - s.speed * self.t, s.y, 0.0),
             Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2),
         );
-        let b = self.body(self.tire_link);
-        let ball_pose = Pose::from_translation(b.translation());
+        let ball_pose = Pose::from_translation(self.wheel_geometry().0);
         let c = rapier3d_f64::parry::query::contact(&hf_pose, &s.hf, &ball_pose, &s.ball, 0.0)
             .map_err(|e| format!("the tyre–road contact query failed: {e:?}"))?;
         Ok(c.and_then(|c| (c.dist < 0.0).then_some((-c.dist, c.normal1, c.point2))))
@@ -440,8 +557,8 @@ impl MultibodyPlant {
             return self.surface_force(lead).map_or(0.0, |f| f.2);
         }
         let t = self.mech.tire.as_ref().expect("validated");
-        let (_, _, cp) = self.wheel_geometry();
-        let vz = self.body(self.tire_link).linvel().z;
+        let (c, _, cp) = self.wheel_geometry();
+        let vz = self.body(self.tire_link).velocity_at_point(c).z;
         let rate = self.road_v - vz;
         let pen = self.post_z0 + self.road_z - cp.z + rate * lead;
         if pen <= 0.0 {
@@ -456,20 +573,29 @@ impl MultibodyPlant {
 
     /// Kinetic energy of the moving links, J.
     pub fn kinetic_energy(&self) -> f64 {
-        self.bodies
-            .iter()
-            .map(|h| self.world.bodies[*h].kinetic_energy())
+        self.carriers()
+            .map(|i| self.world.bodies[self.bodies[i]].kinetic_energy())
             .sum()
+    }
+
+    /// The links that carry a rapier body (every moving link, less a folded wheel).
+    fn carriers(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.bodies.len()).filter(|&i| i != self.mech.root && self.host[i] == i)
+    }
+
+    /// Whether the wheel is folded into its upright (its spin DoF removed, exactly).
+    pub fn wheel_folded(&self) -> bool {
+        self.wheel_spin_kept.is_none()
     }
 
     /// World pose of a link's frame: origin and rotation.
     pub fn link_pose(&self, link: usize) -> (Vector3<f64>, Rotation3<f64>) {
-        let b = self.body(link);
-        let q = b.rotation();
+        let pose = *self.body(link).position() * self.offset[link];
+        let q = pose.rotation;
         let uq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
             q.w, q.x, q.y, q.z,
         ));
-        (n(b.translation()), uq.to_rotation_matrix())
+        (n(pose.translation), uq.to_rotation_matrix())
     }
 
     /// Add a force (N) at a world point (m) to a link, with its torque about the link's
@@ -549,7 +675,7 @@ impl MultibodyPlant {
         let wheel_y = self
             .surface
             .as_ref()
-            .map_or(self.body(self.tire_link).translation().y, |s| s.y);
+            .map_or(self.wheel_geometry().0.y, |s| s.y);
         Surface {
             hf,
             xi_centre: xi0 + 0.5 * len,
@@ -698,19 +824,18 @@ impl Plant for MultibodyPlant {
 
     fn outputs(&self, out: &mut [f64]) {
         let chassis = self.body(self.chassis);
-        let wheel = self.body(self.tire_link);
-        let (_, axis, _) = self.wheel_geometry();
+        let (c, axis, _) = self.wheel_geometry();
         let (fs, fd, rate) = self.coilover();
         let (len, ..) = self.line(&self.spring);
         let bz = chassis.translation().z - self.design_body_z;
-        let wz = wheel.translation().z - self.design_wheel_z;
+        let wz = c.z - self.design_wheel_z;
         let vals = [
             self.road_z,
             bz,
             chassis.linvel().z,
             self.az,
             wz,
-            wheel.linvel().z,
+            self.body(self.tire_link).velocity_at_point(c).z,
             bz - wz,
             self.tire_force(),
             fs,
@@ -762,11 +887,8 @@ impl Plant for MultibodyPlant {
     fn energy(&self) -> Option<f64> {
         let g = self.opts.gravity;
         let mut e = 0.0;
-        for (i, h) in self.bodies.iter().enumerate() {
-            if i == self.mech.root {
-                continue;
-            }
-            let b = &self.world.bodies[*h];
+        for i in self.carriers() {
+            let b = &self.world.bodies[self.bodies[i]];
             e += b.kinetic_energy() + b.mass() * g * b.center_of_mass().z;
         }
         let (len, ..) = self.line(&self.spring);
@@ -840,12 +962,9 @@ impl Plant for MultibodyPlant {
 
     fn frame3d(&self) -> Option<super::Frame3d> {
         let mut f = super::Frame3d::default();
-        for (i, h) in self.bodies.iter().enumerate() {
-            if i == self.mech.root {
-                continue;
-            }
-            let b = &self.world.bodies[*h];
-            let (t, q) = (b.translation(), b.rotation());
+        for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
+            let pose = *self.body(i).position() * self.offset[i];
+            let (t, q) = (pose.translation, pose.rotation);
             f.links.push((
                 self.mech.links[i].name.clone(),
                 [t.x, t.y, t.z],
@@ -886,8 +1005,8 @@ impl Plant for MultibodyPlant {
 
     fn state(&self) -> Vec<f64> {
         let mut s = Vec::new();
-        for h in &self.bodies {
-            let b = &self.world.bodies[*h];
+        for h in self.carriers().map(|i| self.bodies[i]) {
+            let b = &self.world.bodies[h];
             let (p, vel) = (b.translation(), b.linvel());
             s.extend_from_slice(&[p.x, p.y, p.z, vel.x, vel.y, vel.z]);
         }
