@@ -32,27 +32,49 @@ pub fn run(a: Args) -> Result<ExitCode> {
         sink.frames("bench", &r.frames)?;
         sink.plots("bench", &r.record)
     })?);
+    // MuJoCo on the same corner in this run, for the ratio (skipped without it).
+    let mujoco = bench::mujoco_corner(a.reps.min(3))?;
+    let ratios: Vec<(String, f64)> = match &mujoco {
+        Ok(m) => res
+            .iter()
+            .filter(|r| r.name.starts_with("multibody_") && r.name != "multibody_recorded_rrd")
+            .map(|r| (r.name.clone(), r.steps_per_s / m.steps_per_s))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    match mujoco {
+        Ok(m) => res.push(m),
+        Err(why) => eprintln!("bench: mujoco_corner skipped: {why}"),
+    }
     if a.json {
-        let m: serde_json::Map<String, serde_json::Value> = res
+        let mut m: serde_json::Map<String, serde_json::Value> = res
             .iter()
             .map(|r| (r.name.clone(), serde_json::to_value(r).unwrap_or_default()))
             .collect();
+        let r: serde_json::Map<String, serde_json::Value> = ratios
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect();
+        m.insert("ratio_to_mujoco".into(), r.into());
         super::print_json(&m.into());
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{:<18} {:>14} {:>12} {:>14} {:>10}",
+        "{:<26} {:>14} {:>12} {:>14} {:>10}",
         "plant", "steps_per_s", "run_10s_us", "s_per_sim_s", "ratio"
     );
     for r in &res {
         println!(
-            "{:<18} {:>14.0} {:>12.1} {:>14.3e} {:>10.2}",
+            "{:<26} {:>14.0} {:>12.1} {:>14.3e} {:>10.2}",
             r.name,
             r.steps_per_s,
             r.run_10s_s * 1e6,
             r.s_per_sim_s,
             r.ratio_to_quarter_car_rk4
         );
+    }
+    for (name, ratio) in &ratios {
+        println!("{name} / mujoco_corner steps per second: {ratio:.3}");
     }
     Ok(ExitCode::SUCCESS)
 }

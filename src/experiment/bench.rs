@@ -265,3 +265,65 @@ pub fn recording_overhead(
         ratio_to_quarter_car_rk4: recorded / plain,
     })
 }
+
+/// The independent engine's script, built in (it builds the corner from the URDF).
+const MUJOCO_SCRIPT: &str = include_str!("../../tests/reference/mujoco_corner.py");
+
+/// MuJoCo stepping the built-in corner (the same URDF, spring, preload, damping and tyre
+/// load), run by `python3` in this run: steps per second, or why it was skipped (no Python,
+/// no `mujoco` module).
+pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResult, String>> {
+    let dir = tempfile::tempdir().map_err(|e| crate::Error::usage(e.to_string()))?;
+    let (script, urdf) = (
+        dir.path().join("mujoco_corner.py"),
+        dir.path().join("corner.urdf"),
+    );
+    let io = |e: std::io::Error| crate::Error::usage(format!("bench: {e}"));
+    std::fs::write(&script, MUJOCO_SCRIPT).map_err(io)?;
+    std::fs::write(&urdf, CORNER_URDF).map_err(io)?;
+    let mech = crate::model::urdf::parse(&urdf, CORNER_URDF)?;
+    let eq =
+        crate::linkage::equivalent(&mech, crate::model::params::G).map_err(crate::Error::usage)?;
+    let steps = 10_000;
+    let out = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(&urdf)
+        .args(["--spring-rate", &eq.spring_rate_n_per_m.to_string()])
+        .args(["--preload", &eq.spring_preload_n.to_string()])
+        .args(["--damping", &eq.damper_ns_per_m.to_string()])
+        .args(["--tire-load", &eq.tire_load_n.to_string()])
+        .args([
+            "--steps",
+            &steps.to_string(),
+            "--reps",
+            &reps.max(1).to_string(),
+        ])
+        .output();
+    let out = match out {
+        Ok(o) if o.status.success() => o,
+        Ok(o) => {
+            return Ok(Err(format!(
+                "the MuJoCo script failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            )))
+        }
+        Err(e) => return Ok(Err(format!("python3 cannot be run: {e}"))),
+    };
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| crate::Error::usage(format!("bench: the MuJoCo script's output: {e}")))?;
+    if let Some(why) = v["skipped"].as_str() {
+        return Ok(Err(why.to_string()));
+    }
+    let sps = v["steps_per_s"].as_f64().unwrap_or(f64::NAN);
+    let run = steps as f64 / sps;
+    Ok(Ok(BenchResult {
+        name: "mujoco_corner".into(),
+        steps_per_s: sps,
+        run_10s_s: run,
+        s_per_sim_s: run / 10.0,
+        ratio_to_quarter_car_rk4: f64::NAN,
+    }))
+}

@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+"""An independent engine on the same corner, for `wishbone bench`'s ratio: MuJoCo (PyPI
+`mujoco`) steps the URDF's tree as nested MJCF bodies (prismatic → slide, revolute and
+continuous → hinge, a floating joint marked <wb:ball> → ball), its <wb:loop> closures as
+`connect` equalities, the coilover as a spatial tendon spring-damper between its two points,
+and the tyre as a vertical tendon spring to a post (a mocap body) that steps 20 mm at t = 1 s.
+Spring rate, preload, damping and the tyre's static load come from wishbone (the arguments),
+so both engines step the same mechanism. Written from the URDF and MuJoCo's documentation,
+not from wishbone's code.
+
+    python3 tests/reference/mujoco_corner.py URDF --spring-rate K --preload F --damping C \
+        --tire-load L [--steps N] [--reps R]
+
+Prints one JSON object: steps_per_s (best of the repetitions, stepping only), dof, and the
+body and wheel heights at the end (m, from the start) as a sanity check.
+"""
+import argparse
+import json
+import math
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+WB = "{https://wishbone.dev/urdf/1}"
+
+
+def floats(s, n=3):
+    v = [float(x) for x in (s or "").split()]
+    return v if len(v) == n else [0.0] * n
+
+
+def rpy_quat(r, p, y):
+    cr, sr = math.cos(r / 2), math.sin(r / 2)
+    cp, sp = math.cos(p / 2), math.sin(p / 2)
+    cy, sy = math.cos(y / 2), math.sin(y / 2)
+    return [cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy]
+
+
+def qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return [w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2]
+
+
+def qrot(q, v):
+    w, x, y, z = q
+    p = qmul(qmul(q, [0.0] + list(v)), [w, -x, -y, -z])
+    return p[1:]
+
+
+def build(urdf, k, preload, c, tire_load):
+    root = ET.parse(urdf).getroot()
+    links = {l.get("name"): l for l in root.findall("link")}
+    joints = root.findall("joint")
+    balls = {b.get("joint") for b in root.findall(WB + "ball")}
+    children = {}
+    parent_of = {}
+    for j in joints:
+        children.setdefault(j.find("parent").get("link"), []).append(j)
+        parent_of[j.find("child").get("link")] = j
+    base = next(n for n in links if n not in parent_of)
+    # World pose of every link frame (for the world-frame points of the extension).
+    pose = {base: ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])}
+    order = [base]
+    while len(order) < len(links):
+        for j in joints:
+            p, ch = j.find("parent").get("link"), j.find("child").get("link")
+            if p in pose and ch not in pose:
+                o = j.find("origin")
+                xyz = floats(o.get("xyz") if o is not None else None)
+                rpy = floats(o.get("rpy") if o is not None else None)
+                pp, pq = pose[p]
+                pose[ch] = ([a + b for a, b in zip(pp, qrot(pq, xyz))], qmul(pq, rpy_quat(*rpy)))
+                order.append(ch)
+
+    def local(link, x):
+        lp, lq = pose[link]
+        w, a, b, cz = lq
+        return qrot([w, -a, -b, -cz], [x[i] - lp[i] for i in range(3)])
+
+    def body(name, j):
+        l = links[name]
+        out = []
+        o = j.find("origin")
+        xyz = floats(o.get("xyz") if o is not None else None)
+        q = rpy_quat(*floats(o.get("rpy") if o is not None else None))
+        out.append('<body name="%s" pos="%g %g %g" quat="%g %g %g %g">' % ((name,) + tuple(xyz) + tuple(q)))
+        t = j.get("type")
+        ax = floats(j.find("axis").get("xyz") if j.find("axis") is not None else "1 0 0")
+        if t == "prismatic":
+            out.append('<joint name="%s" type="slide" axis="%g %g %g"/>' % ((j.get("name"),) + tuple(ax)))
+        elif t in ("revolute", "continuous"):
+            out.append('<joint name="%s" type="hinge" axis="%g %g %g"/>' % ((j.get("name"),) + tuple(ax)))
+        elif t == "floating" and j.get("name") in balls:
+            out.append('<joint name="%s" type="ball"/>' % j.get("name"))
+        elif t != "fixed":
+            sys.exit("unsupported joint %s" % t)
+        ine = l.find("inertial")
+        if ine is not None:
+            io = ine.find("origin")
+            ipos = floats(io.get("xyz") if io is not None else None)
+            m = float(ine.find("mass").get("value"))
+            I = ine.find("inertia")
+            fi = [float(I.get(k_)) for k_ in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")]
+            out.append('<inertial pos="%g %g %g" mass="%g" fullinertia="%g %g %g %g %g %g"/>' % (tuple(ipos) + (m,) + tuple(fi)))
+        for s in sites.get(name, []):
+            out.append(s)
+        for cj in children.get(name, []):
+            out.extend(body(cj.find("child").get("link"), cj))
+        out.append("</body>")
+        return out
+
+    sites = {}
+    co = root.find(WB + "coilover")
+    p1, p2 = floats(co.get("xyz1")), floats(co.get("xyz2"))
+    sites.setdefault(co.get("link1"), []).append('<site name="s1" pos="%g %g %g"/>' % tuple(local(co.get("link1"), p1)))
+    sites.setdefault(co.get("link2"), []).append('<site name="s2" pos="%g %g %g"/>' % tuple(local(co.get("link2"), p2)))
+    tire = root.find(WB + "tire")
+    wl = tire.get("link")
+    kt = float(tire.get("stiffness"))
+    wc = pose[wl][0]
+    sites.setdefault(wl, []).append('<site name="hub" pos="0 0 0"/>')
+    l0 = math.dist(p1, p2)
+    # MuJoCo's tendon spring pulls toward springlength: F = k (springlength − L) pushes the
+    # ends apart, which is the compression force preload + k (l0 − L).
+    spring_len = l0 + preload / k
+    drop = 1.0
+    eqs = []
+    for lp in root.findall(WB + "loop"):
+        x = floats(lp.get("xyz"))
+        eqs.append('<connect body1="%s" body2="%s" anchor="%g %g %g"/>' % ((lp.get("link1"), lp.get("link2")) + tuple(local(lp.get("link1"), x))))
+    tree = []
+    for cj in children.get(base, []):
+        tree.extend(body(cj.find("child").get("link"), cj))
+    # The tyre pushes the wheel up: a post below it, joined by a tendon whose rest length is
+    # longer than the gap, compressed by the static load (a two-sided spring; no lift-off).
+    tire_rest = drop + tire_load / kt
+    xml = """<mujoco model="corner">
+  <option timestep="0.001" gravity="0 0 -9.81"/>
+  <worldbody>
+    %s
+    <body name="post" mocap="true" pos="%g %g %g"><site name="road" pos="0 0 0"/></body>
+  </worldbody>
+  <equality>%s</equality>
+  <tendon>
+    <spatial name="coilover" stiffness="%g" springlength="%g" damping="%g"><site site="s1"/><site site="s2"/></spatial>
+    <spatial name="tyre" stiffness="%g" springlength="%g" damping="%g"><site site="hub"/><site site="road"/></spatial>
+  </tendon>
+</mujoco>""" % ("\n".join(tree), wc[0], wc[1], wc[2] - drop, "".join(eqs), k, spring_len, c,
+                kt, tire_rest, float(tire.get("damping") or 0))
+    return xml, wc
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("urdf")
+    ap.add_argument("--spring-rate", type=float, required=True)
+    ap.add_argument("--preload", type=float, required=True)
+    ap.add_argument("--damping", type=float, required=True)
+    ap.add_argument("--tire-load", type=float, required=True)
+    ap.add_argument("--steps", type=int, default=10000)
+    ap.add_argument("--reps", type=int, default=3)
+    a = ap.parse_args()
+    try:
+        import mujoco
+    except ImportError:
+        print(json.dumps({"skipped": "MuJoCo is not installed (pip install mujoco)"}))
+        return
+    xml, wc = build(a.urdf, a.spring_rate, a.preload, a.damping, a.tire_load)
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    best = math.inf
+    for _ in range(a.reps):
+        mujoco.mj_resetData(m, d)
+        d.mocap_pos[0] = [wc[0], wc[1], wc[2] - 1.0]
+        t0 = time.perf_counter()
+        for i in range(a.steps):
+            if i == 1000:
+                d.mocap_pos[0][2] += 0.02
+            mujoco.mj_step(m, d)
+        best = min(best, time.perf_counter() - t0)
+    chassis = m.body(1)
+    print(json.dumps({
+        "steps_per_s": a.steps / best,
+        "dof": int(m.nv),
+        "mujoco": mujoco.__version__,
+        "body_z_end_m": float(d.xpos[chassis.id][2] - m.body_pos[chassis.id][2]),
+    }))
+
+
+if __name__ == "__main__":
+    main()
