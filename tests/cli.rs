@@ -308,4 +308,17 @@ fn multibody_scene_errors() {
         &base.replace("[sim]", "preset = \"seed001\"\n[sim]"),
         &["model.preset", "no preset"],
     );
+    rejects(
+        &base.replace("[sim]", "accuracy = \"turbo\"\n[sim]"),
+        &[
+            "bad.toml:4",
+            "model.accuracy",
+            "unknown variant `turbo`",
+            "`fast`",
+        ],
+    );
+    rejects(
+        &base.replace("[sim]", "pgs_iterations = 0\n[sim]"),
+        &["model.pgs_iterations", "from 1 to 1000"],
+    );
 }

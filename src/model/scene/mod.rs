@@ -203,11 +203,18 @@ fn backticked(msg: &str) -> Option<&str> {
 
 /// Deserialize a table at `at`, with errors located at the offending key.
 fn typed<T: DeserializeOwned>(src: &Source, at: &[Seg], v: toml::Value) -> Result<T> {
+    let table = v.as_table().cloned();
     v.try_into::<T>().map_err(|e| {
         let msg = e.message().to_string();
         let mut p = at.to_vec();
         if let Some(k) = backticked(&msg) {
-            if !msg.starts_with("missing") && !k.contains(' ') {
+            if msg.starts_with("unknown variant") {
+                // The backticked word is the value: name the key that holds it.
+                let holder = table.iter().flatten().find(|(_, x)| x.as_str() == Some(k));
+                if let Some((name, _)) = holder {
+                    p.push(key(name));
+                }
+            } else if !msg.starts_with("missing") && !k.contains(' ') {
                 p.push(key(k));
             }
         }
