@@ -210,8 +210,8 @@ fn sweep_results_do_not_depend_on_the_thread_count() {
     let p = dir.path().join("sweep.toml");
     std::fs::write(&p, SWEEP).unwrap();
     let sc = wishbone::model::scene::Scene::load(&p, &[]).unwrap();
-    let (_, one) = wishbone::experiment::sweep::run(&sc, &[], Some(1), false).unwrap();
-    let (_, two) = wishbone::experiment::sweep::run(&sc, &[], Some(2), false).unwrap();
+    let (_, one) = wishbone::experiment::sweep::run(&sc, &[], Some(1), None, false).unwrap();
+    let (_, two) = wishbone::experiment::sweep::run(&sc, &[], Some(2), None, false).unwrap();
     assert_eq!(one.len(), 9 * 2);
     assert_eq!(one, two);
     // A stiffer spring passes more of the step to the body.

@@ -6,6 +6,7 @@ pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod kinematics;
+pub mod merge;
 pub mod optimize;
 pub mod simulate;
 pub mod sweep;
@@ -40,6 +41,7 @@ pub enum Cmd {
     Test(test::Args),
     Compare(compare::Args),
     Sweep(sweep::Args),
+    Merge(merge::Args),
     Tune(tune::Args),
     Optimize(optimize::Args),
     Check(check::Args),
@@ -54,6 +56,7 @@ impl Cmd {
             Cmd::Test(a) => test::run(a),
             Cmd::Compare(a) => compare::run(a),
             Cmd::Sweep(a) => sweep::run(a),
+            Cmd::Merge(a) => merge::run(a),
             Cmd::Tune(a) => tune::run(a),
             Cmd::Optimize(a) => optimize::run(a),
             Cmd::Check(a) => check::run(a),

@@ -1,83 +1,170 @@
-//! `wishbone sweep`: a scene's grid × cases × models; table, CSV, heat map, JSON.
+//! `wishbone sweep`: a scene's grid × cases × models (or one shard of it); table, CSV, heat
+//! map, JSON, and for a `road.seed` axis the Monte-Carlo summary. `report` is shared with
+//! `wishbone merge`, so a merged run prints and writes exactly what the unsharded one does.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use wishbone::experiment::{simulate, sweep};
+use wishbone::experiment::{shard, simulate, sweep};
 use wishbone::model::scene::{Scene, SweepSpec};
-use wishbone::output;
-use wishbone::Result;
+use wishbone::output::{self, sweep::short};
+use wishbone::record::Record;
+use wishbone::{Error, Result};
 
 use super::SetArgs;
 
-/// Run a scene's [sweep] grid × cases × models in parallel.
+/// Run a scene's [sweep] grid × cases × models in parallel, or one shard of it.
 ///
-/// A table, a CSV row per point, case and model, and a heat map.
+/// A table, a CSV row per point, case and model, and a heat map. With `--shard I/N` only the
+/// points whose index is I modulo N run, and `--csv` receives the part with a manifest beside
+/// it (`PART.csv.manifest.json`) for `wishbone merge`. A `road.seed` axis makes a Monte-Carlo
+/// study: `--summary` writes mean, standard deviation and 5th/95th percentiles across seeds.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  wishbone sweep scenes/seed002_sweep.toml --csv sweep.csv --plot sweep.png"
+    after_help = "Examples:\n  wishbone sweep scenes/seed002_sweep.toml --csv sweep.csv --plot sweep.png\n  wishbone sweep scenes/seed002_sweep.toml --shard 0/4 --csv parts/part-0.csv\n  wishbone merge parts/part-*.csv --csv sweep.csv"
 )]
 pub struct Args {
     /// Scene file (TOML) with a [sweep] table.
     scene: PathBuf,
-    /// Write one row per point, case and model.
-    #[arg(long)]
-    csv: Option<PathBuf>,
-    /// Write a heat map of the first metric per case and model.
-    #[arg(long)]
-    plot: Option<PathBuf>,
-    /// Print the rows as JSON.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    out: Outputs,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Run only shard I of N (points with index I modulo N); needs --csv for the part.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
     #[command(flatten)]
     set: SetArgs,
 }
 
-/// The last part of a dotted key, for column and axis names.
-fn short(k: &str) -> String {
-    k.rsplit('.').next().unwrap_or(k).to_string()
+/// What a sweep (or a merge) writes.
+#[derive(clap::Args)]
+pub struct Outputs {
+    /// Write one row per point, case and model.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write a heat map of the first metric per case and model (with a road.seed axis: the
+    /// mean and the 5th–95th percentile band across seeds).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Write the Monte-Carlo summary across road seeds (needs a road.seed axis).
+    #[arg(long)]
+    pub summary: Option<PathBuf>,
+    /// Print the rows as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    super::check_outputs(a.csv.iter().chain(a.plot.iter()))?;
+    let part = a.shard.as_deref().map(sweep::Shard::parse).transpose()?;
+    let o = &a.out;
+    super::check_outputs(o.csv.iter().chain(o.plot.iter()).chain(o.summary.iter()))?;
+    let progress = std::io::stderr().is_terminal();
+    let Some(part) = part else {
+        let t0 = std::time::Instant::now();
+        let (spec, rows) = sweep::run(&sc, &a.set.sets, a.threads, None, progress)?;
+        return report(&sc, &spec, &rows, o, t0.elapsed().as_secs_f64());
+    };
+    let csv = o.csv.as_ref().ok_or_else(|| {
+        Error::usage(
+            "--shard: give --csv PART.csv for the part (merge the parts with wishbone merge)",
+        )
+    })?;
+    if o.plot.is_some() || o.summary.is_some() || o.json {
+        return Err(Error::usage(
+            "--shard writes only its part (--csv); plots, summaries and JSON come from wishbone merge",
+        ));
+    }
+    let spec = sc.sweep.clone().ok_or_else(|| {
+        Error::usage(format!(
+            "{}: the scene has no [sweep] table",
+            sc.path.display()
+        ))
+    })?;
+    let pts = part.points(sweep::points(&spec).len());
+    eprintln!(
+        "{} shard {}/{}: points {} ({} of {})",
+        sc.name,
+        part.index,
+        part.count,
+        pts.iter()
+            .map(|p| p.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        pts.len(),
+        sweep::points(&spec).len()
+    );
     let t0 = std::time::Instant::now();
-    let (spec, rows) = sweep::run(&sc, &a.set.sets, a.threads, std::io::stderr().is_terminal())?;
-    let wall = t0.elapsed().as_secs_f64();
-    if let Some(p) = &a.csv {
-        write_csv(p, &spec, &rows)?;
+    let (spec, rows) = sweep::run(&sc, &a.set.sets, a.threads, Some(part), progress)?;
+    let m = shard::write_part(csv, &sc, &a.set.sets, &spec, part, &rows)?;
+    eprintln!(
+        "{} shard {}/{}: {} rows in {:.2} s; wrote {} and {}",
+        sc.name,
+        part.index,
+        part.count,
+        m.rows,
+        t0.elapsed().as_secs_f64(),
+        csv.display(),
+        shard::manifest_path(csv).display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Write and print a sweep's results: CSV, plot, Monte-Carlo summary, JSON or tables.
+pub fn report(
+    sc: &Scene,
+    spec: &SweepSpec,
+    rows: &[sweep::Row],
+    o: &Outputs,
+    wall: f64,
+) -> Result<ExitCode> {
+    if let Some(p) = &o.csv {
+        output::sweep::write(p, spec, rows)?;
     }
-    let groups = sweep::groups(&rows);
-    let (xs, ys) = sweep::grid_axes(&spec);
-    if let Some(p) = &a.plot {
-        let panels: Vec<output::plot::HeatPanel> = groups
-            .iter()
-            .map(|(c, m)| output::plot::HeatPanel {
-                title: format!("{} — {c}, {m}", spec.metrics[0]),
-                grid: sweep::grid(&spec, &rows, c, m, 0),
-            })
-            .collect();
-        let (xl, yl) = match spec.axes.len() {
-            1 => (short(&spec.axes[0].key), String::new()),
-            _ => (short(&spec.axes[1].key), short(&spec.axes[0].key)),
-        };
-        output::plot::heatmap(
-            p,
-            &format!("{} sweep", sc.name),
-            &xs,
-            &ys,
-            &xl,
-            &yl,
-            &panels,
-        )?;
+    let summary = sweep::summary(spec, rows);
+    if o.summary.is_some() && spec.seed_axis().is_none() {
+        return Err(Error::usage(format!(
+            "--summary: {} sweeps no road.seed axis to summarise over",
+            sc.path.display()
+        )));
     }
-    if a.json {
-        super::print_json(&json(&spec, &rows));
+    if let Some(p) = &o.summary {
+        output::sweep::write_summary(p, spec, &summary)?;
+    }
+    let groups = sweep::groups(rows);
+    let (xs, ys) = sweep::grid_axes(spec);
+    if let Some(p) = &o.plot {
+        if spec.seed_axis().is_some() {
+            plot_summary(p, sc, spec, &summary)?;
+        } else {
+            let panels: Vec<output::plot::HeatPanel> = groups
+                .iter()
+                .map(|(c, m)| output::plot::HeatPanel {
+                    title: format!("{} — {c}, {m}", spec.metrics[0]),
+                    grid: sweep::grid(spec, rows, c, m, 0),
+                })
+                .collect();
+            let (xl, yl) = match spec.axes.len() {
+                1 => (short(&spec.axes[0].key), String::new()),
+                _ => (short(&spec.axes[1].key), short(&spec.axes[0].key)),
+            };
+            output::plot::heatmap(
+                p,
+                &format!("{} sweep", sc.name),
+                &xs,
+                &ys,
+                &xl,
+                &yl,
+                &panels,
+            )?;
+        }
+    }
+    if o.json {
+        super::print_json(&json(spec, rows));
         return Ok(ExitCode::SUCCESS);
     }
     println!(
@@ -87,6 +174,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         groups.len(),
         wall
     );
+    if spec.seed_axis().is_some() {
+        print_summary(spec, &summary);
+        return Ok(ExitCode::SUCCESS);
+    }
     for (m, metric) in spec.metrics.iter().enumerate() {
         for (c, model) in &groups {
             println!("\n{metric} — case {c}, {model}");
@@ -98,7 +189,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     format!("{}={}", short(&spec.axes[0].key), output::fmt_num(ys[j], 4))
                 }
             };
-            let table: Vec<(String, Vec<Option<f64>>)> = sweep::grid(&spec, &rows, c, model, m)
+            let table: Vec<(String, Vec<Option<f64>>)> = sweep::grid(spec, rows, c, model, m)
                 .into_iter()
                 .enumerate()
                 .map(|(j, row)| (label(j), row))
@@ -109,26 +200,92 @@ pub fn run(a: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn write_csv(p: &std::path::Path, spec: &SweepSpec, rows: &[sweep::Row]) -> Result<()> {
-    output::write_atomic(p, |w| {
-        let mut head: Vec<String> = vec!["point".into()];
-        head.extend(spec.axes.iter().map(|a| short(&a.key)));
-        head.extend(["case".into(), "model".into()]);
-        head.extend(spec.metrics.iter().cloned());
-        writeln!(w, "{}", head.join(","))?;
-        for r in rows {
-            let mut cells: Vec<String> = vec![r.point.to_string()];
-            cells.extend(r.values.iter().map(|v| v.to_string()));
-            cells.extend([r.case.clone(), r.model.clone()]);
-            cells.extend(
-                r.metrics
+/// The keys other than the seed, for summary labels.
+fn other_axes(spec: &SweepSpec) -> Vec<String> {
+    let seed = spec.seed_axis();
+    spec.axes
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| Some(*i) != seed)
+        .map(|(_, a)| short(&a.key))
+        .collect()
+}
+
+fn print_summary(spec: &SweepSpec, summary: &[sweep::Summary]) {
+    let names = other_axes(spec);
+    for metric in &spec.metrics {
+        println!("\n{metric} across road seeds");
+        let rows: Vec<(String, Vec<Option<f64>>)> = summary
+            .iter()
+            .filter(|s| &s.metric == metric)
+            .map(|s| {
+                let mut label: Vec<String> = names
                     .iter()
-                    .map(|m| m.map_or(String::new(), |v| v.to_string())),
-            );
-            writeln!(w, "{}", cells.join(","))?;
+                    .zip(&s.values)
+                    .map(|(k, v)| format!("{k}={}", output::fmt_num(*v, 4)))
+                    .collect();
+                label.extend([s.case.clone(), s.model.clone()]);
+                (
+                    label.join(" "),
+                    vec![
+                        Some(s.n as f64),
+                        Some(s.mean),
+                        Some(s.std),
+                        Some(s.p5),
+                        Some(s.p95),
+                    ],
+                )
+            })
+            .collect();
+        let heads: Vec<String> = ["seeds", "mean", "std", "p5", "p95"]
+            .map(String::from)
+            .to_vec();
+        print!("{}", output::table::render(&heads, &rows));
+    }
+}
+
+/// Mean and the 5th–95th percentile band of the first metric across seeds, against the first
+/// other axis (or the case, when the seed is the only axis), one line set per case and model.
+fn plot_summary(
+    p: &std::path::Path,
+    sc: &Scene,
+    spec: &SweepSpec,
+    summary: &[sweep::Summary],
+) -> Result<()> {
+    let metric = &spec.metrics[0];
+    let names = other_axes(spec);
+    let x_label = names.first().cloned().unwrap_or_else(|| "case".into());
+    let mut recs: Vec<Record> = Vec::new();
+    let cols: Vec<String> = ["mean", "p5", "p95"]
+        .map(|s| format!("{s}_{metric}"))
+        .to_vec();
+    let rows: Vec<&sweep::Summary> = summary.iter().filter(|s| &s.metric == metric).collect();
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for s in &rows {
+        let g = (s.case.clone(), s.model.clone());
+        if !groups.contains(&g) {
+            groups.push(g);
         }
-        Ok(())
-    })
+    }
+    for (gi, (case, model)) in groups.iter().enumerate() {
+        let mut r = Record::new(case, model, cols.clone());
+        for s in rows.iter().filter(|s| &s.case == case && &s.model == model) {
+            let x = s.values.first().copied().unwrap_or(gi as f64);
+            r.push(x, &[s.mean, s.p5, s.p95]);
+        }
+        recs.push(r);
+    }
+    let refs: Vec<&Record> = recs.iter().collect();
+    output::plot::series(
+        p,
+        &format!(
+            "{}: {metric} across road seeds (mean, 5th and 95th percentiles)",
+            sc.name
+        ),
+        &x_label,
+        &refs,
+        &cols,
+    )
 }
 
 fn json(spec: &SweepSpec, rows: &[sweep::Row]) -> serde_json::Value {

@@ -5,6 +5,7 @@ pub mod compare;
 pub mod expect;
 pub mod kinematics;
 pub mod optimize;
+pub mod shard;
 pub mod simulate;
 pub mod sweep;
 pub mod tune;

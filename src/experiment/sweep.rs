@@ -34,12 +34,51 @@ pub fn points(spec: &SweepSpec) -> Vec<Vec<f64>> {
     pts
 }
 
+/// One of N parts of a grid: the points whose index is `index` modulo `count` (a fixed
+/// assignment, so any shard can be run again alone).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    /// Parse `I/N` (0 ≤ I < N).
+    pub fn parse(s: &str) -> Result<Shard> {
+        let bad = || {
+            Error::usage(format!(
+                "--shard {s}: expected I/N with 0 <= I < N, e.g. 0/4"
+            ))
+        };
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse::<usize>().map_err(|_| bad())?,
+            n.trim().parse::<usize>().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether point `p` belongs to this shard.
+    pub fn holds(&self, p: usize) -> bool {
+        p % self.count == self.index
+    }
+
+    /// The points of a grid of `total` that this shard runs.
+    pub fn points(&self, total: usize) -> Vec<usize> {
+        (0..total).filter(|p| self.holds(*p)).collect()
+    }
+}
+
 /// Run the sweep of `scene` (loaded again at each point with the point's keys set, after
-/// `sets`). `threads` None: all cores.
+/// `sets`), or only the points of `shard`. `threads` None: all cores.
 pub fn run(
     scene: &Scene,
     sets: &[String],
     threads: Option<usize>,
+    shard: Option<Shard>,
     progress: bool,
 ) -> Result<(SweepSpec, Vec<Row>)> {
     use rayon::prelude::*;
@@ -75,6 +114,9 @@ pub fn run(
     }
     let mut jobs = Vec::new();
     for (i, sc) in scenes.iter().enumerate() {
+        if shard.is_some_and(|s| !s.holds(i)) {
+            continue;
+        }
         for c in &sc.cases {
             for m in &spec.models {
                 jobs.push((i, c.clone(), m.clone()));
@@ -164,4 +206,87 @@ pub fn grid(
         }
     }
     g
+}
+
+/// The spread of one metric across the road seeds of a Monte-Carlo sweep, at one point of
+/// the other axes, for one case and model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Values of the axes other than the seed, in their order.
+    pub values: Vec<f64>,
+    pub case: String,
+    pub model: String,
+    pub metric: String,
+    /// Seeds with the metric available.
+    pub n: usize,
+    pub mean: f64,
+    /// Sample standard deviation (n − 1 in the denominator; 0 for one seed).
+    pub std: f64,
+    /// 5th and 95th percentiles, linear between order statistics (numpy's default).
+    pub p5: f64,
+    pub p95: f64,
+}
+
+/// Percentile `q` (0–100) of sorted values, linear between order statistics at
+/// index q/100·(n − 1).
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    let h = q / 100.0 * (sorted.len() - 1) as f64;
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// The Monte-Carlo summary of a sweep with a `road.seed` axis (empty without one): per point
+/// of the other axes × case × model × metric, in order of first appearance.
+pub fn summary(spec: &SweepSpec, rows: &[Row]) -> Vec<Summary> {
+    let Some(seed) = spec.seed_axis() else {
+        return Vec::new();
+    };
+    let others = |r: &Row| -> Vec<f64> {
+        r.values
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != seed)
+            .map(|(_, v)| *v)
+            .collect()
+    };
+    let mut keys: Vec<(Vec<f64>, String, String)> = Vec::new();
+    for r in rows {
+        let k = (others(r), r.case.clone(), r.model.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    let mut out = Vec::new();
+    for (values, case, model) in keys {
+        let group: Vec<&Row> = rows
+            .iter()
+            .filter(|r| others(r) == values && r.case == case && r.model == model)
+            .collect();
+        for (m, metric) in spec.metrics.iter().enumerate() {
+            let mut x: Vec<f64> = group.iter().filter_map(|r| r.metrics[m]).collect();
+            if x.is_empty() {
+                continue;
+            }
+            x.sort_by(f64::total_cmp);
+            let n = x.len();
+            let mean = x.iter().sum::<f64>() / n as f64;
+            let std = if n > 1 {
+                (x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64).sqrt()
+            } else {
+                0.0
+            };
+            out.push(Summary {
+                values: values.clone(),
+                case: case.clone(),
+                model: model.clone(),
+                metric: metric.clone(),
+                n,
+                mean,
+                std,
+                p5: percentile(&x, 5.0),
+                p95: percentile(&x, 95.0),
+            });
+        }
+    }
+    out
 }

@@ -5,6 +5,7 @@ pub mod csv;
 pub mod json;
 pub mod plot;
 pub mod rerun_sink;
+pub mod sweep;
 pub mod table;
 
 use std::io::Write;

@@ -218,6 +218,9 @@ pub struct MultibodyPlant {
     last_rate: f64,
     /// Something the step could not do (a contact query that failed): reported as divergence.
     fault: Option<String>,
+    /// The surface contact at the current state (deflection m, normal, point), queried once
+    /// when the state changes (reset, end of a step) and used by forces and outputs.
+    contact_now: Option<(f64, V, V)>,
     /// Joints with URDF limits: (joint index, lower, upper), rad or m from design.
     limited: Vec<(usize, f64, f64)>,
     /// The link whose rapier body carries each link (itself, or the upright for a wheel
@@ -345,6 +348,7 @@ impl MultibodyPlant {
             last_depth: f64::NAN,
             last_rate: 0.0,
             fault: None,
+            contact_now: None,
             limited: Vec::new(),
             host,
             offset,
@@ -539,8 +543,8 @@ impl MultibodyPlant {
     fn surface_force(&self, lead: f64) -> Option<(V, V, f64)> {
         let s = self.surface.as_ref()?;
         let t = self.mech.tire.as_ref()?;
-        // A failed query is caught (and reported) by `step`, which runs it first.
-        let (depth, normal, point) = self.surface_contact(s).ok().flatten()?;
+        let _ = s;
+        let (depth, normal, point) = self.contact_now?;
         let rate = if self.last_depth.is_finite() {
             self.last_rate
         } else {
@@ -757,8 +761,11 @@ impl Plant for MultibodyPlant {
         self.last_depth = f64::NAN;
         self.last_rate = 0.0;
         self.surface = None;
+        self.contact_now = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
-            self.surface = Some(self.build_surface(road, v, 0.0));
+            let s = self.build_surface(road, v, 0.0);
+            self.contact_now = self.surface_contact(&s)?;
+            self.surface = Some(s);
         }
         Ok(())
     }
@@ -789,13 +796,14 @@ impl Plant for MultibodyPlant {
             }
         }
         if let Some(s) = &self.surface {
-            let depth = match self.surface_contact(s) {
-                Ok(c) => c.map_or(0.0, |c| c.0),
+            self.contact_now = match self.surface_contact(s) {
+                Ok(c) => c,
                 Err(e) => {
                     self.fault = Some(e);
-                    0.0
+                    None
                 }
             };
+            let depth = self.contact_now.map_or(0.0, |c| c.0);
             self.last_rate = if self.last_depth.is_finite() {
                 (depth - self.last_depth) / h
             } else {

@@ -25,7 +25,7 @@ use model::resolve_model;
 pub use model::{ModelSpec, MultibodySpec, Preset, MODEL_TYPES, PRESETS};
 use road_spec::{resolve_road, shape, RoadSpec};
 use study::{parse_optimize, parse_sweep};
-pub use study::{OptimizeSpec, SweepAxis, SweepSpec};
+pub use study::{OptimizeSpec, SweepAxis, SweepSpec, SEED_KEY};
 
 fn rk4() -> Integrator {
     Integrator::Rk4

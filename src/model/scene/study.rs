@@ -33,13 +33,29 @@ pub struct SweepSpec {
     pub models: Vec<String>,
 }
 
+impl SweepSpec {
+    /// The Monte-Carlo axis (`road.seed`), when the grid has one.
+    pub fn seed_axis(&self) -> Option<usize> {
+        self.axes.iter().position(|a| a.key == SEED_KEY)
+    }
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RangeSpec {
     from: f64,
     to: f64,
+    /// Default 1 (a run of road seeds: `{ from = 1, to = 200 }`).
+    #[serde(default = "unit_step")]
     step: f64,
 }
+
+fn unit_step() -> f64 {
+    1.0
+}
+
+/// The sweep key that draws a new road realisation per value: a Monte-Carlo axis.
+pub const SEED_KEY: &str = "road.seed";
 
 pub(super) fn parse_optimize(src: &Source, t: &toml::Table) -> Result<OptimizeSpec> {
     let at = |k: &str| vec![key("optimize"), key(k)];
@@ -222,6 +238,13 @@ pub(super) fn parse_sweep(src: &Source, t: &toml::Table, cases: &[Case]) -> Resu
         };
         if values.is_empty() {
             return Err(src.error(&at(k), "no values"));
+        }
+        if k == SEED_KEY
+            && values
+                .iter()
+                .any(|v| *v < 0.0 || v.fract() != 0.0 || *v > 2f64.powi(53))
+        {
+            return Err(src.error(&at(k), "road seeds must be whole numbers from 0"));
         }
         axes.push(SweepAxis {
             key: k.clone(),
