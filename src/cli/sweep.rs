@@ -9,7 +9,6 @@ use std::process::ExitCode;
 use wishbone::experiment::{shard, simulate, sweep};
 use wishbone::model::scene::{Scene, SweepSpec};
 use wishbone::output::{self, sweep::short};
-use wishbone::record::Record;
 use wishbone::{Error, Result};
 
 use super::SetArgs;
@@ -245,7 +244,7 @@ fn print_summary(spec: &SweepSpec, summary: &[sweep::Summary]) {
 }
 
 /// Mean and the 5th–95th percentile band of the first metric across seeds, against the first
-/// other axis (or the case, when the seed is the only axis), one line set per case and model.
+/// other axis (or one point per case and model when the seed is the only axis).
 fn plot_summary(
     p: &std::path::Path,
     sc: &Scene,
@@ -254,37 +253,30 @@ fn plot_summary(
 ) -> Result<()> {
     let metric = &spec.metrics[0];
     let names = other_axes(spec);
-    let x_label = names.first().cloned().unwrap_or_else(|| "case".into());
-    let mut recs: Vec<Record> = Vec::new();
-    let cols: Vec<String> = ["mean", "p5", "p95"]
-        .map(|s| format!("{s}_{metric}"))
-        .to_vec();
     let rows: Vec<&sweep::Summary> = summary.iter().filter(|s| &s.metric == metric).collect();
-    let mut groups: Vec<(String, String)> = Vec::new();
+    let mut series: Vec<output::plot::Spread> = Vec::new();
     for s in &rows {
-        let g = (s.case.clone(), s.model.clone());
-        if !groups.contains(&g) {
-            groups.push(g);
+        let label = format!("{}, {}", s.case, s.model);
+        let x = s.values.first().copied().unwrap_or(0.0);
+        match series.iter_mut().find(|g| g.label == label) {
+            Some(g) => g.points.push((x, s.mean, s.p5, s.p95)),
+            None => series.push(output::plot::Spread {
+                label,
+                points: vec![(x, s.mean, s.p5, s.p95)],
+            }),
         }
     }
-    for (gi, (case, model)) in groups.iter().enumerate() {
-        let mut r = Record::new(case, model, cols.clone());
-        for s in rows.iter().filter(|s| &s.case == case && &s.model == model) {
-            let x = s.values.first().copied().unwrap_or(gi as f64);
-            r.push(x, &[s.mean, s.p5, s.p95]);
-        }
-        recs.push(r);
-    }
-    let refs: Vec<&Record> = recs.iter().collect();
-    output::plot::series(
+    let n = rows.first().map_or(0, |s| s.n);
+    output::plot::spread(
         p,
         &format!(
-            "{}: {metric} across road seeds (mean, 5th and 95th percentiles)",
+            "{}: {metric} over {n} road seeds (mean, 5th–95th percentile)",
             sc.name
         ),
-        &x_label,
-        &refs,
-        &cols,
+        names.first().map_or("case, model", |s| s.as_str()),
+        metric,
+        &series,
+        names.is_empty(),
     )
 }
 

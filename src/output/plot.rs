@@ -337,3 +337,149 @@ fn draw_heat(
     root.present()?;
     Ok(())
 }
+
+/// One series of a spread plot: a label and, per x, the mean and the 5th and 95th
+/// percentiles.
+pub struct Spread {
+    pub label: String,
+    pub points: Vec<(f64, f64, f64, f64)>,
+}
+
+/// Means with their 5th–95th percentile band and error bars, one colour per series, on one
+/// panel. With `categorical`, x is the series' index and each series is one point.
+pub fn spread(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Spread],
+    categorical: bool,
+) -> Result<()> {
+    register_font();
+    if series.iter().all(|s| s.points.is_empty()) {
+        return Err(Error::output(path, "nothing to plot"));
+    }
+    let tmp = super::temp_beside(path, ".png")?;
+    draw_spread(tmp.path(), title, x_label, y_label, series, categorical)
+        .map_err(|e| Error::output(path, e))?;
+    super::publish(tmp, path)
+}
+
+fn draw_spread(
+    file: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Spread],
+    categorical: bool,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::new(file, (900, 560)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, body) = root.split_vertically(44);
+    top.titled(title, ("sans-serif", 19))?;
+    let pts: Vec<(f64, f64, f64, f64)> = series
+        .iter()
+        .enumerate()
+        .flat_map(|(i, s)| {
+            s.points.iter().map(move |p| {
+                if categorical {
+                    (i as f64, p.1, p.2, p.3)
+                } else {
+                    *p
+                }
+            })
+        })
+        .collect();
+    let (mut x0, mut x1, mut lo, mut hi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, m, a, b) in &pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        lo = lo.min(a.min(m));
+        hi = hi.max(b.max(m));
+    }
+    let xpad = ((x1 - x0) * 0.06).max(0.5);
+    let ypad = ((hi - lo) * 0.1).max(hi.abs() * 1e-6).max(1e-12);
+    let mut chart = ChartBuilder::on(&body)
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d((x0 - xpad)..(x1 + xpad), (lo - ypad)..(hi + ypad))?;
+    let names: Vec<String> = series.iter().map(|s| s.label.clone()).collect();
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .y_label_formatter(&|v| crate::output::fmt_num(*v, 3));
+    let cat_fmt = |v: &f64| {
+        let i = v.round();
+        if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+            names[i as usize].clone()
+        } else {
+            String::new()
+        }
+    };
+    if categorical {
+        mesh.x_labels(names.len().max(2) * 2 + 1)
+            .x_label_formatter(&cat_fmt);
+    } else {
+        mesh.x_label_formatter(&|v| crate::output::fmt_num(*v, 4));
+    }
+    mesh.draw()?;
+    let half = if categorical {
+        0.08
+    } else {
+        (x1 - x0).max(1e-9) * 0.01
+    };
+    for (i, s) in series.iter().enumerate() {
+        let col = COLOURS[i % COLOURS.len()];
+        let p: Vec<(f64, f64, f64, f64)> = s
+            .points
+            .iter()
+            .map(|p| {
+                if categorical {
+                    (i as f64, p.1, p.2, p.3)
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        if p.len() > 1 {
+            let mut band: Vec<(f64, f64)> = p.iter().map(|q| (q.0, q.3)).collect();
+            band.extend(p.iter().rev().map(|q| (q.0, q.2)));
+            chart.draw_series(std::iter::once(Polygon::new(band, col.mix(0.18).filled())))?;
+        }
+        let line = chart.draw_series(LineSeries::new(
+            p.iter().map(|q| (q.0, q.1)),
+            col.stroke_width(2),
+        ))?;
+        line.label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2)));
+        for q in &p {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(q.0, q.2), (q.0, q.3)],
+                col.stroke_width(2),
+            )))?;
+            for y in [q.2, q.3] {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(q.0 - half, y), (q.0 + half, y)],
+                    col.stroke_width(2),
+                )))?;
+            }
+            chart.draw_series(std::iter::once(Circle::new((q.0, q.1), 4, col.filled())))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
