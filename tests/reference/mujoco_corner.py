@@ -130,7 +130,8 @@ def build(urdf, k, preload, c, tire_load):
     eqs = []
     for lp in root.findall(WB + "loop"):
         x = floats(lp.get("xyz"))
-        eqs.append('<connect body1="%s" body2="%s" anchor="%g %g %g"/>' % ((lp.get("link1"), lp.get("link2")) + tuple(local(lp.get("link1"), x))))
+        # Stiff equalities (MuJoCo's are soft by default: a 20 ms time constant sags the corner).
+        eqs.append('<connect body1="%s" body2="%s" anchor="%g %g %g" solref="0.002 1" solimp="0.99 0.999 0.001"/>' % ((lp.get("link1"), lp.get("link2")) + tuple(local(lp.get("link1"), x))))
     tree = []
     for cj in children.get(base, []):
         tree.extend(body(cj.find("child").get("link"), cj))
@@ -153,6 +154,11 @@ def build(urdf, k, preload, c, tire_load):
     return xml, wc
 
 
+def root_wheel(urdf):
+    """The tyre's link name (the body whose height is the wheel's)."""
+    return ET.parse(urdf).getroot().find(WB + "tire").get("link")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("urdf")
@@ -162,6 +168,7 @@ def main():
     ap.add_argument("--tire-load", type=float, required=True)
     ap.add_argument("--steps", type=int, default=10000)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--trajectory", help="write time_s, body_z_m, wheel_z_m (from the start) of the last repetition as CSV here")
     a = ap.parse_args()
     try:
         import mujoco
@@ -172,16 +179,31 @@ def main():
     m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)
     best = math.inf
+    chassis = m.body(1)
+    wheel = m.body(root_wheel(a.urdf))
+    rows = []
     for _ in range(a.reps):
         mujoco.mj_resetData(m, d)
         d.mocap_pos[0] = [wc[0], wc[1], wc[2] - 1.0]
+        mujoco.mj_forward(m, d)
+        z0 = (float(d.xpos[chassis.id][2]), float(d.xpos[wheel.id][2]))
+        rows = [(0.0, 0.0, 0.0)]
+        record = a.trajectory is not None
         t0 = time.perf_counter()
         for i in range(a.steps):
             if i == 1000:
                 d.mocap_pos[0][2] += 0.02
             mujoco.mj_step(m, d)
+            if record:
+                rows.append(((i + 1) * m.opt.timestep, d.xpos[chassis.id][2] - z0[0], d.xpos[wheel.id][2] - z0[1]))
         best = min(best, time.perf_counter() - t0)
-    chassis = m.body(1)
+        if record:
+            break
+    if a.trajectory:
+        with open(a.trajectory, "w") as f:
+            f.write("time_s,body_z_m,wheel_z_m\n")
+            for r in rows:
+                f.write("%.12g,%.12g,%.12g\n" % r)
     print(json.dumps({
         "steps_per_s": a.steps / best,
         "dof": int(m.nv),
