@@ -98,6 +98,80 @@ pub fn contact_point(centre: &Vector3<f64>, axis: &Vector3<f64>, radius: f64) ->
     centre - down.normalize() * radius
 }
 
+/// The construction lines an engineer draws on a double wishbone, world frame, m: in the
+/// front view (the plane x = wheel centre x) the two arm lines meet at the instant centre, and
+/// the line from the contact patch through it meets the car's centreline (y = 0) at the roll
+/// centre; the kingpin axis (LCA_U → UCA_U) meets the ground plane through the contact point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Construction {
+    /// Where each arm's chassis axis crosses the front-view plane (lower, upper).
+    pub lower_axis: Vector3<f64>,
+    pub upper_axis: Vector3<f64>,
+    pub lca_u: Vector3<f64>,
+    pub uca_u: Vector3<f64>,
+    /// None when the arms are parallel in front view.
+    pub instant_centre: Option<Vector3<f64>>,
+    pub roll_centre: Option<Vector3<f64>>,
+    pub contact: Vector3<f64>,
+    pub kingpin_ground: Vector3<f64>,
+}
+
+fn line_intersection(
+    p1: (f64, f64),
+    p2: (f64, f64),
+    q1: (f64, f64),
+    q2: (f64, f64),
+) -> Option<(f64, f64)> {
+    let (d1, d2) = ((p2.0 - p1.0, p2.1 - p1.1), (q2.0 - q1.0, q2.1 - q1.1));
+    let den = d1.0 * d2.1 - d1.1 * d2.0;
+    if den.abs() < 1e-14 {
+        return None;
+    }
+    let t = ((q1.0 - p1.0) * d2.1 - (q1.1 - p1.1) * d2.0) / den;
+    Some((p1.0 + t * d1.0, p1.1 + t * d1.1))
+}
+
+impl Construction {
+    /// From the chassis pivots [LCA_F, LCA_B, UCA_F, UCA_B], the ball joints, the wheel centre
+    /// and spin axis (all where they are now) and the tyre radius.
+    pub fn of(
+        pivots: [Vector3<f64>; 4],
+        lca_u: &Vector3<f64>,
+        uca_u: &Vector3<f64>,
+        spindle: &Vector3<f64>,
+        spin_axis: &Vector3<f64>,
+        radius: f64,
+    ) -> Construction {
+        let x0 = spindle.x;
+        let at_x = |a: &Vector3<f64>, b: &Vector3<f64>| {
+            let d = b - a;
+            let s = if d.x.abs() > 1e-12 {
+                (x0 - a.x) / d.x
+            } else {
+                0.0
+            };
+            a + d * s
+        };
+        let (lo, up) = (at_x(&pivots[0], &pivots[1]), at_x(&pivots[2], &pivots[3]));
+        let c = contact_point(spindle, spin_axis, radius);
+        let yz = |v: &Vector3<f64>| (v.y, v.z);
+        let ic = line_intersection(yz(&lo), yz(lca_u), yz(&up), yz(uca_u));
+        let rc = ic.and_then(|ic| line_intersection(yz(&c), ic, (0.0, 0.0), (0.0, 1.0)));
+        let k = uca_u - lca_u;
+        let kingpin_ground = lca_u + k * ((c.z - lca_u.z) / k.z);
+        Construction {
+            lower_axis: lo,
+            upper_axis: up,
+            lca_u: *lca_u,
+            uca_u: *uca_u,
+            instant_centre: ic.map(|(y, z)| Vector3::new(x0, y, z)),
+            roll_centre: rc.map(|(y, z)| Vector3::new(x0, y, z)),
+            contact: c,
+            kingpin_ground,
+        }
+    }
+}
+
 fn rotate_about(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>, theta: f64) -> Vector3<f64> {
     let axis = Unit::new_normalize(a - b);
     a + Rotation3::from_axis_angle(&axis, theta) * (p - a)

@@ -101,11 +101,14 @@ fn simulate_recording_holds_what_the_run_logged() {
     let frames_per_case = 3.0f64 / 0.01 + 1.0;
     let cases = 2.0;
     // Per frame: six links, three lines, contact, force, post and the road surface around the
-    // wheel; static per case: six visuals with their transforms and the hardpoints.
+    // wheel, five construction entities (arm lines, roll-centre line, instant and roll
+    // centres, kingpin axis) and the readout; static per case: six visuals with their
+    // transforms, the hardpoints, the five construction styles, the case's placement and its
+    // name.
     let expect = cells as f64
-        + frames_per_case * 13.0 * cases
+        + frames_per_case * 19.0 * cases
         + 1.0
-        + 13.0 * cases
+        + 20.0 * cases
         + series.len() as f64
         + 1.0;
     let number = |key: &str| -> f64 {
@@ -120,9 +123,9 @@ fn simulate_recording_holds_what_the_run_logged() {
             })
             .unwrap_or_else(|| panic!("{key} in rrd stats:\n{st}"))
     };
-    // The file also holds the viewer layout (the blueprint store): one 3D view and four
-    // plots, each blueprint chunk one row on the "blueprint" timeline.
-    assert_eq!(number("ViewBlueprint:class_identifier: "), 5.0);
+    // The file also holds the viewer layout (the blueprint store): one 3D view, the readout
+    // and four plots, each blueprint chunk one row on the "blueprint" timeline.
+    assert_eq!(number("ViewBlueprint:class_identifier: "), 6.0);
     let rows = number("num_rows = ") - number("blueprint: ");
     assert_eq!(rows, expect, "rows in the recording");
 }
@@ -337,4 +340,74 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
         near(wheel, [dx, 0.75 + 0.6, 0.30]),
         "wheel ghost at {wheel:?}"
     );
+}
+
+/// The construction lines are logged at every 3D frame, and the roll centre drawn at the
+/// design position (t = 0, the static equilibrium) is the one `wishbone kinematics` reports.
+#[test]
+fn construction_lines_follow_every_frame_and_match_the_kinematics() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/default.toml");
+    let (code, _, err) = wishbone(
+        &["simulate", scene.to_str().unwrap(), "--rrd", "d.rrd"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let urdf = root().join("urdf/quarter_car_double_wishbone.urdf");
+    let (code, out, err) = wishbone(
+        &["kinematics", urdf.to_str().unwrap(), "--json"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let kin: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rc_kin = kin["design"]["roll_centre_z_m"].as_f64().unwrap();
+    let out = Command::new(tool)
+        .args([
+            "rrd",
+            "print",
+            "-vvv",
+            dir.path().join("d.rrd").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    // 3 s of frames at 100 Hz and t = 0: one row each, per entity and case.
+    for case in ["passive", "skyhook"] {
+        for e in [
+            "arm_lines",
+            "roll_centre_line",
+            "instant_centre",
+            "roll_centre",
+            "kingpin_axis",
+        ] {
+            let entity = format!(" - /world/{case}/construction/{e} - ");
+            assert!(
+                text.lines()
+                    .any(|l| l.contains(&head) && l.contains(&entity)),
+                "{entity}: no chunk of 301 rows"
+            );
+        }
+        assert!(
+            text.lines()
+                .any(|l| l.contains("with 301 rows")
+                    && l.contains(&format!(" - /readout/{case} - "))),
+            "the readout of {case}"
+        );
+    }
+    let at = text
+        .find(" - /world/passive/construction/roll_centre - ")
+        .unwrap();
+    let row = &text[at..][text[at..].find("P0D").unwrap()..];
+    let (a, b) = (row.find("[[").unwrap() + 2, row.find("]]").unwrap());
+    let v: Vec<f64> = row[a..b]
+        .split(',')
+        .map(|x| x.trim().parse().unwrap())
+        .collect();
+    eprintln!(
+        "roll centre at design: drawn {:.6} m, kinematics {rc_kin:.6} m",
+        v[2]
+    );
+    assert!((v[2] - rc_kin).abs() < 1e-3, "drawn {} vs {rc_kin}", v[2]);
+    assert!(v[1].abs() < 1e-9, "on the centreline: y = {}", v[1]);
 }

@@ -3,7 +3,6 @@
 //! wheel (ISO 8855): camber positive top out, toe positive toe-in, caster positive with the
 //! upper ball joint behind the lower, KPI positive with it inboard.
 
-use nalgebra::Vector3;
 use serde::Serialize;
 
 pub use crate::linkage::{camber_deg, contact_point, toe_deg, Geometry, Pose, Solver};
@@ -77,32 +76,6 @@ impl Characteristics {
 }
 
 /// Where the chassis-side pivot axis a–b crosses the plane x = x0, projected to (y, z).
-fn axis_at_x(a: &Vector3<f64>, b: &Vector3<f64>, x0: f64) -> (f64, f64) {
-    let d = b - a;
-    let s = if d.x.abs() > 1e-12 {
-        (x0 - a.x) / d.x
-    } else {
-        0.0
-    };
-    let p = a + d * s;
-    (p.y, p.z)
-}
-
-fn line_intersection(
-    p1: (f64, f64),
-    p2: (f64, f64),
-    q1: (f64, f64),
-    q2: (f64, f64),
-) -> Option<(f64, f64)> {
-    let (d1, d2) = ((p2.0 - p1.0, p2.1 - p1.1), (q2.0 - q1.0, q2.1 - q1.1));
-    let den = d1.0 * d2.1 - d1.1 * d2.0;
-    if den.abs() < 1e-14 {
-        return None;
-    }
-    let t = ((q1.0 - p1.0) * d2.1 - (q1.1 - p1.1) * d2.0) / den;
-    Some((p1.0 + t * d1.0, p1.1 + t * d1.1))
-}
-
 /// Characteristics of a pose (without the motion ratios, which need neighbours).
 fn characteristics(s: &Solver, p: &Pose, travel: f64) -> Characteristics {
     let g = &s.g;
@@ -110,16 +83,16 @@ fn characteristics(s: &Solver, p: &Pose, travel: f64) -> Characteristics {
     let k = p.uca_u - p.lca_u;
     let caster = (-k.x).atan2(k.z).to_degrees();
     let kpi = (-k.y).atan2(k.z).to_degrees();
-    // Kingpin axis at the ground plane through the contact point.
-    let sg = (c.z - p.lca_u.z) / k.z;
-    let kg = p.lca_u + k * sg;
-    // Front view: instant centre of the two arms, then the roll centre on y = 0.
-    let x0 = p.spindle.x;
-    let lo = (axis_at_x(&g.lca_f, &g.lca_b, x0), (p.lca_u.y, p.lca_u.z));
-    let up = (axis_at_x(&g.uca_f, &g.uca_b, x0), (p.uca_u.y, p.uca_u.z));
-    let rc = line_intersection(lo.0, lo.1, up.0, up.1)
-        .and_then(|ic| line_intersection((c.y, c.z), ic, (0.0, 0.0), (0.0, 1.0)))
-        .map_or(f64::NAN, |r| r.1);
+    let cons = crate::linkage::Construction::of(
+        [g.lca_f, g.lca_b, g.uca_f, g.uca_b],
+        &p.lca_u,
+        &p.uca_u,
+        &p.spindle,
+        &p.spin_axis,
+        g.tire_radius,
+    );
+    let kg = cons.kingpin_ground;
+    let rc = cons.roll_centre.map_or(f64::NAN, |r| r.z);
     Characteristics {
         travel_m: travel,
         wheel_x_m: p.spindle.x,

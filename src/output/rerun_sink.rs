@@ -26,14 +26,23 @@ pub enum Target {
 
 /// The layout the viewer opens on: the 3D corner beside the main plots.
 fn blueprint() -> rerun::blueprint::Blueprint {
-    use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
+    use rerun::blueprint::{
+        Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical,
+    };
     let plot = |name: &str, sig: &str| {
         TimeSeriesView::new(name)
             .with_origin(format!("plots/{sig}"))
             .into()
     };
     Blueprint::new(Horizontal::new([
-        Spatial3DView::new("corner").with_origin("world").into(),
+        Vertical::new([
+            Spatial3DView::new("corner").with_origin("world").into(),
+            TextDocumentView::new("readout")
+                .with_origin("readout")
+                .into(),
+        ])
+        .with_row_shares([4.0, 1.0])
+        .into(),
         Vertical::new([
             plot("body acceleration (m/s²)", "body_az_mps2"),
             plot("suspension deflection (m)", "susp_defl_m"),
@@ -43,6 +52,9 @@ fn blueprint() -> rerun::blueprint::Blueprint {
         .into(),
     ]))
 }
+
+/// Distance between the cases of a scene in the 3D view, m (along X).
+pub const CASE_SPACING_M: f32 = 1.5;
 
 /// Rate at which 3D frames are logged, s.
 pub const VISUAL_DT: f64 = 0.01;
@@ -286,6 +298,29 @@ impl Sink {
             r.send_columns(format!("world/{case}/tire/force"), [times()], cols)
                 .map_err(err)?;
         }
+        if first.construction.is_some() {
+            self.construction(case, frames)?;
+        }
+        if !first.readout.is_empty() {
+            let texts: Vec<String> = frames
+                .iter()
+                .map(|f| {
+                    let lines: Vec<String> =
+                        f.1.readout
+                            .iter()
+                            .map(|(k, v)| format!("- {k}: {}", crate::output::fmt_num(*v, 4)))
+                            .collect();
+                    format!("**{case}** at t = {:.2} s\n\n{}", f.0, lines.join("\n"))
+                })
+                .collect();
+            let cols = rerun::TextDocument::update_fields()
+                .with_many_text(texts)
+                .with_many_media_type(vec![rerun::MediaType::markdown(); frames.len()])
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(format!("readout/{case}"), [times()], cols)
+                .map_err(err)?;
+        }
         if first.road.is_some() {
             let centres: Vec<[f32; 3]> = frames
                 .iter()
@@ -306,6 +341,124 @@ impl Sink {
             r.send_columns(format!("world/{case}/road/post"), [times()], cols)
                 .map_err(err)?;
         }
+        Ok(())
+    }
+
+    /// The construction lines at every frame under `world/<case>/construction/`: the arm lines
+    /// extended to the instant centre (front view), the line from the contact patch through it
+    /// to the roll centre, the two centres labelled, and the kingpin axis extended to the
+    /// ground.
+    fn construction(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let r = &self.rec;
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let p3 = |v: &nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
+        let cons: Vec<&crate::linkage::Construction> = frames
+            .iter()
+            .filter_map(|f| f.1.construction.as_ref())
+            .collect();
+        if cons.len() != frames.len() {
+            return Ok(());
+        }
+        let n = frames.len();
+        let path = |p: &str| format!("world/{case}/construction/{p}");
+        // Arm lines: pivot axis → ball joint → instant centre (or just the arm when parallel).
+        let arms: Vec<Vec<Vec<[f32; 3]>>> = cons
+            .iter()
+            .map(|c| {
+                let end = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+                    let mut s = vec![p3(a), p3(b)];
+                    if let Some(ic) = &c.instant_centre {
+                        s.push(p3(ic));
+                    }
+                    s
+                };
+                vec![end(&c.lower_axis, &c.lca_u), end(&c.upper_axis, &c.uca_u)]
+            })
+            .collect();
+        let orange = rerun::Color::from_rgb(255, 150, 40);
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(arms.into_iter().flatten().collect::<Vec<_>>())
+            .columns(vec![2; n])
+            .map_err(err)?;
+        r.send_columns(path("arm_lines"), [times()], cols)
+            .map_err(err)?;
+        r.log_static(
+            path("arm_lines"),
+            &rerun::LineStrips3D::update_fields()
+                .with_colors([orange])
+                .with_radii([0.002]),
+        )
+        .map_err(err)?;
+        let rc_lines: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .map(|c| match &c.roll_centre {
+                Some(rc) => vec![p3(&c.contact), p3(rc)],
+                None => vec![p3(&c.contact), p3(&c.contact)],
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(rc_lines)
+            .columns(vec![1; n])
+            .map_err(err)?;
+        r.send_columns(path("roll_centre_line"), [times()], cols)
+            .map_err(err)?;
+        r.log_static(
+            path("roll_centre_line"),
+            &rerun::LineStrips3D::update_fields()
+                .with_colors([rerun::Color::from_rgb(230, 80, 200)])
+                .with_radii([0.002]),
+        )
+        .map_err(err)?;
+        for (name, label, get) in [
+            (
+                "instant_centre",
+                "IC",
+                (|c: &crate::linkage::Construction| c.instant_centre)
+                    as fn(&crate::linkage::Construction) -> Option<nalgebra::Vector3<f64>>,
+            ),
+            ("roll_centre", "RC", |c: &crate::linkage::Construction| {
+                c.roll_centre
+            }),
+        ] {
+            // A centre at infinity (parallel arms) is logged at the contact, hidden by radius 0.
+            let pts: Vec<[f32; 3]> = cons
+                .iter()
+                .map(|c| get(c).map_or(p3(&c.contact), |v| p3(&v)))
+                .collect();
+            let radii: Vec<f32> = cons
+                .iter()
+                .map(|c| if get(c).is_some() { 0.012 } else { 0.0 })
+                .collect();
+            let cols = rerun::Points3D::new(pts)
+                .with_radii(radii)
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(path(name), [times()], cols).map_err(err)?;
+            r.log_static(
+                path(name),
+                &rerun::Points3D::update_fields()
+                    .with_labels([label])
+                    .with_colors([rerun::Color::from_rgb(230, 80, 200)]),
+            )
+            .map_err(err)?;
+        }
+        let kp: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .map(|c| vec![p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)])
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(kp)
+            .columns(vec![1; n])
+            .map_err(err)?;
+        r.send_columns(path("kingpin_axis"), [times()], cols)
+            .map_err(err)?;
+        r.log_static(
+            path("kingpin_axis"),
+            &rerun::LineStrips3D::update_fields()
+                .with_colors([rerun::Color::from_rgb(60, 200, 120)])
+                .with_radii([0.002]),
+        )
+        .map_err(err)?;
         Ok(())
     }
 
@@ -387,11 +540,12 @@ impl Sink {
         results: &[crate::experiment::simulate::CaseResult],
     ) -> Result<()> {
         use crate::road::{Mode, Side, WheelSite};
-        for (c, r) in sc.cases.iter().zip(results) {
+        for (i, (c, r)) in sc.cases.iter().zip(results).enumerate() {
             let name = format!("{prefix}{}", c.name);
             if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
                 let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                 self.mechanism(&name, &m.mechanism, dir)?;
+                self.place_case(&name, i, &m.mechanism)?;
             }
             self.frames(&name, &r.frames)?;
             // A road driven over: its surface under the wheel, at the post's static level.
@@ -422,6 +576,28 @@ impl Sink {
         Ok(())
     }
 
+    /// Set case `i` of a scene apart from the others (1.5 m along X per case, so the cases
+    /// stand in a row) and name it above its chassis.
+    fn place_case(&self, case: &str, i: usize, m: &Mechanism) -> Result<()> {
+        let r = &self.rec;
+        r.log_static(
+            format!("world/{case}"),
+            &rerun::Transform3D::from_translation([CASE_SPACING_M * i as f32, 0.0, 0.0]),
+        )
+        .map_err(err)?;
+        if let Some(ch) = m.rig_chassis() {
+            let o = m.links[ch].frame_origin;
+            r.log_static(
+                format!("world/{case}/name"),
+                &rerun::Points3D::new([[o.x as f32, o.y as f32, o.z as f32 + 0.45]])
+                    .with_labels([case])
+                    .with_radii([0.0]),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+
     /// A comparison: each case's multibody with the 2-DOF's ghost beside its own chassis and
     /// wheel (found by the mechanism's structure: the rig's chassis and the tyre's link), and
     /// both models' signals.
@@ -435,6 +611,8 @@ impl Sink {
                 let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                 let mech = &m.mechanism;
                 self.mechanism(&c.name, mech, dir)?;
+                let i = sc.cases.iter().position(|x| x.name == c.name).unwrap_or(0);
+                self.place_case(&c.name, i, mech)?;
                 let origin = |l: Option<usize>, what: &str| -> Result<[f64; 3]> {
                     l.map(|l| mech.links[l].frame_origin.into()).ok_or_else(|| {
                         Error::usage(format!(

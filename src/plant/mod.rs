@@ -45,6 +45,11 @@ pub struct Frame3d {
     pub contact: Option<([f64; 3], [f64; 3])>,
     /// Road (post) height under the wheel, m, and the wheel centre (x, y).
     pub road: Option<(f64, [f64; 2])>,
+    /// The suspension's construction lines now (instant and roll centres, kingpin axis),
+    /// when the mechanism has the hardpoints for them.
+    pub construction: Option<crate::linkage::Construction>,
+    /// Values to show beside the view: name (with unit) and value.
+    pub readout: Vec<(String, f64)>,
 }
 
 /// A plant stepped at a fixed time step.

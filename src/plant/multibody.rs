@@ -231,6 +231,8 @@ pub struct MultibodyPlant {
     wheel_centre_local: V,
     /// Why the wheel keeps its spin DoF (None: folded into the upright).
     pub wheel_spin_kept: Option<String>,
+    /// The hardpoints and the links' roles, for the construction lines of the 3D view.
+    drawing: Option<(linkage::Geometry, linkage::Roles)>,
 }
 
 /// Cell length of the road surface along the road, m.
@@ -354,7 +356,11 @@ impl MultibodyPlant {
             offset,
             wheel_centre_local,
             wheel_spin_kept,
+            drawing: None,
         };
+        p.drawing = linkage::Geometry::from_mechanism(&p.mech)
+            .ok()
+            .and_then(|g| linkage::Roles::find(&p.mech, &g).ok().map(|r| (g, r)));
         p.limited = p
             .mech
             .joints
@@ -1000,10 +1006,39 @@ impl Plant for MultibodyPlant {
                     .push((lp.name.clone(), [a.x, a.y, a.z], [p.x, p.y, p.z], 0.0));
             }
         }
-        let (c, _, cp) = self.wheel_geometry();
+        let (c, axis, cp) = self.wheel_geometry();
         let ft = self.tire_force();
         f.contact = Some(([cp.x, cp.y, cp.z], [0.0, 0.0, ft]));
         f.road = Some((self.post_z0 + self.road_z, [c.x, c.y]));
+        if let Some((g, roles)) = &self.drawing {
+            // Design hardpoints carried by their links' motion since design.
+            let moved = |link: usize, p: &Vector3<f64>| {
+                let l = &self.mech.links[link];
+                let (o, r) = self.link_pose(link);
+                o + r * (l.frame_rot.inverse() * (p - l.frame_origin))
+            };
+            let ch = roles.chassis;
+            f.construction = Some(linkage::Construction::of(
+                [g.lca_f, g.lca_b, g.uca_f, g.uca_b].map(|p| moved(ch, &p)),
+                &moved(roles.upright, &g.lca_u),
+                &moved(roles.upright, &g.uca_u),
+                &n(c),
+                &n(axis),
+                self.tire_radius,
+            ));
+        }
+        let (fs, ..) = self.coilover();
+        f.readout = vec![
+            ("camber_deg".into(), camber_deg(&n(axis))),
+            ("toe_deg".into(), toe_deg(&n(axis))),
+            (
+                // Wheel travel relative to the body, bump positive (−susp_defl_m).
+                "travel_mm".into(),
+                1e3 * ((c.z - self.design_wheel_z)
+                    - (self.body(self.chassis).translation().z - self.design_body_z)),
+            ),
+            ("spring_force_n".into(), fs),
+        ];
         Some(f)
     }
 
