@@ -384,7 +384,7 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
             let entity = format!(" - /world/{case}/construction/{e} - ");
             assert!(
                 text.lines()
-                    .any(|l| l.contains(&head) && l.contains(&entity)),
+                    .any(|l| l.contains("with 301 rows") && l.contains(&entity)),
                 "{entity}: no chunk of 301 rows"
             );
         }
