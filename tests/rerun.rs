@@ -123,9 +123,10 @@ fn simulate_recording_holds_what_the_run_logged() {
             })
             .unwrap_or_else(|| panic!("{key} in rrd stats:\n{st}"))
     };
-    // The file also holds the viewer layout (the blueprint store): one 3D view, the readout
-    // and four plots, each blueprint chunk one row on the "blueprint" timeline.
-    assert_eq!(number("ViewBlueprint:class_identifier: "), 6.0);
+    // The file also holds the viewer layout (the blueprint store): the front three-quarter,
+    // front, side and top 3D views, the readout and four plots, each blueprint chunk one row
+    // on the "blueprint" timeline.
+    assert_eq!(number("ViewBlueprint:class_identifier: "), 9.0);
     let rows = number("num_rows = ") - number("blueprint: ");
     assert_eq!(rows, expect, "rows in the recording");
 }
@@ -410,4 +411,73 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
     );
     assert!((v[2] - rc_kin).abs() < 1e-3, "drawn {} vs {rc_kin}", v[2]);
     assert!(v[1].abs() < 1e-9, "on the centreline: y = {}", v[1]);
+}
+
+/// The layout opens on the corner: four 3D views whose eyes are framed on the wheel centre
+/// (the URDF's SPINDLE): one from the front three-quarter, and front, side and top views
+/// looking along −X, −Y and −Z at it.
+#[test]
+fn the_viewer_opens_framed_on_the_wheel() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/multibody_bump.toml");
+    let (code, _, err) = wishbone(
+        &["simulate", scene.to_str().unwrap(), "--rrd", "b.rrd"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let wheel = [0.0, 0.75, 0.30]; // SPINDLE in urdf/quarter_car_double_wishbone.urdf
+    let out = Command::new(tool)
+        .args([
+            "rrd",
+            "print",
+            "-vvv",
+            dir.path().join("b.rrd").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    // Each EyeControls3D chunk has one row: eye_up, kind, look_target, position.
+    let mut eyes = Vec::new();
+    for (i, _) in text.match_indices("/EyeControls3D - ") {
+        let row = text[i..].lines().find(|l| l.contains("row_")).unwrap();
+        let triples: Vec<[f64; 3]> = row
+            .match_indices("[[")
+            .map(|(j, _)| {
+                let end = j + row[j..].find("]]").unwrap();
+                let v: Vec<f64> = row[j + 2..end]
+                    .split(',')
+                    .map(|x| x.trim().parse().unwrap())
+                    .collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        let [up, target, position] = [triples[0], triples[1], triples[2]];
+        eyes.push((up, target, position));
+    }
+    assert_eq!(eyes.len(), 4, "four 3D views with an eye");
+    let dir_of = |(_, t, p): &([f64; 3], [f64; 3], [f64; 3])| {
+        let d = [p[0] - t[0], p[1] - t[1], p[2] - t[2]];
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        [d[0] / n, d[1] / n, d[2] / n]
+    };
+    let near_wheel = |t: [f64; 3]| {
+        ((t[0] - wheel[0]).powi(2) + (t[1] - wheel[1]).powi(2) + (t[2] - wheel[2]).powi(2)).sqrt()
+            < 0.45
+    };
+    let along = |axis: usize| {
+        eyes.iter()
+            .any(|e| dir_of(e)[axis] > 0.999 && near_wheel(e.1))
+    };
+    assert!(along(0), "a front view along −X at the wheel: {eyes:?}");
+    assert!(along(1), "a side view along −Y at the wheel: {eyes:?}");
+    assert!(along(2), "a top view along −Z at the wheel: {eyes:?}");
+    // The main view: ahead, outboard and above, looking at the wheel.
+    assert!(
+        eyes.iter().any(|e| {
+            let d = dir_of(e);
+            d[0] > 0.3 && d[1] > 0.3 && d[2] > 0.1 && near_wheel(e.1)
+        }),
+        "a front three-quarter view: {eyes:?}"
+    );
 }

@@ -1,6 +1,7 @@
 //! Output sinks: CSV, PNG plots, metric tables and JSON. Files are written to a temporary
 //! file beside the target and renamed into place, so a failed run leaves no half-written file.
 
+pub mod blueprint;
 pub mod csv;
 pub mod json;
 pub mod plot;

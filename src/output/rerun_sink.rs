@@ -24,36 +24,7 @@ pub enum Target {
     Connect(String),
 }
 
-/// The layout the viewer opens on: the 3D corner beside the main plots.
-fn blueprint() -> rerun::blueprint::Blueprint {
-    use rerun::blueprint::{
-        Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical,
-    };
-    let plot = |name: &str, sig: &str| {
-        TimeSeriesView::new(name)
-            .with_origin(format!("plots/{sig}"))
-            .into()
-    };
-    Blueprint::new(Horizontal::new([
-        Vertical::new([
-            Spatial3DView::new("corner").with_origin("world").into(),
-            TextDocumentView::new("readout")
-                .with_origin("readout")
-                .into(),
-        ])
-        .with_row_shares([4.0, 1.0])
-        .into(),
-        Vertical::new([
-            plot("body acceleration (m/s²)", "body_az_mps2"),
-            plot("suspension deflection (m)", "susp_defl_m"),
-            plot("tyre force (N)", "tire_force_n"),
-            plot("camber (deg)", "camber_deg"),
-        ])
-        .into(),
-    ]))
-}
-
-/// Distance between the cases of a scene in the 3D view, m (along X).
+/// Distance between the cases of a scene in the 3D view, m (each further back along X).
 pub const CASE_SPACING_M: f32 = 1.5;
 
 /// Rate at which 3D frames are logged, s.
@@ -62,6 +33,8 @@ pub const VISUAL_DT: f64 = 0.01;
 /// An open recording.
 pub struct Sink {
     rec: RecordingStream,
+    /// Whether the layout has been sent (framed on the first mechanism logged, or at the end).
+    layout_sent: std::sync::atomic::AtomicBool,
 }
 
 fn f3(v: [f64; 3]) -> [f32; 3] {
@@ -82,7 +55,7 @@ impl Sink {
     /// Open a recording. A `Spawn` needs the rerun binary; a `Connect` a listening viewer.
     pub fn open(app: &str, target: &Target) -> Result<Sink> {
         let _ = app;
-        let b = RecordingStreamBuilder::new("wishbone").with_blueprint(blueprint());
+        let b = RecordingStreamBuilder::new("wishbone");
         let rec = match target {
             Target::Save(p) => {
                 super::check_writable(p)?;
@@ -135,13 +108,34 @@ impl Sink {
         };
         rec.log_static("world", &rerun::ViewCoordinates::FLU())
             .map_err(err)?;
-        Ok(Sink { rec })
+        Ok(Sink {
+            rec,
+            layout_sent: std::sync::atomic::AtomicBool::new(false),
+        })
+    }
+
+    /// Send the viewer layout once: framed on `framing` (a wheel to look at) when given.
+    fn layout(&self, framing: Option<&super::blueprint::Framing>) -> Result<()> {
+        if self
+            .layout_sent
+            .swap(true, std::sync::atomic::Ordering::SeqCst)
+        {
+            return Ok(());
+        }
+        super::blueprint::send(&self.rec, "wishbone", framing)
     }
 
     /// The links' URDF visuals (static, in each link's frame) and the design hardpoints, under
     /// `world/<case>/`.
     pub fn mechanism(&self, case: &str, m: &Mechanism, urdf_dir: &Path) -> Result<()> {
         let r = &self.rec;
+        if let Some(t) = &m.tire {
+            let c = m.links[t.link].frame_origin;
+            self.layout(Some(&super::blueprint::Framing {
+                wheel: [c.x, c.y, c.z],
+                case: case.to_string(),
+            }))?;
+        }
         for (i, l) in m.links.iter().enumerate() {
             if i == m.root {
                 continue;
@@ -153,7 +147,12 @@ impl Sink {
                     quat_rpy(&v.rot),
                 );
                 r.log_static(path.as_str(), &tf).map_err(err)?;
-                let colour = rerun::Color::from_rgb(150, 160, 175);
+                // The chassis faint, so that it hides none of the linkage.
+                let colour = if Some(i) == m.rig_chassis() {
+                    rerun::Color::from_unmultiplied_rgba(150, 160, 175, 40)
+                } else {
+                    rerun::Color::from_rgb(150, 160, 175)
+                };
                 match &v.shape {
                     VisualShape::Box { size } => r.log_static(
                         path.as_str(),
@@ -202,8 +201,10 @@ impl Sink {
             .unzip();
         r.log_static(
             format!("world/{case}/hardpoints"),
+            // Labels on demand (hover or the selection panel): shown, they pile onto each other.
             &rerun::Points3D::new(pts)
                 .with_labels(labels)
+                .with_show_labels(false)
                 .with_radii([0.008]),
         )
         .map_err(err)?;
@@ -386,7 +387,7 @@ impl Sink {
             path("arm_lines"),
             &rerun::LineStrips3D::update_fields()
                 .with_colors([orange])
-                .with_radii([0.002]),
+                .with_radii([0.004]),
         )
         .map_err(err)?;
         let rc_lines: Vec<Vec<[f32; 3]>> = cons
@@ -576,13 +577,13 @@ impl Sink {
         Ok(())
     }
 
-    /// Set case `i` of a scene apart from the others (1.5 m along X per case, so the cases
-    /// stand in a row) and name it above its chassis.
+    /// Set case `i` of a scene apart from the others (1.5 m back along X per case, so the cases
+    /// stand in a row behind the first, which the cameras frame) and name it above its chassis.
     fn place_case(&self, case: &str, i: usize, m: &Mechanism) -> Result<()> {
         let r = &self.rec;
         r.log_static(
             format!("world/{case}"),
-            &rerun::Transform3D::from_translation([CASE_SPACING_M * i as f32, 0.0, 0.0]),
+            &rerun::Transform3D::from_translation([-CASE_SPACING_M * i as f32, 0.0, 0.0]),
         )
         .map_err(err)?;
         if let Some(ch) = m.rig_chassis() {
@@ -740,5 +741,12 @@ impl Sink {
     /// Flush and close (the .rrd footer is written here).
     pub fn finish(self) {
         drop(self);
+    }
+}
+
+impl Drop for Sink {
+    /// A recording without a mechanism still gets its layout (before the footer is written).
+    fn drop(&mut self) {
+        let _ = self.layout(None);
     }
 }

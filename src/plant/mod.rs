@@ -48,7 +48,7 @@ pub struct Frame3d {
     /// The suspension's construction lines now (instant and roll centres, kingpin axis),
     /// when the mechanism has the hardpoints for them.
     pub construction: Option<crate::linkage::Construction>,
-    /// Values to show beside the view: name (with unit) and value.
+    /// Values to show beside the view: a readable name with its unit, and the value.
     pub readout: Vec<(String, f64)>,
 }
 

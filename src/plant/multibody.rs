@@ -1029,15 +1029,15 @@ impl Plant for MultibodyPlant {
         }
         let (fs, ..) = self.coilover();
         f.readout = vec![
-            ("camber_deg".into(), camber_deg(&n(axis))),
-            ("toe_deg".into(), toe_deg(&n(axis))),
+            ("camber (deg)".into(), camber_deg(&n(axis))),
+            ("toe (deg)".into(), toe_deg(&n(axis))),
             (
                 // Wheel travel relative to the body, bump positive (−susp_defl_m).
-                "travel_mm".into(),
+                "travel (mm)".into(),
                 1e3 * ((c.z - self.design_wheel_z)
                     - (self.body(self.chassis).translation().z - self.design_body_z)),
             ),
-            ("spring_force_n".into(), fs),
+            ("spring force (N)".into(), fs),
         ];
         Some(f)
     }

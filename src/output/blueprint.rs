@@ -1,0 +1,233 @@
+//! The viewer layout a recording opens on, written as rerun blueprint entities (the SDK's
+//! builder in 0.36 cannot set a 3D view's eye from Rust, so the layout is logged here the way
+//! the builder does, with `EyeControls3D` beside each 3D view):
+//!
+//! - left: the corner from the front three-quarter, over a row of front, side and top views
+//!   framed on the first case's wheel (orbital eyes: the user can still orbit), and the
+//!   readout following the timeline;
+//! - right: body acceleration, suspension deflection, tyre force and camber.
+
+use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
+use rerun::external::re_sdk_types::blueprint::archetypes as bp;
+use rerun::external::re_sdk_types::blueprint::components as bc;
+use rerun::RecordingStream;
+
+use crate::error::{Error, Result};
+
+fn err(e: impl std::fmt::Display) -> Error {
+    Error::usage(format!("rerun blueprint: {e}"))
+}
+
+/// Where the 3D views look: the wheel centre of the first case and that case's entity root.
+#[derive(Debug, Clone)]
+pub struct Framing {
+    pub wheel: [f64; 3],
+    pub case: String,
+}
+
+/// A camera of the layout: eye position and look target (world, m), up +Z unless given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Eye {
+    pub position: [f32; 3],
+    pub target: [f32; 3],
+    pub up: [f32; 3],
+}
+
+/// The four cameras framed on a wheel centre `c`: front three-quarter (ahead, outboard and
+/// above), front (along −X: camber, instant and roll centres), side (along −Y from outboard:
+/// caster, anti-dive) and top (down: toe). The front view looks halfway to the centreline so
+/// the roll centre on y = 0 is in the picture.
+pub fn eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
+    let c = [c[0] as f32, c[1] as f32, c[2] as f32];
+    let up = [0.0, 0.0, 1.0];
+    [
+        (
+            "corner, front three-quarter",
+            Eye {
+                position: [c[0] + 1.4, c[1] + 1.1, c[2] + 0.6],
+                target: [c[0], c[1] - 0.25, c[2] - 0.05],
+                up,
+            },
+        ),
+        (
+            "front",
+            Eye {
+                position: [c[0] + 1.8, c[1] * 0.5, c[2]],
+                target: [c[0], c[1] * 0.5, c[2]],
+                up,
+            },
+        ),
+        (
+            "side",
+            Eye {
+                position: [c[0], c[1] + 1.8, c[2]],
+                target: [c[0], c[1], c[2]],
+                up,
+            },
+        ),
+        (
+            "top",
+            Eye {
+                position: [c[0], c[1] - 0.2, c[2] + 1.8],
+                target: [c[0], c[1] - 0.2, c[2]],
+                up: [1.0, 0.0, 0.0],
+            },
+        ),
+    ]
+}
+
+struct Writer {
+    rec: RecordingStream,
+}
+
+impl Writer {
+    fn id() -> String {
+        uuid::Uuid::new_v4().to_string()
+    }
+
+    fn view(
+        &self,
+        class: &str,
+        name: &str,
+        origin: &str,
+        contents: &str,
+        eye: Option<Eye>,
+    ) -> Result<String> {
+        let path = format!("view/{}", Self::id());
+        self.rec
+            .log(
+                format!("{path}/ViewContents"),
+                &bp::ViewContents::new([bc::QueryExpression(contents.to_string().into())]),
+            )
+            .map_err(err)?;
+        self.rec
+            .log(
+                path.as_str(),
+                &bp::ViewBlueprint::new(bc::ViewClass(class.to_string().into()))
+                    .with_display_name(name)
+                    .with_space_origin(origin),
+            )
+            .map_err(err)?;
+        if let Some(e) = eye {
+            self.rec
+                .log(
+                    format!("{path}/EyeControls3D"),
+                    &bp::EyeControls3D::new()
+                        .with_kind(bc::Eye3DKind::Orbital)
+                        .with_position(e.position)
+                        .with_look_target(e.target)
+                        .with_eye_up(e.up),
+                )
+                .map_err(err)?;
+        }
+        Ok(path)
+    }
+
+    fn container(
+        &self,
+        kind: bc::ContainerKind,
+        contents: &[String],
+        shares: &[f32],
+    ) -> Result<String> {
+        let path = format!("container/{}", Self::id());
+        let mut arch = bp::ContainerBlueprint::new(kind).with_contents(
+            contents
+                .iter()
+                .map(|c| bc::IncludedContent(c.clone().into())),
+        );
+        if !shares.is_empty() {
+            arch = match kind {
+                bc::ContainerKind::Horizontal => arch.with_col_shares(shares.iter().copied()),
+                _ => arch.with_row_shares(shares.iter().copied()),
+            };
+        }
+        self.rec.log(path.as_str(), &arch).map_err(err)?;
+        Ok(path)
+    }
+}
+
+/// Send the layout to `rec` (framed on `framing` when there is a mechanism to look at, else
+/// the plots and a 3D view on the viewer's own camera), active at once.
+pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>) -> Result<()> {
+    let (bp_rec, storage) = rerun::RecordingStreamBuilder::new(app)
+        .recording_id(RecordingId::random())
+        .blueprint()
+        .memory()
+        .map_err(err)?;
+    bp_rec.set_time_sequence("blueprint", 0);
+    let w = Writer { rec: bp_rec };
+    let plot = |name: &str, sig: &str| {
+        w.view(
+            "TimeSeries",
+            name,
+            &format!("plots/{sig}"),
+            "$origin/**",
+            None,
+        )
+    };
+    let plots = vec![
+        plot("body acceleration (m/s²)", "body_az_mps2")?,
+        plot("suspension deflection (m)", "susp_defl_m")?,
+        plot("tyre force (N)", "tire_force_n")?,
+        plot("camber (deg)", "camber_deg")?,
+    ];
+    let right = w.container(bc::ContainerKind::Vertical, &plots, &[])?;
+    let left = match framing {
+        Some(f) => {
+            let [main, rest @ ..] = eyes(f.wheel);
+            let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
+            let one_case = format!("$origin/{}/**", f.case);
+            let row: Vec<String> = rest
+                .iter()
+                .map(|(name, eye)| w.view("3D", name, "world", &one_case, Some(*eye)))
+                .collect::<Result<_>>()?;
+            let row = w.container(bc::ContainerKind::Horizontal, &row, &[])?;
+            // A text view shows one document: the first case's readout.
+            let readout = w.view(
+                "TextDocument",
+                "readout",
+                &format!("readout/{}", f.case),
+                "$origin",
+                None,
+            )?;
+            w.container(
+                bc::ContainerKind::Vertical,
+                &[main, row, readout],
+                &[3.0, 2.0, 1.0],
+            )?
+        }
+        None => {
+            let main = w.view("3D", "corner", "world", "$origin/**", None)?;
+            w.container(bc::ContainerKind::Vertical, &[main], &[])?
+        }
+    };
+    let root = w.container(bc::ContainerKind::Horizontal, &[left, right], &[3.0, 2.0])?;
+    let root_id: uuid::Uuid = root.trim_start_matches("container/").parse().map_err(err)?;
+    w.rec
+        .log(
+            "viewport",
+            &bp::ViewportBlueprint::new()
+                .with_root_container(bc::RootContainer(root_id.into()))
+                .with_auto_layout(false)
+                .with_auto_views(false),
+        )
+        .map_err(err)?;
+    w.rec.flush_blocking().map_err(err)?;
+    let msgs: Vec<LogMsg> = storage.take();
+    let blueprint_id = msgs
+        .iter()
+        .find_map(|m| match m {
+            LogMsg::SetStoreInfo(info) => Some(info.info.store_id.clone()),
+            _ => None,
+        })
+        .ok_or_else(|| err("no store info in the blueprint"))?;
+    rec.send_blueprint(
+        msgs,
+        BlueprintActivationCommand {
+            blueprint_id,
+            make_active: true,
+            make_default: true,
+        },
+    );
+    Ok(())
+}
