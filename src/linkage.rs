@@ -422,6 +422,9 @@ pub struct Equivalent {
     pub spring_preload_n: f64,
     /// Static tyre load, N.
     pub tire_load_n: f64,
+    /// What the 2-DOF holds only approximately or not at all (separate dampers linearised,
+    /// stops left out), in words.
+    pub notes: Vec<String>,
 }
 
 /// Derive the equivalent parameters of a double-wishbone mechanism by central differences
@@ -480,6 +483,36 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
     // gravity Σ m g z_i, tyre ½k_t(post − z_c)².
     let k_eff = k * dl * dl - preload * d2l + grav2;
     let kt_eff = tire.stiffness * dzc * dzc - ft * d2zc;
+    // Separate dampers act through their own line's motion ratio; stops are not engaged at
+    // design and the linear 2-DOF has none.
+    let line_len = |e: &crate::model::mechanism::LineElement, p: &Pose| {
+        let at = |l: usize, x: &Vector3<f64>| roles.motion(l, &g, p).map_or(*x, |mo| mo.apply(x));
+        (at(e.link1, &e.point1) - at(e.link2, &e.point2)).norm()
+    };
+    let (mut c_extra, mut notes) = (0.0, Vec::new());
+    for e in &m.elements {
+        let mr_e = -(line_len(&e.line, &p_up) - line_len(&e.line, &p_dn)) / (2.0 * h);
+        let name = &e.line.name;
+        match &e.kind {
+            crate::model::mechanism::ElementKind::Damper { bump, rebound } => {
+                let (cb, cr) = (bump.slope(0.0), rebound.slope(0.0));
+                c_extra += 0.5 * (cb + cr) * mr_e * mr_e;
+                if bump != rebound || !matches!(bump, crate::model::mechanism::Curve::Rate(_)) {
+                    notes.push(format!(
+                        "damper '{name}' linearised at low speed: (bump {cb:.0} + rebound {cr:.0})/2 N·s/m × MR {mr_e:.3}²"
+                    ));
+                }
+            }
+            crate::model::mechanism::ElementKind::BumpStop { clearance, .. } => notes.push(format!(
+                "bump stop '{name}' not in the 2-DOF (engages after about {:.1} mm of bump, MR {mr_e:.3})",
+                1e3 * clearance / mr_e.abs().max(1e-9)
+            )),
+            crate::model::mechanism::ElementKind::ReboundStop { clearance, .. } => notes.push(format!(
+                "rebound stop '{name}' not in the 2-DOF (engages after about {:.1} mm of rebound, MR {mr_e:.3})",
+                1e3 * clearance / mr_e.abs().max(1e-9)
+            )),
+        }
+    }
     Ok(Equivalent {
         total_mass_kg: total,
         unsprung_mass_kg: mu,
@@ -489,11 +522,12 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
         spring_rate_n_per_m: k,
         damper_ns_per_m: c,
         wheel_rate_n_per_m: k * mr * mr,
-        wheel_damping_ns_per_m: c * mr * mr,
+        wheel_damping_ns_per_m: c * mr * mr + c_extra,
         effective_wheel_rate_n_per_m: k_eff,
         tire_n_per_m: kt_eff,
         tire_damping_ns_per_m: tire.damping * dzc * dzc,
         spring_preload_n: preload,
         tire_load_n: ft,
+        notes,
     })
 }

@@ -456,3 +456,65 @@ fn the_multibody_can_be_the_objective() {
         .unwrap();
     assert!((300.0..=5000.0).contains(&c));
 }
+
+/// A damper on its own line acts at the wheel as c·MR_damper² (its line's own motion ratio):
+/// the real corner with a linear 3410 N·s/m damper on SHOCK_C–SHOCK_A (MR 0.685) and no stops
+/// compares with its 2-DOF as closely as the shipped corner with its coilover's 1600 N·s/m.
+#[test]
+fn a_damper_on_its_own_line_compares_as_well_as_the_coilover() {
+    let dir = tempfile::tempdir().unwrap();
+    let real = std::fs::read_to_string(root().join("urdf/corner_separate_damper.urdf")).unwrap();
+    let mut lin = real.replace(
+        "bump=\"3000\" rebound=\"6000\" knee=\"0.1\" bump_high=\"1000\" rebound_high=\"2000\"",
+        "damping=\"3410\"",
+    );
+    for tag in ["<wb:bumpstop", "<wb:reboundstop"] {
+        let a = lin.find(tag).unwrap();
+        let b = a + lin[a..].find("/>").unwrap() + 2;
+        lin.replace_range(a..b, "");
+    }
+    std::fs::write(dir.path().join("lin.urdf"), &lin).unwrap();
+    let step = "[sim]\nduration_s = 3.0\ndt_s = 0.001\n[road]\ntype = \"step\"\nheight_m = 0.02\nat_s = 0.5\n[[case]]\nname = \"passive\"\n";
+    std::fs::write(
+        dir.path().join("lin.toml"),
+        format!("[model]\ntype = \"multibody\"\nurdf = \"lin.urdf\"\n{step}"),
+    )
+    .unwrap();
+    let shipped = root().join("urdf/quarter_car_double_wishbone.urdf");
+    std::fs::write(
+        dir.path().join("coil.toml"),
+        format!(
+            "[model]\ntype = \"multibody\"\nurdf = \"{}\"\n{step}",
+            shipped.display()
+        ),
+    )
+    .unwrap();
+    let run = |scene: &str| -> serde_json::Value {
+        let (code, out, err) = wishbone(&["compare", scene, "--json"], dir.path());
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let (sep, coil) = (run("lin.toml"), run("coil.toml"));
+    let c_sep = sep["passive"]["equivalent"]["wheel_damping_ns_per_m"]
+        .as_f64()
+        .unwrap();
+    let mr = 0.685;
+    assert!(
+        (c_sep / (3410.0 * mr * mr) - 1.0).abs() < 0.01,
+        "c_eq {c_sep}"
+    );
+    let (a, b) = (
+        sep["passive"]["nrmse_body_az"].as_f64().unwrap(),
+        coil["passive"]["nrmse_body_az"].as_f64().unwrap(),
+    );
+    eprintln!(
+        "separate damper: c_eq {c_sep:.1} N·s/m, NRMSE body_az {:.2} % (coilover corner {:.2} %)",
+        100.0 * a,
+        100.0 * b
+    );
+    assert!(a <= 1.05 * b + 1e-3, "{a} vs {b}");
+    assert!(sep["passive"]["equivalent"]["notes"]
+        .as_array()
+        .unwrap()
+        .is_empty());
+}

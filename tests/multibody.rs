@@ -465,3 +465,123 @@ fn surface_contact_envelops_a_step_by_the_tyre_radius() {
     // followed the road height would jump the full 20 mm at the edge.
     assert!(worst < 1e-3, "{worst} m from the envelope");
 }
+
+/// The travel at which the bump stop engages, quasi-statically (chassis held, the post rising
+/// 10 mm/s), against the Newton solution of the damper line's length at its clearance.
+#[test]
+fn the_bump_stop_engages_where_the_kinematics_put_its_clearance() {
+    use wishbone::model::mechanism::ElementKind;
+    let m = mech("urdf/corner_separate_damper.urdf");
+    let stop = m
+        .elements
+        .iter()
+        .find(|e| matches!(e.kind, ElementKind::BumpStop { .. }))
+        .unwrap()
+        .clone();
+    let ElementKind::BumpStop { clearance, .. } = stop.kind else {
+        unreachable!()
+    };
+    // Newton: the wheel travel at which the line is `clearance` shorter than at design.
+    let g = Geometry::from_mechanism(&m).unwrap();
+    let roles = linkage::Roles::find(&m, &g).unwrap();
+    let mut solver = Solver::new(g.clone());
+    let l0 = (stop.line.point1 - stop.line.point2).norm();
+    let mut len = |travel: f64| {
+        let p = solver.solve_travel(travel).unwrap();
+        let at = |l: usize, x: &Vector3<f64>| roles.motion(l, &g, &p).map_or(*x, |mo| mo.apply(x));
+        (at(stop.line.link1, &stop.line.point1) - at(stop.line.link2, &stop.line.point2)).norm()
+    };
+    let (mut lo, mut hi) = (0.0, 0.12);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if l0 - len(mid) < clearance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let newton = 0.5 * (lo + hi);
+    // The multibody, chassis held, the post rising slowly.
+    let opts = Options {
+        fixed_chassis: true,
+        ..Options::default()
+    };
+    let mut p = MultibodyPlant::new(Arc::new(m), opts).unwrap();
+    let prof = Table::new(vec![0.0, 12.0], vec![0.0, 0.12]);
+    let road = Road::with_track(Mode::Time, Shape::Table(prof), Track::Both).bind(p.wheel_sites());
+    let mut engaged_at = None;
+    run(&mut p, &road, 1e-3, 12_000, |_, p| {
+        if engaged_at.is_none() && sig(p, "bumpstop_engaged") > 0.5 {
+            engaged_at = Some(sig(p, "wheel_z_m"));
+        }
+    });
+    let rapier = engaged_at.expect("the stop engages");
+    eprintln!(
+        "bump stop engages at {:.3} mm of travel (multibody), {:.3} mm (Newton, clearance {} m)",
+        1e3 * rapier,
+        1e3 * newton,
+        clearance
+    );
+    // A step of the post is 10 µm; the tyre adds no lag at 10 mm/s.
+    assert!((rapier - newton).abs() < 1e-4, "{rapier} vs {newton}");
+}
+
+/// Energy is conserved with the dampers off, the stops included: the wheel bounces on the
+/// bump stop after a 50 mm post step.
+#[test]
+fn energy_is_conserved_with_the_stops_in_play() {
+    use wishbone::model::mechanism::{Curve, ElementKind};
+    const DT: f64 = 2.5e-4;
+    let mut m = undamped(mech("urdf/corner_separate_damper.urdf"));
+    for e in &mut m.elements {
+        if let ElementKind::Damper { bump, rebound } = &mut e.kind {
+            (*bump, *rebound) = (Curve::Rate(0.0), Curve::Rate(0.0));
+        }
+    }
+    let opts = Options {
+        solver_iterations: 16,
+        ..Options::default()
+    };
+    let mut p = MultibodyPlant::new(Arc::new(m), opts).unwrap();
+    let road = Road::with_track(
+        Mode::Time,
+        Shape::Step {
+            height: 0.05,
+            at: 0.0055,
+            rise: 0.0,
+        },
+        Track::Both,
+    )
+    .bind(p.wheel_sites());
+    let (mut e_eq, mut first, mut last, mut nf, mut nl, mut hits) = (0.0, 0.0, 0.0, 0.0, 0.0, 0);
+    let mut was = false;
+    run(&mut p, &road, DT, (5.5 / DT) as usize, |k, p| {
+        let e = p.energy().unwrap();
+        let t = (k + 1) as f64 * DT;
+        if k == 0 {
+            e_eq = e;
+        }
+        let on = sig(p, "bumpstop_engaged") > 0.5;
+        if on && !was {
+            hits += 1;
+        }
+        was = on;
+        if t > 0.01 && t <= 1.01 {
+            first += e;
+            nf += 1.0;
+        }
+        if t > 5.01 {
+            last += e;
+            nl += 1.0;
+        }
+    });
+    let (a, b) = (first / nf, last / nl);
+    let drift = (b - a) / (a - e_eq);
+    eprintln!(
+        "stops in play ({hits} hits): energy of the motion {:.2} J, drift over 5 s {:.3} %",
+        a - e_eq,
+        100.0 * drift
+    );
+    assert!(hits >= 2, "the wheel must hit the stop repeatedly ({hits})");
+    assert!(drift.abs() < 0.005, "energy drift {:.3} %", 100.0 * drift);
+}

@@ -56,6 +56,7 @@ fn ros_check_urdf_accepts_our_files() {
     for f in [
         "urdf/quarter_car_double_wishbone.urdf",
         "urdf/seed002_double_wishbone.urdf",
+        "urdf/corner_separate_damper.urdf",
     ] {
         let out = Command::new(tool).arg(root().join(f)).output().unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
@@ -276,4 +277,64 @@ fn kinematics_command_and_its_bad_input() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--travel"));
+}
+
+/// The real corner's elements: bad tables, missing links, a stop with no clearance left.
+#[test]
+fn force_element_errors_name_the_element() {
+    let real = std::fs::read_to_string(root().join("urdf/corner_separate_damper.urdf")).unwrap();
+    let stop = "table=\"0 0, 0.005 400, 0.01 1500, 0.02 7000, 0.03 20000\"";
+    assert!(real.contains(stop));
+    for (bad, needles) in [
+        (
+            real.replace(stop, "table=\"0 0, 0.01 1500, 0.005 400\""),
+            vec![
+                "<wb:bumpstop name=\"bumpstop\">",
+                "table: x must increase: point 3",
+            ],
+        ),
+        (
+            real.replace(stop, "table=\"0 0, 0.01 1500, 0.02 400\""),
+            vec!["wb:bumpstop", "F must not decrease: point 3"],
+        ),
+        (
+            real.replace(stop, "table=\"0 0\""),
+            vec!["wb:bumpstop", "needs at least two points"],
+        ),
+        (
+            real.replace(stop, "table=\"0 0, 0.01 inf\""),
+            vec!["wb:bumpstop", "point 2", "not two finite numbers"],
+        ),
+        (
+            real.replace("clearance=\"0.03\"", "clearance=\"0\""),
+            vec!["wb:bumpstop", "clearance used up"],
+        ),
+        (
+            real.replace(
+                "<wb:damper name=\"damper\" link1=\"chassis\"",
+                "<wb:damper name=\"damper\" link1=\"frame\"",
+            ),
+            vec![
+                "<wb:damper name=\"damper\">",
+                "link1 names a link 'frame' that does not exist",
+            ],
+        ),
+        (
+            real.replace("bump=\"3000\"", "bump=\"-3000\""),
+            vec!["wb:damper", "bump = -3000 is not physical"],
+        ),
+        (
+            real.replace("name=\"reboundstop\"", "name=\"bumpstop\""),
+            vec!["a second force element named 'bumpstop'"],
+        ),
+        (
+            real.replace(
+                "<wb:hardpoint name=\"SHOCK_C\" xyz=\"-0.10 0.52 0.62\"/>",
+                "<wb:hardpoint name=\"SHOCK_C\" xyz=\"0 0.55 0.60\"/>",
+            ),
+            vec!["SHOCK_C", "differs from the damper's end"],
+        ),
+    ] {
+        rejects(&bad, &needles);
+    }
 }

@@ -92,6 +92,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 eq.tire_damping_ns_per_m,
                 eq.motion_ratio
             );
+            for n in &eq.notes {
+                println!("  not held by the 2-DOF: {n}");
+            }
             println!(
                 "NRMSE body_az {:.2} %, body_z {:.2} %; largest body-acceleration gap {:.4} m/s² at t = {:.3} s",
                 100.0 * c.nrmse_body_az,

@@ -100,6 +100,130 @@ pub struct Coilover {
     pub rate: Rate,
 }
 
+/// A force against a deflection or a velocity: a rate, or a table of (x, F) points joined by
+/// straight lines (x increasing, F not decreasing), extended past its last point along its
+/// last segment. Units follow the use: m and N for springs and stops, m/s and N for dampers.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Curve {
+    Rate(f64),
+    Table(Vec<(f64, f64)>),
+}
+
+impl Curve {
+    /// The force at `x` ≥ 0.
+    pub fn force(&self, x: f64) -> f64 {
+        match self {
+            Curve::Rate(k) => k * x,
+            Curve::Table(t) => {
+                let i = t.partition_point(|p| p.0 <= x).clamp(1, t.len() - 1);
+                let ((x0, f0), (x1, f1)) = (t[i - 1], t[i]);
+                f0 + (f1 - f0) / (x1 - x0) * (x - x0)
+            }
+        }
+    }
+
+    /// The work ∫₀ˣ F dx, J (the potential of a spring-like curve).
+    pub fn energy(&self, x: f64) -> f64 {
+        match self {
+            Curve::Rate(k) => 0.5 * k * x * x,
+            Curve::Table(t) => {
+                // Exact for the piecewise-linear curve, from 0 (F(0) from the table's line).
+                let mut e = 0.0;
+                let mut a = 0.0;
+                let mut pts: Vec<f64> = t
+                    .iter()
+                    .map(|p| p.0)
+                    .filter(|&v| v > 0.0 && v < x)
+                    .collect();
+                pts.push(x);
+                for b in pts {
+                    e += 0.5 * (self.force(a) + self.force(b)) * (b - a);
+                    a = b;
+                }
+                e
+            }
+        }
+    }
+
+    /// The slope at `x` ≥ 0 (a rate, N/m or N·s/m).
+    pub fn slope(&self, x: f64) -> f64 {
+        match self {
+            Curve::Rate(k) => *k,
+            Curve::Table(t) => {
+                let i = t.partition_point(|p| p.0 <= x).clamp(1, t.len() - 1);
+                (t[i].1 - t[i - 1].1) / (t[i].0 - t[i - 1].0)
+            }
+        }
+    }
+}
+
+/// What a separate force element does along its line (compression positive: the force pushes
+/// the ends apart; the line's design length is its reference).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ElementKind {
+    /// A damper: force against the compression rate, with its own curve in bump
+    /// (compressing) and in rebound (extending), each as |F| against |v|.
+    Damper { bump: Curve, rebound: Curve },
+    /// A bump stop: engages when the line has compressed past `clearance` (m).
+    BumpStop { clearance: f64, curve: Curve },
+    /// A rebound stop: engages when the line has extended past `clearance` (m).
+    ReboundStop { clearance: f64, curve: Curve },
+}
+
+/// A separate force element between two links.
+#[derive(Debug, Clone)]
+pub struct Element {
+    pub line: LineElement,
+    pub kind: ElementKind,
+}
+
+impl Element {
+    /// Force (N, compression positive) at compression `c` (m, design length minus length) and
+    /// compression rate `v` (m/s), and whether a stop is engaged.
+    pub fn force(&self, c: f64, v: f64) -> (f64, bool) {
+        match &self.kind {
+            ElementKind::Damper { bump, rebound } => {
+                if v >= 0.0 {
+                    (bump.force(v), false)
+                } else {
+                    (-rebound.force(-v), false)
+                }
+            }
+            ElementKind::BumpStop { clearance, curve } => {
+                let x = c - clearance;
+                if x > 0.0 {
+                    (curve.force(x), true)
+                } else {
+                    (0.0, false)
+                }
+            }
+            ElementKind::ReboundStop { clearance, curve } => {
+                let x = -c - clearance;
+                if x > 0.0 {
+                    (-curve.force(x), true)
+                } else {
+                    (0.0, false)
+                }
+            }
+        }
+    }
+
+    /// Potential energy stored at compression `c`, J (stops; 0 for dampers).
+    pub fn energy(&self, c: f64) -> f64 {
+        match &self.kind {
+            ElementKind::Damper { .. } => 0.0,
+            ElementKind::BumpStop { clearance, curve } => curve.energy((c - clearance).max(0.0)),
+            ElementKind::ReboundStop { clearance, curve } => {
+                curve.energy((-c - clearance).max(0.0))
+            }
+        }
+    }
+
+    pub fn is_stop(&self) -> bool {
+        !matches!(self.kind, ElementKind::Damper { .. })
+    }
+}
+
 /// The tyre: radial spring and damper with lift-off, on the wheel link.
 #[derive(Debug, Clone)]
 pub struct Tire {
@@ -129,6 +253,8 @@ pub struct Mechanism {
     pub coilover: Option<Coilover>,
     pub actuator: Option<LineElement>,
     pub tire: Option<Tire>,
+    /// Dampers and stops on lines of their own, beside the coilover.
+    pub elements: Vec<Element>,
     pub hardpoints: Vec<Hardpoint>,
     /// Index of the root (fixed) link.
     pub root: usize,

@@ -419,6 +419,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         coilover: None,
         actuator: None,
         tire: None,
+        elements: Vec::new(),
         hardpoints: Vec::new(),
         root: root_idx,
     };
@@ -431,7 +432,9 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             "actuator" => &["name", "link1", "link2", "xyz1", "xyz2"],
             "tire" => &["link", "radius", "stiffness", "damping"],
             "hardpoint" => &["name", "xyz"],
-            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, loop, coilover, actuator, tire, hardpoint)"))),
+            "damper" => &["name", "link1", "link2", "xyz1", "xyz2", "damping", "bump", "rebound", "knee", "bump_high", "rebound_high", "bump_table", "rebound_table"],
+            "bumpstop" | "reboundstop" => &["name", "link1", "link2", "xyz1", "xyz2", "clearance", "stiffness", "table"],
+            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, loop, coilover, damper, bumpstop, reboundstop, actuator, tire, hardpoint)"))),
         };
         for a in node.attributes() {
             if !allowed.contains(&a.name()) {
@@ -557,6 +560,127 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 }
                 mech.coilover = Some(Coilover { line: l, rate });
             }
+            "damper" | "bumpstop" | "reboundstop" => {
+                let l = line()?;
+                if l.name.is_empty() {
+                    return Err(cx.err(
+                        Some(*node),
+                        &el,
+                        "needs name=\"…\" (its signals are named after it)",
+                    ));
+                }
+                if mech.elements.iter().any(|e| e.line.name == l.name)
+                    || mech
+                        .coilover
+                        .as_ref()
+                        .is_some_and(|c| c.line.name == l.name)
+                {
+                    return Err(cx.err(
+                        Some(*node),
+                        &el,
+                        format!("a second force element named '{}'", l.name),
+                    ));
+                }
+                // A table "x1 F1, x2 F2, …": x from 0 increasing, F finite and not decreasing.
+                let table = |k: &str| -> Result<Curve, Error> {
+                    let text = attr(k)?;
+                    let bad = |m: String| cx.err(Some(*node), &el, format!("{k}: {m}"));
+                    let mut pts = Vec::new();
+                    for (i, pair) in text.split(',').enumerate() {
+                        let v: Vec<f64> = pair
+                            .split_whitespace()
+                            .map(|x| x.parse::<f64>())
+                            .collect::<Result<_, _>>()
+                            .map_err(|_| {
+                                bad(format!(
+                                    "point {} '{}' is not two numbers",
+                                    i + 1,
+                                    pair.trim()
+                                ))
+                            })?;
+                        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
+                            return Err(bad(format!(
+                                "point {} '{}' is not two finite numbers",
+                                i + 1,
+                                pair.trim()
+                            )));
+                        }
+                        pts.push((v[0], v[1]));
+                    }
+                    if pts.len() < 2 {
+                        return Err(bad("needs at least two points".into()));
+                    }
+                    if pts[0].0 < 0.0 || pts[0].1 < 0.0 {
+                        return Err(bad("starts below zero: give |x| and |F| from 0".into()));
+                    }
+                    if let Some(w) = pts
+                        .windows(2)
+                        .position(|w| w[1].0 <= w[0].0 || w[1].0.is_nan())
+                    {
+                        return Err(bad(format!("x must increase: point {} does not", w + 2)));
+                    }
+                    if let Some(w) = pts.windows(2).position(|w| w[1].1 < w[0].1) {
+                        return Err(bad(format!("F must not decrease: point {} does", w + 2)));
+                    }
+                    Ok(Curve::Table(pts))
+                };
+                let kind = if node.tag_name().name() == "damper" {
+                    let has = |k: &str| node.has_attribute(k);
+                    // Digressive: c up to the knee, c_high past it, in each direction.
+                    let digressive = |c: &str, high: &str| -> Result<Curve, Error> {
+                        let c1 = number(c, true)?;
+                        if !has("knee") {
+                            return Ok(Curve::Rate(c1));
+                        }
+                        let knee = number("knee", false)?;
+                        let c2 = number(high, true)?;
+                        Ok(Curve::Table(vec![
+                            (0.0, 0.0),
+                            (knee, c1 * knee),
+                            (2.0 * knee, c1 * knee + c2 * knee),
+                        ]))
+                    };
+                    if has("damping") {
+                        if ["bump", "rebound", "knee", "bump_table", "rebound_table"]
+                            .iter()
+                            .any(|k| has(k))
+                        {
+                            return Err(cx.err(Some(*node), &el, "give damping (one coefficient), or bump and rebound (and knee with bump_high and rebound_high), or bump_table and rebound_table"));
+                        }
+                        let c = number("damping", true)?;
+                        ElementKind::Damper {
+                            bump: Curve::Rate(c),
+                            rebound: Curve::Rate(c),
+                        }
+                    } else if has("bump_table") || has("rebound_table") {
+                        ElementKind::Damper {
+                            bump: table("bump_table")?,
+                            rebound: table("rebound_table")?,
+                        }
+                    } else {
+                        ElementKind::Damper {
+                            bump: digressive("bump", "bump_high")?,
+                            rebound: digressive("rebound", "rebound_high")?,
+                        }
+                    }
+                } else {
+                    let clearance = number("clearance", true)?;
+                    if clearance == 0.0 {
+                        return Err(cx.err(Some(*node), &el, "clearance = 0: the stop would be engaged at the design position (its clearance used up); give the travel before it engages, m"));
+                    }
+                    let curve = match (node.has_attribute("stiffness"), node.has_attribute("table")) {
+                        (true, false) => Curve::Rate(number("stiffness", false)?),
+                        (false, true) => table("table")?,
+                        _ => return Err(cx.err(Some(*node), &el, "give stiffness (N/m) or table (\"x1 F1, x2 F2, …\", m and N past the clearance)")),
+                    };
+                    if node.tag_name().name() == "bumpstop" {
+                        ElementKind::BumpStop { clearance, curve }
+                    } else {
+                        ElementKind::ReboundStop { clearance, curve }
+                    }
+                };
+                mech.elements.push(Element { line: l, kind });
+            }
             "actuator" => {
                 if mech.actuator.is_some() {
                     return Err(cx.err(Some(*node), &el, "only one actuator is supported"));
@@ -656,14 +780,26 @@ fn check_hardpoints(cx: &Ctx, m: &Mechanism, wb: &[Node]) -> Result<(), Error> {
                 }
             }
             "SPRING_C" | "SPRING_A" | "SHOCK_C" | "SHOCK_A" => {
-                if let Some(c) = &m.coilover {
+                // A shock's points belong to the first separate damper when there is one,
+                // else to the coilover, which is spring and shock on one line.
+                let damper = m
+                    .elements
+                    .iter()
+                    .find(|e| matches!(e.kind, ElementKind::Damper { .. }))
+                    .map(|e| (&e.line, "damper"));
+                let line = if h.name.starts_with("SHOCK") && damper.is_some() {
+                    damper
+                } else {
+                    m.coilover.as_ref().map(|c| (&c.line, "coilover"))
+                };
+                if let Some((l, what)) = line {
                     let p = if h.name.ends_with("_C") {
-                        c.line.point1
+                        l.point1
                     } else {
-                        c.line.point2
+                        l.point2
                     };
                     if (p - h.point).norm() > COINCIDE_M {
-                        return Err(bad("differs from the coilover's end"));
+                        return Err(bad(&format!("differs from the {what}'s end")));
                     }
                 }
             }

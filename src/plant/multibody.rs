@@ -83,7 +83,12 @@ pub fn wheel_merge(m: &Mechanism) -> Result<(usize, usize), String> {
     {
         return Err("other links hang on the wheel".into());
     }
-    let mut lines = m.coilover.iter().map(|c| &c.line).chain(m.actuator.iter());
+    let mut lines = m
+        .coilover
+        .iter()
+        .map(|c| &c.line)
+        .chain(m.actuator.iter())
+        .chain(m.elements.iter().map(|e| &e.line));
     if lines.any(|l| l.link1 == w || l.link2 == w) {
         return Err("a force element acts on the wheel".into());
     }
@@ -233,6 +238,8 @@ pub struct MultibodyPlant {
     pub wheel_spin_kept: Option<String>,
     /// The hardpoints and the links' roles, for the construction lines of the 3D view.
     drawing: Option<(linkage::Geometry, linkage::Roles)>,
+    /// Dampers and stops on their own lines: ends, element and design length (m).
+    elements: Vec<(Ends, crate::model::mechanism::Element, f64)>,
 }
 
 /// Cell length of the road surface along the road, m.
@@ -300,6 +307,37 @@ impl MultibodyPlant {
                 p2: local(l.link2, &l.point),
             })
             .collect();
+        let elements = mech
+            .elements
+            .iter()
+            .map(|e| {
+                let ends = Ends {
+                    l1: e.line.link1,
+                    l2: e.line.link2,
+                    p1: local(e.line.link1, &e.line.point1),
+                    p2: local(e.line.link2, &e.line.point2),
+                };
+                (ends, e.clone(), (e.line.point1 - e.line.point2).norm())
+            })
+            .collect();
+        // Every element's force (N, compression positive), length (m), extension rate (m/s)
+        // and, for a stop, whether it is engaged (0/1).
+        let names: Vec<String> = SIGNALS
+            .iter()
+            .map(|s| s.to_string())
+            .chain(mech.elements.iter().flat_map(|e| {
+                let n = &e.line.name;
+                let mut v = vec![
+                    format!("{n}_force_n"),
+                    format!("{n}_length_m"),
+                    format!("{n}_velocity_mps"),
+                ];
+                if e.is_stop() {
+                    v.push(format!("{n}_engaged"));
+                }
+                v
+            }))
+            .collect();
         let wheel_joint = mech
             .parent_joint(tire.link)
             .ok_or("the tyre's link has no joint")?;
@@ -334,7 +372,7 @@ impl MultibodyPlant {
             tire_axis_local,
             chassis,
             post_z0,
-            names: SIGNALS.iter().map(|s| s.to_string()).collect(),
+            names,
             sites: vec![WheelSite {
                 x_m: 0.0,
                 side: Side::Centre,
@@ -357,6 +395,7 @@ impl MultibodyPlant {
             wheel_centre_local,
             wheel_spin_kept,
             drawing: None,
+            elements,
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
@@ -639,6 +678,29 @@ impl MultibodyPlant {
             self.push(a.l1, u * self.u, p1);
             self.push(a.l2, -u * self.u, p2);
         }
+        // Separate dampers and stops. A stop's force is held over the step while rapier moves
+        // the line through its substeps: hold the mean of the force at the substeps' positions
+        // along the current velocity (for a linear spring this is the spring's lead above; for
+        // a stop that engages within the step it is what the substeps would have seen).
+        let substeps = self.opts.solver_iterations.max(1);
+        for k in 0..self.elements.len() {
+            let (ends, el, l0) = &self.elements[k];
+            let (len, rate, u, p1, p2) = self.line(ends);
+            let f = if el.is_stop() {
+                (0..substeps)
+                    .map(|i| {
+                        let tau = h * i as f64 / substeps as f64;
+                        el.force(l0 - len - rate * tau, -rate).0
+                    })
+                    .sum::<f64>()
+                    / substeps as f64
+            } else {
+                el.force(l0 - len, -rate).0
+            };
+            let (l1, l2) = (ends.l1, ends.l2);
+            self.push(l1, u * f, p1);
+            self.push(l2, -u * f, p2);
+        }
         if self.surface.is_some() {
             if let Some((f, p, _)) = self.surface_force(lead) {
                 self.push(self.tire_link, f, p);
@@ -861,11 +923,22 @@ impl Plant for MultibodyPlant {
             toe_deg(&n(axis)),
             self.loop_error(),
         ];
-        out.copy_from_slice(&vals);
+        out[..vals.len()].copy_from_slice(&vals);
+        let mut i = vals.len();
+        for (ends, el, l0) in &self.elements {
+            let (len, rate, ..) = self.line(ends);
+            let (f, engaged) = el.force(l0 - len, -rate);
+            out[i..i + 3].copy_from_slice(&[f, len, rate]);
+            i += 3;
+            if el.is_stop() {
+                out[i] = if engaged { 1.0 } else { 0.0 };
+                i += 1;
+            }
+        }
     }
 
     fn signal(&self, idx: usize) -> f64 {
-        let mut out = [0.0; 16];
+        let mut out = vec![0.0; self.names.len()];
         self.outputs(&mut out);
         out[idx]
     }
@@ -908,6 +981,9 @@ impl Plant for MultibodyPlant {
         let (len, ..) = self.line(&self.spring);
         let x = len - self.spring_l0;
         e += -self.eq.spring_preload_n * x + 0.5 * self.eq.spring_rate_n_per_m * x * x;
+        for (ends, el, l0) in &self.elements {
+            e += el.energy(l0 - self.line(ends).0);
+        }
         let t = self.mech.tire.as_ref()?;
         let (_, _, cp) = self.wheel_geometry();
         let pen = (self.post_z0 + self.road_z - cp.z).max(0.0);
@@ -993,6 +1069,15 @@ impl Plant for MultibodyPlant {
             [p2.x, p2.y, p2.z],
             fs + fd,
         ));
+        for (ends, el, l0) in &self.elements {
+            let (len, rate, _, p1, p2) = self.line(ends);
+            f.lines.push((
+                el.line.name.clone(),
+                [p1.x, p1.y, p1.z],
+                [p2.x, p2.y, p2.z],
+                el.force(l0 - len, -rate).0,
+            ));
+        }
         for (lp, e) in self.mech.loops.iter().zip(&self.loops) {
             let p = self.point(e.l1, e.p1);
             // A loop's first link's joint to its parent: draw the link from there to the loop.
