@@ -167,6 +167,15 @@ fn compare_and_kinematics_recordings() {
         st.contains("/world/kinematics/arms:") && st.contains("/plots/kinematics/camber_deg:"),
         "{st}"
     );
+    // The sweep's construction lines and readout move with it.
+    for e in [
+        "/world/kinematics/construction/arm_lines:",
+        "/world/kinematics/construction/roll_centre:",
+        "/world/kinematics/construction/kingpin_axis:",
+        "/readout/kinematics:",
+    ] {
+        assert!(st.contains(e), "{e} missing from:\n{st}");
+    }
 }
 
 #[test]

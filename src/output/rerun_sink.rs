@@ -697,8 +697,78 @@ impl Sink {
     ) -> Result<()> {
         let r = &self.rec;
         let _ = m;
+        self.layout(Some(&super::blueprint::Framing {
+            wheel: g.spindle.into(),
+            case: "kinematics".into(),
+        }))?;
+        let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         for (i, (travel, p)) in sweep.iter().enumerate() {
             r.set_time_sequence("travel_mm", (travel * 1000.0).round() as i64);
+            // The construction lines at this travel, as in a simulation's frames.
+            let c = crate::linkage::Construction::of(
+                [g.lca_f, g.lca_b, g.uca_f, g.uca_b],
+                &p.lca_u,
+                &p.uca_u,
+                &p.spindle,
+                &p.spin_axis,
+                g.tire_radius,
+            );
+            let to_ic = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+                let mut v = vec![p3(a), p3(b)];
+                v.extend(c.instant_centre.iter().map(p3));
+                v
+            };
+            r.log(
+                "world/kinematics/construction/arm_lines",
+                &rerun::LineStrips3D::new([
+                    to_ic(&c.lower_axis, &c.lca_u),
+                    to_ic(&c.upper_axis, &c.uca_u),
+                ])
+                .with_colors([rerun::Color::from_rgb(255, 150, 40)])
+                .with_radii([0.004]),
+            )
+            .map_err(err)?;
+            if let Some(rc) = &c.roll_centre {
+                r.log(
+                    "world/kinematics/construction/roll_centre_line",
+                    &rerun::LineStrips3D::new([[p3(&c.contact), p3(rc)]])
+                        .with_colors([rerun::Color::from_rgb(230, 80, 200)])
+                        .with_radii([0.002]),
+                )
+                .map_err(err)?;
+                r.log(
+                    "world/kinematics/construction/roll_centre",
+                    &rerun::Points3D::new([p3(rc)])
+                        .with_labels(["RC"])
+                        .with_radii([0.012]),
+                )
+                .map_err(err)?;
+            }
+            r.log(
+                "world/kinematics/construction/kingpin_axis",
+                &rerun::LineStrips3D::new([[p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)]])
+                    .with_colors([rerun::Color::from_rgb(60, 200, 120)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+            let lines: Vec<String> = values
+                .iter()
+                .filter(|(k, _)| {
+                    ["camber_deg", "toe_deg", "roll_centre_z_m", "scrub_radius_m"]
+                        .contains(&k.as_str())
+                })
+                .map(|(k, v)| format!("- {k}: {}", crate::output::fmt_num(v[i], 4)))
+                .collect();
+            r.log(
+                "readout/kinematics",
+                &rerun::TextDocument::new(format!(
+                    "**kinematics** at {:+.1} mm of travel\n\n{}",
+                    travel * 1e3,
+                    lines.join("\n")
+                ))
+                .with_media_type(rerun::MediaType::markdown()),
+            )
+            .map_err(err)?;
             let pts = [p.lca_u, p.uca_u, p.tierod_u, p.spindle];
             r.log(
                 "world/kinematics/points",
