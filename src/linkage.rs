@@ -132,6 +132,18 @@ fn line_intersection(
 }
 
 impl Construction {
+    /// At a solved pose of the linkage with the chassis at design.
+    pub fn at(g: &Geometry, p: &Pose) -> Construction {
+        Construction::of(
+            [g.lca_f, g.lca_b, g.uca_f, g.uca_b],
+            &p.lca_u,
+            &p.uca_u,
+            &p.spindle,
+            &p.spin_axis,
+            g.tire_radius,
+        )
+    }
+
     /// From the chassis pivots [LCA_F, LCA_B, UCA_F, UCA_B], the ball joints, the wheel centre
     /// and spin axis (all where they are now) and the tyre radius.
     pub fn of(

@@ -12,17 +12,6 @@ use std::process::Command;
 use wishbone::experiment::{bench, simulate};
 use wishbone::model::params::Accuracy;
 
-fn nrmse(a: &[f64], b: &[f64]) -> f64 {
-    let rms =
-        (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt();
-    let (lo, hi) = a
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    rms / (hi - lo)
-}
-
 #[test]
 fn every_accuracy_level_agrees_with_mujoco_on_the_same_urdf() {
     let ok = Command::new("python3")

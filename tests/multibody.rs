@@ -98,16 +98,6 @@ fn still_road_stays_still() {
 /// and wheel motion (RMS difference over the reference's peak-to-peak), and their loop gaps.
 #[test]
 fn accuracy_levels_agree_with_the_reference() {
-    let nrmse = |a: &[f64], b: &[f64]| {
-        let rms =
-            (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt();
-        let (lo, hi) = a
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                (l.min(*v), h.max(*v))
-            });
-        rms / (hi - lo)
-    };
     // (level, bound on body acceleration NRMSE, on wheel motion NRMSE): the README's figures.
     for (level, b_az, b_wz) in [
         (Accuracy::Fast, 0.005, 0.005),

@@ -83,14 +83,7 @@ fn characteristics(s: &Solver, p: &Pose, travel: f64) -> Characteristics {
     let k = p.uca_u - p.lca_u;
     let caster = (-k.x).atan2(k.z).to_degrees();
     let kpi = (-k.y).atan2(k.z).to_degrees();
-    let cons = crate::linkage::Construction::of(
-        [g.lca_f, g.lca_b, g.uca_f, g.uca_b],
-        &p.lca_u,
-        &p.uca_u,
-        &p.spindle,
-        &p.spin_axis,
-        g.tire_radius,
-    );
+    let cons = crate::linkage::Construction::at(g, p);
     let kg = cons.kingpin_ground;
     let rc = cons.roll_centre.map_or(f64::NAN, |r| r.z);
     Characteristics {

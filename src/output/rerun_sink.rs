@@ -705,14 +705,7 @@ impl Sink {
         for (i, (travel, p)) in sweep.iter().enumerate() {
             r.set_time_sequence("travel_mm", (travel * 1000.0).round() as i64);
             // The construction lines at this travel, as in a simulation's frames.
-            let c = crate::linkage::Construction::of(
-                [g.lca_f, g.lca_b, g.uca_f, g.uca_b],
-                &p.lca_u,
-                &p.uca_u,
-                &p.spindle,
-                &p.spin_axis,
-                g.tire_radius,
-            );
+            let c = crate::linkage::Construction::at(g, p);
             let to_ic = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
                 let mut v = vec![p3(a), p3(b)];
                 v.extend(c.instant_centre.iter().map(p3));

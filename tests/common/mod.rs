@@ -84,3 +84,15 @@ pub fn wishbone(args: &[&str], dir: &Path) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// RMS of a − b over the peak-to-peak of a (the reference).
+pub fn nrmse(a: &[f64], b: &[f64]) -> f64 {
+    let rms =
+        (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt();
+    let (lo, hi) = a
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    rms / (hi - lo)
+}
