@@ -8,7 +8,7 @@ use wishbone::model::scene::Scene;
 use wishbone::output::{self, rerun_sink::VISUAL_DT};
 use wishbone::Result;
 
-use super::{SetArgs, ViewArgs};
+use super::{OutputArgs, SetArgs, ViewArgs};
 
 /// Run a multibody scene on the multibody and on its equivalent 2-DOF; report how far they part.
 ///
@@ -21,16 +21,11 @@ use super::{SetArgs, ViewArgs};
 pub struct Args {
     /// Scene file (TOML) with a multibody model.
     scene: PathBuf,
-    /// Write both models' signals as one tidy CSV (column `model`).
-    #[arg(long)]
-    csv: Option<PathBuf>,
-    /// Write a PNG plot of both models.
-    #[arg(long)]
-    plot: Option<PathBuf>,
-    /// Print JSON: per case its equivalent, the NRMSE and both models' metrics
-    /// (`equivalent` at the top too when every case has the same one).
-    #[arg(long)]
-    json: bool,
+    /// CSV: both models' signals (column `model`); plot: both models; JSON: per case its
+    /// equivalent, the NRMSE and both models' metrics (`equivalent` at the top too when every
+    /// case has the same one).
+    #[command(flatten)]
+    out: OutputArgs,
     #[command(flatten)]
     set: SetArgs,
     #[command(flatten)]
@@ -50,7 +45,7 @@ const KEYS: [&str; 6] = [
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    super::check_outputs(a.csv.iter().chain(a.plot.iter()))?;
+    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
     let (sink, sink_err) = a.view.open()?;
     let cmp = compare::run(&sc, sink.as_ref().map(|_| VISUAL_DT))?;
     if let Some(s) = &sink {
@@ -61,16 +56,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .iter()
         .flat_map(|c| [&c.multibody.record, &c.quarter_car.record])
         .collect();
-    if let Some(p) = &a.csv {
+    if let Some(p) = &a.out.csv {
         output::csv::write(p, &recs)?;
     }
-    if let Some(p) = &a.plot {
+    if let Some(p) = &a.out.plot {
         // The preferred panels, as for simulate: road, body, acceleration, deflection, tyre, actuator.
         let sigs = output::plot::choose_signals(&recs, &[]);
         output::plot::time_series(p, &format!("{}: multibody vs 2-DOF", sc.name), &recs, &sigs)?;
     }
     let metric = |r: &simulate::CaseResult, k: &str| r.metrics.get(k).copied().flatten();
-    if a.json {
+    if a.out.json {
         super::print_json(&json(&cmp));
     } else {
         println!(

@@ -7,7 +7,7 @@ use wishbone::experiment::kinematics;
 use wishbone::output;
 use wishbone::{Error, Result};
 
-use super::ViewArgs;
+use super::{OutputArgs, ViewArgs};
 
 /// The characteristics plotted by --plot.
 const PLOTTED: [&str; 6] = [
@@ -35,15 +35,10 @@ pub struct Args {
     /// Number of points.
     #[arg(long, default_value_t = 33)]
     points: usize,
-    /// Write the sweep as CSV.
-    #[arg(long)]
-    csv: Option<PathBuf>,
-    /// Write a PNG plot of the sweep.
-    #[arg(long)]
-    plot: Option<PathBuf>,
-    /// Print the design-position values and the sweep as JSON.
-    #[arg(long)]
-    json: bool,
+    /// CSV: the sweep; plot: the main characteristics; JSON: the design-position values and
+    /// the sweep.
+    #[command(flatten)]
+    out: OutputArgs,
     #[command(flatten)]
     view: ViewArgs,
 }
@@ -63,7 +58,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return Err(Error::usage("--points: at least 2"));
     }
     let m = wishbone::model::urdf::load(&a.urdf)?;
-    super::check_outputs(a.csv.iter().chain(a.plot.iter()))?;
+    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
     let d = kinematics::design(&m).map_err(kin)?;
     let rows = kinematics::sweep(&m, lo, hi, a.points).map_err(kin)?;
@@ -79,7 +74,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         s.kinematics(&m, &poses, &g, &values)?;
     }
     drop(sink);
-    if let Some(p) = &a.csv {
+    if let Some(p) = &a.out.csv {
         output::write_atomic(p, |w| {
             writeln!(w, "{}", kinematics::COLUMNS.join(","))?;
             for r in &rows {
@@ -89,7 +84,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             Ok(())
         })?;
     }
-    if let Some(p) = &a.plot {
+    if let Some(p) = &a.out.plot {
         let sigs: Vec<String> = PLOTTED.iter().map(|s| s.to_string()).collect();
         let rec = kinematics::record(&rows);
         output::plot::series(
@@ -100,7 +95,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             &sigs,
         )?;
     }
-    if a.json {
+    if a.out.json {
         super::print_json(&serde_json::json!({ "design": d, "sweep": rows }));
     } else {
         println!(

@@ -66,6 +66,20 @@ impl Cmd {
     }
 }
 
+/// The files and the format a command writes its results to.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct OutputArgs {
+    /// Write the results as a tidy CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write a PNG plot of the results.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Print the results as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// `--set KEY=VALUE`, for every case of a scene.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct SetArgs {

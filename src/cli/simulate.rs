@@ -8,7 +8,7 @@ use wishbone::model::scene::Scene;
 use wishbone::output::{self, rerun_sink::VISUAL_DT};
 use wishbone::{Error, Result};
 
-use super::{SetArgs, ViewArgs};
+use super::{OutputArgs, SetArgs, ViewArgs};
 
 /// Run every case of a scene; print a metrics table (or JSON).
 #[derive(clap::Args)]
@@ -18,18 +18,12 @@ use super::{SetArgs, ViewArgs};
 pub struct Args {
     /// Scene file (TOML).
     scene: PathBuf,
-    /// Write all signals of all cases as a tidy CSV.
-    #[arg(long)]
-    csv: Option<PathBuf>,
-    /// Write a PNG plot of the main signals.
-    #[arg(long)]
-    plot: Option<PathBuf>,
+    /// CSV: every signal of every case; plot: the main signals; JSON: metrics per case.
+    #[command(flatten)]
+    out: OutputArgs,
     /// Signals to plot (comma separated); default: the main ones.
     #[arg(long, value_delimiter = ',')]
     signals: Vec<String>,
-    /// Print metrics per case as JSON instead of a table.
-    #[arg(long)]
-    json: bool,
     #[command(flatten)]
     set: SetArgs,
     #[command(flatten)]
@@ -39,8 +33,8 @@ pub struct Args {
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    let csv = a.csv.or(sc.output.csv.clone());
-    let plot = a.plot.or(sc.output.plot.clone());
+    let csv = a.out.csv.or(sc.output.csv.clone());
+    let plot = a.out.plot.or(sc.output.plot.clone());
     super::check_outputs(csv.iter().chain(plot.iter()))?;
     let (sink, sink_err) = a.view.open()?;
     let results = simulate::run_scene_with_frames(&sc, sink.as_ref().map(|_| VISUAL_DT))?;
@@ -62,7 +56,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         output::plot::time_series(p, &sc.name, &recs, &sigs)?;
     }
-    if a.json {
+    if a.out.json {
         super::print_json(&output::json::cases(&results));
     } else {
         println!(

@@ -11,7 +11,7 @@ use wishbone::model::scene::{Scene, SweepSpec};
 use wishbone::output::{self, sweep::short};
 use wishbone::{Error, Result};
 
-use super::SetArgs;
+use super::{OutputArgs, SetArgs};
 
 /// Run a scene's [sweep] grid × cases × models in parallel, or one shard of it.
 ///
@@ -41,19 +41,14 @@ pub struct Args {
 /// What a sweep (or a merge) writes.
 #[derive(clap::Args)]
 pub struct Outputs {
-    /// Write one row per point, case and model.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
-    /// Write a heat map of the first metric per case and model (with a road.seed axis: the
-    /// mean and the 5th–95th percentile band across seeds).
-    #[arg(long)]
-    pub plot: Option<PathBuf>,
+    /// CSV: one row per point, case and model; plot: a heat map of the first metric per case
+    /// and model (with a road.seed axis: the mean and the 5th–95th percentile band across
+    /// seeds); JSON: the rows.
+    #[command(flatten)]
+    pub out: OutputArgs,
     /// Write the Monte-Carlo summary across road seeds (needs a road.seed axis).
     #[arg(long)]
     pub summary: Option<PathBuf>,
-    /// Print the rows as JSON.
-    #[arg(long)]
-    pub json: bool,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
@@ -61,19 +56,25 @@ pub fn run(a: Args) -> Result<ExitCode> {
     simulate::validate(&sc)?;
     let part = a.shard.as_deref().map(sweep::Shard::parse).transpose()?;
     let o = &a.out;
-    super::check_outputs(o.csv.iter().chain(o.plot.iter()).chain(o.summary.iter()))?;
+    super::check_outputs(
+        o.out
+            .csv
+            .iter()
+            .chain(o.out.plot.iter())
+            .chain(o.summary.iter()),
+    )?;
     let progress = std::io::stderr().is_terminal();
     let Some(part) = part else {
         let t0 = std::time::Instant::now();
         let (spec, rows) = sweep::run(&sc, &a.set.sets, a.threads, None, progress)?;
         return report(&sc, &spec, &rows, o, t0.elapsed().as_secs_f64());
     };
-    let csv = o.csv.as_ref().ok_or_else(|| {
+    let csv = o.out.csv.as_ref().ok_or_else(|| {
         Error::usage(
             "--shard: give --csv PART.csv for the part (merge the parts with wishbone merge)",
         )
     })?;
-    if o.plot.is_some() || o.summary.is_some() || o.json {
+    if o.out.plot.is_some() || o.summary.is_some() || o.out.json {
         return Err(Error::usage(
             "--shard writes only its part (--csv); plots, summaries and JSON come from wishbone merge",
         ));
@@ -121,7 +122,7 @@ pub fn report(
     o: &Outputs,
     wall: f64,
 ) -> Result<ExitCode> {
-    if let Some(p) = &o.csv {
+    if let Some(p) = &o.out.csv {
         output::sweep::write(p, spec, rows)?;
     }
     let summary = sweep::summary(spec, rows);
@@ -136,7 +137,7 @@ pub fn report(
     }
     let groups = sweep::groups(rows);
     let (xs, ys) = sweep::grid_axes(spec);
-    if let Some(p) = &o.plot {
+    if let Some(p) = &o.out.plot {
         if spec.seed_axis().is_some() {
             plot_summary(p, sc, spec, &summary)?;
         } else {
@@ -162,7 +163,7 @@ pub fn report(
             )?;
         }
     }
-    if o.json {
+    if o.out.json {
         super::print_json(&json(spec, rows));
         return Ok(ExitCode::SUCCESS);
     }
