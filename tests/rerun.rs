@@ -263,6 +263,25 @@ fn ctrl_c_closes_the_recording() {
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted at t ="), "{err}");
     verify(tool, &dir.path().join("long.rrd"));
+    // What was computed before the interruption is in the recording: the run streamed its
+    // frames and samples in batches as it went (1.5 s of wall time is some 20 000 steps).
+    let st = stats(tool, &dir.path().join("long.rrd"));
+    assert!(
+        st.contains("/plots/body_z_m/") && st.contains("/tire/contact:"),
+        "{st}"
+    );
+    let rows: usize = st
+        .lines()
+        .find_map(|l| l.strip_prefix("num_rows = "))
+        .map(|v| {
+            v.chars()
+                .filter(|c| c.is_ascii_digit())
+                .collect::<String>()
+                .parse()
+                .unwrap()
+        })
+        .unwrap();
+    assert!(rows > 10_000, "only {rows} rows before the interruption");
 }
 
 /// The corner of urdf/ with every link renamed (lca, uca, knuckle, hub …) and moved 1.5 m
@@ -382,7 +401,19 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    // 3 s of frames at 100 Hz and t = 0: one row each, per entity and case.
+    // 3 s of frames at 100 Hz and t = 0: one row each, per entity and case, sent in batches
+    // while the run computed (and one static row of style for the construction entities).
+    let rows = |entity: &str| -> usize {
+        let tail = format!(" - {entity} - ");
+        text.lines()
+            .filter(|l| l.starts_with("Chunk(") && l.contains(&tail))
+            .map(|l| {
+                let a = l.find(" with ").unwrap() + 6;
+                let b = l.find(" rows").unwrap();
+                l[a..b].parse::<usize>().unwrap()
+            })
+            .sum()
+    };
     for case in ["passive", "skyhook"] {
         for e in [
             "arm_lines",
@@ -391,17 +422,12 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
             "roll_centre",
             "kingpin_axis",
         ] {
-            let entity = format!(" - /world/{case}/construction/{e} - ");
-            assert!(
-                text.lines()
-                    .any(|l| l.contains("with 301 rows") && l.contains(&entity)),
-                "{entity}: no chunk of 301 rows"
-            );
+            let entity = format!("/world/{case}/construction/{e}");
+            assert_eq!(rows(&entity), 301 + 1, "{entity}");
         }
-        assert!(
-            text.lines()
-                .any(|l| l.contains("with 301 rows")
-                    && l.contains(&format!(" - /readout/{case} - "))),
+        assert_eq!(
+            rows(&format!("/readout/{case}")),
+            301,
             "the readout of {case}"
         );
     }

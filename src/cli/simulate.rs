@@ -37,10 +37,21 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let plot = a.out.plot.or(sc.output.plot.clone());
     super::check_outputs(csv.iter().chain(plot.iter()))?;
     let (sink, sink_err) = a.view.open()?;
-    let results = simulate::run_scene_with_frames(&sc, sink.as_ref().map(|_| VISUAL_DT))?;
+    // A recording receives the run as it is computed: a live viewer follows it, and an
+    // interrupted run leaves everything computed until then.
     if let Some(s) = &sink {
-        s.scene(&sc, "", &results)?;
+        s.scene_before(&sc, "")?;
     }
+    let live = sink.as_ref().map(|s| s.live(""));
+    let results = simulate::run_scene_live(
+        &sc,
+        sink.as_ref().map(|_| VISUAL_DT),
+        live.as_ref().map(|l| l as &dyn simulate::Live),
+    )?;
+    if let Some(s) = &sink {
+        s.scene_after(&sc, "", &results)?;
+    }
+    drop(live);
     drop(sink);
     let recs: Vec<&wishbone::record::Record> = results.iter().map(|r| &r.record).collect();
     if let Some(p) = &csv {

@@ -33,9 +33,18 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     let files = expect::scene_files(&paths)?;
     let visual_dt = sink.as_ref().map(|_| VISUAL_DT);
-    let outcomes = expect::run_suite(&files, visual_dt, |sc, results, outcomes| {
+    // Each scene's mechanisms first, then its runs stream in as they compute.
+    let live_for = |sc: &wishbone::model::scene::Scene| -> wishbone::Result<_> {
+        let Some(s) = &sink else { return Ok(None) };
+        let prefix = format!("{}/", sc.name);
+        s.scene_before(sc, &prefix)?;
+        Ok(Some(
+            Box::new(s.live(&prefix)) as Box<dyn wishbone::experiment::simulate::Live + '_>
+        ))
+    };
+    let outcomes = expect::run_suite_live(&files, visual_dt, live_for, |sc, results, outcomes| {
         if let Some(s) = &sink {
-            s.scene(sc, &format!("{}/", sc.name), results)?;
+            s.scene_after(sc, &format!("{}/", sc.name), results)?;
         }
         for o in outcomes {
             println!("{}", o.line());

@@ -93,6 +93,17 @@ pub fn scene_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 pub fn run_suite(
     files: &[impl AsRef<Path>],
     visual_dt: Option<f64>,
+    on_scene: impl FnMut(&Scene, &[CaseResult], &[Outcome]) -> Result<()>,
+) -> Result<Vec<Outcome>> {
+    run_suite_live(files, visual_dt, |_| Ok(None), on_scene)
+}
+
+/// [`run_suite`], each scene's runs handed as they compute to the live consumer that
+/// `live_for(scene)` gives (if any).
+pub fn run_suite_live<'a>(
+    files: &[impl AsRef<Path>],
+    visual_dt: Option<f64>,
+    live_for: impl Fn(&Scene) -> Result<Option<Box<dyn simulate::Live + 'a>>>,
     mut on_scene: impl FnMut(&Scene, &[CaseResult], &[Outcome]) -> Result<()>,
 ) -> Result<Vec<Outcome>> {
     let scenes: Vec<Scene> = files
@@ -105,7 +116,8 @@ pub fn run_suite(
         .collect::<Result<_>>()?;
     let mut out = Vec::new();
     for sc in scenes.iter().filter(|s| !s.expects.is_empty()) {
-        let results = simulate::run_scene_with_frames(sc, visual_dt)?;
+        let live = live_for(sc)?;
+        let results = simulate::run_scene_live(sc, visual_dt, live.as_deref())?;
         let outcomes = evaluate(sc, &results);
         on_scene(sc, &results, &outcomes)?;
         out.extend(outcomes);

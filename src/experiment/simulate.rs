@@ -177,6 +177,22 @@ pub fn step_loop(
     Ok(())
 }
 
+/// Receives a run's results while it is computed, in batches (a live viewer, or a recording
+/// that keeps what was computed before an interruption).
+pub trait Live: Sync {
+    /// A batch of case `case`: its samples since the last batch (every signal, as the final
+    /// record has them) and its 3D frames since the last batch.
+    fn batch(
+        &self,
+        case: &str,
+        part: &Record,
+        frames: &[(f64, crate::plant::Frame3d)],
+    ) -> Result<()>;
+}
+
+/// Samples per live batch (0.25 s at 1 kHz output).
+const LIVE_BATCH: usize = 250;
+
 /// Run one case on `plant`; the record holds every output sample.
 pub fn run(case: &Case, plant: &mut dyn Plant) -> Result<Record> {
     run_with_frames(case, plant, None).map(|r| r.0)
@@ -187,6 +203,17 @@ pub fn run_with_frames(
     case: &Case,
     plant: &mut dyn Plant,
     visual_dt: Option<f64>,
+) -> Result<(Record, Vec<(f64, crate::plant::Frame3d)>)> {
+    run_live(case, plant, visual_dt, None)
+}
+
+/// [`run_with_frames`], handing every batch of results to `live` as it is computed (and what
+/// was computed before an interruption or a divergence, before the error returns).
+pub fn run_live(
+    case: &Case,
+    plant: &mut dyn Plant,
+    visual_dt: Option<f64>,
+    live: Option<&dyn Live>,
 ) -> Result<(Record, Vec<(f64, crate::plant::Frame3d)>)> {
     let dt = case.sim.dt_s;
     plant
@@ -207,6 +234,34 @@ pub fn run_with_frames(
     let mut terms: [Vec<f64>; 3] = Default::default();
     let every = visual_dt.map(|v| ((v / dt).round() as usize).max(1));
     let mut frames = Vec::new();
+    // Live batches: samples and frames sent so far.
+    let (mut sent, mut sent_frames) = (0usize, 0usize);
+    let flush = |plant: &dyn Plant,
+                 snaps: &[f64],
+                 times: &[f64],
+                 terms: &[Vec<f64>; 3],
+                 frames: &[(f64, crate::plant::Frame3d)],
+                 sent: &mut usize,
+                 sent_frames: &mut usize|
+     -> Result<()> {
+        let Some(live) = live else { return Ok(()) };
+        let mut part = Record {
+            case: case.name.clone(),
+            model: plant.kind().to_string(),
+            names: plant.signals().to_vec(),
+            time: times[*sent..].to_vec(),
+            columns: plant.signals_from_snapshots(&snaps[*sent * w..]),
+        };
+        if active {
+            for (name, col) in ["ctrl_p_n", "ctrl_i_n", "ctrl_d_n"].iter().zip(terms) {
+                part.add_column(name, col[*sent..].to_vec());
+            }
+        }
+        live.batch(&case.name, &part, &frames[*sent_frames..])?;
+        *sent = times.len();
+        *sent_frames = frames.len();
+        Ok(())
+    };
     let halt = step_loop(plant, &road, dt, n, &mut ctrls, |at, t1, plant, ctrls| {
         let k = match at {
             At::Start => {
@@ -243,8 +298,29 @@ pub fn run_with_frames(
                 }
             }
         }
+        if live.is_some() && times.len() - sent >= LIVE_BATCH {
+            flush(
+                plant,
+                &snaps,
+                &times,
+                &terms,
+                &frames,
+                &mut sent,
+                &mut sent_frames,
+            )?;
+        }
         Ok(())
     });
+    // The rest, whether the run completed or stopped.
+    flush(
+        plant,
+        &snaps,
+        &times,
+        &terms,
+        &frames,
+        &mut sent,
+        &mut sent_frames,
+    )?;
     match halt {
         Ok(()) => {}
         Err(Halt::Setup(m)) => return Err(Error::usage(format!("case '{}': {m}", case.name))),
@@ -349,9 +425,18 @@ pub fn run_case(case: &Case) -> Result<CaseResult> {
 
 /// [`run_case`], with 3D frames every `visual_dt` s in the result.
 pub fn run_case_with_frames(case: &Case, visual_dt: Option<f64>) -> Result<CaseResult> {
+    run_case_live(case, visual_dt, None)
+}
+
+/// [`run_case_with_frames`], handing batches to `live` as they are computed.
+pub fn run_case_live(
+    case: &Case,
+    visual_dt: Option<f64>,
+    live: Option<&dyn Live>,
+) -> Result<CaseResult> {
     let mut plant =
         build_plant(case).map_err(|m| Error::usage(format!("case '{}': model: {m}", case.name)))?;
-    let (record, frames) = run_with_frames(case, plant.as_mut(), visual_dt)?;
+    let (record, frames) = run_live(case, plant.as_mut(), visual_dt, live)?;
     let ctx = Context {
         step: case.step,
         modes: plant.modes(),
@@ -374,11 +459,20 @@ pub fn run_scene(scene: &Scene) -> Result<Vec<CaseResult>> {
 
 /// [`run_scene`] with 3D frames every `visual_dt` s.
 pub fn run_scene_with_frames(scene: &Scene, visual_dt: Option<f64>) -> Result<Vec<CaseResult>> {
+    run_scene_live(scene, visual_dt, None)
+}
+
+/// [`run_scene_with_frames`], each case's results handed to `live` in batches as computed.
+pub fn run_scene_live(
+    scene: &Scene,
+    visual_dt: Option<f64>,
+    live: Option<&dyn Live>,
+) -> Result<Vec<CaseResult>> {
     use rayon::prelude::*;
     scene
         .cases
         .par_iter()
-        .map(|c| run_case_with_frames(c, visual_dt))
+        .map(|c| run_case_live(c, visual_dt, live))
         .collect()
 }
 

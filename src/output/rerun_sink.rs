@@ -35,6 +35,8 @@ pub struct Sink {
     rec: RecordingStream,
     /// Whether the layout has been sent (framed on the first mechanism logged, or at the end).
     layout_sent: std::sync::atomic::AtomicBool,
+    /// Static rows already logged (styles, series names), so batches log them once.
+    statics: std::sync::Mutex<std::collections::HashSet<String>>,
 }
 
 fn f3(v: [f64; 3]) -> [f32; 3] {
@@ -111,7 +113,16 @@ impl Sink {
         Ok(Sink {
             rec,
             layout_sent: std::sync::atomic::AtomicBool::new(false),
+            statics: Default::default(),
         })
+    }
+
+    /// True the first time `key` is asked for.
+    fn once(&self, key: &str) -> bool {
+        self.statics
+            .lock()
+            .map(|mut s| s.insert(key.to_string()))
+            .unwrap_or(true)
     }
 
     /// Send the viewer layout once: framed on `framing` (a wheel to look at) when given.
@@ -362,6 +373,7 @@ impl Sink {
         }
         let n = frames.len();
         let path = |p: &str| format!("world/{case}/construction/{p}");
+        let first_time = self.once(&format!("construction:{case}"));
         // Arm lines: pivot axis → ball joint → instant centre (or just the arm when parallel).
         let arms: Vec<Vec<Vec<[f32; 3]>>> = cons
             .iter()
@@ -383,13 +395,15 @@ impl Sink {
             .map_err(err)?;
         r.send_columns(path("arm_lines"), [times()], cols)
             .map_err(err)?;
-        r.log_static(
-            path("arm_lines"),
-            &rerun::LineStrips3D::update_fields()
-                .with_colors([orange])
-                .with_radii([0.004]),
-        )
-        .map_err(err)?;
+        if first_time {
+            r.log_static(
+                path("arm_lines"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([orange])
+                    .with_radii([0.004]),
+            )
+            .map_err(err)?;
+        }
         let rc_lines: Vec<Vec<[f32; 3]>> = cons
             .iter()
             .map(|c| match &c.roll_centre {
@@ -403,13 +417,15 @@ impl Sink {
             .map_err(err)?;
         r.send_columns(path("roll_centre_line"), [times()], cols)
             .map_err(err)?;
-        r.log_static(
-            path("roll_centre_line"),
-            &rerun::LineStrips3D::update_fields()
-                .with_colors([rerun::Color::from_rgb(230, 80, 200)])
-                .with_radii([0.002]),
-        )
-        .map_err(err)?;
+        if first_time {
+            r.log_static(
+                path("roll_centre_line"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(230, 80, 200)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+        }
         for (name, label, get) in [
             (
                 "instant_centre",
@@ -435,13 +451,15 @@ impl Sink {
                 .columns_of_unit_batches()
                 .map_err(err)?;
             r.send_columns(path(name), [times()], cols).map_err(err)?;
-            r.log_static(
-                path(name),
-                &rerun::Points3D::update_fields()
-                    .with_labels([label])
-                    .with_colors([rerun::Color::from_rgb(230, 80, 200)]),
-            )
-            .map_err(err)?;
+            if first_time {
+                r.log_static(
+                    path(name),
+                    &rerun::Points3D::update_fields()
+                        .with_labels([label])
+                        .with_colors([rerun::Color::from_rgb(230, 80, 200)]),
+                )
+                .map_err(err)?;
+            }
         }
         let kp: Vec<Vec<[f32; 3]>> = cons
             .iter()
@@ -453,13 +471,15 @@ impl Sink {
             .map_err(err)?;
         r.send_columns(path("kingpin_axis"), [times()], cols)
             .map_err(err)?;
-        r.log_static(
-            path("kingpin_axis"),
-            &rerun::LineStrips3D::update_fields()
-                .with_colors([rerun::Color::from_rgb(60, 200, 120)])
-                .with_radii([0.002]),
-        )
-        .map_err(err)?;
+        if first_time {
+            r.log_static(
+                path("kingpin_axis"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(60, 200, 120)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+        }
         Ok(())
     }
 
@@ -516,18 +536,23 @@ impl Sink {
     /// Every signal of a record under `plots/<signal>/<series>` on `sim_time`.
     pub fn plots(&self, series: &str, rec: &Record) -> Result<()> {
         let r = &self.rec;
+        if rec.time.is_empty() {
+            return Ok(());
+        }
         for (name, col) in rec.names.iter().zip(&rec.columns) {
             let path = format!("plots/{name}/{series}");
-            r.log_static(
-                path.as_str(),
-                &rerun::SeriesLines::new().with_names([series]),
-            )
-            .map_err(err)?;
-            for (t, v) in rec.time.iter().zip(col) {
-                r.set_duration_secs("sim_time", *t);
-                r.log(path.as_str(), &rerun::Scalars::single(*v))
-                    .map_err(err)?;
+            if self.once(&format!("series:{path}")) {
+                r.log_static(
+                    path.as_str(),
+                    &rerun::SeriesLines::new().with_names([series]),
+                )
+                .map_err(err)?;
             }
+            let times = rerun::TimeColumn::new_duration_secs("sim_time", rec.time.iter().copied());
+            let cols = rerun::Scalars::new(col.iter().copied())
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(path.as_str(), [times], cols).map_err(err)?;
         }
         Ok(())
     }
@@ -540,15 +565,39 @@ impl Sink {
         prefix: &str,
         results: &[crate::experiment::simulate::CaseResult],
     ) -> Result<()> {
-        use crate::road::{Mode, Side, WheelSite};
-        for (i, (c, r)) in sc.cases.iter().zip(results).enumerate() {
+        self.scene_before(sc, prefix)?;
+        for (c, r) in sc.cases.iter().zip(results) {
+            let name = format!("{prefix}{}", c.name);
+            self.frames(&name, &r.frames)?;
+            self.plots(&name, &r.record)?;
+        }
+        self.scene_after(sc, prefix, results)
+    }
+
+    /// What a scene's recording needs before its runs: each case's mechanism, placed.
+    pub fn scene_before(&self, sc: &crate::model::scene::Scene, prefix: &str) -> Result<()> {
+        for (i, c) in sc.cases.iter().enumerate() {
             let name = format!("{prefix}{}", c.name);
             if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
                 let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                 self.mechanism(&name, &m.mechanism, dir)?;
                 self.place_case(&name, i, &m.mechanism)?;
             }
-            self.frames(&name, &r.frames)?;
+        }
+        Ok(())
+    }
+
+    /// What a scene's recording needs after its runs: the road surface under a wheel that
+    /// drives (its extent follows the frames).
+    pub fn scene_after(
+        &self,
+        sc: &crate::model::scene::Scene,
+        prefix: &str,
+        results: &[crate::experiment::simulate::CaseResult],
+    ) -> Result<()> {
+        use crate::road::{Mode, Side, WheelSite};
+        for (c, r) in sc.cases.iter().zip(results) {
+            let name = format!("{prefix}{}", c.name);
             // A road driven over: its surface under the wheel, at the post's static level.
             if let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, r.frames.first()) {
                 if let Some((z_post, xy)) = f0.road {
@@ -572,9 +621,17 @@ impl Sink {
                     self.road_surface(&name, &profile, xy[1], speed_mps, &times, xy[0])?;
                 }
             }
-            self.plots(&name, &r.record)?;
         }
         Ok(())
+    }
+
+    /// This sink as a live consumer of runs: batches go to `world/{prefix}{case}` and
+    /// `plots/…/{prefix}{case}` as they are computed.
+    pub fn live<'a>(&'a self, prefix: &str) -> LiveView<'a> {
+        LiveView {
+            sink: self,
+            prefix: prefix.to_string(),
+        }
     }
 
     /// Set case `i` of a scene apart from the others (1.5 m back along X per case, so the cases
@@ -804,6 +861,20 @@ impl Sink {
     /// Flush and close (the .rrd footer is written here).
     pub fn finish(self) {
         drop(self);
+    }
+}
+
+/// A [`Sink`] receiving runs while they compute (see [`Sink::live`]).
+pub struct LiveView<'a> {
+    sink: &'a Sink,
+    prefix: String,
+}
+
+impl crate::experiment::simulate::Live for LiveView<'_> {
+    fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let name = format!("{}{case}", self.prefix);
+        self.sink.frames(&name, frames)?;
+        self.sink.plots(&name, part)
     }
 }
 
