@@ -33,6 +33,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
             m.dof(),
             m.tree_dof()
         );
+        // The static state at the design position, where the corner has a tyre and a spring.
+        if m.tire.is_some() && m.coilover.is_some() {
+            let eq = wishbone::linkage::equivalent(&m, wishbone::model::params::G)
+                .map_err(|e| wishbone::Error::usage(format!("{}: {e}", file.display())))?;
+            println!(
+                "  static at design: tyre load {:.1} N, spring force {:.1} N (preload for equilibrium), motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",
+                eq.tire_load_n,
+                eq.spring_preload_n,
+                eq.motion_ratio,
+                eq.wheel_rate_n_per_m,
+                eq.effective_wheel_rate_n_per_m,
+                eq.wheel_damping_ns_per_m
+            );
+            for n in &eq.notes {
+                println!("  {n}");
+            }
+        }
         return Ok(ExitCode::SUCCESS);
     }
     let sc = Scene::load(&file, &[])?;
