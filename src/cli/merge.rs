@@ -28,13 +28,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<ExitCode> {
     let o = &a.out;
-    super::check_outputs(
-        o.out
-            .csv
-            .iter()
-            .chain(o.out.plot.iter())
-            .chain(o.summary.iter()),
-    )?;
+    o.check()?;
     let t0 = std::time::Instant::now();
     let m = shard::merge(&a.parts)?;
     report(&m.scene, &m.spec, &m.rows, o, t0.elapsed().as_secs_f64())

@@ -51,18 +51,25 @@ pub struct Outputs {
     pub summary: Option<PathBuf>,
 }
 
+impl Outputs {
+    /// Check that each file asked for can be written, before the runs.
+    pub fn check(&self) -> Result<()> {
+        super::check_outputs(
+            self.out
+                .csv
+                .iter()
+                .chain(&self.out.plot)
+                .chain(&self.summary),
+        )
+    }
+}
+
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
     let part = a.shard.as_deref().map(sweep::Shard::parse).transpose()?;
     let o = &a.out;
-    super::check_outputs(
-        o.out
-            .csv
-            .iter()
-            .chain(o.out.plot.iter())
-            .chain(o.summary.iter()),
-    )?;
+    o.check()?;
     let progress = std::io::stderr().is_terminal();
     let Some(part) = part else {
         let t0 = std::time::Instant::now();

@@ -116,6 +116,18 @@ pub enum At {
     Step(usize),
 }
 
+/// Whether every wheel's road is defined for a run of `t_end` s (a sampled profile ends; a
+/// run beyond it would see a made-up road); the error says where it ends.
+fn road_covers(road: &WheelRoad, t_end: f64) -> std::result::Result<(), String> {
+    match road.defined_until_s() {
+        Some(until) if until < t_end - 1e-9 * t_end.max(1.0) => Err(format!(
+            "road: the profile ends at t = {until:.3} s under a wheel but the run lasts \
+             {t_end} s; lengthen the profile or shorten sim.duration_s"
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// The one stepping loop of every experiment, benchmark and test: reset `plant` to its static
 /// equilibrium, then `n` steps of `dt` under `road`, each controller updated from its signal
 /// before the step, each step split at the road's exact jumps (applied at their instant), the
@@ -130,15 +142,7 @@ pub fn step_loop(
     ctrls: &mut [(Controller, Option<usize>)],
     mut after: impl FnMut(At, f64, &dyn Plant, &[(Controller, Option<usize>)]) -> Result<()>,
 ) -> std::result::Result<(), Halt> {
-    let t_end = n as f64 * dt;
-    if let Some(until) = road.defined_until_s() {
-        if until < t_end - 1e-9 * t_end.max(1.0) {
-            return Err(Halt::Setup(format!(
-                "road: the profile ends at t = {until:.3} s under a wheel but the run lasts \
-                 {t_end} s; lengthen the profile or shorten sim.duration_s"
-            )));
-        }
-    }
+    road_covers(road, n as f64 * dt).map_err(Halt::Setup)?;
     plant.reset(road, dt).map_err(Halt::Setup)?;
     ctrls.iter_mut().for_each(|c| c.0.reset());
     after(At::Start, 0.0, plant, ctrls).map_err(Halt::Observer)?;
@@ -392,16 +396,8 @@ pub fn validate(sc: &Scene) -> Result<()> {
             .map_err(|m| Error::usage(format!("{file}: case '{}': sim.dt_s: {m}", c.name)))?;
         bind_controllers(c, plant.as_ref())
             .map_err(|m| Error::usage(format!("{file}: case '{}': controller: {m}", c.name)))?;
-        let road = c.road.bind(plant.wheel_sites());
-        if let Some(until) = road.defined_until_s() {
-            if until < c.sim.duration_s - 1e-9 * c.sim.duration_s.max(1.0) {
-                return Err(Error::usage(format!(
-                    "{file}: case '{}': road: the profile ends at t = {until:.3} s under a \
-                     wheel but sim.duration_s is {} s",
-                    c.name, c.sim.duration_s
-                )));
-            }
-        }
+        road_covers(&c.road.bind(plant.wheel_sites()), c.sim.duration_s)
+            .map_err(|m| Error::usage(format!("{file}: case '{}': {m}", c.name)))?;
         for (i, e) in &sc.expects {
             if e.case.as_deref().is_none_or(|n| n == c.name)
                 && !metrics::is_known(&e.metric, plant.signals())

@@ -664,12 +664,11 @@ impl Sink {
         sc: &crate::model::scene::Scene,
         cmp: &[crate::experiment::compare::CaseComparison],
     ) -> Result<()> {
-        for (c, r) in sc.cases.iter().zip(cmp) {
+        for (i, (c, r)) in sc.cases.iter().zip(cmp).enumerate() {
             if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
                 let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                 let mech = &m.mechanism;
                 self.mechanism(&c.name, mech, dir)?;
-                let i = sc.cases.iter().position(|x| x.name == c.name).unwrap_or(0);
                 self.place_case(&c.name, i, mech)?;
                 let origin = |l: Option<usize>, what: &str| -> Result<[f64; 3]> {
                     l.map(|l| mech.links[l].frame_origin.into()).ok_or_else(|| {
