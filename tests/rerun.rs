@@ -40,6 +40,38 @@ fn verify(tool: &str, file: &std::path::Path) {
     );
 }
 
+/// `rerun rrd print -vvv`: every chunk with its rows.
+fn print_rows(tool: &str, file: &std::path::Path) -> String {
+    let out = Command::new(tool)
+        .args(["rrd", "print", "-vvv", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The `[[x, y, z]]` cells of one printed row, in order.
+fn triples(row: &str) -> Vec<[f64; 3]> {
+    row.match_indices("[[")
+        .map(|(j, _)| {
+            let end = j + row[j..].find("]]").unwrap();
+            let v: Vec<f64> = row[j + 2..end]
+                .split(',')
+                .map(|x| x.trim().parse().unwrap())
+                .collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+/// The first point logged for `entity` at t = 0 (the design position).
+fn first_at_zero(text: &str, entity: &str) -> [f64; 3] {
+    let at = text
+        .find(&format!(" - {entity} - "))
+        .unwrap_or_else(|| panic!("{entity} not in the recording"));
+    let row = &text[at..][text[at..].find("P0D").unwrap()..];
+    triples(row.lines().next().unwrap())[0]
+}
+
 fn stats(tool: &str, file: &std::path::Path) -> String {
     let out = Command::new(tool)
         .args(["rrd", "stats", file.to_str().unwrap()])
@@ -336,34 +368,11 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
     let (code, _, err) = wishbone(&["compare", "r.toml", "--rrd", "r.rrd"], dir.path());
     assert_eq!(code, 0, "{err}");
     verify(tool, &dir.path().join("r.rrd"));
-    let out = Command::new(tool)
-        .args([
-            "rrd",
-            "print",
-            "-vvv",
-            dir.path().join("r.rrd").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    // The first centre logged for an entity, at t = 0 (the design position).
-    let first_centre = |entity: &str| -> [f64; 3] {
-        let at = text
-            .find(&format!(" - {entity} - "))
-            .unwrap_or_else(|| panic!("{entity} not in the recording"));
-        let row = &text[at..][text[at..].find("P0D").unwrap()..];
-        let a = row.find("[[").unwrap() + 2;
-        let b = row.find("]]").unwrap();
-        let v: Vec<f64> = row[a..b]
-            .split(',')
-            .map(|x| x.trim().parse().unwrap())
-            .collect();
-        [v[0], v[1], v[2]]
-    };
+    let text = print_rows(tool, &dir.path().join("r.rrd"));
     // The ghost stands 0.6 m outboard (+y) of the chassis and of the wheel centre.
     let near = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5);
-    let body = first_centre("/world/renamed/ghost_2dof/body");
-    let wheel = first_centre("/world/renamed/ghost_2dof/wheel");
+    let body = first_at_zero(&text, "/world/renamed/ghost_2dof/body");
+    let wheel = first_at_zero(&text, "/world/renamed/ghost_2dof/wheel");
     assert!(near(body, [dx, 0.3 + 0.6, 0.55]), "body ghost at {body:?}");
     assert!(
         near(wheel, [dx, 0.75 + 0.6, 0.30]),
@@ -391,16 +400,7 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
     assert_eq!(code, 0, "{err}");
     let kin: serde_json::Value = serde_json::from_str(&out).unwrap();
     let rc_kin = kin["design"]["roll_centre_z_m"].as_f64().unwrap();
-    let out = Command::new(tool)
-        .args([
-            "rrd",
-            "print",
-            "-vvv",
-            dir.path().join("d.rrd").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = print_rows(tool, &dir.path().join("d.rrd"));
     // 3 s of frames at 100 Hz and t = 0: one row each, per entity and case, sent in batches
     // while the run computed (and one static row of style for the construction entities).
     let rows = |entity: &str| -> usize {
@@ -431,15 +431,7 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
             "the readout of {case}"
         );
     }
-    let at = text
-        .find(" - /world/passive/construction/roll_centre - ")
-        .unwrap();
-    let row = &text[at..][text[at..].find("P0D").unwrap()..];
-    let (a, b) = (row.find("[[").unwrap() + 2, row.find("]]").unwrap());
-    let v: Vec<f64> = row[a..b]
-        .split(',')
-        .map(|x| x.trim().parse().unwrap())
-        .collect();
+    let v = first_at_zero(&text, "/world/passive/construction/roll_centre");
     eprintln!(
         "roll centre at design: drawn {:.6} m, kinematics {rc_kin:.6} m",
         v[2]
@@ -462,32 +454,13 @@ fn the_viewer_opens_framed_on_the_wheel() {
     );
     assert_eq!(code, 0, "{err}");
     let wheel = [0.0, 0.75, 0.30]; // SPINDLE in urdf/quarter_car_double_wishbone.urdf
-    let out = Command::new(tool)
-        .args([
-            "rrd",
-            "print",
-            "-vvv",
-            dir.path().join("b.rrd").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = print_rows(tool, &dir.path().join("b.rrd"));
     // Each EyeControls3D chunk has one row: eye_up, kind, look_target, position.
     let mut eyes = Vec::new();
     for (i, _) in text.match_indices("/EyeControls3D - ") {
         let row = text[i..].lines().find(|l| l.contains("row_")).unwrap();
-        let triples: Vec<[f64; 3]> = row
-            .match_indices("[[")
-            .map(|(j, _)| {
-                let end = j + row[j..].find("]]").unwrap();
-                let v: Vec<f64> = row[j + 2..end]
-                    .split(',')
-                    .map(|x| x.trim().parse().unwrap())
-                    .collect();
-                [v[0], v[1], v[2]]
-            })
-            .collect();
-        let [up, target, position] = [triples[0], triples[1], triples[2]];
+        let t = triples(row);
+        let [up, target, position] = [t[0], t[1], t[2]];
         eyes.push((up, target, position));
     }
     assert_eq!(eyes.len(), 4, "four 3D views with an eye");
