@@ -17,5 +17,6 @@ pub mod output;
 pub mod plant;
 pub mod record;
 pub mod road;
+pub mod statics;
 
 pub use error::{Error, Result};

@@ -32,6 +32,9 @@ pub struct Geometry {
     /// Coilover ends (chassis, lower arm) and spring rate at the spring, when known.
     pub spring: Option<(Vector3<f64>, Vector3<f64>)>,
     pub spring_rate: Option<Rate>,
+    /// The steering rack's unit axis (world, at design), when the tie rod's inner ball
+    /// rides on one: TIEROD_C moves by `rack·axis`.
+    pub rack_axis: Option<Vector3<f64>>,
 }
 
 impl Geometry {
@@ -61,6 +64,7 @@ impl Geometry {
             tire_radius: tire.radius,
             spring: m.coilover.as_ref().map(|c| (c.line.point1, c.line.point2)),
             spring_rate: m.coilover.as_ref().map(|c| c.rate),
+            rack_axis: m.rack.map(|j| m.joints[j].axis.normalize()),
         })
     }
 }
@@ -79,6 +83,8 @@ pub struct Pose {
     pub spin_axis: Vector3<f64>,
     /// Spring end on the lower arm.
     pub spring_a: Option<Vector3<f64>>,
+    /// Rack travel from design, m (along the rack's axis).
+    pub rack: f64,
 }
 
 /// Camber (deg) of a left wheel from its outboard spin axis.
@@ -207,6 +213,8 @@ pub struct Solver {
     design_frame: Matrix3<f64>,
     /// Last solution (θ_U, T) as the next initial guess.
     guess: Vector4<f64>,
+    /// Rack travel, m (0 without a rack).
+    rack: f64,
 }
 
 impl Solver {
@@ -220,7 +228,23 @@ impl Solver {
             design_frame,
             guess: Vector4::new(0.0, g.tierod_u.x, g.tierod_u.y, g.tierod_u.z),
             g,
+            rack: 0.0,
         }
+    }
+
+    /// Set the rack travel (m along the rack's axis) for the next solves; an error when the
+    /// corner has no rack.
+    pub fn set_rack(&mut self, rack: f64) -> Result<(), String> {
+        if self.g.rack_axis.is_none() && rack != 0.0 {
+            return Err("the corner has no steering rack (<wb:rack>)".into());
+        }
+        self.rack = rack;
+        Ok(())
+    }
+
+    /// The tie rod's inner ball at the current rack travel.
+    pub fn tierod_c(&self) -> Vector3<f64> {
+        self.g.tierod_c + self.g.rack_axis.unwrap_or_else(Vector3::zeros) * self.rack
     }
 
     fn residual(&self, l: &Vector3<f64>, x: &Vector4<f64>) -> Vector4<f64> {
@@ -228,7 +252,7 @@ impl Solver {
         let t = Vector3::new(x[1], x[2], x[3]);
         Vector4::new(
             (u - l).norm() - self.d_lu,
-            (t - self.g.tierod_c).norm() - self.d_t,
+            (t - self.tierod_c()).norm() - self.d_t,
             (t - l).norm() - self.d_lt,
             (t - u).norm() - self.d_ut,
         )
@@ -282,14 +306,21 @@ impl Solver {
             spindle,
             spin_axis: rot * g.spin_axis,
             spring_a,
+            rack: self.rack,
         })
     }
 
     /// Solve at a wheel-centre travel (m, positive up from design) by a secant iteration on θ_L.
     pub fn solve_travel(&mut self, travel: f64) -> Result<Pose, String> {
         let z0 = self.g.spindle.z;
-        // dz/dθ at design for the first secant step.
-        let (mut a, mut fa) = (0.0, 0.0 - travel);
+        // dz/dθ about θ_L = 0 for the first secant step (z(0) is the design height only with
+        // the rack at its design position).
+        let z_at_0 = if self.rack == 0.0 {
+            z0
+        } else {
+            self.solve_at(0.0)?.spindle.z
+        };
+        let (mut a, mut fa) = (0.0, z_at_0 - z0 - travel);
         let p = self.solve_at(1e-4)?;
         let (mut b, mut fb) = (1e-4, p.spindle.z - z0 - travel);
         for _ in 0..60 {
@@ -320,6 +351,8 @@ pub struct Roles {
     pub upright: usize,
     pub wheel: usize,
     pub tie_rod: Option<usize>,
+    /// The steering rack's link (the tie rod's inner ball joint's parent on a rack).
+    pub rack: Option<usize>,
 }
 
 /// A rigid motion from the design position: p' = rot·p + trans.
@@ -361,6 +394,7 @@ impl Roles {
         let upper = on_axis(&g.uca_f).ok_or("no revolute joint through UCA_F")?;
         let upright = at(&g.lca_u).ok_or("no ball joint at LCA_U")?.child;
         let tie_rod = at(&g.tierod_c).map(|j| j.child);
+        let rack = m.rack.map(|j| m.joints[j].child);
         let wheel = m.tire.as_ref().ok_or("no tyre")?.link;
         Ok(Roles {
             chassis: lower.parent,
@@ -369,6 +403,7 @@ impl Roles {
             upright,
             wheel,
             tie_rod,
+            rack,
         })
     }
 
@@ -390,10 +425,18 @@ impl Roles {
                 trans: p.lca_u - p.rot * g.lca_u,
             })
         } else if Some(link) == self.tie_rod {
-            let r =
-                Rotation3::rotation_between(&(g.tierod_u - g.tierod_c), &(p.tierod_u - g.tierod_c))
-                    .unwrap_or_else(Rotation3::identity);
-            Some(Motion::about(&g.tierod_c, r))
+            let c = g.tierod_c + g.rack_axis.unwrap_or_else(Vector3::zeros) * p.rack;
+            let r = Rotation3::rotation_between(&(g.tierod_u - g.tierod_c), &(p.tierod_u - c))
+                .unwrap_or_else(Rotation3::identity);
+            Some(Motion {
+                rot: r,
+                trans: c - r * g.tierod_c,
+            })
+        } else if Some(link) == self.rack {
+            Some(Motion {
+                rot: Rotation3::identity(),
+                trans: g.rack_axis.unwrap_or_else(Vector3::zeros) * p.rack,
+            })
         } else {
             None
         }
@@ -434,6 +477,8 @@ pub struct Equivalent {
     pub spring_preload_n: f64,
     /// Static tyre load, N.
     pub tire_load_n: f64,
+    /// The static position and every element's force there.
+    pub equilibrium: crate::statics::Equilibrium,
     /// What the 2-DOF holds only approximately or not at all (separate dampers linearised,
     /// stops left out), in words.
     pub notes: Vec<String>,
@@ -443,16 +488,18 @@ pub struct Equivalent {
 /// (±0.5 mm of wheel travel) of the Newton solution and the principle of virtual work:
 /// F_spring·dL/dz + F_tyre·dz_c/dz − Σ m_i g dz_i/dz = 0 with F_tyre the whole weight.
 pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
-    use crate::model::mechanism::Rate;
+    use crate::model::mechanism::ElementKind;
+    let eqm = crate::statics::solve(m, gravity)?;
     let g = Geometry::from_mechanism(m)?;
     let roles = Roles::find(m, &g)?;
     let co = m.coilover.as_ref().ok_or("the URDF has no <wb:coilover>")?;
     let tire = m.tire.as_ref().ok_or("the URDF has no <wb:tire>")?;
     let mut s = Solver::new(g.clone());
     let h = 5e-4;
-    let p_up = s.solve_travel(h)?;
-    let p_dn = s.solve_travel(-h)?;
-    let p0 = s.solve_travel(0.0)?;
+    let s0 = eqm.travel_m;
+    let p_up = s.solve_travel(s0 + h)?;
+    let p_dn = s.solve_travel(s0 - h)?;
+    let p0 = s.solve_travel(s0)?;
     let total: f64 = m
         .links
         .iter()
@@ -460,7 +507,7 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
         .filter(|(i, _)| *i != m.root)
         .map(|(_, l)| l.mass)
         .sum();
-    let (mut mu, mut mc, mut grav, mut grav2) = (0.0, 0.0, 0.0, 0.0);
+    let (mut mu, mut mc, mut grav2) = (0.0, 0.0, 0.0);
     for (i, l) in m.links.iter().enumerate() {
         let (Some(a), Some(b), Some(c)) = (
             roles.motion(i, &g, &p_up),
@@ -474,39 +521,51 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
         let w = dr.scaled_axis() / (2.0 * h);
         mu += l.mass * v.norm_squared() + w.dot(&(l.inertia * w));
         mc += l.mass * v.z;
-        grav += l.mass * gravity * v.z;
         let z2 = (a.apply(&l.com).z - 2.0 * c.apply(&l.com).z + b.apply(&l.com).z) / (h * h);
         grav2 += l.mass * gravity * z2;
     }
-    let len = |p: &Pose| (p.spring_a.map(|a| (a - co.line.point1).norm())).ok_or("no spring");
-    let dl = (len(&p_up)? - len(&p_dn)?) / (2.0 * h);
-    let d2l = (len(&p_up)? - 2.0 * len(&p0)? + len(&p_dn)?) / (h * h);
+    let line_len = |e: &crate::model::mechanism::LineElement, p: &Pose| {
+        let at = |l: usize, x: &Vector3<f64>| roles.motion(l, &g, p).map_or(*x, |mo| mo.apply(x));
+        (at(e.link1, &e.point1) - at(e.link2, &e.point2)).norm()
+    };
+    // Length, dL/ds and d²L/ds² of a line at equilibrium.
+    let derivs = |e: &crate::model::mechanism::LineElement| {
+        let (u, c, d) = (line_len(e, &p_up), line_len(e, &p0), line_len(e, &p_dn));
+        (c, (u - d) / (2.0 * h), (u - 2.0 * c + d) / (h * h))
+    };
+    let (_, dl, d2l) = derivs(&co.line);
     let mr = -dl;
     let cz = |p: &Pose| contact_point(&p.spindle, &p.spin_axis, g.tire_radius).z;
     let dzc = (cz(&p_up) - cz(&p_dn)) / (2.0 * h);
     let d2zc = (cz(&p_up) - 2.0 * cz(&p0) + cz(&p_dn)) / (h * h);
     let ft = total * gravity;
-    let preload = (grav - ft * dzc) / dl;
-    let (k, c) = match co.rate {
-        Rate::AtSpring { stiffness, damping } => (stiffness, damping),
-        Rate::AtWheel { stiffness, damping } => (stiffness / (mr * mr), damping / (mr * mr)),
+    let preload = eqm.spring.force_n;
+    let deflection = eqm.spring_free_length_m - eqm.spring.length_m;
+    let k = if deflection > 0.0 {
+        eqm.spring_curve.slope(deflection)
+    } else {
+        0.0
     };
-    // Second derivatives of the potential with the chassis held: spring ½k(L−L0)² − F0(L−L0),
-    // gravity Σ m g z_i, tyre ½k_t(post − z_c)².
-    let k_eff = k * dl * dl - preload * d2l + grav2;
+    let c = match co.rate {
+        Rate::AtSpring { damping, .. } => damping,
+        Rate::AtWheel { damping, .. } => damping / eqm.design_motion_ratio.powi(2),
+    };
+    // Second derivatives of the potential with the chassis held: spring, gravity Σ m g z_i,
+    // tyre ½k_t(post − z_c)², and every further spring or engaged stop.
+    let mut k_eff = k * dl * dl - preload * d2l + grav2;
     let kt_eff = tire.stiffness * dzc * dzc - ft * d2zc;
-    // Separate dampers act through their own line's motion ratio; stops are not engaged at
-    // design and the linear 2-DOF has none.
-    let line_len = |e: &crate::model::mechanism::LineElement, p: &Pose| {
-        let at = |l: usize, x: &Vector3<f64>| roles.motion(l, &g, p).map_or(*x, |mo| mo.apply(x));
-        (at(e.link1, &e.point1) - at(e.link2, &e.point2)).norm()
-    };
-    let (mut c_extra, mut notes) = (0.0, Vec::new());
+    let (mut c_extra, mut k_extra, mut notes) = (0.0, 0.0, Vec::new());
     for e in &m.elements {
-        let mr_e = -(line_len(&e.line, &p_up) - line_len(&e.line, &p_dn)) / (2.0 * h);
+        let (len, dl_e, d2l_e) = derivs(&e.line);
+        let mr_e = -dl_e;
+        let l0 = (e.line.point1 - e.line.point2).norm();
+        let comp = l0 - len;
+        let (f_e, engaged) = e.force(comp, 0.0);
+        let dfdc = (e.force(comp + 1e-7, 0.0).0 - e.force(comp - 1e-7, 0.0).0) / 2e-7;
+        k_eff += dfdc * dl_e * dl_e - f_e * d2l_e;
         let name = &e.line.name;
         match &e.kind {
-            crate::model::mechanism::ElementKind::Damper { bump, rebound } => {
+            ElementKind::Damper { bump, rebound } => {
                 let (cb, cr) = (bump.slope(0.0), rebound.slope(0.0));
                 c_extra += 0.5 * (cb + cr) * mr_e * mr_e;
                 if bump != rebound || !matches!(bump, crate::model::mechanism::Curve::Rate(_)) {
@@ -515,15 +574,44 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
                     ));
                 }
             }
-            crate::model::mechanism::ElementKind::BumpStop { clearance, .. } => notes.push(format!(
-                "bump stop '{name}' not in the 2-DOF (engages after about {:.1} mm of bump, MR {mr_e:.3})",
-                1e3 * clearance / mr_e.abs().max(1e-9)
-            )),
-            crate::model::mechanism::ElementKind::ReboundStop { clearance, .. } => notes.push(format!(
-                "rebound stop '{name}' not in the 2-DOF (engages after about {:.1} mm of rebound, MR {mr_e:.3})",
-                1e3 * clearance / mr_e.abs().max(1e-9)
-            )),
+            ElementKind::Spring { curve, .. } => {
+                k_extra += dfdc * mr_e * mr_e;
+                if matches!(curve, crate::model::mechanism::Curve::Table(_)) {
+                    notes.push(format!(
+                        "spring '{name}' linearised at the static position: {dfdc:.0} N/m × MR {mr_e:.3}²"
+                    ));
+                }
+            }
+            ElementKind::BumpStop { clearance, .. }
+            | ElementKind::ReboundStop { clearance, .. } => {
+                let what = if matches!(e.kind, ElementKind::BumpStop { .. }) {
+                    ("bump", "bump")
+                } else {
+                    ("rebound", "rebound")
+                };
+                let gap = if what.0 == "bump" {
+                    clearance - comp
+                } else {
+                    clearance + comp
+                };
+                notes.push(if engaged {
+                    format!("{} stop '{name}' engaged at the static position ({f_e:.0} N): in the 2-DOF by its slope only", what.0)
+                } else {
+                    format!(
+                        "{} stop '{name}' not in the 2-DOF (engages after about {:.1} mm of {}, MR {mr_e:.3})",
+                        what.0,
+                        1e3 * gap / mr_e.abs().max(1e-9),
+                        what.1
+                    )
+                });
+            }
         }
+    }
+    if matches!(co.table, Some(crate::model::mechanism::Curve::Table(_))) {
+        notes.push(format!(
+            "spring '{}' linearised at the static position: {k:.0} N/m at the spring",
+            eqm.spring.name
+        ));
     }
     Ok(Equivalent {
         total_mass_kg: total,
@@ -533,7 +621,7 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
         motion_ratio: mr,
         spring_rate_n_per_m: k,
         damper_ns_per_m: c,
-        wheel_rate_n_per_m: k * mr * mr,
+        wheel_rate_n_per_m: k * mr * mr + k_extra,
         wheel_damping_ns_per_m: c * mr * mr + c_extra,
         effective_wheel_rate_n_per_m: k_eff,
         tire_n_per_m: kt_eff,
@@ -541,5 +629,6 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
         spring_preload_n: preload,
         tire_load_n: ft,
         notes,
+        equilibrium: eqm,
     })
 }

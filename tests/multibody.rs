@@ -457,7 +457,8 @@ fn surface_contact_envelops_a_step_by_the_tyre_radius() {
 }
 
 /// The travel at which the bump stop engages, quasi-statically (chassis held, the post rising
-/// 10 mm/s), against the Newton solution of the damper line's length at its clearance.
+/// 10 mm/s), against the Newton solution of the damper line's length at its clearance, both
+/// from the static position.
 #[test]
 fn the_bump_stop_engages_where_the_kinematics_put_its_clearance() {
     use wishbone::model::mechanism::ElementKind;
@@ -490,7 +491,14 @@ fn the_bump_stop_engages_where_the_kinematics_put_its_clearance() {
             hi = mid;
         }
     }
-    let newton = 0.5 * (lo + hi);
+    // From the static position, where the multibody starts (the corner's spring has a free
+    // length: it settles 9 mm into bump).
+    let settled = wishbone::statics::solve(&m, 9.81).unwrap().travel_m;
+    assert!(
+        settled > 0.005,
+        "the corner settles into bump ({settled} m)"
+    );
+    let newton = 0.5 * (lo + hi) - settled;
     // The multibody, chassis held, the post rising slowly.
     let opts = Options {
         fixed_chassis: true,

@@ -1,10 +1,13 @@
 <?xml version="1.0"?>
 <!--
   The passenger corner of quarter_car_double_wishbone.urdf as a real corner is drawn: the spring
-  (a coil, by its rate at the wheel) on SPRING_C–SPRING_A, a digressive damper on a line of
+  (a coil of 45 kN/m and 545 mm free length, as a datasheet gives it, so the corner settles
+  where the spring carries it: its ride height is solved, not assumed) on SPRING_C–SPRING_A,
+  a digressive damper on a line of
   its own (SHOCK_C–SHOCK_A, behind the spring), stiffer in rebound than in bump and softer past
   a knee of 0.1 m/s, a progressive bump stop on the damper's line that engages after 30 mm of
-  damper compression, and a rebound stop after 50 mm of extension.
+  damper compression, a rebound stop after 50 mm of extension, and a steering rack (a
+  prismatic joint across the car) carrying the tie rod's inner ball.
   ISO 8855 axes (X forward, Y left, Z up), SI units, origin on the ground under the car's
   centreline at the axle. Every link frame is parallel to the world at the design position and
   sits at the link's joint point, so hardpoints read directly off the joint origins.
@@ -113,7 +116,28 @@
     <axis xyz="0 1 0"/>
   </joint>
 
-  <!-- Tie rod: inner ball TIEROD_C (-0.15, 0.40, 0.20) on the chassis (the rack). -->
+  <!-- Steering rack: slides across the car (Y) in the chassis, carrying the tie rod's inner
+       ball TIEROD_C (-0.15, 0.40, 0.20); half the rack's mass belongs to this corner. -->
+  <link name="rack">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="1.5"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.0002" iyz="0" izz="0.01"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 -0.15 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.015" length="0.30"/></geometry>
+    </visual>
+  </link>
+  <joint name="rack_slide" type="prismatic">
+    <parent link="chassis"/>
+    <child link="rack"/>
+    <origin xyz="-0.15 0.10 -0.35"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-0.08" upper="0.08" effort="20000" velocity="1"/>
+  </joint>
+
+  <!-- Tie rod: inner ball TIEROD_C on the rack. -->
   <link name="tie_rod">
     <inertial>
       <origin xyz="0.005 0.15 0"/>
@@ -126,20 +150,21 @@
     </visual>
   </link>
   <joint name="tierod_inner" type="floating">
-    <parent link="chassis"/>
+    <parent link="rack"/>
     <child link="tie_rod"/>
-    <origin xyz="-0.15 0.10 -0.35"/>
+    <origin xyz="0 0 0"/>
   </joint>
 
   <!-- Wishbone extension: what URDF cannot say. Points are in the world frame at the design
        position. -->
   <wb:ball joint="lower_ball"/>
   <wb:ball joint="tierod_inner"/>
+  <wb:rack joint="rack_slide"/>
   <wb:loop name="upper_ball" link1="upper_arm" link2="upright" xyz="-0.02 0.68 0.52"/>
   <wb:loop name="tierod_outer" link1="tie_rod" link2="upright" xyz="-0.14 0.70 0.20"/>
-  <wb:coilover name="spring" link1="chassis" link2="lower_arm"
-               xyz1="0 0.55 0.60" xyz2="0 0.60 0.17"
-               wheel_rate="20000" wheel_damping="0"/>
+  <wb:spring name="spring" link1="chassis" link2="lower_arm"
+             xyz1="0 0.55 0.60" xyz2="0 0.60 0.17"
+             stiffness="45000" free_length="0.545"/>
   <wb:damper name="damper" link1="chassis" link2="lower_arm"
              xyz1="-0.10 0.52 0.62" xyz2="-0.08 0.62 0.17"
              bump="3000" rebound="6000" knee="0.1" bump_high="1000" rebound_high="2000"/>

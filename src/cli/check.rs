@@ -21,6 +21,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let file = a.file;
     if file.extension().is_some_and(|e| e == "urdf") {
         let m = wishbone::model::urdf::load(&file)?;
+        // The static state, where the corner has a tyre and a spring.
+        let eq = if m.tire.is_some() && m.coilover.is_some() {
+            Some(
+                wishbone::linkage::equivalent(&m, wishbone::model::params::G)
+                    .map_err(|e| wishbone::Error::usage(format!("{}: {e}", file.display())))?,
+            )
+        } else {
+            None
+        };
         let names: Vec<&str> = m.links.iter().map(|l| l.name.as_str()).collect();
         println!(
             "{}: ok: robot '{}', {} links ({}), {} joints, {} loop closures, {} DoF ({} in the tree)",
@@ -33,12 +42,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
             m.dof(),
             m.tree_dof()
         );
-        // The static state at the design position, where the corner has a tyre and a spring.
-        if m.tire.is_some() && m.coilover.is_some() {
-            let eq = wishbone::linkage::equivalent(&m, wishbone::model::params::G)
-                .map_err(|e| wishbone::Error::usage(format!("{}: {e}", file.display())))?;
+        if let Some(eq) = eq {
             println!(
-                "  static at design: tyre load {:.1} N, spring force {:.1} N (preload for equilibrium), motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",
+                "  static: tyre load {:.1} N, spring force {:.1} N, motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",
                 eq.tire_load_n,
                 eq.spring_preload_n,
                 eq.motion_ratio,
@@ -46,6 +52,20 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 eq.effective_wheel_rate_n_per_m,
                 eq.wheel_damping_ns_per_m
             );
+            let q = &eq.equilibrium;
+            println!(
+                "  static position: {} wheel travel {:+.2} mm, ride height {:+.2} mm from design; spring '{}' free length {:.4} m, {:.1} N at {:.4} m",
+                if q.at_design { "the design (preload solved):" } else { "solved from the free length:" },
+                1e3 * q.travel_m,
+                1e3 * q.ride_height_change_m,
+                q.spring.name,
+                q.spring_free_length_m,
+                q.spring.force_n,
+                q.spring.length_m
+            );
+            for e in &q.elements {
+                println!("    {}: {:.1} N at {:.4} m", e.name, e.force_n, e.length_m);
+            }
             for n in &eq.notes {
                 println!("  {n}");
             }

@@ -24,7 +24,7 @@ const PLOTTED: [&str; 6] = [
 /// Camber, toe, caster, KPI, scrub, trail, recession, motion ratios, wheel rate, roll centre.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  wishbone kinematics urdf/quarter_car_double_wishbone.urdf --travel=-0.08:0.08 --csv kin.csv --plot kin.png"
+    after_help = "Examples:\n  wishbone kinematics urdf/quarter_car_double_wishbone.urdf --travel=-0.08:0.08 --csv kin.csv --plot kin.png\n  wishbone kinematics urdf/corner_separate_damper.urdf --rack=-0.03:0.03 --plot steer.png"
 )]
 pub struct Args {
     /// URDF file.
@@ -32,6 +32,13 @@ pub struct Args {
     /// Wheel travel range MIN:MAX, m (positive up, bump).
     #[arg(long, default_value = "-0.08:0.08", allow_hyphen_values = true)]
     travel: String,
+    /// Sweep the steering rack instead, over MIN:MAX m of rack travel (the wheel at the
+    /// design travel, or at --at-travel): toe, steer angle, camber and the rack ratio.
+    #[arg(long, allow_hyphen_values = true)]
+    rack: Option<String>,
+    /// Wheel travel held during a rack sweep, m.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    at_travel: f64,
     /// Number of points.
     #[arg(long, default_value_t = 33)]
     points: usize,
@@ -43,21 +50,31 @@ pub struct Args {
     view: ViewArgs,
 }
 
-pub fn run(a: Args) -> Result<ExitCode> {
-    let travel = &a.travel;
-    let (lo, hi) = travel
-        .split_once(':')
+/// MIN:MAX in metres.
+fn range(flag: &str, text: &str, example: &str) -> Result<(f64, f64)> {
+    text.split_once(':')
         .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
         .filter(|(x, y)| x.is_finite() && y.is_finite() && x < y)
         .ok_or_else(|| {
             Error::usage(format!(
-                "--travel {travel}: expected MIN:MAX in metres with MIN < MAX, e.g. -0.08:0.08"
+                "{flag} {text}: expected MIN:MAX in metres with MIN < MAX, e.g. {example}"
             ))
-        })?;
+        })
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let (lo, hi) = range("--travel", &a.travel, "-0.08:0.08")?;
     if a.points < 2 {
         return Err(Error::usage("--points: at least 2"));
     }
+    if !a.at_travel.is_finite() {
+        return Err(Error::usage("--at-travel: a finite number of metres"));
+    }
     let m = wishbone::model::urdf::load(&a.urdf)?;
+    if let Some(r) = &a.rack {
+        let (lo, hi) = range("--rack", r, "-0.03:0.03")?;
+        return run_rack(&a, &m, lo, hi);
+    }
     super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
     let d = kinematics::design(&m).map_err(kin)?;
@@ -71,7 +88,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .skip(1)
             .map(|(i, c)| (c.to_string(), rows.iter().map(|r| r.values()[i]).collect()))
             .collect();
-        s.kinematics(&m, &poses, &g, &values)?;
+        s.kinematics(&m, &poses, &g, &values, "travel_mm")?;
     }
     drop(sink);
     if let Some(p) = &a.out.csv {
@@ -110,6 +127,77 @@ pub fn run(a: Args) -> Result<ExitCode> {
         println!(
             "  over {:+.3} to {:+.3} m: camber {:+.3} to {:+.3} deg, toe {:+.3} to {:+.3} deg",
             lo, hi, first.camber_deg, last.camber_deg, first.toe_deg, last.toe_deg
+        );
+    }
+    super::finish(sink_err)
+}
+
+/// The rack sweep: steer, toe and camber against rack travel, and the rack ratio.
+fn run_rack(
+    a: &Args,
+    m: &wishbone::model::mechanism::Mechanism,
+    lo: f64,
+    hi: f64,
+) -> Result<ExitCode> {
+    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
+    let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
+    let rows = kinematics::rack_sweep(m, lo, hi, a.points, a.at_travel).map_err(kin)?;
+    let (sink, sink_err) = a.view.open()?;
+    if let Some(s) = &sink {
+        let (g, poses) = kinematics::rack_poses(m, &rows, a.at_travel).map_err(kin)?;
+        let values: Vec<(String, Vec<f64>)> = kinematics::RACK_COLUMNS
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(i, c)| (c.to_string(), rows.iter().map(|r| r.values()[i]).collect()))
+            .collect();
+        s.kinematics(m, &poses, &g, &values, "rack_mm")?;
+    }
+    drop(sink);
+    if let Some(p) = &a.out.csv {
+        output::write_atomic(p, |w| {
+            writeln!(w, "{}", kinematics::RACK_COLUMNS.join(","))?;
+            for r in &rows {
+                let v: Vec<String> = r.values().iter().map(|x| format!("{x}")).collect();
+                writeln!(w, "{}", v.join(","))?;
+            }
+            Ok(())
+        })?;
+    }
+    if let Some(p) = &a.out.plot {
+        let sigs: Vec<String> = [
+            "steer_deg",
+            "toe_deg",
+            "camber_deg",
+            "rack_ratio_mm_per_deg",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let rec = kinematics::rack_record(&rows);
+        output::plot::series(p, &format!("{} steering", m.name), "rack_m", &[&rec], &sigs)?;
+    }
+    if a.out.json {
+        super::print_json(&serde_json::json!({ "rack_sweep": rows }));
+    } else {
+        let mid = &rows[rows.len() / 2];
+        let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+        println!(
+            "{}: rack sweep at {:+.3} m of wheel travel (left wheel; steer + left, toe + in)",
+            m.name, a.at_travel
+        );
+        println!(
+            "  over {:+.3} to {:+.3} m of rack: steer {:+.3} to {:+.3} deg, toe {:+.3} to {:+.3} deg, camber {:+.3} to {:+.3} deg",
+            lo, hi, first.steer_deg, last.steer_deg, first.toe_deg, last.toe_deg, first.camber_deg, last.camber_deg
+        );
+        println!(
+            "  rack ratio {:.3} mm/deg at {:+.3} m ({:.3} at {:+.3}, {:.3} at {:+.3})",
+            mid.rack_ratio_mm_per_deg,
+            mid.rack_m,
+            first.rack_ratio_mm_per_deg,
+            first.rack_m,
+            last.rack_ratio_mm_per_deg,
+            last.rack_m
         );
     }
     super::finish(sink_err)

@@ -37,6 +37,7 @@ fn case(model: ModelSpec, integrator: Integrator, road: Road) -> Case {
         road,
         step: None,
         accel_x: Shape::Flat,
+        steer: Shape::Flat,
         controller: ControllerSpec::Passive,
     }
 }

@@ -178,3 +178,126 @@ pub fn record(rows: &[Characteristics]) -> crate::record::Record {
     }
     rec
 }
+
+/// Steering characteristics at one rack travel, the wheel held at one travel (left wheel).
+#[derive(Debug, Clone, Serialize)]
+pub struct RackRow {
+    /// Rack travel from design, m along the rack's axis.
+    pub rack_m: f64,
+    pub toe_deg: f64,
+    /// Steer angle: the wheel's yaw from its toe at zero rack, deg (ISO 8855: positive
+    /// turning left, so toe-in on this left wheel is negative steer).
+    pub steer_deg: f64,
+    pub camber_deg: f64,
+    pub caster_deg: f64,
+    pub kpi_deg: f64,
+    pub scrub_radius_m: f64,
+    pub caster_trail_m: f64,
+    /// Rack ratio: rack travel per degree of steer, mm/deg (local, ±0.1 mm; negative when
+    /// rack travel along its axis steers the wheel right).
+    pub rack_ratio_mm_per_deg: f64,
+}
+
+pub const RACK_COLUMNS: [&str; 9] = [
+    "rack_m",
+    "toe_deg",
+    "steer_deg",
+    "camber_deg",
+    "caster_deg",
+    "kpi_deg",
+    "scrub_radius_m",
+    "caster_trail_m",
+    "rack_ratio_mm_per_deg",
+];
+
+impl RackRow {
+    pub fn values(&self) -> [f64; 9] {
+        [
+            self.rack_m,
+            self.toe_deg,
+            self.steer_deg,
+            self.camber_deg,
+            self.caster_deg,
+            self.kpi_deg,
+            self.scrub_radius_m,
+            self.caster_trail_m,
+            self.rack_ratio_mm_per_deg,
+        ]
+    }
+}
+
+/// The linkage at rack travel `rack` (m) and wheel travel `travel` (m).
+pub fn solve_steered(s: &mut Solver, rack: f64, travel: f64) -> Result<Pose, String> {
+    s.set_rack(rack)?;
+    let p = s.solve_travel(travel);
+    s.set_rack(0.0)?;
+    p
+}
+
+/// Sweep the rack from `min` to `max` (m) in `n` points with the wheel at `travel` (m).
+pub fn rack_sweep(
+    m: &Mechanism,
+    min: f64,
+    max: f64,
+    n: usize,
+    travel: f64,
+) -> Result<Vec<RackRow>, String> {
+    if m.rack.is_none() {
+        return Err("the corner has no steering rack (<wb:rack joint=\"…\"/>)".into());
+    }
+    let mut s = Solver::new(Geometry::from_mechanism(m)?);
+    let toe0 = toe_deg(&solve_steered(&mut s, 0.0, travel)?.spin_axis);
+    let n = n.max(2);
+    (0..n)
+        .map(|i| {
+            let x = min + (max - min) * i as f64 / (n - 1) as f64;
+            let p = solve_steered(&mut s, x, travel)?;
+            let c = characteristics(&s, &p, travel);
+            let h = 1e-4;
+            let toe = |s: &mut Solver, x: f64| -> Result<f64, String> {
+                Ok(toe_deg(&solve_steered(s, x, travel)?.spin_axis))
+            };
+            let dsteer = -(toe(&mut s, x + h)? - toe(&mut s, x - h)?) / (2.0 * h);
+            Ok(RackRow {
+                rack_m: x,
+                toe_deg: c.toe_deg,
+                steer_deg: -(c.toe_deg - toe0),
+                camber_deg: c.camber_deg,
+                caster_deg: c.caster_deg,
+                kpi_deg: c.kpi_deg,
+                scrub_radius_m: c.scrub_radius_m,
+                caster_trail_m: c.caster_trail_m,
+                rack_ratio_mm_per_deg: 1e3 / dsteer,
+            })
+        })
+        .collect()
+}
+
+/// The linkage's pose at each rack travel of a rack sweep, the wheel at `travel` (m).
+pub fn rack_poses(
+    m: &Mechanism,
+    rows: &[RackRow],
+    travel: f64,
+) -> Result<(Geometry, Vec<(f64, Pose)>), String> {
+    let g = Geometry::from_mechanism(m)?;
+    let mut s = Solver::new(g.clone());
+    let poses = rows
+        .iter()
+        .map(|r| solve_steered(&mut s, r.rack_m, travel).map(|p| (r.rack_m, p)))
+        .collect::<Result<_, String>>()?;
+    Ok((g, poses))
+}
+
+/// A rack sweep as a record on the rack axis (m).
+pub fn rack_record(rows: &[RackRow]) -> crate::record::Record {
+    let mut rec = crate::record::Record::new(
+        "rack sweep",
+        "kinematics",
+        RACK_COLUMNS[1..].iter().map(|s| s.to_string()).collect(),
+    );
+    for r in rows {
+        let v = r.values();
+        rec.push(v[0], &v[1..]);
+    }
+    rec
+}

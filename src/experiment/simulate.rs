@@ -50,10 +50,11 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
                 },
                 ..Default::default()
             };
-            Ok(Box::new(plant::multibody::MultibodyPlant::new(
-                m.mechanism.clone(),
-                opts,
-            )?))
+            let mut p = plant::multibody::MultibodyPlant::new(m.mechanism.clone(), opts)?;
+            if m.mechanism.rack.is_some() {
+                p.set_steering(case.steer.clone())?;
+            }
+            Ok(Box::new(p))
         }
     }
 }

@@ -92,18 +92,34 @@ pub enum Rate {
     AtWheel { stiffness: f64, damping: f64 },
 }
 
-/// Spring and damper along one line; preload set so the design position is static
-/// equilibrium.
+/// How a spring's preload is known.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Preload {
+    /// From static equilibrium at the design position (the design is the ride height).
+    Static,
+    /// The spring's free length, m: the ride height follows from static equilibrium.
+    FreeLength(f64),
+    /// The spring's force at the design length, N (compression positive).
+    Force(f64),
+}
+
+/// The corner's main spring, with a damper on the same line (zero for a `wb:spring`).
+/// Its force is `table` (or the rate) at the deflection from its free length, and zero once
+/// the spring is longer than that (a coil lifts off its seat).
 #[derive(Debug, Clone)]
 pub struct Coilover {
     pub line: LineElement,
     pub rate: Rate,
+    /// A force–deflection table at the spring (deflection from free length, m; N), in
+    /// place of the rate's stiffness.
+    pub table: Option<Curve>,
+    pub preload: Preload,
 }
 
 /// A force against a deflection or a velocity: a rate, or a table of (x, F) points joined by
 /// straight lines (x increasing, F not decreasing), extended past its last point along its
 /// last segment. Units follow the use: m and N for springs and stops, m/s and N for dampers.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum Curve {
     Rate(f64),
     Table(Vec<(f64, f64)>),
@@ -145,6 +161,24 @@ impl Curve {
         }
     }
 
+    /// The smallest `x` ≥ 0 at which the force reaches `f`, or `None` when it never does.
+    pub fn inverse(&self, f: f64) -> Option<f64> {
+        match self {
+            Curve::Rate(k) => (*k > 0.0 && f >= 0.0).then(|| f / k),
+            Curve::Table(t) => {
+                if f < t[0].1 {
+                    return None;
+                }
+                let i = t
+                    .windows(2)
+                    .position(|w| w[1].1 >= f)
+                    .map_or(t.len() - 1, |i| i + 1);
+                let ((x0, f0), (x1, f1)) = (t[i - 1], t[i]);
+                (f1 > f0).then(|| x0 + (f - f0) * (x1 - x0) / (f1 - f0))
+            }
+        }
+    }
+
     /// The slope at `x` ≥ 0 (a rate, N/m or N·s/m).
     pub fn slope(&self, x: f64) -> f64 {
         match self {
@@ -168,6 +202,12 @@ pub enum ElementKind {
     BumpStop { clearance: f64, curve: Curve },
     /// A rebound stop: engages when the line has extended past `clearance` (m).
     ReboundStop { clearance: f64, curve: Curve },
+    /// A further spring: `curve` at the deflection from its free length (m), which is
+    /// `design_deflection` at the design length; no force once longer than free.
+    Spring {
+        curve: Curve,
+        design_deflection: f64,
+    },
 }
 
 /// A separate force element between two links.
@@ -205,6 +245,10 @@ impl Element {
                     (0.0, false)
                 }
             }
+            ElementKind::Spring {
+                curve,
+                design_deflection,
+            } => (curve.force((design_deflection + c).max(0.0)), false),
         }
     }
 
@@ -216,11 +260,18 @@ impl Element {
             ElementKind::ReboundStop { clearance, curve } => {
                 curve.energy((-c - clearance).max(0.0))
             }
+            ElementKind::Spring {
+                curve,
+                design_deflection,
+            } => curve.energy((design_deflection + c).max(0.0)),
         }
     }
 
     pub fn is_stop(&self) -> bool {
-        !matches!(self.kind, ElementKind::Damper { .. })
+        matches!(
+            self.kind,
+            ElementKind::BumpStop { .. } | ElementKind::ReboundStop { .. }
+        )
     }
 }
 
@@ -256,6 +307,9 @@ pub struct Mechanism {
     /// Dampers and stops on lines of their own, beside the coilover.
     pub elements: Vec<Element>,
     pub hardpoints: Vec<Hardpoint>,
+    /// The steering rack: a prismatic joint (index into `joints`) from the chassis that
+    /// carries the tie rod's inner ball, driven by the scene's steering input.
+    pub rack: Option<usize>,
     /// Index of the root (fixed) link.
     pub root: usize,
 }

@@ -421,20 +421,25 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         tire: None,
         elements: Vec::new(),
         hardpoints: Vec::new(),
+        rack: None,
         root: root_idx,
     };
+    // Springs given as wb:spring: the first is the corner's main spring when there is no
+    // coilover, the rest are elements (they need their own free length or preload).
+    let mut springs: Vec<(Node, LineElement, Rate, Option<Curve>, Preload)> = Vec::new();
     for node in &wb {
         let el = describe(*node);
         let allowed: &[&str] = match node.tag_name().name() {
-            "ball" => &["joint"],
+            "ball" | "rack" => &["joint"],
             "loop" => &["name", "link1", "link2", "xyz", "xyz1", "xyz2"],
-            "coilover" => &["name", "link1", "link2", "xyz1", "xyz2", "stiffness", "damping", "wheel_rate", "wheel_damping"],
+            "coilover" => &["name", "link1", "link2", "xyz1", "xyz2", "stiffness", "damping", "wheel_rate", "wheel_damping", "free_length", "preload"],
+            "spring" => &["name", "link1", "link2", "xyz1", "xyz2", "stiffness", "wheel_rate", "table", "free_length", "preload"],
             "actuator" => &["name", "link1", "link2", "xyz1", "xyz2"],
             "tire" => &["link", "radius", "stiffness", "damping"],
             "hardpoint" => &["name", "xyz"],
             "damper" => &["name", "link1", "link2", "xyz1", "xyz2", "damping", "bump", "rebound", "knee", "bump_high", "rebound_high", "bump_table", "rebound_table"],
             "bumpstop" | "reboundstop" => &["name", "link1", "link2", "xyz1", "xyz2", "clearance", "stiffness", "table"],
-            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, loop, coilover, damper, bumpstop, reboundstop, actuator, tire, hardpoint)"))),
+            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, rack, loop, coilover, spring, damper, bumpstop, reboundstop, actuator, tire, hardpoint)"))),
         };
         for a in node.attributes() {
             if !allowed.contains(&a.name()) {
@@ -515,8 +520,117 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 point2: p2,
             })
         };
+        // A table "x1 F1, x2 F2, …": x from 0 increasing, F finite and not decreasing.
+        let table = |k: &str| -> Result<Curve, Error> {
+            let text = attr(k)?;
+            let bad = |m: String| cx.err(Some(*node), &el, format!("{k}: {m}"));
+            let mut pts = Vec::new();
+            for (i, pair) in text.split(',').enumerate() {
+                let v: Vec<f64> = pair
+                    .split_whitespace()
+                    .map(|x| x.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| {
+                        bad(format!(
+                            "point {} '{}' is not two numbers",
+                            i + 1,
+                            pair.trim()
+                        ))
+                    })?;
+                if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
+                    return Err(bad(format!(
+                        "point {} '{}' is not two finite numbers",
+                        i + 1,
+                        pair.trim()
+                    )));
+                }
+                pts.push((v[0], v[1]));
+            }
+            if pts.len() < 2 {
+                return Err(bad("needs at least two points".into()));
+            }
+            if pts[0].0 < 0.0 || pts[0].1 < 0.0 {
+                return Err(bad("starts below zero: give |x| and |F| from 0".into()));
+            }
+            if let Some(w) = pts
+                .windows(2)
+                .position(|w| w[1].0 <= w[0].0 || w[1].0.is_nan())
+            {
+                return Err(bad(format!("x must increase: point {} does not", w + 2)));
+            }
+            if let Some(w) = pts.windows(2).position(|w| w[1].1 < w[0].1) {
+                return Err(bad(format!("F must not decrease: point {} does", w + 2)));
+            }
+            Ok(Curve::Table(pts))
+        };
+        // A spring's preload: its free length (m) or its force at the design length (N).
+        let preload = || -> Result<Preload, Error> {
+            match (
+                node.has_attribute("free_length"),
+                node.has_attribute("preload"),
+            ) {
+                (false, false) => Ok(Preload::Static),
+                (true, false) => Ok(Preload::FreeLength(number("free_length", false)?)),
+                (false, true) => Ok(Preload::Force(number("preload", true)?)),
+                (true, true) => {
+                    Err(cx.err(Some(*node), &el, "give free_length or preload, not both"))
+                }
+            }
+        };
+        let unique = |name: &str| -> Result<(), Error> {
+            if name.is_empty() {
+                return Err(cx.err(
+                    Some(*node),
+                    &el,
+                    "needs name=\"…\" (its signals are named after it)",
+                ));
+            }
+            let taken = mech.elements.iter().any(|e| e.line.name == name)
+                || mech.coilover.as_ref().is_some_and(|c| c.line.name == name)
+                || springs.iter().any(|s| s.1.name == name);
+            if taken {
+                return Err(cx.err(
+                    Some(*node),
+                    &el,
+                    format!("a second force element named '{name}'"),
+                ));
+            }
+            Ok(())
+        };
         match node.tag_name().name() {
             "ball" => {}
+            "rack" => {
+                let name = attr("joint")?;
+                let j = mech
+                    .joints
+                    .iter()
+                    .position(|j| j.name == name)
+                    .ok_or_else(|| {
+                        cx.err(
+                            Some(*node),
+                            &el,
+                            format!("names a joint '{name}' that does not exist"),
+                        )
+                    })?;
+                let jt = &mech.joints[j];
+                let on_chassis = mech
+                    .parent_joint(jt.parent)
+                    .is_some_and(|p| p.parent == mech.root && p.kind == JointKind::Prismatic);
+                if jt.kind != JointKind::Prismatic || !on_chassis {
+                    return Err(cx.err(Some(*node), &el, format!("joint '{name}' must be a prismatic joint from the chassis (the link on the rig's slide) to be a rack")));
+                }
+                let carries_tie_rod = mech
+                    .joints
+                    .iter()
+                    .any(|k| k.parent == jt.child && k.kind == JointKind::Ball);
+                if !carries_tie_rod {
+                    return Err(cx.err(Some(*node), &el, format!("the rack's link '{}' carries no ball joint: the tie rod's inner ball must sit on it", mech.links[jt.child].name)));
+                }
+                if mech.rack.is_some() {
+                    return Err(cx.err(Some(*node), &el, "only one rack is supported"));
+                }
+                mech.rack = Some(j);
+            }
             "loop" => {
                 let (l1, l2) = (link("link1")?, link("link2")?);
                 if l1 == l2 {
@@ -558,72 +672,39 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 if mech.coilover.is_some() {
                     return Err(cx.err(Some(*node), &el, "only one coilover is supported"));
                 }
-                mech.coilover = Some(Coilover { line: l, rate });
+                mech.coilover = Some(Coilover {
+                    line: l,
+                    rate,
+                    table: None,
+                    preload: preload()?,
+                });
+            }
+            "spring" => {
+                let l = line()?;
+                unique(&l.name)?;
+                let given = ["stiffness", "wheel_rate", "table"].map(|k| node.has_attribute(k));
+                let (rate, curve) = match given {
+                    [true, false, false] => (Rate::AtSpring { stiffness: number("stiffness", false)?, damping: 0.0 }, None),
+                    [false, true, false] => (Rate::AtWheel { stiffness: number("wheel_rate", false)?, damping: 0.0 }, None),
+                    [false, false, true] => {
+                        let t = table("table")?;
+                        if let Curve::Table(p) = &t {
+                            if p[0] != (0.0, 0.0) {
+                                return Err(cx.err(Some(*node), &el, "table: a spring's table starts at \"0 0\" (deflection from its free length, m, and force, N)"));
+                            }
+                            if p.windows(2).any(|w| w[1].1 <= w[0].1) {
+                                return Err(cx.err(Some(*node), &el, "table: a spring's force must rise with every point"));
+                            }
+                        }
+                        (Rate::AtSpring { stiffness: t.slope(0.0), damping: 0.0 }, Some(t))
+                    }
+                    _ => return Err(cx.err(Some(*node), &el, "give one of stiffness (N/m at the spring), wheel_rate (N/m at the wheel) or table (\"0 0, x1 F1, …\": deflection from free length, m, and N)")),
+                };
+                springs.push((*node, l, rate, curve, preload()?));
             }
             "damper" | "bumpstop" | "reboundstop" => {
                 let l = line()?;
-                if l.name.is_empty() {
-                    return Err(cx.err(
-                        Some(*node),
-                        &el,
-                        "needs name=\"…\" (its signals are named after it)",
-                    ));
-                }
-                if mech.elements.iter().any(|e| e.line.name == l.name)
-                    || mech
-                        .coilover
-                        .as_ref()
-                        .is_some_and(|c| c.line.name == l.name)
-                {
-                    return Err(cx.err(
-                        Some(*node),
-                        &el,
-                        format!("a second force element named '{}'", l.name),
-                    ));
-                }
-                // A table "x1 F1, x2 F2, …": x from 0 increasing, F finite and not decreasing.
-                let table = |k: &str| -> Result<Curve, Error> {
-                    let text = attr(k)?;
-                    let bad = |m: String| cx.err(Some(*node), &el, format!("{k}: {m}"));
-                    let mut pts = Vec::new();
-                    for (i, pair) in text.split(',').enumerate() {
-                        let v: Vec<f64> = pair
-                            .split_whitespace()
-                            .map(|x| x.parse::<f64>())
-                            .collect::<Result<_, _>>()
-                            .map_err(|_| {
-                                bad(format!(
-                                    "point {} '{}' is not two numbers",
-                                    i + 1,
-                                    pair.trim()
-                                ))
-                            })?;
-                        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
-                            return Err(bad(format!(
-                                "point {} '{}' is not two finite numbers",
-                                i + 1,
-                                pair.trim()
-                            )));
-                        }
-                        pts.push((v[0], v[1]));
-                    }
-                    if pts.len() < 2 {
-                        return Err(bad("needs at least two points".into()));
-                    }
-                    if pts[0].0 < 0.0 || pts[0].1 < 0.0 {
-                        return Err(bad("starts below zero: give |x| and |F| from 0".into()));
-                    }
-                    if let Some(w) = pts
-                        .windows(2)
-                        .position(|w| w[1].0 <= w[0].0 || w[1].0.is_nan())
-                    {
-                        return Err(bad(format!("x must increase: point {} does not", w + 2)));
-                    }
-                    if let Some(w) = pts.windows(2).position(|w| w[1].1 < w[0].1) {
-                        return Err(bad(format!("F must not decrease: point {} does", w + 2)));
-                    }
-                    Ok(Curve::Table(pts))
-                };
+                unique(&l.name)?;
                 let kind = if node.tag_name().name() == "damper" {
                     let has = |k: &str| node.has_attribute(k);
                     // Digressive: c up to the knee, c_high past it, in each direction.
@@ -714,6 +795,46 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 });
             }
         }
+    }
+    for (k, (node, line, rate, table, preload)) in springs.into_iter().enumerate() {
+        let el = describe(node);
+        if k == 0 && mech.coilover.is_none() {
+            mech.coilover = Some(Coilover {
+                line,
+                rate,
+                table,
+                preload,
+            });
+            continue;
+        }
+        let curve = match (rate, table) {
+            (_, Some(t)) => t,
+            (Rate::AtSpring { stiffness, .. }, None) => Curve::Rate(stiffness),
+            (Rate::AtWheel { .. }, None) => {
+                return Err(cx.err(Some(node), &el, "wheel_rate is for the corner's main spring (the coilover or the first wb:spring): give this one stiffness or table at the spring"));
+            }
+        };
+        let l0 = (line.point1 - line.point2).norm();
+        let design_deflection = match preload {
+            Preload::FreeLength(lf) => lf - l0,
+            Preload::Force(f) => curve.inverse(f).ok_or_else(|| {
+                cx.err(
+                    Some(node),
+                    &el,
+                    format!("preload = {f} N is beyond what the spring can give"),
+                )
+            })?,
+            Preload::Static => {
+                return Err(cx.err(Some(node), &el, "only the corner's main spring takes its preload from static equilibrium: give this one free_length (m) or preload (N)"));
+            }
+        };
+        mech.elements.push(Element {
+            line,
+            kind: ElementKind::Spring {
+                curve,
+                design_deflection,
+            },
+        });
     }
     for (i, lp) in mech.loops.iter().enumerate() {
         if mech.loops[..i].iter().any(|o| o.name == lp.name) {

@@ -743,23 +743,29 @@ impl Sink {
     }
 
     /// A kinematics sweep: the linkage's points and lines, and each characteristic, on the
-    /// `travel_mm` timeline.
+    /// `timeline` (`travel_mm` for a wheel-travel sweep, `rack_mm` for a rack sweep).
     pub fn kinematics(
         &self,
         m: &Mechanism,
         sweep: &[(f64, crate::linkage::Pose)],
         g: &crate::linkage::Geometry,
         values: &[(String, Vec<f64>)],
+        timeline: &'static str,
     ) -> Result<()> {
         let r = &self.rec;
         let _ = m;
+        let what = if timeline.starts_with("rack") {
+            "rack travel"
+        } else {
+            "travel"
+        };
         self.layout(Some(&super::blueprint::Framing {
             wheel: g.spindle.into(),
             case: "kinematics".into(),
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         for (i, (travel, p)) in sweep.iter().enumerate() {
-            r.set_time_sequence("travel_mm", (travel * 1000.0).round() as i64);
+            r.set_time_sequence(timeline, (travel * 1000.0).round() as i64);
             // The construction lines at this travel, as in a simulation's frames.
             let c = crate::linkage::Construction::at(g, p);
             let to_ic = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
@@ -803,15 +809,22 @@ impl Sink {
             let lines: Vec<String> = values
                 .iter()
                 .filter(|(k, _)| {
-                    ["camber_deg", "toe_deg", "roll_centre_z_m", "scrub_radius_m"]
-                        .contains(&k.as_str())
+                    [
+                        "camber_deg",
+                        "toe_deg",
+                        "steer_deg",
+                        "roll_centre_z_m",
+                        "scrub_radius_m",
+                        "rack_ratio_mm_per_deg",
+                    ]
+                    .contains(&k.as_str())
                 })
                 .map(|(k, v)| format!("- {k}: {}", crate::output::fmt_num(v[i], 4)))
                 .collect();
             r.log(
                 "readout/kinematics",
                 &rerun::TextDocument::new(format!(
-                    "**kinematics** at {:+.1} mm of travel\n\n{}",
+                    "**kinematics** at {:+.1} mm of {what}\n\n{}",
                     travel * 1e3,
                     lines.join("\n")
                 ))
@@ -842,8 +855,11 @@ impl Sink {
             .map_err(err)?;
             r.log(
                 "world/kinematics/tie_rod",
-                &rerun::LineStrips3D::new([[f3(g.tierod_c.into()), f3(p.tierod_u.into())]])
-                    .with_radii([0.005]),
+                &rerun::LineStrips3D::new([[
+                    f3((g.tierod_c + g.rack_axis.unwrap_or_default() * p.rack).into()),
+                    f3(p.tierod_u.into()),
+                ]])
+                .with_radii([0.005]),
             )
             .map_err(err)?;
             for (name, vals) in values {

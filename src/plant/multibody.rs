@@ -240,7 +240,42 @@ pub struct MultibodyPlant {
     drawing: Option<(linkage::Geometry, linkage::Roles)>,
     /// Dampers and stops on their own lines: ends, element and design length (m).
     elements: Vec<(Ends, crate::model::mechanism::Element, f64)>,
+    /// The main spring's deflection from its free length at the design length, m.
+    spring_d0: f64,
+    /// Every link's frame at the start (the static position): origin, rotation.
+    start: Vec<(Vector3<f64>, Rotation3<f64>)>,
+    /// The steering rack, when the corner has one.
+    rack: Option<Rack>,
 }
+
+/// The steering rack: its joint held on the rack-travel input by a stiff implicit spring
+/// (rapier's joint spring, integrated implicitly, so it costs no time step), whose force is
+/// the rack force.
+#[derive(Debug, Clone)]
+struct Rack {
+    joint: usize,
+    handle: Option<MultibodyJointHandle>,
+    /// Rack travel against time (m from design along the rack's axis).
+    input: crate::road::Shape,
+    /// Travel (m) and its rate (m/s) asked for at the end of the current step.
+    target: f64,
+    target_v: f64,
+    /// The static rack force, N: the spring's rest sits `hold/K` past the target, so the
+    /// corner starts still.
+    hold: f64,
+}
+
+impl Rack {
+    /// The implicit spring's rest: with rapier's damping −C·v on the joint, the force
+    /// K·(rest − x) − C·v is hold + K·(target − x) + C·(target_v − v), a PD servo.
+    fn rest(&self) -> f64 {
+        self.target + (self.hold + RACK_C * self.target_v) / RACK_K
+    }
+}
+
+/// Stiffness (N/m) and damping (N·s/m) holding the rack on its input: 50 µm per kN.
+const RACK_K: f64 = 2e7;
+const RACK_C: f64 = 5e3;
 
 /// Cell length of the road surface along the road, m.
 const SURFACE_DX: f64 = 0.002;
@@ -325,6 +360,11 @@ impl MultibodyPlant {
         let names: Vec<String> = SIGNALS
             .iter()
             .map(|s| s.to_string())
+            .chain(
+                mech.rack
+                    .iter()
+                    .flat_map(|_| ["rack_m".to_string(), "rack_force_n".to_string()]),
+            )
             .chain(mech.elements.iter().flat_map(|e| {
                 let n = &e.line.name;
                 let mut v = vec![
@@ -355,9 +395,21 @@ impl MultibodyPlant {
         let contact = linkage::contact_point(&wheel_centre, &axis_w, tire.radius);
         let post_z0 = contact.z + eq.tire_load_n / tire.stiffness;
         let spring_l0 = (co.line.point1 - co.line.point2).norm();
+        let spring_d0 = eq.equilibrium.spring_free_length_m - spring_l0;
+        let start = start_pose(&mech, &eq.equilibrium)?;
         let mut p = MultibodyPlant {
-            design_body_z: mech.links[chassis].frame_origin.z,
-            design_wheel_z: wheel_centre.z,
+            design_body_z: start[chassis].0.z,
+            design_wheel_z: start[tire.link].0.z,
+            spring_d0,
+            start,
+            rack: mech.rack.map(|joint| Rack {
+                joint,
+                handle: None,
+                input: crate::road::Shape::Flat,
+                target: 0.0,
+                target_v: 0.0,
+                hold: eq.equilibrium.rack_force_n.unwrap_or(0.0),
+            }),
             mech,
             opts,
             eq,
@@ -440,8 +492,12 @@ impl MultibodyPlant {
             MassProperties::with_inertia_matrix(com, lk.mass, im)
         };
         let mut bodies = Vec::with_capacity(m.links.len());
-        for (i, l) in m.links.iter().enumerate() {
-            let pose = rapier3d_f64::math::Pose::from_parts(v(&l.frame_origin), quat(&l.frame_rot));
+        let start: Vec<rapier3d_f64::math::Pose> = self
+            .start
+            .iter()
+            .map(|(o, r)| rapier3d_f64::math::Pose::from_parts(v(o), quat(r)))
+            .collect();
+        for (i, pose) in start.iter().copied().enumerate() {
             let rb = if i == m.root {
                 RigidBodyBuilder::fixed().pose(pose).build()
             } else if self.host[i] != i {
@@ -480,12 +536,15 @@ impl MultibodyPlant {
                 JointKind::Ball => JointAxesMask::LOCKED_SPHERICAL_AXES,
                 JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
             };
-            let joint = GenericJointBuilder::new(mask)
+            let mut joint = GenericJointBuilder::new(mask)
                 .local_anchor1(a1)
                 .local_anchor2(a2)
                 .local_axis1(ax1)
                 .local_axis2(ax2)
                 .build();
+            // The joint's zero is the start pose (the static position, which is the design
+            // position unless a spring's free length moves it).
+            joint.local_frame2 = start[j.child].inverse() * start[j.parent] * joint.local_frame1;
             if self.opts.multibody_tree {
                 let h = w
                     .multibody_joints
@@ -494,6 +553,13 @@ impl MultibodyPlant {
                         format!("rapier refused joint '{}' in the multibody tree", j.name)
                     })?;
                 handles.push(h);
+                if let Some(r) = self
+                    .rack
+                    .as_mut()
+                    .filter(|r| m.joints[r.joint].name == j.name)
+                {
+                    r.handle = Some(h);
+                }
             } else {
                 w.impulse_joints
                     .insert(bodies[j.parent], bodies[j.child], joint, true);
@@ -512,6 +578,17 @@ impl MultibodyPlant {
             if let Some((mb, _)) = w.multibody_joints.get_mut(*h) {
                 mb.damping_mut().fill(0.0);
             }
+        }
+        if let Some(r) = self.rack.as_mut() {
+            let h = r
+                .handle
+                .ok_or("the steering rack needs the multibody tree (multibody_tree = true)")?;
+            (r.target, r.target_v) = r.input.eval(0.0, false);
+            let (mb, id) = w.multibody_joints.get_mut(h).ok_or("no rack joint")?;
+            let link = mb.link_mut(id).ok_or("no rack link")?;
+            link.joint.set_spring(0, RACK_K, r.rest());
+            let dof = link.assembly_id();
+            mb.damping_mut()[dof] = RACK_C;
         }
         // Rapier computes world mass properties inside its first step: prime it with a step
         // in which nothing acts, so the first real step starts from complete data.
@@ -550,8 +627,12 @@ impl MultibodyPlant {
     /// velocity.
     fn coilover_at(&self, lead: f64) -> (f64, f64, f64) {
         let (len, rate, ..) = self.line(&self.spring);
-        let fs = self.eq.spring_preload_n
-            + self.eq.spring_rate_n_per_m * (self.spring_l0 - len - rate * lead);
+        let d = self.spring_d0 + self.spring_l0 - len - rate * lead;
+        let fs = if d > 0.0 {
+            self.eq.equilibrium.spring_curve.force(d)
+        } else {
+            0.0
+        };
         (fs, -self.eq.damper_ns_per_m * rate, rate)
     }
 
@@ -784,6 +865,27 @@ impl MultibodyPlant {
         }
     }
 
+    /// Rack travel (m from design) and its rate (m/s), along the rack's axis.
+    fn rack_state(&self, r: &Rack) -> (f64, f64) {
+        let j = &self.mech.joints[r.joint];
+        let axis = v(&(self.mech.links[j.parent].frame_rot.inverse() * j.axis.normalize()));
+        let (pb, cb) = (self.body(j.parent), self.body(j.child));
+        let a = pb.rotation() * axis;
+        let vrel = cb.linvel() - pb.velocity_at_point(cb.translation());
+        (self.joint_coordinate(r.joint), a.dot(vrel))
+    }
+
+    /// Drive the rack with a rack travel against time (m from design along the rack's
+    /// axis); an error when the corner has no rack.
+    pub fn set_steering(&mut self, input: crate::road::Shape) -> Result<(), String> {
+        let r = self
+            .rack
+            .as_mut()
+            .ok_or("the corner has no steering rack (<wb:rack joint=\"…\"/>)")?;
+        r.input = input;
+        Ok(())
+    }
+
     /// Largest loop-closure gap, m.
     pub fn loop_error(&self) -> f64 {
         self.loops
@@ -798,6 +900,31 @@ impl MultibodyPlant {
             / self.eq.unsprung_mass_kg)
             .sqrt()
     }
+}
+
+/// Every link's frame at the static position: the linkage solved at the equilibrium's travel,
+/// the whole corner lowered by the ride-height change.
+fn start_pose(
+    m: &Mechanism,
+    e: &crate::statics::Equilibrium,
+) -> Result<Vec<(Vector3<f64>, Rotation3<f64>)>, String> {
+    let g = linkage::Geometry::from_mechanism(m)?;
+    let roles = linkage::Roles::find(m, &g)?;
+    let pose = e.pose.as_ref().ok_or("no static pose")?;
+    let dz = Vector3::new(0.0, 0.0, e.ride_height_change_m);
+    Ok(m.links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == m.root {
+                return (l.frame_origin, l.frame_rot);
+            }
+            match roles.motion(i, &g, pose) {
+                Some(mo) => (mo.apply(&l.frame_origin) + dz, mo.rot * l.frame_rot),
+                None => (l.frame_origin + dz, l.frame_rot),
+            }
+        })
+        .collect())
 }
 
 impl Plant for MultibodyPlant {
@@ -845,6 +972,17 @@ impl Plant for MultibodyPlant {
         self.road_z = z[0];
         self.road_v = vz[0];
         self.u = actuator_n.first().copied().unwrap_or(0.0);
+        if let Some(r) = self.rack.as_mut() {
+            (r.target, r.target_v) = r.input.eval(t + h, true);
+            if let Some((mb, id)) = r
+                .handle
+                .and_then(|hd| self.world.multibody_joints.get_mut(hd))
+            {
+                if let Some(link) = mb.link_mut(id) {
+                    link.joint.set_spring(0, RACK_K, r.rest());
+                }
+            }
+        }
         self.apply_forces(h);
         self.world.integration_parameters.dt = h;
         self.world.step();
@@ -925,6 +1063,12 @@ impl Plant for MultibodyPlant {
         ];
         out[..vals.len()].copy_from_slice(&vals);
         let mut i = vals.len();
+        if let Some(r) = &self.rack {
+            let (x, v) = self.rack_state(r);
+            out[i] = x;
+            out[i + 1] = RACK_K * (r.rest() - x) - RACK_C * v;
+            i += 2;
+        }
         for (ends, el, l0) in &self.elements {
             let (len, rate, ..) = self.line(ends);
             let (f, engaged) = el.force(l0 - len, -rate);
@@ -979,8 +1123,8 @@ impl Plant for MultibodyPlant {
             e += b.kinetic_energy() + b.mass() * g * b.center_of_mass().z;
         }
         let (len, ..) = self.line(&self.spring);
-        let x = len - self.spring_l0;
-        e += -self.eq.spring_preload_n * x + 0.5 * self.eq.spring_rate_n_per_m * x * x;
+        let d = (self.spring_d0 + self.spring_l0 - len).max(0.0);
+        e += self.eq.equilibrium.spring_curve.energy(d);
         for (ends, el, l0) in &self.elements {
             e += el.energy(l0 - self.line(ends).0);
         }

@@ -106,6 +106,9 @@ pub struct Case {
     pub step: Option<(f64, f64)>,
     /// Longitudinal acceleration profile (m/s², in time) for the half car's pitch moment.
     pub accel_x: Shape,
+    /// Steering-rack travel against time (m from design along the rack's axis), for a
+    /// multibody corner with a rack.
+    pub steer: Shape,
     pub controller: ControllerSpec,
 }
 
@@ -122,8 +125,9 @@ pub struct Scene {
     pub optimize: Option<OptimizeSpec>,
 }
 
-const TOP_KEYS: [&str; 11] = [
+const TOP_KEYS: [&str; 12] = [
     "optimize",
+    "steering",
     "sweep",
     "name",
     "description",
@@ -305,10 +309,10 @@ impl Scene {
                 flatten("", set, &mut flat);
                 for (k, v) in flat {
                     let top = k.split('.').next().unwrap_or_default();
-                    if !["model", "sim", "road", "longitudinal"].contains(&top) {
+                    if !["model", "sim", "road", "longitudinal", "steering"].contains(&top) {
                         return Err(src.error(
                             &[at.clone(), vec![key("set")]].concat(),
-                            format!("'{k}': a case may set model, sim, road or longitudinal keys"),
+                            format!("'{k}': a case may set model, sim, road, longitudinal or steering keys"),
                         ));
                     }
                     set_path(&mut scene, &k, v)
@@ -365,6 +369,27 @@ impl Scene {
                     shape(&src, &spec, &sim, "longitudinal")?.0
                 }
             };
+            let steer = match scene.get("steering") {
+                None => Shape::Flat,
+                Some(v) => {
+                    let has_rack =
+                        matches!(&model, ModelSpec::Multibody(m) if m.mechanism.rack.is_some());
+                    if !has_rack {
+                        return Err(src.error(
+                            &[key("steering")],
+                            "only a multibody corner with a steering rack (<wb:rack>) takes a steering input",
+                        ));
+                    }
+                    let spec: RoadSpec = typed(&src, &[key("steering")], v.clone())?;
+                    if spec.speed_kmh.is_some() {
+                        return Err(src.error(
+                            &[key("steering"), key("speed_kmh")],
+                            "the rack travel is a profile in time",
+                        ));
+                    }
+                    shape(&src, &spec, &sim, "steering")?.0
+                }
+            };
             let controller: ControllerSpec = match &h.controller {
                 None => ControllerSpec::Passive,
                 Some(v) => typed(
@@ -383,6 +408,7 @@ impl Scene {
                 road,
                 step,
                 accel_x,
+                steer,
                 controller,
             });
         }

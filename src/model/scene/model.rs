@@ -245,6 +245,11 @@ pub(super) fn resolve_multibody(
         l.inertia *= m / l.mass;
         l.mass = m;
     }
+    // The static position must exist (a spring's free length may leave none).
+    if mech.tire.is_some() && mech.coilover.is_some() {
+        crate::statics::solve(&mech, p.gravity_mps2)
+            .map_err(|e| crate::error::Error::input(crate::error::Location::file(&urdf_path), e))?;
+    }
     Ok(ModelSpec::Multibody(Box::new(MultibodySpec {
         params: p,
         urdf_path,

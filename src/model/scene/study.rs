@@ -204,8 +204,8 @@ pub(super) fn parse_sweep(src: &Source, t: &toml::Table, cases: &[Case]) -> Resu
             continue;
         }
         let top = k.split('.').next().unwrap_or_default();
-        if !["model", "sim", "road", "longitudinal"].contains(&top) {
-            return Err(src.error(&at(k), "a swept key must be a model, sim, road or longitudinal key, e.g. \"model.spring_n_per_m\""));
+        if !["model", "sim", "road", "longitudinal", "steering"].contains(&top) {
+            return Err(src.error(&at(k), "a swept key must be a model, sim, road, longitudinal or steering key, e.g. \"model.spring_n_per_m\""));
         }
         let values = match v {
             toml::Value::Array(a) => a

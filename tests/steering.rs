@@ -1,0 +1,143 @@
+//! The steering rack: the multibody's toe against the Newton kinematics at the same rack and
+//! wheel travel, the rack force at rest against virtual work, and bad input.
+
+mod common;
+use common::*;
+
+use std::sync::Arc;
+
+use wishbone::experiment::kinematics::{rack_sweep, solve_steered};
+use wishbone::linkage::{camber_deg, toe_deg, Geometry, Solver};
+use wishbone::model::mechanism::Mechanism;
+use wishbone::plant::multibody::{MultibodyPlant, Options};
+use wishbone::plant::Plant;
+use wishbone::road::{Mode, Road, Shape, Track};
+
+const URDF: &str = "urdf/corner_separate_damper.urdf";
+
+fn mech() -> Mechanism {
+    wishbone::model::urdf::load(&root().join(URDF)).expect("URDF loads")
+}
+
+fn idx(p: &dyn Plant, n: &str) -> usize {
+    p.signals().iter().position(|s| s == n).unwrap()
+}
+
+/// A 25 mm, 0.5 Hz sine on the rack: every 10 ms the multibody's toe and camber equal the
+/// Newton solution at the rack travel and wheel travel the multibody has then, to 0.01°.
+#[test]
+fn rack_travel_gives_the_newton_toe() {
+    let m = mech();
+    let eq = wishbone::statics::solve(&m, 9.81).unwrap();
+    let g = Geometry::from_mechanism(&m).unwrap();
+    let design_gap = g.spindle.z - m.links[m.rig_chassis().unwrap()].frame_origin.z;
+    let mut solver = Solver::new(g);
+    let mut p = MultibodyPlant::new(Arc::new(m), Options::default()).unwrap();
+    p.set_steering(Shape::Sine {
+        amplitude: 0.025,
+        frequency: 0.5,
+        at: 0.1,
+    })
+    .unwrap();
+    let road = Road::with_track(Mode::Time, Shape::Flat, Track::Both).bind(p.wheel_sites());
+    let (ir, iw, ib, it, ic) = (
+        idx(&p, "rack_m"),
+        idx(&p, "wheel_z_m"),
+        idx(&p, "body_z_m"),
+        idx(&p, "toe_deg"),
+        idx(&p, "camber_deg"),
+    );
+    let (mut worst_toe, mut worst_camber, mut span, mut n): (f64, f64, f64, usize) =
+        (0.0, 0.0, 0.0, 0);
+    wishbone::experiment::simulate::step_loop(&mut p, &road, 1e-3, 2100, &mut [], |at, _, p, _| {
+        if let wishbone::experiment::simulate::At::Step(k) = at {
+            if k % 10 == 9 {
+                let rack = p.signal(ir);
+                // Wheel travel from design relative to the chassis (the chassis only heaves).
+                let start_gap = design_gap + eq.travel_m;
+                let travel = start_gap + p.signal(iw) - p.signal(ib) - design_gap;
+                let newton = solve_steered(&mut solver, rack, travel)
+                    .unwrap_or_else(|e| panic!("{e} at rack {rack} travel {travel}"));
+                worst_toe = worst_toe.max((p.signal(it) - toe_deg(&newton.spin_axis)).abs());
+                worst_camber =
+                    worst_camber.max((p.signal(ic) - camber_deg(&newton.spin_axis)).abs());
+                span = span.max(p.signal(it).abs());
+                n += 1;
+            }
+        }
+        Ok(())
+    })
+    .unwrap();
+    eprintln!(
+        "{n} samples, toe to ±{span:.2}°: worst toe gap {worst_toe:.2e}°, camber gap {worst_camber:.2e}°"
+    );
+    assert!(span > 9.0, "the rack steers the wheel ({span}°)");
+    assert!(worst_toe <= 0.01, "{worst_toe}°");
+    assert!(worst_camber <= 0.01, "{worst_camber}°");
+}
+
+/// At rest the rack holds the force that virtual work on the Newton kinematics gives.
+#[test]
+fn the_rack_force_at_rest_matches_virtual_work() {
+    let m = mech();
+    let eq = wishbone::statics::solve(&m, 9.81).unwrap();
+    let want = eq.rack_force_n.expect("the corner has a rack");
+    // The signal is the rack spring's actual force, K·(rest − x) − C·v: at rest it is what
+    // holds the rack, whatever the plant preset.
+    let mut p = MultibodyPlant::new(Arc::new(m), Options::default()).unwrap();
+    let road = Road::with_track(Mode::Time, Shape::Flat, Track::Both).bind(p.wheel_sites());
+    let i = idx(&p, "rack_force_n");
+    let mut last = f64::NAN;
+    wishbone::experiment::simulate::step_loop(&mut p, &road, 1e-3, 500, &mut [], |_, _, p, _| {
+        last = p.signal(i);
+        Ok(())
+    })
+    .unwrap();
+    eprintln!("rack force at rest {last:.3} N (multibody) vs {want:.3} N (virtual work)");
+    assert!(want.abs() > 10.0, "the load pushes on the rack ({want} N)");
+    assert!((last - want).abs() < 0.01 * want.abs(), "{last} vs {want}");
+}
+
+/// The rack sweep's toe is the Newton solution's, and it steers both ways.
+#[test]
+fn the_rack_sweep_steers_both_ways() {
+    let rows = rack_sweep(&mech(), -0.03, 0.03, 13, 0.0).unwrap();
+    let mid = &rows[6];
+    assert!(mid.steer_deg.abs() < 1e-12);
+    assert!(rows[0].steer_deg > 10.0 && rows[12].steer_deg < -10.0);
+    // The rack ratio is the slope of the steer curve.
+    let slope = (rows[7].rack_m - rows[5].rack_m) * 1e3 / (rows[7].steer_deg - rows[5].steer_deg);
+    assert!((slope / mid.rack_ratio_mm_per_deg - 1.0).abs() < 0.01);
+}
+
+/// A steering input needs a rack; a rack sweep too. One line each, exit 2.
+#[test]
+fn steering_without_a_rack_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "[model]\ntype = \"multibody\"\nurdf = \"{}\"\n[sim]\nduration_s = 0.1\ndt_s = 0.001\n[steering]\ntype = \"step\"\nheight_m = 0.01\nat_s = 0.05\n[[case]]\nname = \"a\"\n",
+        root().join("urdf/quarter_car_double_wishbone.urdf").display()
+    );
+    std::fs::write(dir.path().join("s.toml"), scene).unwrap();
+    let (code, _, err) = wishbone(&["simulate", "s.toml"], dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("s.toml") && err.contains("steering") && err.contains("rack"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let urdf = root().join("urdf/quarter_car_double_wishbone.urdf");
+    let (code, _, err) = wishbone(
+        &["kinematics", urdf.to_str().unwrap(), "--rack=-0.02:0.02"],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no steering rack"), "{err}");
+    let real = root().join(URDF);
+    let (code, _, err) = wishbone(
+        &["kinematics", real.to_str().unwrap(), "--rack=0.02:-0.02"],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--rack"), "{err}");
+}
