@@ -18,5 +18,6 @@ pub mod plant;
 pub mod record;
 pub mod road;
 pub mod statics;
+pub mod wheel_map;
 
 pub use error::{Error, Result};

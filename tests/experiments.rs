@@ -518,3 +518,47 @@ fn a_damper_on_its_own_line_compares_as_well_as_the_coilover() {
         .unwrap()
         .is_empty());
 }
+
+/// The real corner driven into its stops (scenes/real_corner_stops.toml): the 2-DOF with each
+/// element mapped to the wheel through its own line (spring and stop tables along the
+/// kinematics, dampers through their motion ratios) follows the multibody where the linear
+/// 2-DOF cannot.
+#[test]
+fn stops_and_curves_compare_through_their_own_lines() {
+    use wishbone::experiment::{compare, simulate};
+    use wishbone::model::scene::{ModelSpec, Scene};
+    let sc = Scene::load(&root().join("scenes/real_corner_stops.toml"), &[]).unwrap();
+    for (case, bound) in [("step_up", 0.03), ("pothole", 0.01)] {
+        let c = sc.cases.iter().find(|c| c.name == case).unwrap();
+        let mb = simulate::run_case(c).unwrap();
+        let (nl, eq) = compare::equivalent_case(c).unwrap();
+        let ModelSpec::QuarterCar(q) = &nl.model else {
+            panic!("a quarter car")
+        };
+        assert!(q.bump_stop.is_some() && q.rebound_stop.is_some() && q.spring_table.is_some());
+        let mut lin = nl.clone();
+        lin.model = ModelSpec::QuarterCar(wishbone::model::params::QuarterCar {
+            spring_table: None,
+            damper_bump_table: None,
+            damper_rebound_table: None,
+            bump_stop: None,
+            rebound_stop: None,
+            damper_ns_per_m: eq.wheel_damping_ns_per_m,
+            ..q.clone()
+        });
+        let az = |r: &simulate::CaseResult| r.record.get("body_az_mps2").unwrap().to_vec();
+        let (a_mb, a_nl, a_lin) = (
+            az(&mb),
+            az(&simulate::run_case(&nl).unwrap()),
+            az(&simulate::run_case(&lin).unwrap()),
+        );
+        let (e_nl, e_lin) = (nrmse(&a_mb, &a_nl), nrmse(&a_mb, &a_lin));
+        eprintln!(
+            "{case}: NRMSE body_az {:.2} % (elements at the wheel) vs {:.2} % (linear 2-DOF)",
+            100.0 * e_nl,
+            100.0 * e_lin
+        );
+        assert!(e_nl < bound, "{e_nl}");
+        assert!(e_nl < 0.5 * e_lin, "{e_nl} vs {e_lin}");
+    }
+}

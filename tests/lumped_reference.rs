@@ -140,3 +140,41 @@ fn rk4_is_fourth_order() {
         );
     }
 }
+
+/// The quarter car with a spring table, a digressive damper, both stops and tyre lift-off
+/// (scenes/quarter_car_stops.toml) against scipy on the same equations.
+#[test]
+fn quarter_car_with_stops_matches_scipy() {
+    let r = run_case("scenes/quarter_car_stops.toml", "passive", &[]);
+    let (h, rows) = fixture("quarter_stops.csv");
+    for s in ["body_z_m", "wheel_z_m"] {
+        let e = max_error(&r.record, &h, &rows, s, &[]);
+        eprintln!("stops {s}: max error {e:e}");
+        assert!(e < 1e-6, "{s}: max error {e:e} m");
+    }
+    for s in ["body_vz_mps", "wheel_vz_mps"] {
+        let e = max_error(&r.record, &h, &rows, s, &[]);
+        eprintln!("stops {s}: max error {e:e}");
+        assert!(e < 1e-4, "{s}: max error {e:e} m/s");
+    }
+    // The run goes through every branch: bump stop, rebound stop and lift-off.
+    let max = |s: &str| {
+        r.record
+            .get(s)
+            .unwrap()
+            .iter()
+            .cloned()
+            .fold(f64::MIN, f64::max)
+    };
+    let min = |s: &str| {
+        r.record
+            .get(s)
+            .unwrap()
+            .iter()
+            .cloned()
+            .fold(f64::MAX, f64::min)
+    };
+    assert!(max("bumpstop_force_n") > 1000.0);
+    assert!(min("reboundstop_force_n") < -100.0);
+    assert_eq!(min("tire_force_n"), 0.0);
+}

@@ -256,6 +256,7 @@ fn small_amplitude_frequencies_match_the_equivalent_two_dof() {
         tire_damping_ns_per_m: 0.0,
         gravity_mps2: 9.81,
         actuator_ratio: 1.0,
+        ..QuarterCar::linear()
     };
     let modes = quarter_car::build(&qc, Integrator::Rk4).unwrap().modes();
     let (fb, fw) = (modes[0].freq_hz, modes[1].freq_hz);

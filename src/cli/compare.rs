@@ -88,7 +88,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 eq.motion_ratio
             );
             for n in &eq.notes {
-                println!("  not held by the 2-DOF: {n}");
+                println!("  2-DOF: {n}");
             }
             println!(
                 "NRMSE body_az {:.2} %, body_z {:.2} %; largest body-acceleration gap {:.4} m/s² at t = {:.3} s",

@@ -43,6 +43,18 @@ pub fn equivalent_case(case: &Case) -> Result<(Case, Equivalent)> {
         tire_damping_ns_per_m: eq.tire_damping_ns_per_m,
         gravity_mps2: m.params.gravity_mps2,
         actuator_ratio: eq.motion_ratio,
+        ..QuarterCar::linear()
+    };
+    // Stops, tables and bump/rebound dampers: the nonlinear 2-DOF, each element mapped to
+    // the wheel through its own line; its notes replace the linearisation's.
+    let mut eq = eq;
+    let qc = if crate::wheel_map::is_nonlinear(&m.mechanism) {
+        let (qc, notes) = crate::wheel_map::nonlinear_quarter_car(&m.mechanism, &eq, qc)
+            .map_err(|e| Error::usage(format!("{}: {e}", m.urdf_path.display())))?;
+        eq.notes = notes;
+        qc
+    } else {
+        qc
     };
     let mut c = case.clone();
     c.model = ModelSpec::QuarterCar(qc);

@@ -63,6 +63,91 @@ pub struct QuarterCar {
     /// ratio MR pushes the wheel with MR·F); 1 for an actuator between the masses.
     #[serde(default = "one")]
     pub actuator_ratio: f64,
+    /// Nonlinear spring at the wheel: `[x, ΔF]` rows, the change of force (N) from the
+    /// static value against compression from the static position (m, bump positive; rows
+    /// through `[0, 0]`, x increasing, ΔF rising). Replaces `spring_n_per_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spring_table: Option<Vec<[f64; 2]>>,
+    /// Damper at the wheel in bump and in rebound: `[|v|, |F|]` rows from `[0, 0]`, m/s
+    /// and N. Each replaces `damper_ns_per_m` in its direction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damper_bump_table: Option<Vec<[f64; 2]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damper_rebound_table: Option<Vec<[f64; 2]>>,
+    /// Stops at the wheel: engage past a clearance (m of wheel travel from the static
+    /// position, in bump or in rebound).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bump_stop: Option<StopAtWheel>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rebound_stop: Option<StopAtWheel>,
+}
+
+/// A stop at the wheel of a quarter car.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopAtWheel {
+    /// Wheel travel from the static position before the stop engages, m.
+    pub clearance_m: f64,
+    /// A rate past the clearance, N/m, or a table of `[x, F]` rows from `[0, 0]` (m past the
+    /// clearance, N).
+    #[serde(default)]
+    pub stiffness_n_per_m: Option<f64>,
+    #[serde(default)]
+    pub table: Option<Vec<[f64; 2]>>,
+}
+
+/// Check a `[x, F]` table: finite, at least two rows, x increasing, F not decreasing
+/// (rising when `strict`), and through `[0, 0]` (as its first row when `from_zero`).
+pub fn check_table(
+    key: &str,
+    t: &[[f64; 2]],
+    from_zero: bool,
+    strict: bool,
+) -> Result<(), Invalid> {
+    let bad = |m: String| Err((key.to_string(), m));
+    if t.len() < 2 {
+        return bad("needs at least two [x, F] rows".into());
+    }
+    if let Some(i) = t
+        .iter()
+        .position(|r| !r[0].is_finite() || !r[1].is_finite())
+    {
+        return bad(format!("row {} is not two finite numbers", i + 1));
+    }
+    if let Some(i) = t.windows(2).position(|w| w[1][0] <= w[0][0]) {
+        return bad(format!("x must increase: row {} does not", i + 2));
+    }
+    if let Some(i) = t
+        .windows(2)
+        .position(|w| w[1][1] < w[0][1] || (strict && w[1][1] == w[0][1]))
+    {
+        return bad(format!(
+            "F must {}: row {} does not",
+            if strict { "rise" } else { "not fall" },
+            i + 2
+        ));
+    }
+    if from_zero && t[0] != [0.0, 0.0] {
+        return bad("the first row must be [0, 0]".into());
+    }
+    if !from_zero && !t.iter().any(|r| *r == [0.0, 0.0]) {
+        return bad("must pass through [0, 0] (the static position)".into());
+    }
+    Ok(())
+}
+
+impl StopAtWheel {
+    fn validate(&self, key: &str) -> Result<(), Invalid> {
+        positive(&format!("{key}.clearance_m"), self.clearance_m, false)?;
+        match (&self.table, self.stiffness_n_per_m) {
+            (Some(t), None) => check_table(&format!("{key}.table"), t, true, false),
+            (None, Some(k)) => positive(&format!("{key}.stiffness_n_per_m"), k, false),
+            _ => Err((
+                key.into(),
+                "give stiffness_n_per_m or table (not both)".into(),
+            )),
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -78,7 +163,46 @@ impl QuarterCar {
         positive("tire_n_per_m", self.tire_n_per_m, false)?;
         positive("tire_damping_ns_per_m", self.tire_damping_ns_per_m, true)?;
         positive("actuator_ratio", self.actuator_ratio, false)?;
-        positive("gravity_mps2", self.gravity_mps2, true)
+        positive("gravity_mps2", self.gravity_mps2, true)?;
+        if let Some(t) = &self.spring_table {
+            check_table("spring_table", t, false, true)?;
+        }
+        for (k, t) in [
+            ("damper_bump_table", &self.damper_bump_table),
+            ("damper_rebound_table", &self.damper_rebound_table),
+        ] {
+            if let Some(t) = t {
+                check_table(k, t, true, false)?;
+            }
+        }
+        for (k, s) in [
+            ("bump_stop", &self.bump_stop),
+            ("rebound_stop", &self.rebound_stop),
+        ] {
+            if let Some(s) = s {
+                s.validate(k)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// No nonlinear characteristics (the fields a linear quarter car leaves out).
+    pub fn linear() -> Self {
+        QuarterCar {
+            sprung_mass_kg: 0.0,
+            unsprung_mass_kg: 0.0,
+            spring_n_per_m: 0.0,
+            damper_ns_per_m: 0.0,
+            tire_n_per_m: 0.0,
+            tire_damping_ns_per_m: 0.0,
+            gravity_mps2: G,
+            actuator_ratio: 1.0,
+            spring_table: None,
+            damper_bump_table: None,
+            damper_rebound_table: None,
+            bump_stop: None,
+            rebound_stop: None,
+        }
     }
 
     /// Seed 001, Table 1 (Bhise et al. 2016 via Ali & Al-Zughaibi 2024).
@@ -92,6 +216,7 @@ impl QuarterCar {
             tire_damping_ns_per_m: 1500.0,
             gravity_mps2: G,
             actuator_ratio: 1.0,
+            ..QuarterCar::linear()
         }
     }
 
@@ -106,6 +231,7 @@ impl QuarterCar {
             tire_damping_ns_per_m: 0.0,
             gravity_mps2: G,
             actuator_ratio: 1.0,
+            ..QuarterCar::linear()
         }
     }
 
@@ -120,6 +246,7 @@ impl QuarterCar {
             tire_damping_ns_per_m: 100.0,
             gravity_mps2: G,
             actuator_ratio: 1.0,
+            ..QuarterCar::linear()
         }
     }
 }

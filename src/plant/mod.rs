@@ -8,6 +8,7 @@ pub mod linear;
 pub mod lumped;
 pub mod multibody;
 pub mod quarter_car;
+pub mod quarter_car_nl;
 
 use crate::road::{WheelRoad, WheelSite};
 

@@ -51,6 +51,12 @@ pub fn network(p: &QuarterCar) -> Network {
 
 /// The quarter car as a plant.
 pub fn build(p: &QuarterCar, integrator: Integrator) -> Result<Box<dyn Plant>, String> {
+    if super::quarter_car_nl::is_nonlinear(p) {
+        if integrator != Integrator::Rk4 {
+            return Err("the quarter car with tables or stops integrates by RK4: set sim.integrator = \"rk4\"".into());
+        }
+        return Ok(Box::new(super::quarter_car_nl::NonlinearQuarterCar::new(p)));
+    }
     let net = network(p);
     let mut l = net.assemble()?;
     let (b, w) = ([1.0, 0.0], [0.0, 1.0]);

@@ -72,6 +72,59 @@ def quarter_step():
     write("seed001_step.csv", ["time_s", "body_z_m", "body_vz_mps", "wheel_z_m", "wheel_vz_mps"], rows)
 
 
+# --- The quarter car with characteristics at the wheel: scenes/quarter_car_stops.toml ----
+def pwl(rows, x):
+    """Piecewise-linear through the rows, extended along the end segments."""
+    xs = [r[0] for r in rows]
+    i = 1
+    while i < len(xs) - 1 and x > xs[i]:
+        i += 1
+    (x0, f0), (x1, f1) = rows[i - 1], rows[i]
+    return f0 + (f1 - f0) * (x - x0) / (x1 - x0)
+
+
+def quarter_stops():
+    mb, mw, kt, ct = 350.0, 40.0, 200000.0, 100.0
+    spring = [(-0.1, -1800.0), (0.0, 0.0), (0.05, 1000.0), (0.1, 2400.0)]
+    bump = [(0.0, 0.0), (0.1, 150.0), (0.5, 450.0), (1.5, 900.0)]
+    rebound = [(0.0, 0.0), (0.1, 300.0), (1.0, 1200.0), (2.0, 1700.0)]
+    stop = [(0.0, 0.0), (0.01, 800.0), (0.02, 3000.0), (0.03, 8000.0)]
+    c_bump, c_reb, k_reb = 0.04, 0.06, 150000.0
+    h, at, length, T = 0.12, 0.2, 0.1, 2.0
+    W = (mb + mw) * G
+
+    def road(t):
+        if t <= at or t >= at + length:
+            return 0.0, 0.0
+        p = 2 * math.pi * (t - at) / length
+        return 0.5 * h * (1 - math.cos(p)), 0.5 * h * math.sin(p) * 2 * math.pi / length
+
+    def rhs(t, x):
+        zb, vb, zw, vw = x  # from the static position, up
+        s, v = zw - zb, vw - vb  # compression and its rate
+        f = pwl(spring, s)
+        f += pwl(bump, v) if v >= 0 else -pwl(rebound, -v)
+        if s > c_bump:
+            f += pwl(stop, s - c_bump)
+        if -s > c_reb:
+            f -= k_reb * (-s - c_reb)
+        zr, vr = road(t)
+        ft = max(0.0, W + kt * (zr - zw) + ct * (vr - vw))
+        return [vb, f / mb, vw, (-f + ft - W) / mw]
+
+    te = np.round(np.arange(0.0, T + 1e-9, 0.001), 10)
+    rows = []
+    x = [0.0, 0.0, 0.0, 0.0]
+    for a, b in [(0.0, at), (at, at + length), (at + length, T)]:
+        sel = te[(te >= a) & (te <= b)] if a == 0.0 else te[(te > a) & (te <= b)]
+        r = solve_ivp(rhs, (a, b), x, t_eval=sel, max_step=2e-4, **OPTS)
+        for t, y in zip(r.t, r.y.T):
+            rows.append([t, y[0], y[1], y[2], y[3]])
+        assert abs(r.t[-1] - b) < 1e-12  # each piece ends on a sample: the next starts there
+        x = r.y[:, -1]
+    write("quarter_stops.csv", ["time_s", "body_z_m", "body_vz_mps", "wheel_z_m", "wheel_vz_mps"], rows)
+
+
 # --- Seed 003: half car (2-DOF) on a bump with a braking pulse --------------------------
 def half_car_bump():
     M, I, Lf, Lr = 1200.0, 2100.0, 0.9, 1.2
@@ -310,5 +363,6 @@ if __name__ == "__main__":
     half_car_bump()
     full_car_bump()
     full_car_arb_skyhook()
+    quarter_stops()
     half_car_4dof()
     print("fixtures written to", OUT)

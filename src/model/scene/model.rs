@@ -149,7 +149,15 @@ pub(super) fn resolve_model(
         if k == "type" || k == "preset" {
             continue;
         }
-        if !(v.is_float() || v.is_integer()) {
+        // Characteristics (tables, stops) are typed by the model's own deserialisation.
+        const CURVES: [&str; 5] = [
+            "spring_table",
+            "damper_bump_table",
+            "damper_rebound_table",
+            "bump_stop",
+            "rebound_stop",
+        ];
+        if !(v.is_float() || v.is_integer() || CURVES.contains(&k.as_str())) {
             return Err(src.error(&at(k), format!("expected a number, found {}", v.type_str())));
         }
         params.insert(k.clone(), v.clone());
