@@ -322,3 +322,39 @@ fn multibody_scene_errors() {
         &["model.pgs_iterations", "from 1 to 1000"],
     );
 }
+
+/// The quarter car's characteristics: bad tables and stops name the key.
+#[test]
+fn quarter_car_characteristic_errors() {
+    let base = "[model]\ntype = \"quarter_car\"\npreset = \"passenger\"\n[sim]\nduration_s = 1.0\ndt_s = 0.001\n";
+    let with = |k: &str| base.replace("[sim]", &format!("{k}\n[sim]"));
+    rejects(
+        &with("spring_table = [[0.0, 0.0], [0.1, 100.0], [0.05, 200.0]]"),
+        &["model.spring_table", "x must increase: row 3"],
+    );
+    rejects(
+        &with("spring_table = [[0.01, 0.0], [0.1, 100.0]]"),
+        &["model.spring_table", "through [0, 0]"],
+    );
+    rejects(
+        &with("damper_bump_table = [[0.0, 0.0], [0.1, 100.0], [0.2, 50.0]]"),
+        &["model.damper_bump_table", "F must not fall: row 3"],
+    );
+    rejects(
+        &with("bump_stop = { clearance_m = 0.0, stiffness_n_per_m = 1e5 }"),
+        &["model.bump_stop.clearance_m", "more than zero"],
+    );
+    rejects(
+        &with("rebound_stop = { clearance_m = 0.05 }"),
+        &["model.rebound_stop", "stiffness_n_per_m or table"],
+    );
+    rejects(
+        &with("bump_stop = { clearance_m = 0.05, stiffness = 1e5 }"),
+        &["model.bump_stop", "unknown field `stiffness`"],
+    );
+    rejects(
+        &with("bump_stop = { clearance_m = 0.04, stiffness_n_per_m = 1e5 }")
+            .replace("[sim]\n", "[sim]\nintegrator = \"zoh\"\n"),
+        &["integrates by RK4"],
+    );
+}

@@ -584,3 +584,78 @@ fn energy_is_conserved_with_the_stops_in_play() {
     assert!(hits >= 2, "the wheel must hit the stop repeatedly ({hits})");
     assert!(drift.abs() < 0.005, "energy drift {:.3} %", 100.0 * drift);
 }
+
+/// The corner's force–travel curve quasi-statically (chassis held, the post rising 5 mm/s
+/// from the static position into the bump stop, dampers off) against the elements' curves
+/// through their lines on the Newton kinematics: F_tyre·dz_c/ds = Σ m g dz_i/ds −
+/// Σ F_e dL_e/ds, every term written here from the hardpoints.
+#[test]
+fn the_force_travel_curve_is_the_elements_through_their_lines() {
+    use wishbone::model::mechanism::{Curve, ElementKind};
+    let mut m = mech("urdf/corner_separate_damper.urdf");
+    for e in &mut m.elements {
+        if let ElementKind::Damper { bump, rebound } = &mut e.kind {
+            (*bump, *rebound) = (Curve::Rate(0.0), Curve::Rate(0.0));
+        }
+    }
+    let eq = wishbone::statics::solve(&m, 9.81).unwrap();
+    let g = Geometry::from_mechanism(&m).unwrap();
+    let roles = linkage::Roles::find(&m, &g).unwrap();
+    let mut solver = Solver::new(g.clone());
+    let co = m.coilover.clone().unwrap();
+    let free = eq.spring_free_length_m;
+    let curve = eq.spring_curve.clone();
+    let mut reference = |s: f64| -> f64 {
+        let h = 1e-4;
+        let (pu, pd, p0) = (
+            solver.solve_travel(s + h).unwrap(),
+            solver.solve_travel(s - h).unwrap(),
+            solver.solve_travel(s).unwrap(),
+        );
+        let at = |p: &linkage::Pose, l: usize, x: &Vector3<f64>| {
+            roles.motion(l, &g, p).map_or(*x, |mo| mo.apply(x))
+        };
+        let len = |p: &linkage::Pose, l: &wishbone::model::mechanism::LineElement| {
+            (at(p, l.link1, &l.point1) - at(p, l.link2, &l.point2)).norm()
+        };
+        let d = |f: &dyn Fn(&linkage::Pose) -> f64| (f(&pu) - f(&pd)) / (2.0 * h);
+        let mut q = 0.0;
+        for (i, l) in m.links.iter().enumerate() {
+            q += l.mass * 9.81 * d(&|p| at(p, i, &l.com).z);
+        }
+        let fs = curve.force((free - len(&p0, &co.line)).max(0.0));
+        q -= fs * d(&|p| len(p, &co.line));
+        for e in &m.elements {
+            let l0 = (e.line.point1 - e.line.point2).norm();
+            let f = e.force(l0 - len(&p0, &e.line), 0.0).0;
+            q -= f * d(&|p| len(p, &e.line));
+        }
+        let zc =
+            |p: &linkage::Pose| linkage::contact_point(&p.spindle, &p.spin_axis, g.tire_radius).z;
+        q / d(&zc)
+    };
+    let opts = Options {
+        fixed_chassis: true,
+        ..Options::default()
+    };
+    let mut p = MultibodyPlant::new(Arc::new(m.clone()), opts).unwrap();
+    let prof = Table::new(vec![0.0, 0.5, 14.5], vec![0.0, 0.0, 0.07]);
+    let road = Road::with_track(Mode::Time, Shape::Table(prof), Track::Both).bind(p.wheel_sites());
+    let (mut worst, mut peak, mut engaged) = (0.0f64, 0.0f64, false);
+    run(&mut p, &road, 1e-3, 14_000, |k, p| {
+        if k % 100 == 99 && k > 1000 {
+            let s = eq.travel_m + sig(p, "wheel_z_m") - sig(p, "body_z_m");
+            let ft = sig(p, "tire_force_n");
+            let want = reference(s);
+            worst = worst.max((ft - want).abs() / want);
+            peak = peak.max(ft);
+            engaged |= sig(p, "bumpstop_engaged") > 0.5;
+        }
+    });
+    eprintln!(
+        "force–travel to {peak:.0} N (bump stop engaged: {engaged}): worst gap {:.3} %",
+        100.0 * worst
+    );
+    assert!(engaged, "the sweep reaches the bump stop");
+    assert!(worst < 2e-3, "{:.3} %", 100.0 * worst);
+}

@@ -338,3 +338,73 @@ fn force_element_errors_name_the_element() {
         rejects(&bad, &needles);
     }
 }
+
+/// Springs and the rack: bad laws, preloads, links and joints are one line naming the element.
+#[test]
+fn spring_and_rack_errors_name_the_element() {
+    let real = std::fs::read_to_string(root().join("urdf/corner_separate_damper.urdf")).unwrap();
+    let law = "stiffness=\"45000\" free_length=\"0.545\"";
+    assert!(real.contains(law));
+    let extra = "<wb:spring name=\"helper\" link1=\"chassis\" link2=\"lower_arm\" xyz1=\"0 0.55 0.60\" xyz2=\"0 0.60 0.17\" stiffness=\"5000\"/>";
+    for (bad, needles) in [
+        (
+            real.replace(law, "stiffness=\"45000\" wheel_rate=\"20000\""),
+            vec!["<wb:spring name=\"spring\">", "give one of stiffness"],
+        ),
+        (
+            real.replace(
+                law,
+                "table=\"0 0, 0.1 5000, 0.2 4000\" free_length=\"0.545\"",
+            ),
+            vec!["wb:spring", "F must not decrease: point 3"],
+        ),
+        (
+            real.replace(
+                law,
+                "table=\"0 0, 0.1 5000, 0.2 5000\" free_length=\"0.545\"",
+            ),
+            vec!["wb:spring", "a spring's force must rise"],
+        ),
+        (
+            real.replace(law, "table=\"0.01 0, 0.1 5000\""),
+            vec!["wb:spring", "starts at \"0 0\""],
+        ),
+        (
+            real.replace(
+                law,
+                "stiffness=\"45000\" free_length=\"0.545\" preload=\"100\"",
+            ),
+            vec!["wb:spring", "free_length or preload, not both"],
+        ),
+        (
+            real.replace(law, "stiffness=\"45000\" free_length=\"-0.5\""),
+            vec!["wb:spring", "free_length = -0.5 is not physical"],
+        ),
+        (
+            real.replace("<wb:actuator", &format!("{extra}<wb:actuator")),
+            vec!["<wb:spring name=\"helper\">", "give this one free_length"],
+        ),
+        (
+            real.replace(
+                "<wb:rack joint=\"rack_slide\"/>",
+                "<wb:rack joint=\"rack\"/>",
+            ),
+            vec![
+                "<wb:rack joint=\"rack\">",
+                "names a joint 'rack' that does not exist",
+            ],
+        ),
+        (
+            real.replace(
+                "<wb:rack joint=\"rack_slide\"/>",
+                "<wb:rack joint=\"lower_pivot\"/>",
+            ),
+            vec![
+                "<wb:rack joint=\"lower_pivot\">",
+                "must be a prismatic joint from the chassis",
+            ],
+        ),
+    ] {
+        rejects(&bad, &needles);
+    }
+}

@@ -219,6 +219,15 @@ fn typed<T: DeserializeOwned>(src: &Source, at: &[Seg], v: toml::Value) -> Resul
                     p.push(key(name));
                 }
             } else if !msg.starts_with("missing") && !k.contains(' ') {
+                // A key of a nested table (a stop's) is named with the table that holds it.
+                let nested = table.iter().flatten().find(|(name, x)| {
+                    !table.as_ref().is_some_and(|t| t.contains_key(k))
+                        && x.as_table().is_some_and(|t| t.contains_key(k))
+                        && name.as_str() != k
+                });
+                if let Some((name, _)) = nested {
+                    p.push(key(name));
+                }
                 p.push(key(k));
             }
         }
