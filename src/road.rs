@@ -89,6 +89,9 @@ pub enum Shape {
     /// Sampled profile, linearly interpolated; held at its end values. Two points with the
     /// same ξ make a jump.
     Table(Table),
+    /// A sharp-edged pothole: the road drops by `depth` at `at` and comes back up at
+    /// `at + length`.
+    Pothole { depth: f64, at: f64, length: f64 },
 }
 
 /// A sampled profile (ξ ascending, non-decreasing).
@@ -258,6 +261,14 @@ impl Shape {
                 }
             }
             Shape::Table(ref t) => t.eval(x, left),
+            Shape::Pothole { depth, at, length } => {
+                let after = |edge: f64| x > edge || (x == edge && !left);
+                if after(at) && !after(at + length) {
+                    (-depth, 0.0)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
         }
     }
 
@@ -266,6 +277,7 @@ impl Shape {
         match *self {
             Shape::Step { height, at, rise } if rise <= 0.0 && height != 0.0 => vec![(at, height)],
             Shape::Table(ref t) => t.jumps(),
+            Shape::Pothole { depth, at, length } => vec![(at, -depth), (at + length, depth)],
             _ => vec![],
         }
     }

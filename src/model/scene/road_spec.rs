@@ -13,6 +13,7 @@ pub(super) struct RoadSpec {
     track: Option<String>,
     height_m: Option<f64>,
     amplitude_m: Option<f64>,
+    depth_m: Option<f64>,
     at_s: Option<f64>,
     at_m: Option<f64>,
     rise_s: Option<f64>,
@@ -107,6 +108,12 @@ pub(super) fn shape(src: &Source, r: &RoadSpec, sim: &SimSpec, sec: &str) -> Res
                 }
             }
         }
+        "pothole" => {
+            // Sharp edges: the road drops by depth_m at `at` and comes back after length.
+            let depth = positive(src, sec, r.depth_m, "depth_m")?;
+            let length = positive(src, sec, pick(r.length_s, r.length_m), &len_key)?;
+            Shape::Pothole { depth, at, length }
+        }
         "sine" => {
             let amplitude = need(src, sec, r.amplitude_m, "amplitude_m")?;
             let frequency = if distance {
@@ -174,7 +181,7 @@ pub(super) fn shape(src: &Source, r: &RoadSpec, sim: &SimSpec, sec: &str) -> Res
         other => {
             return Err(src.error(
                 &[key(sec), key("type")],
-                format!("unknown road '{other}'; expected flat, step, half_sine, cosine, ramp, sine, chirp, iso8608 or csv"),
+                format!("unknown road '{other}'; expected flat, step, half_sine, cosine, ramp, pothole, sine, chirp, iso8608 or csv"),
             ))
         }
     };
