@@ -91,7 +91,11 @@ pub enum Shape {
     Table(Table),
     /// A sharp-edged pothole: the road drops by `depth` at `at` and comes back up at
     /// `at + length`.
-    Pothole { depth: f64, at: f64, length: f64 },
+    Pothole {
+        depth: f64,
+        at: f64,
+        length: f64,
+    },
 }
 
 /// A sampled profile (ξ ascending, non-decreasing).

@@ -26,6 +26,8 @@ pub struct ElementState {
     pub force_n: f64,
     /// Length, m.
     pub length_m: f64,
+    /// Motion ratio −dL/ds at the static position (line shortening per wheel travel).
+    pub motion_ratio: f64,
 }
 
 /// The static position of the corner on the rig and the forces there.
@@ -327,6 +329,7 @@ pub fn solve(m: &Mechanism, gravity: f64) -> Result<Equilibrium, String> {
         name,
         force_n: spring_force(&curve, free_length - at.spring.0),
         length_m: at.spring.0,
+        motion_ratio: -at.spring.1,
     };
     let elements = m
         .elements
@@ -336,6 +339,7 @@ pub fn solve(m: &Mechanism, gravity: f64) -> Result<Equilibrium, String> {
             name: e.line.name.clone(),
             force_n: element_force(k, at.elements[k].0),
             length_m: at.elements[k].0,
+            motion_ratio: -at.elements[k].1,
         })
         .collect();
     Ok(Equilibrium {

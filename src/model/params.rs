@@ -130,7 +130,7 @@ pub fn check_table(
     if from_zero && t[0] != [0.0, 0.0] {
         return bad("the first row must be [0, 0]".into());
     }
-    if !from_zero && !t.iter().any(|r| *r == [0.0, 0.0]) {
+    if !from_zero && !t.contains(&[0.0, 0.0]) {
         return bad("must pass through [0, 0] (the static position)".into());
     }
     Ok(())

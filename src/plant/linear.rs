@@ -27,9 +27,19 @@ pub struct LinearSystem {
 }
 
 impl LinearSystem {
-    /// Eigenvalues of A.
-    pub fn eigenvalues(&self) -> Vec<Complex<f64>> {
-        self.a.complex_eigenvalues().iter().copied().collect()
+    /// Eigenvalues of A; an error when A is not finite or the iteration does not converge
+    /// (parameters so far out of range that the model has no meaning).
+    pub fn eigenvalues(&self) -> Result<Vec<Complex<f64>>, String> {
+        let bad = "the model's equations are out of numeric range (a parameter near ±1e308?): its modes cannot be computed";
+        if self.a.iter().any(|v| !v.is_finite()) {
+            return Err(bad.into());
+        }
+        let schur = self.a.clone().try_schur(f64::EPSILON, 100_000).ok_or(bad)?;
+        let eig: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+        if eig.iter().any(|l| !(l.re.is_finite() && l.im.is_finite())) {
+            return Err(bad.into());
+        }
+        Ok(eig)
     }
 
     /// Oscillatory modes (complex pairs), by ascending natural frequency. `dof_names` and
@@ -38,7 +48,7 @@ impl LinearSystem {
         let n = self.a.nrows();
         let nq = n / 2;
         let mut out = Vec::new();
-        for lam in self.eigenvalues() {
+        for lam in self.eigenvalues().unwrap_or_default() {
             if lam.im <= 1e-9 {
                 continue;
             }
@@ -428,7 +438,7 @@ impl<const N: usize> Plant for LinearPlant<N> {
     }
 
     fn check_dt(&self, dt: f64) -> Result<(), String> {
-        let eig = self.sys.eigenvalues();
+        let eig = self.sys.eigenvalues()?;
         let (lam_max, im_max) = eig.iter().fold((0.0f64, 0.0f64), |(a, b), l| {
             (a.max(l.norm()), b.max(l.im.abs()))
         });

@@ -242,8 +242,8 @@ pub struct MultibodyPlant {
     elements: Vec<(Ends, crate::model::mechanism::Element, f64)>,
     /// The main spring's deflection from its free length at the design length, m.
     spring_d0: f64,
-    /// Every link's frame at the start (the static position): origin, rotation.
-    start: Vec<(Vector3<f64>, Rotation3<f64>)>,
+    /// Every link's frame at the start (the static position).
+    start: Vec<Frame>,
     /// The steering rack, when the corner has one.
     rack: Option<Rack>,
 }
@@ -894,20 +894,43 @@ impl MultibodyPlant {
             .fold(0.0, f64::max)
     }
 
-    /// The stiffest mode's angular frequency, rad/s: the wheel hop on tyre and spring.
+    /// The stiffest mode's angular frequency, rad/s: the wheel hop on tyre and spring, and
+    /// on the stops at their steepest (through their motion ratios).
     fn omega_max(&self) -> f64 {
-        ((self.mech.tire.as_ref().map_or(0.0, |t| t.stiffness) + self.eq.wheel_rate_n_per_m)
+        use crate::model::mechanism::{Curve, ElementKind};
+        let steepest = |c: &Curve| match c {
+            Curve::Rate(k) => *k,
+            Curve::Table(t) => t
+                .windows(2)
+                .map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
+                .fold(0.0, f64::max),
+        };
+        let stops: f64 = self
+            .mech
+            .elements
+            .iter()
+            .zip(&self.eq.equilibrium.elements)
+            .filter_map(|(e, st)| match &e.kind {
+                ElementKind::BumpStop { curve, .. } | ElementKind::ReboundStop { curve, .. } => {
+                    Some(steepest(curve) * st.motion_ratio * st.motion_ratio)
+                }
+                _ => None,
+            })
+            .fold(0.0, f64::max);
+        ((self.mech.tire.as_ref().map_or(0.0, |t| t.stiffness)
+            + self.eq.wheel_rate_n_per_m
+            + stops)
             / self.eq.unsprung_mass_kg)
             .sqrt()
     }
 }
 
+/// A link frame in the world: origin (m) and rotation.
+type Frame = (Vector3<f64>, Rotation3<f64>);
+
 /// Every link's frame at the static position: the linkage solved at the equilibrium's travel,
 /// the whole corner lowered by the ride-height change.
-fn start_pose(
-    m: &Mechanism,
-    e: &crate::statics::Equilibrium,
-) -> Result<Vec<(Vector3<f64>, Rotation3<f64>)>, String> {
+fn start_pose(m: &Mechanism, e: &crate::statics::Equilibrium) -> Result<Vec<Frame>, String> {
     let g = linkage::Geometry::from_mechanism(m)?;
     let roles = linkage::Roles::find(m, &g)?;
     let pose = e.pose.as_ref().ok_or("no static pose")?;
@@ -1107,7 +1130,7 @@ impl Plant for MultibodyPlant {
         let w = self.omega_max();
         if dt * w > 1.0 {
             return Err(format!(
-                "dt {dt} s is too large for the tyre stiffness: the wheel hop ({:.1} Hz) needs dt below {:.2e} s",
+                "dt {dt} s is too large for the tyre stiffness: the wheel hop on tyre, spring and stops ({:.1} Hz) needs dt below {:.2e} s",
                 w / (2.0 * std::f64::consts::PI),
                 1.0 / w
             ));
