@@ -120,6 +120,15 @@ pub struct Construction {
     pub roll_centre: Option<Vector3<f64>>,
     pub contact: Vector3<f64>,
     pub kingpin_ground: Vector3<f64>,
+    /// Side view (the plane y = wheel centre y): where the arms' pivot axes, projected, meet:
+    /// the side-view instant centre; None when they are parallel.
+    pub side_instant_centre: Option<Vector3<f64>>,
+    /// The pivot axes' ends in the side view (lower F, lower B, upper F, upper B).
+    pub side_pivots: [Vector3<f64>; 4],
+    /// Angle of the line from the contact patch to the side-view instant centre above the
+    /// ground, deg (positive rising toward the centre; 0 when there is none): the anti-dive
+    /// (front, braking) or anti-lift angle of the geometry.
+    pub side_view_angle_deg: f64,
 }
 
 fn line_intersection(
@@ -177,7 +186,19 @@ impl Construction {
         let rc = ic.and_then(|ic| line_intersection(yz(&c), ic, (0.0, 0.0), (0.0, 1.0)));
         let k = uca_u - lca_u;
         let kingpin_ground = lca_u + k * ((c.z - lca_u.z) / k.z);
+        let y0 = spindle.y;
+        let side = pivots.map(|p| Vector3::new(p.x, y0, p.z));
+        let xz = |v: &Vector3<f64>| (v.x, v.z);
+        let svic = line_intersection(xz(&side[0]), xz(&side[1]), xz(&side[2]), xz(&side[3]))
+            .map(|(x, z)| Vector3::new(x, y0, z));
+        let side_view_angle_deg = svic.map_or(0.0, |s| {
+            let (dx, dz) = ((s.x - c.x).abs(), s.z - c.z);
+            dz.atan2(dx).to_degrees()
+        });
         Construction {
+            side_instant_centre: svic,
+            side_pivots: side,
+            side_view_angle_deg,
             lower_axis: lo,
             upper_axis: up,
             lca_u: *lca_u,

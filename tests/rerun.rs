@@ -103,7 +103,10 @@ fn simulate_recording_holds_what_the_run_logged() {
     for e in [
         "/world/passive/wheel:",
         "/world/passive/upright/visual_0:",
-        "/world/skyhook/lines/coilover:",
+        "/world/skyhook/lines/coilover/coil:",
+        "/world/skyhook/lines/coilover/damper:",
+        "/world/passive/linkage/arms:",
+        "/world/passive/wheel/tyre:",
         "/world/passive/tire/force:",
         "/world/passive/road/post:",
         "/world/passive/road/surface:",
@@ -132,15 +135,19 @@ fn simulate_recording_holds_what_the_run_logged() {
     }
     let frames_per_case = 3.0f64 / 0.01 + 1.0;
     let cases = 2.0;
-    // Per frame: six links, three lines, contact, force, post and the road surface around the
-    // wheel, five construction entities (arm lines, roll-centre line, instant and roll
-    // centres, kingpin axis) and the readout; static per case: six visuals with their
-    // transforms, the hardpoints, the five construction styles, the case's placement and its
-    // name.
+    // Per frame: six links; the coilover as coil and damper and the two loop links as lines;
+    // contact, force, patch, post and the road surface around the wheel; nine construction
+    // entities (arm lines, roll-centre line, instant and roll centres, kingpin axis, side
+    // view, side-view centre, scrub and trail, kingpin at the ground); the arms and their
+    // edges; the readout. The wheel's path every tenth frame. Static per case: six visuals
+    // with their transforms, the tyre, the hardpoints, nine construction styles, three
+    // linkage styles, the case's placement and its name.
+    let paths_per_case = (frames_per_case / 10.0).ceil();
     let expect = cells as f64
-        + frames_per_case * 19.0 * cases
+        + frames_per_case * 27.0 * cases
+        + paths_per_case * cases
         + 1.0
-        + 20.0 * cases
+        + 28.0 * cases
         + series.len() as f64
         + 1.0;
     let number = |key: &str| -> f64 {
@@ -480,12 +487,79 @@ fn the_viewer_opens_framed_on_the_wheel() {
     assert!(along(0), "a front view along −X at the wheel: {eyes:?}");
     assert!(along(1), "a side view along −Y at the wheel: {eyes:?}");
     assert!(along(2), "a top view along −Z at the wheel: {eyes:?}");
-    // The main view: ahead, outboard and above, looking at the wheel.
+    // The main view: ahead, inboard and above (the linkage before its tyre), looking at the
+    // wheel.
     assert!(
         eyes.iter().any(|e| {
             let d = dir_of(e);
-            d[0] > 0.3 && d[1] > 0.3 && d[2] > 0.1 && near_wheel(e.1)
+            d[0] > 0.3 && d[1] < -0.3 && d[2] > 0.1 && near_wheel(e.1)
         }),
         "a front three-quarter view: {eyes:?}"
     );
+}
+
+/// The real corner drawn as what it is, at every 3D frame: the arms as triangles (six
+/// vertices a frame) with their edges, the spring as a coil, the damper as body and rod, each
+/// stop as a bumper, the contact patch, the side-view construction and scrub/trail markers;
+/// the tyre as a torus in its wheel's frame; the wheel centre's path every tenth frame.
+#[test]
+fn the_corner_is_drawn_as_its_parts() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/real_corner_stops.toml");
+    let (code, _, err) = wishbone(
+        &[
+            "simulate",
+            scene.to_str().unwrap(),
+            "--set",
+            "sim.duration_s=0.3",
+            "--rrd",
+            "r.rrd",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    verify(tool, &dir.path().join("r.rrd"));
+    let text = print_rows(tool, &dir.path().join("r.rrd"));
+    let rows = |entity: &str| -> usize {
+        let tail = format!(" - {entity} - ");
+        text.lines()
+            .filter(|l| l.starts_with("Chunk(") && l.contains(&tail))
+            .map(|l| {
+                let a = l.find(" with ").unwrap() + 6;
+                let b = l.find(" rows").unwrap();
+                l[a..b].parse::<usize>().unwrap()
+            })
+            .sum()
+    };
+    // 0.3 s of frames at 100 Hz and t = 0; + 1 for a static style row.
+    let frames = 31;
+    for (e, extra) in [
+        ("linkage/arms", 1),
+        ("linkage/edges", 1),
+        ("lines/coilover/coil", 0),
+        ("lines/damper/damper", 0),
+        ("lines/bumpstop/bumper", 0),
+        ("lines/reboundstop/bumper", 0),
+        ("tire/patch", 0),
+        ("construction/side_view", 1),
+        ("construction/side_instant_centre", 1),
+        ("construction/scrub_trail", 1),
+        ("construction/kingpin_ground", 1),
+    ] {
+        let entity = format!("/world/step_up/{e}");
+        assert_eq!(rows(&entity), frames + extra, "{entity}");
+    }
+    assert_eq!(rows("/world/step_up/linkage/wheel_path"), 4 + 1);
+    assert_eq!(rows("/world/step_up/wheel/tyre"), 1, "the tyre, static");
+    // The arms' mesh has six vertices a frame.
+    let arms = text
+        .lines()
+        .find(|l| {
+            l.starts_with("Chunk(")
+                && l.contains(" - /world/step_up/linkage/arms - ")
+                && !l.contains("static")
+        })
+        .unwrap_or("");
+    assert!(!arms.is_empty(), "the arms' chunk");
 }

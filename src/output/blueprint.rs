@@ -33,8 +33,8 @@ pub struct Eye {
     pub up: [f32; 3],
 }
 
-/// The four cameras framed on a wheel centre `c`: front three-quarter (ahead, outboard and
-/// above), front (along −X: camber, instant and roll centres), side (along −Y from outboard:
+/// The four cameras framed on a wheel centre `c`: front three-quarter (ahead, inboard and
+/// above, so the linkage stands in front of its tyre), front (along −X: camber, instant and roll centres), side (along −Y from outboard:
 /// caster, anti-dive) and top (down: toe). The front view looks halfway to the centreline so
 /// the roll centre on y = 0 is in the picture.
 pub fn eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
@@ -44,8 +44,8 @@ pub fn eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
         (
             "corner, front three-quarter",
             Eye {
-                position: [c[0] + 1.4, c[1] + 1.1, c[2] + 0.6],
-                target: [c[0], c[1] - 0.25, c[2] - 0.05],
+                position: [c[0] + 1.3, c[1] - 1.2, c[2] + 0.7],
+                target: [c[0], c[1] - 0.2, c[2] - 0.05],
                 up,
             },
         ),

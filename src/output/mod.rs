@@ -3,6 +3,7 @@
 
 pub mod blueprint;
 pub mod csv;
+pub mod drawing;
 pub mod json;
 pub mod plot;
 pub mod rerun_sink;

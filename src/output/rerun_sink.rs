@@ -37,6 +37,28 @@ pub struct Sink {
     layout_sent: std::sync::atomic::AtomicBool,
     /// Static rows already logged (styles, series names), so batches log them once.
     statics: std::sync::Mutex<std::collections::HashSet<String>>,
+    /// Each case's recent wheel-centre positions, for its path across live batches.
+    paths: std::sync::Mutex<std::collections::HashMap<String, Path3>>,
+}
+
+/// A wheel path: its last points and how many it has seen.
+#[derive(Default)]
+struct Path3 {
+    points: std::collections::VecDeque<[f32; 3]>,
+    count_seen: usize,
+}
+
+impl std::ops::Deref for Path3 {
+    type Target = std::collections::VecDeque<[f32; 3]>;
+    fn deref(&self) -> &Self::Target {
+        &self.points
+    }
+}
+
+impl std::ops::DerefMut for Path3 {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.points
+    }
 }
 
 fn f3(v: [f64; 3]) -> [f32; 3] {
@@ -114,6 +136,7 @@ impl Sink {
             rec,
             layout_sent: std::sync::atomic::AtomicBool::new(false),
             statics: Default::default(),
+            paths: Default::default(),
         })
     }
 
@@ -151,6 +174,11 @@ impl Sink {
             if i == m.root {
                 continue;
             }
+            let is_wheel = m.tire.as_ref().is_some_and(|t| t.link == i);
+            let drawn_from_hardpoints = crate::linkage::Geometry::from_mechanism(m).is_ok();
+            if is_wheel {
+                self.tyre(case, m, i)?;
+            }
             for (k, v) in l.visuals.iter().enumerate() {
                 let path = format!("world/{case}/{}/visual_{k}", l.name);
                 let tf = rerun::Transform3D::from_translation_rotation(
@@ -158,9 +186,12 @@ impl Sink {
                     quat_rpy(&v.rot),
                 );
                 r.log_static(path.as_str(), &tf).map_err(err)?;
-                // The chassis faint, so that it hides none of the linkage.
+                // The chassis faint, so that it hides none of the linkage; the links faint too
+                // when the linkage is drawn from its hardpoints (arms as triangles).
                 let colour = if Some(i) == m.rig_chassis() {
                     rerun::Color::from_unmultiplied_rgba(150, 160, 175, 40)
+                } else if drawn_from_hardpoints {
+                    rerun::Color::from_unmultiplied_rgba(150, 160, 175, 90)
                 } else {
                     rerun::Color::from_rgb(150, 160, 175)
                 };
@@ -174,13 +205,18 @@ impl Sink {
                         ]])
                         .with_colors([colour]),
                     ),
+                    // The wheel's disc drawn as its rim inside the tyre (drawn below).
                     VisualShape::Cylinder { radius, length } => r.log_static(
                         path.as_str(),
                         &rerun::Cylinders3D::from_lengths_and_radii(
-                            [*length as f32],
-                            [*radius as f32],
+                            [*length as f32 * if is_wheel { 0.8 } else { 1.0 }],
+                            [*radius as f32 * if is_wheel { 0.62 } else { 1.0 }],
                         )
-                        .with_colors([colour]),
+                        .with_colors([if is_wheel {
+                            rerun::Color::from_rgb(190, 195, 205)
+                        } else {
+                            colour
+                        }]),
                     ),
                     VisualShape::Sphere { radius } => r.log_static(
                         path.as_str(),
@@ -222,6 +258,27 @@ impl Sink {
         Ok(())
     }
 
+    /// The tyre as a torus in its wheel's frame: outer radius the tyre's, tube radius half
+    /// its width (the wheel's cylinder visual, else 0.2 m).
+    fn tyre(&self, case: &str, m: &Mechanism, wheel: usize) -> Result<()> {
+        let (Some(t), Some(j)) = (m.tire.as_ref(), m.parent_joint(wheel)) else {
+            return Ok(());
+        };
+        let w = crate::plant::multibody::tyre_width(m, wheel);
+        let minor = (0.5 * w).min(0.45 * t.radius);
+        let a = m.links[wheel].frame_rot.inverse() * j.axis;
+        let (v, n, tri) = super::drawing::torus([a.x, a.y, a.z], t.radius - minor, minor, 48, 12);
+        self.rec
+            .log_static(
+                format!("world/{case}/{}/tyre", m.links[wheel].name),
+                &rerun::Mesh3D::new(v)
+                    .with_vertex_normals(n)
+                    .with_triangle_indices(tri)
+                    .with_albedo_factor(rerun::datatypes::Rgba32::from_rgb(45, 45, 50)),
+            )
+            .map_err(err)
+    }
+
     /// The moving corner: link transforms, force lines, tyre contact and post on `sim_time`,
     /// each entity sent as one columnar chunk.
     pub fn frames(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
@@ -253,33 +310,30 @@ impl Sink {
                 .map_err(err)?;
         }
         for (k, (name, ..)) in first.lines.iter().enumerate() {
-            let strips: Vec<[[f32; 3]; 2]> = frames
+            let kind = first.line_kinds.get(k).copied().unwrap_or_default();
+            self.force_line(case, name, k, kind, frames)?;
+        }
+        if first.linkage.is_some() {
+            self.arms(case, frames)?;
+        }
+        if first.patch.is_some() {
+            let centres: Vec<[f32; 3]> = frames
                 .iter()
-                .map(|f| [f3(f.1.lines[k].1), f3(f.1.lines[k].2)])
+                .map(|f| f.1.patch.map_or([0.0; 3], |p| f3(p.0)))
                 .collect();
-            let colours: Vec<rerun::Color> = frames
+            let halves: Vec<[f32; 3]> = frames
                 .iter()
                 .map(|f| {
-                    // Coilover: blue at no load, redder as it is compressed; other lines yellow.
-                    let s = (f.1.lines[k].3 / 8000.0).clamp(0.0, 1.0);
-                    if name == "coilover" {
-                        rerun::Color::from_rgb(
-                            (80.0 + 175.0 * s) as u8,
-                            80,
-                            (255.0 - 175.0 * s) as u8,
-                        )
-                    } else {
-                        rerun::Color::from_rgb(200, 200, 60)
-                    }
+                    f.1.patch
+                        .map_or([0.0; 3], |p| [0.5 * p.1 as f32, 0.5 * p.2 as f32, 0.003])
                 })
                 .collect();
-            let radii = vec![0.006f32; frames.len()];
-            let cols = rerun::LineStrips3D::new(strips)
-                .with_colors(colours)
-                .with_radii(radii)
+            let n = centres.len();
+            let cols = rerun::Boxes3D::from_centers_and_half_sizes(centres, halves)
+                .with_colors(vec![rerun::Color::from_rgb(200, 60, 60); n])
                 .columns_of_unit_batches()
                 .map_err(err)?;
-            r.send_columns(format!("world/{case}/lines/{name}"), [times()], cols)
+            r.send_columns(format!("world/{case}/tire/patch"), [times()], cols)
                 .map_err(err)?;
         }
         if first.contact.is_some() {
@@ -352,6 +406,219 @@ impl Sink {
             .map_err(err)?;
             r.send_columns(format!("world/{case}/road/post"), [times()], cols)
                 .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// One force line of the frames as what it is: a spring as a coil coloured by its force
+    /// against the static one, a damper as body and rod, a coilover as both, a stop as a
+    /// bumper that turns red when engaged, anything else as a plain line.
+    fn force_line(
+        &self,
+        case: &str,
+        name: &str,
+        k: usize,
+        kind: crate::plant::LineKind,
+        frames: &[(f64, Frame3d)],
+    ) -> Result<()> {
+        use super::drawing;
+        use crate::plant::LineKind;
+        let r = &self.rec;
+        let n = frames.len();
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let ends = |f: &Frame3d| (f.lines[k].2, f.lines[k].1, f.lines[k].3);
+        let rgb = |c: [u8; 3]| rerun::Color::from_rgb(c[0], c[1], c[2]);
+        let path = format!("world/{case}/lines/{name}");
+        let send = |path: String,
+                    strips: Vec<Vec<[f32; 3]>>,
+                    colours: Vec<rerun::Color>,
+                    radii: Vec<f32>,
+                    per_frame: usize|
+         -> Result<()> {
+            let cols = rerun::LineStrips3D::update_fields()
+                .with_strips(strips)
+                .with_colors(colours)
+                .with_radii(radii)
+                .columns(vec![per_frame; n])
+                .map_err(err)?;
+            r.send_columns(path, [times()], cols).map_err(err)
+        };
+        let coil = |static_n: f64| -> Result<()> {
+            let strips = frames
+                .iter()
+                .map(|f| {
+                    let (b, t, _) = ends(&f.1);
+                    drawing::helix(b, t, 0.045, 6.5, 14)
+                })
+                .collect();
+            let colours = frames
+                .iter()
+                .map(|f| rgb(drawing::spring_colour(ends(&f.1).2, static_n)))
+                .collect();
+            send(format!("{path}/coil"), strips, colours, vec![0.006; n], 1)
+        };
+        let damper = |design_m: f64, colour_by_force: bool| -> Result<()> {
+            let (mut strips, mut colours, mut radii) = (Vec::new(), Vec::new(), Vec::new());
+            for f in frames {
+                let (b, t, force) = ends(&f.1);
+                let (body, rod) = drawing::damper(b, t, design_m);
+                strips.push(body.to_vec());
+                strips.push(rod.to_vec());
+                colours.push(if colour_by_force {
+                    rgb(drawing::damper_colour(force))
+                } else {
+                    rerun::Color::from_rgb(110, 110, 110)
+                });
+                colours.push(rerun::Color::from_rgb(210, 210, 215));
+                radii.extend([0.022f32, 0.008]);
+            }
+            send(format!("{path}/damper"), strips, colours, radii, 2)
+        };
+        match kind {
+            LineKind::Spring { static_n } => coil(static_n),
+            LineKind::Coilover { static_n, design_m } => {
+                coil(static_n)?;
+                damper(design_m, false)
+            }
+            LineKind::Damper { design_m } => damper(design_m, true),
+            LineKind::Stop { bump, .. } => {
+                // A bumper at the mount (bump stop) or at the damper body's top (rebound).
+                let (mut strips, mut colours) = (Vec::new(), Vec::new());
+                for f in frames {
+                    let (b, t, _) = ends(&f.1);
+                    let engaged = matches!(
+                        f.1.line_kinds.get(k),
+                        Some(LineKind::Stop { engaged: true, .. })
+                    );
+                    let len = ((0..3).map(|i| (t[i] - b[i]).powi(2)).sum::<f64>()).sqrt();
+                    let u: [f64; 3] = std::array::from_fn(|i| (t[i] - b[i]) / len.max(1e-9));
+                    let (a, c) = if bump {
+                        (t, std::array::from_fn(|i| t[i] - u[i] * 0.05))
+                    } else {
+                        let top = 0.55 * len;
+                        (
+                            std::array::from_fn(|i| b[i] + u[i] * top),
+                            std::array::from_fn(|i| b[i] + u[i] * (top - 0.03)),
+                        )
+                    };
+                    strips.push(vec![f3(a), f3(c)]);
+                    colours.push(if engaged {
+                        rerun::Color::from_rgb(235, 40, 40)
+                    } else {
+                        rerun::Color::from_rgb(60, 60, 60)
+                    });
+                }
+                send(format!("{path}/bumper"), strips, colours, vec![0.03; n], 1)
+            }
+            LineKind::Plain => {
+                let strips = frames
+                    .iter()
+                    .map(|f| {
+                        let (b, t, _) = ends(&f.1);
+                        vec![f3(b), f3(t)]
+                    })
+                    .collect();
+                send(
+                    path,
+                    strips,
+                    vec![rerun::Color::from_rgb(200, 200, 60); n],
+                    vec![0.006; n],
+                    1,
+                )
+            }
+        }
+    }
+
+    /// The A-arms as triangles between their pivots and ball joint (with thick edges), the
+    /// tie rod between its balls, and the wheel centre's path (its last 400 points, drawn
+    /// every tenth frame and carried across live batches).
+    fn arms(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let r = &self.rec;
+        let n = frames.len();
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let pts: Vec<crate::plant::LinkagePoints> =
+            frames.iter().filter_map(|f| f.1.linkage).collect();
+        if pts.len() != n {
+            return Ok(());
+        }
+        let path = |p: &str| format!("world/{case}/linkage/{p}");
+        let verts: Vec<[f32; 3]> = pts
+            .iter()
+            .flat_map(|p| [p.lca_f, p.lca_u, p.lca_b, p.uca_f, p.uca_u, p.uca_b].map(f3))
+            .collect();
+        let cols = rerun::Mesh3D::update_fields()
+            .with_vertex_positions(verts)
+            .columns(vec![6; n])
+            .map_err(err)?;
+        r.send_columns(path("arms"), [times()], cols).map_err(err)?;
+        let edges: Vec<Vec<[f32; 3]>> = pts
+            .iter()
+            .flat_map(|p| {
+                [
+                    vec![f3(p.lca_f), f3(p.lca_u), f3(p.lca_b)],
+                    vec![f3(p.uca_f), f3(p.uca_u), f3(p.uca_b)],
+                    vec![f3(p.tierod_c), f3(p.tierod_u)],
+                ]
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(edges)
+            .columns(vec![3; n])
+            .map_err(err)?;
+        r.send_columns(path("edges"), [times()], cols)
+            .map_err(err)?;
+        if self.once(&format!("arms:{case}")) {
+            r.log_static(
+                path("arms"),
+                &rerun::Mesh3D::update_fields()
+                    .with_triangle_indices([[0u32, 1, 2], [3, 4, 5]])
+                    .with_albedo_factor(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
+                        90, 140, 210, 150,
+                    )),
+            )
+            .map_err(err)?;
+            r.log_static(
+                path("edges"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(60, 100, 170)])
+                    .with_radii([0.008]),
+            )
+            .map_err(err)?;
+            r.log_static(
+                path("wheel_path"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(250, 250, 250)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+        }
+        // The wheel centre's path, carried across batches.
+        let mut history = self.paths.lock().map_err(|_| err("path lock"))?;
+        let h = history.entry(case.to_string()).or_default();
+        let (mut strips, mut at) = (Vec::new(), Vec::new());
+        for (f, p) in frames.iter().zip(&pts) {
+            h.push_back(f3(p.spindle));
+            if h.len() > 400 {
+                h.pop_front();
+            }
+            h.count_seen += 1;
+            if h.count_seen % 10 == 1 {
+                strips.push(h.iter().copied().collect::<Vec<_>>());
+                at.push(f.0);
+            }
+        }
+        if !strips.is_empty() {
+            let m = strips.len();
+            let cols = rerun::LineStrips3D::update_fields()
+                .with_strips(strips)
+                .columns(vec![1; m])
+                .map_err(err)?;
+            r.send_columns(
+                path("wheel_path"),
+                [rerun::TimeColumn::new_duration_secs("sim_time", at)],
+                cols,
+            )
+            .map_err(err)?;
         }
         Ok(())
     }
@@ -457,6 +724,91 @@ impl Sink {
                     &rerun::Points3D::update_fields()
                         .with_labels([label])
                         .with_colors([rerun::Color::from_rgb(230, 80, 200)]),
+                )
+                .map_err(err)?;
+            }
+        }
+        // Side view: the pivot axes projected to the wheel's plane, extended to their
+        // instant centre (drawn at most 3 m out), and the line from the contact patch to it.
+        let cap = |c: &crate::linkage::Construction, from: &nalgebra::Vector3<f64>| {
+            c.side_instant_centre.map_or(*from, |ic| {
+                let d = ic - from;
+                if d.norm() > 3.0 {
+                    from + d * (3.0 / d.norm())
+                } else {
+                    ic
+                }
+            })
+        };
+        let side: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .flat_map(|c| {
+                let s = &c.side_pivots;
+                [
+                    vec![p3(&s[0]), p3(&s[1]), p3(&cap(c, &s[1]))],
+                    vec![p3(&s[2]), p3(&s[3]), p3(&cap(c, &s[3]))],
+                    vec![p3(&c.contact), p3(&cap(c, &c.contact))],
+                ]
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(side)
+            .columns(vec![3; n])
+            .map_err(err)?;
+        r.send_columns(path("side_view"), [times()], cols)
+            .map_err(err)?;
+        let svic: Vec<[f32; 3]> = cons.iter().map(|c| p3(&cap(c, &c.contact))).collect();
+        let cols = rerun::Points3D::new(svic)
+            .with_radii(vec![0.01f32; n])
+            .columns_of_unit_batches()
+            .map_err(err)?;
+        r.send_columns(path("side_instant_centre"), [times()], cols)
+            .map_err(err)?;
+        // Scrub radius (across) and caster trail (along) on the ground, from the contact
+        // patch to where the kingpin axis meets the ground.
+        let ground: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .map(|c| {
+                let k = c.kingpin_ground;
+                let corner = nalgebra::Vector3::new(c.contact.x, k.y, c.contact.z);
+                vec![p3(&c.contact), p3(&corner), p3(&k)]
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(ground)
+            .columns(vec![1; n])
+            .map_err(err)?;
+        r.send_columns(path("scrub_trail"), [times()], cols)
+            .map_err(err)?;
+        let marks: Vec<[f32; 3]> = cons.iter().map(|c| p3(&c.kingpin_ground)).collect();
+        let cols = rerun::Points3D::new(marks)
+            .with_radii(vec![0.006f32; n])
+            .columns_of_unit_batches()
+            .map_err(err)?;
+        r.send_columns(path("kingpin_ground"), [times()], cols)
+            .map_err(err)?;
+        if first_time {
+            let cyan = rerun::Color::from_rgb(60, 200, 230);
+            for (e, radius) in [("side_view", 0.003f32), ("scrub_trail", 0.004)] {
+                r.log_static(
+                    path(e),
+                    &rerun::LineStrips3D::update_fields()
+                        .with_colors([cyan])
+                        .with_radii([radius]),
+                )
+                .map_err(err)?;
+            }
+            // Labels on hover (the values are in the readout).
+            for (e, label) in [
+                ("side_instant_centre", "SVIC"),
+                ("kingpin_ground", "kingpin at ground"),
+            ] {
+                r.log_static(
+                    path(e),
+                    &rerun::Points3D::update_fields()
+                        .with_colors([cyan])
+                        .with_labels([label])
+                        .with_show_labels(false),
                 )
                 .map_err(err)?;
             }

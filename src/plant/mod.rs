@@ -42,6 +42,12 @@ pub struct Frame3d {
     pub links: Vec<(String, [f64; 3], [f64; 4])>,
     /// Force lines: name, the two ends and the force along them (N, compression positive).
     pub lines: Vec<(String, [f64; 3], [f64; 3], f64)>,
+    /// What each line is (in the order of `lines`), for drawing it as what it is.
+    pub line_kinds: Vec<LineKind>,
+    /// The linkage's points now, for drawing the arms from their hardpoints.
+    pub linkage: Option<LinkagePoints>,
+    /// The tyre's contact patch: centre, length along the road and width, m.
+    pub patch: Option<([f64; 3], f64, f64)>,
     /// Tyre contact point and the force on the tyre there.
     pub contact: Option<([f64; 3], [f64; 3])>,
     /// Road (post) height under the wheel, m, and the wheel centre (x, y).
@@ -51,6 +57,36 @@ pub struct Frame3d {
     pub construction: Option<crate::linkage::Construction>,
     /// Values to show beside the view: a readable name with its unit, and the value.
     pub readout: Vec<(String, f64)>,
+}
+
+/// What a force line of a 3D frame is.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum LineKind {
+    /// A spring (drawn as a coil), with its static force (N) for the colour scale.
+    Spring { static_n: f64 },
+    /// A damper (body and rod), with its design length (m).
+    Damper { design_m: f64 },
+    /// A stop, whether engaged now; `bump` for a bump stop.
+    Stop { bump: bool, engaged: bool },
+    /// A coilover: spring and damper on one line.
+    Coilover { static_n: f64, design_m: f64 },
+    /// Anything else (a link drawn between two joints, an actuator).
+    #[default]
+    Plain,
+}
+
+/// The double wishbone's points at one instant, world frame, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkagePoints {
+    pub lca_f: [f64; 3],
+    pub lca_b: [f64; 3],
+    pub lca_u: [f64; 3],
+    pub uca_f: [f64; 3],
+    pub uca_b: [f64; 3],
+    pub uca_u: [f64; 3],
+    pub tierod_c: [f64; 3],
+    pub tierod_u: [f64; 3],
+    pub spindle: [f64; 3],
 }
 
 /// A plant stepped at a fixed time step.

@@ -244,6 +244,8 @@ pub struct MultibodyPlant {
     spring_d0: f64,
     /// Every link's frame at the start (the static position).
     start: Vec<Frame>,
+    /// Tyre width for drawing, m: the wheel's cylinder visual, else 0.2.
+    tyre_width: f64,
     /// The steering rack, when the corner has one.
     rack: Option<Rack>,
 }
@@ -402,6 +404,7 @@ impl MultibodyPlant {
             design_wheel_z: start[tire.link].0.z,
             spring_d0,
             start,
+            tyre_width: tyre_width(&mech, tire.link),
             rack: mech.rack.map(|joint| Rack {
                 joint,
                 handle: None,
@@ -925,6 +928,18 @@ impl MultibodyPlant {
     }
 }
 
+/// The tyre's width for drawing: the length of the wheel link's cylinder visual, else 0.2 m.
+pub fn tyre_width(m: &Mechanism, wheel: usize) -> f64 {
+    m.links[wheel]
+        .visuals
+        .iter()
+        .find_map(|v| match v.shape {
+            crate::model::mechanism::VisualShape::Cylinder { length, .. } => Some(length),
+            _ => None,
+        })
+        .unwrap_or(0.2)
+}
+
 /// A link frame in the world: origin (m) and rotation.
 type Frame = (Vector3<f64>, Rotation3<f64>);
 
@@ -1228,6 +1243,8 @@ impl Plant for MultibodyPlant {
                 [q.x, q.y, q.z, q.w],
             ));
         }
+        use super::LineKind;
+        use crate::model::mechanism::ElementKind;
         let (fs, fd, _) = self.coilover();
         let (_, _, _, p1, p2) = self.line(&self.spring);
         f.lines.push((
@@ -1236,14 +1253,38 @@ impl Plant for MultibodyPlant {
             [p2.x, p2.y, p2.z],
             fs + fd,
         ));
-        for (ends, el, l0) in &self.elements {
+        let static_n = self.eq.spring_preload_n;
+        f.line_kinds.push(if self.eq.damper_ns_per_m > 0.0 {
+            LineKind::Coilover {
+                static_n,
+                design_m: self.spring_l0,
+            }
+        } else {
+            LineKind::Spring { static_n }
+        });
+        for ((ends, el, l0), st) in self.elements.iter().zip(&self.eq.equilibrium.elements) {
             let (len, rate, _, p1, p2) = self.line(ends);
+            let (force, engaged) = el.force(l0 - len, -rate);
             f.lines.push((
                 el.line.name.clone(),
                 [p1.x, p1.y, p1.z],
                 [p2.x, p2.y, p2.z],
-                el.force(l0 - len, -rate).0,
+                force,
             ));
+            f.line_kinds.push(match el.kind {
+                ElementKind::Damper { .. } => LineKind::Damper { design_m: *l0 },
+                ElementKind::BumpStop { .. } => LineKind::Stop {
+                    bump: true,
+                    engaged,
+                },
+                ElementKind::ReboundStop { .. } => LineKind::Stop {
+                    bump: false,
+                    engaged,
+                },
+                ElementKind::Spring { .. } => LineKind::Spring {
+                    static_n: st.force_n,
+                },
+            });
         }
         for (lp, e) in self.mech.loops.iter().zip(&self.loops) {
             let p = self.point(e.l1, e.p1);
@@ -1256,11 +1297,25 @@ impl Plant for MultibodyPlant {
                 );
                 f.lines
                     .push((lp.name.clone(), [a.x, a.y, a.z], [p.x, p.y, p.z], 0.0));
+                f.line_kinds.push(LineKind::Plain);
             }
         }
         let (c, axis, cp) = self.wheel_geometry();
         let ft = self.tire_force();
         f.contact = Some(([cp.x, cp.y, cp.z], [0.0, 0.0, ft]));
+        // The patch of a radial tyre deflected by δ: a chord of 2√(2Rδ − δ²).
+        let k_t = self.mech.tire.as_ref().map_or(1.0, |t| t.stiffness);
+        let depth = match self.contact_now {
+            Some((d, ..)) if self.surface.is_some() => d,
+            _ => ft / k_t,
+        }
+        .clamp(0.0, self.tire_radius);
+        let r = self.tire_radius;
+        f.patch = Some((
+            [cp.x, cp.y, cp.z],
+            2.0 * (2.0 * r * depth - depth * depth).sqrt(),
+            self.tyre_width,
+        ));
         f.road = Some((self.post_z0 + self.road_z, [c.x, c.y]));
         if let Some((g, roles)) = &self.drawing {
             // Design hardpoints carried by their links' motion since design.
@@ -1270,6 +1325,19 @@ impl Plant for MultibodyPlant {
                 o + r * (l.frame_rot.inverse() * (p - l.frame_origin))
             };
             let ch = roles.chassis;
+            let a3 = |v: Vector3<f64>| [v.x, v.y, v.z];
+            let tie = roles.tie_rod.unwrap_or(roles.upright);
+            f.linkage = Some(super::LinkagePoints {
+                lca_f: a3(moved(ch, &g.lca_f)),
+                lca_b: a3(moved(ch, &g.lca_b)),
+                lca_u: a3(moved(roles.upright, &g.lca_u)),
+                uca_f: a3(moved(ch, &g.uca_f)),
+                uca_b: a3(moved(ch, &g.uca_b)),
+                uca_u: a3(moved(roles.upright, &g.uca_u)),
+                tierod_c: a3(moved(tie, &g.tierod_c)),
+                tierod_u: a3(moved(tie, &g.tierod_u)),
+                spindle: [c.x, c.y, c.z],
+            });
             f.construction = Some(linkage::Construction::of(
                 [g.lca_f, g.lca_b, g.uca_f, g.uca_b].map(|p| moved(ch, &p)),
                 &moved(roles.upright, &g.lca_u),
@@ -1291,6 +1359,27 @@ impl Plant for MultibodyPlant {
             ),
             ("spring force (N)".into(), fs),
         ];
+        if let Some(c) = &f.construction {
+            f.readout.extend([
+                (
+                    "scrub radius (mm)".into(),
+                    1e3 * (c.contact.y - c.kingpin_ground.y),
+                ),
+                (
+                    "caster trail (mm)".into(),
+                    1e3 * (c.kingpin_ground.x - c.contact.x),
+                ),
+                ("side-view angle (deg)".into(), c.side_view_angle_deg),
+            ]);
+            if let Some(rc) = c.roll_centre {
+                f.readout
+                    .push(("roll centre height (mm)".into(), 1e3 * rc.z));
+            }
+        }
+        if let Some(r) = &self.rack {
+            f.readout
+                .push(("rack (mm)".into(), 1e3 * self.rack_state(r).0));
+        }
         Some(f)
     }
 
