@@ -69,6 +69,9 @@ pub fn damper(bottom: [f64; 3], top: [f64; 3], design: f64) -> ([[f32; 3]; 2], [
     )
 }
 
+/// A triangle mesh: vertices, vertex normals and triangles (indices into the vertices).
+pub type Mesh = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>);
+
 /// A torus about `axis` through the origin: tube centre radius `major`, tube radius `minor`,
 /// `nu` segments around the axis and `nv` around the tube. Returns vertices, normals and
 /// triangles.
@@ -78,7 +81,7 @@ pub fn torus(
     minor: f64,
     nu: usize,
     nv: usize,
-) -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>) {
+) -> Mesh {
     let (a, e1, e2) = basis(axis);
     let (mut v, mut n, mut t) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..nu {
