@@ -44,7 +44,7 @@ pub fn eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
         (
             "corner, front three-quarter",
             Eye {
-                position: [c[0] + 1.3, c[1] - 1.2, c[2] + 0.7],
+                position: [c[0] + 0.95, c[1] - 0.95, c[2] + 0.5],
                 target: [c[0], c[1] - 0.2, c[2] - 0.05],
                 up,
             },
