@@ -323,6 +323,47 @@ fn ctrl_c_closes_the_recording() {
     assert!(rows > 10_000, "only {rows} rows before the interruption");
 }
 
+/// `compare` streams too: both models' batches reach the recording while they run, so a
+/// comparison stopped by Ctrl-C leaves both models' samples and the multibody's frames.
+#[test]
+fn compare_streams_both_models_while_they_run() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "[model]\ntype = \"multibody\"\nurdf = \"{}\"\n[sim]\nduration_s = 600.0\ndt_s = 0.001\n[road]\ntype = \"sine\"\namplitude_m = 0.01\nfrequency_hz = 1.5\n[[case]]\nname = \"long\"\n",
+        root().join("urdf/quarter_car_double_wishbone.urdf").display()
+    );
+    std::fs::write(dir.path().join("long.toml"), scene).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_wishbone"))
+        .args(["compare", "long.toml", "--rrd", "c.rrd"])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2000));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    verify(tool, &dir.path().join("c.rrd"));
+    let st = stats(tool, &dir.path().join("c.rrd"));
+    for e in [
+        "/plots/body_z_m/long/multibody:",
+        "/plots/body_z_m/long/quarter_car:",
+        "/world/long/ghost_2dof/body:",
+        "/world/long/linkage/arms:",
+    ] {
+        assert!(
+            st.contains(e),
+            "{e} missing: the comparison did not stream\n{st}"
+        );
+    }
+}
+
 /// The corner of urdf/ with every link renamed (lca, uca, knuckle, hub …) and moved 1.5 m
 /// forward: the chassis and the wheel are found by the structure (the rig's slide, the tyre's
 /// link), so compare's 2-DOF ghost stands beside this corner's own chassis and wheel.

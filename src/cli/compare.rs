@@ -47,10 +47,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
     simulate::validate(&sc)?;
     super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
     let (sink, sink_err) = a.view.open()?;
-    let cmp = compare::run(&sc, sink.as_ref().map(|_| VISUAL_DT))?;
-    if let Some(s) = &sink {
-        s.comparison(&sc, &cmp)?;
-    }
+    // With a viewer, both models stream into it while they run.
+    let cmp = match &sink {
+        Some(s) => {
+            let (mb, qc) = s.comparison_before(&sc)?;
+            compare::run_live(&sc, Some(VISUAL_DT), Some((&mb, &qc)))?
+        }
+        None => compare::run(&sc, None)?,
+    };
     drop(sink);
     let recs: Vec<&wishbone::record::Record> = cmp
         .iter()

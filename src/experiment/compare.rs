@@ -77,6 +77,16 @@ fn nrmse(a: &[f64], b: &[f64]) -> f64 {
 /// Run every case of a multibody scene on both models, each case against the 2-DOF derived
 /// from its own multibody (3D frames of the multibody every `visual_dt` s when given).
 pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<Vec<CaseComparison>> {
+    run_live(scene, visual_dt, None)
+}
+
+/// [`run`], handing each model's batches to its own live view (multibody, 2-DOF) as they
+/// are computed.
+pub fn run_live(
+    scene: &Scene,
+    visual_dt: Option<f64>,
+    live: Option<(&dyn simulate::Live, &dyn simulate::Live)>,
+) -> Result<Vec<CaseComparison>> {
     use rayon::prelude::*;
     let pairs: Vec<(Case, Case, Equivalent)> = scene
         .cases
@@ -87,8 +97,8 @@ pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<Vec<CaseComparison>>
         .par_iter()
         .map(|(mb, qc, eq)| {
             let (a, b) = rayon::join(
-                || simulate::run_case_with_frames(mb, visual_dt),
-                || simulate::run_case(qc),
+                || simulate::run_case_live(mb, visual_dt, live.map(|l| l.0)),
+                || simulate::run_case_live(qc, None, live.map(|l| l.1)),
             );
             let (mut a, b) = (a?, b?);
             // The record's model names tell the two apart in the tidy CSV.

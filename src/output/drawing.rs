@@ -75,13 +75,7 @@ pub type Mesh = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[u32; 3]>);
 /// A torus about `axis` through the origin: tube centre radius `major`, tube radius `minor`,
 /// `nu` segments around the axis and `nv` around the tube. Returns vertices, normals and
 /// triangles.
-pub fn torus(
-    axis: [f64; 3],
-    major: f64,
-    minor: f64,
-    nu: usize,
-    nv: usize,
-) -> Mesh {
+pub fn torus(axis: [f64; 3], major: f64, minor: f64, nu: usize, nv: usize) -> Mesh {
     let (a, e1, e2) = basis(axis);
     let (mut v, mut n, mut t) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..nu {

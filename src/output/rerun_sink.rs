@@ -1008,15 +1008,15 @@ impl Sink {
         Ok(())
     }
 
-    /// A comparison: each case's multibody with the 2-DOF's ghost beside its own chassis and
-    /// wheel (found by the mechanism's structure: the rig's chassis and the tyre's link), and
-    /// both models' signals.
-    pub fn comparison(
-        &self,
+    /// What a comparison's recording needs before its runs stream in: each case's
+    /// mechanism, placed apart, and the views that take each model's batches (the multibody's
+    /// frames and plots; the 2-DOF's plots and ghost).
+    pub fn comparison_before<'a>(
+        &'a self,
         sc: &crate::model::scene::Scene,
-        cmp: &[crate::experiment::compare::CaseComparison],
-    ) -> Result<()> {
-        for (i, (c, r)) in sc.cases.iter().zip(cmp).enumerate() {
+    ) -> Result<(CompareView<'a>, CompareView<'a>)> {
+        let mut ghosts = std::collections::HashMap::new();
+        for (i, c) in sc.cases.iter().enumerate() {
             if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
                 let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                 let mech = &m.mechanism;
@@ -1032,19 +1032,20 @@ impl Sink {
                 };
                 let body = origin(mech.rig_chassis(), "chassis on a rig")?;
                 let wheel = origin(mech.tire.as_ref().map(|t| t.link), "tyre")?;
-                self.ghost(
-                    &c.name,
-                    &r.quarter_car.record,
-                    body,
-                    wheel,
-                    (VISUAL_DT / c.sim.dt_s).round() as usize,
-                )?;
+                let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
+                ghosts.insert(c.name.clone(), (body, wheel, every));
             }
-            self.frames(&c.name, &r.multibody.frames)?;
-            self.plots(&format!("{}/multibody", c.name), &r.multibody.record)?;
-            self.plots(&format!("{}/quarter_car", c.name), &r.quarter_car.record)?;
         }
-        Ok(())
+        Ok((
+            CompareView {
+                sink: self,
+                ghosts: None,
+            },
+            CompareView {
+                sink: self,
+                ghosts: Some(ghosts),
+            },
+        ))
     }
 
     /// The 2-DOF's masses as ghost boxes beside the multibody (body over the chassis, wheel
@@ -1242,6 +1243,32 @@ impl crate::experiment::simulate::Live for LiveView<'_> {
         let name = format!("{}{case}", self.prefix);
         self.sink.frames(&name, frames)?;
         self.sink.plots(&name, part)
+    }
+}
+
+/// A [`Sink`] receiving one model's batches of a comparison: the multibody's (frames and
+/// plots under `<case>/multibody`) or, with the ghosts' places, the 2-DOF's (plots under
+/// `<case>/quarter_car` and its ghost).
+pub struct CompareView<'a> {
+    sink: &'a Sink,
+    /// Per case: the ghost's body and wheel origins and its frame decimation.
+    ghosts: Option<std::collections::HashMap<String, ([f64; 3], [f64; 3], usize)>>,
+}
+
+impl crate::experiment::simulate::Live for CompareView<'_> {
+    fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {
+        match &self.ghosts {
+            None => {
+                self.sink.frames(case, frames)?;
+                self.sink.plots(&format!("{case}/multibody"), part)
+            }
+            Some(g) => {
+                if let Some((body, wheel, every)) = g.get(case) {
+                    self.sink.ghost(case, part, *body, *wheel, *every)?;
+                }
+                self.sink.plots(&format!("{case}/quarter_car"), part)
+            }
+        }
     }
 }
 
