@@ -428,6 +428,18 @@ impl Roles {
         })
     }
 
+    /// Length of a force element's line at a pose (chassis held), m: each end carried by its
+    /// link's motion since design.
+    pub fn line_length(
+        &self,
+        g: &Geometry,
+        p: &Pose,
+        l: &crate::model::mechanism::LineElement,
+    ) -> f64 {
+        let at = |k: usize, x: &Vector3<f64>| self.motion(k, g, p).map_or(*x, |mo| mo.apply(x));
+        (at(l.link1, &l.point1) - at(l.link2, &l.point2)).norm()
+    }
+
     /// The motion of a link at a pose; `None` for the chassis and the ground.
     pub fn motion(&self, link: usize, g: &Geometry, p: &Pose) -> Option<Motion> {
         let about = |a: &Vector3<f64>, b: &Vector3<f64>, th: f64| {
@@ -545,10 +557,7 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
         let z2 = (a.apply(&l.com).z - 2.0 * c.apply(&l.com).z + b.apply(&l.com).z) / (h * h);
         grav2 += l.mass * gravity * z2;
     }
-    let line_len = |e: &crate::model::mechanism::LineElement, p: &Pose| {
-        let at = |l: usize, x: &Vector3<f64>| roles.motion(l, &g, p).map_or(*x, |mo| mo.apply(x));
-        (at(e.link1, &e.point1) - at(e.link2, &e.point2)).norm()
-    };
+    let line_len = |e: &crate::model::mechanism::LineElement, p: &Pose| roles.line_length(&g, p, e);
     // Length, dL/ds and d²L/ds² of a line at equilibrium.
     let derivs = |e: &crate::model::mechanism::LineElement| {
         let (u, c, d) = (line_len(e, &p_up), line_len(e, &p0), line_len(e, &p_dn));

@@ -8,9 +8,7 @@
 //! centres of mass, all with the chassis held. When the main spring takes its preload from
 //! equilibrium (no free length, no preload) s = 0 and the equation gives the preload.
 
-use nalgebra::Vector3;
-
-use crate::linkage::{contact_point, Geometry, Motion, Pose, Roles, Solver};
+use crate::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Curve, LineElement, Mechanism, Preload, Rate};
 
 /// Step of the central differences along the travel, m.
@@ -82,12 +80,7 @@ struct At {
 
 impl Probe<'_> {
     fn line_len(&self, l: &LineElement, p: &Pose) -> f64 {
-        let at = |k: usize, x: &Vector3<f64>| {
-            self.roles
-                .motion(k, &self.g, p)
-                .map_or(*x, |mo: Motion| mo.apply(x))
-        };
-        (at(l.link1, &l.point1) - at(l.link2, &l.point2)).norm()
+        self.roles.line_length(&self.g, p, l)
     }
 
     fn zc(&self, p: &Pose) -> f64 {

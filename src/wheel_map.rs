@@ -3,8 +3,6 @@
 //! position. Springs and stops are exact force–travel tables (the motion ratio's change with
 //! travel included); dampers are mapped through their motion ratio at the static position.
 
-use nalgebra::Vector3;
-
 use crate::linkage::{Equivalent, Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Curve, ElementKind, LineElement, Mechanism};
 use crate::model::params::{QuarterCar, StopAtWheel};
@@ -43,12 +41,7 @@ impl Kin<'_> {
         self.solver.solve_travel(self.s0 + x).ok()
     }
     fn len(&self, l: &LineElement, p: &Pose) -> f64 {
-        let at = |k: usize, x: &Vector3<f64>| {
-            self.roles
-                .motion(k, &self.g, p)
-                .map_or(*x, |mo| mo.apply(x))
-        };
-        (at(l.link1, &l.point1) - at(l.link2, &l.point2)).norm()
+        self.roles.line_length(&self.g, p, l)
     }
     /// Line length and motion ratio −dL/ds at travel x from the static position.
     fn line(&mut self, l: &LineElement, x: f64) -> Option<(f64, f64)> {

@@ -63,6 +63,40 @@ fn triples(row: &str) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// Run wishbone with `args` in `dir`, send it Ctrl-C (SIGINT, by its process id) after `ms`
+/// and return its stderr; it must exit 130.
+fn interrupted(args: &[&str], dir: &std::path::Path, ms: u64) -> String {
+    let child = Command::new(env!("CARGO_BIN_EXE_wishbone"))
+        .args(args)
+        .current_dir(dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(ms));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    err
+}
+
+/// Rows an entity has across the chunks of `rerun rrd print` output.
+fn chunk_rows(text: &str, entity: &str) -> usize {
+    let tail = format!(" - {entity} - ");
+    text.lines()
+        .filter(|l| l.starts_with("Chunk(") && l.contains(&tail))
+        .map(|l| {
+            let a = l.find(" with ").unwrap() + 6;
+            let b = l.find(" rows").unwrap();
+            l[a..b].parse::<usize>().unwrap()
+        })
+        .sum()
+}
+
 /// The first point logged for `entity` at t = 0 (the design position).
 fn first_at_zero(text: &str, entity: &str) -> [f64; 3] {
     let at = text
@@ -285,21 +319,11 @@ fn ctrl_c_closes_the_recording() {
         root().join("urdf/quarter_car_double_wishbone.urdf").display()
     );
     std::fs::write(dir.path().join("long.toml"), scene).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_wishbone"))
-        .args(["simulate", "long.toml", "--rrd", "long.rrd"])
-        .current_dir(dir.path())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{err}");
+    let err = interrupted(
+        &["simulate", "long.toml", "--rrd", "long.rrd"],
+        dir.path(),
+        1500,
+    );
     assert!(err.contains("interrupted at t ="), "{err}");
     verify(tool, &dir.path().join("long.rrd"));
     // What was computed before the interruption is in the recording: the run streamed its
@@ -334,21 +358,12 @@ fn compare_streams_both_models_while_they_run() {
         root().join("urdf/quarter_car_double_wishbone.urdf").display()
     );
     std::fs::write(dir.path().join("long.toml"), scene).unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_wishbone"))
-        .args(["compare", "long.toml", "--rrd", "c.rrd"])
-        .current_dir(dir.path())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(2000));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{err}");
+    let err = interrupted(
+        &["compare", "long.toml", "--rrd", "c.rrd"],
+        dir.path(),
+        2000,
+    );
+    assert!(err.contains("interrupted at t ="), "{err}");
     verify(tool, &dir.path().join("c.rrd"));
     let st = stats(tool, &dir.path().join("c.rrd"));
     for e in [
@@ -451,17 +466,7 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
     let text = print_rows(tool, &dir.path().join("d.rrd"));
     // 3 s of frames at 100 Hz and t = 0: one row each, per entity and case, sent in batches
     // while the run computed (and one static row of style for the construction entities).
-    let rows = |entity: &str| -> usize {
-        let tail = format!(" - {entity} - ");
-        text.lines()
-            .filter(|l| l.starts_with("Chunk(") && l.contains(&tail))
-            .map(|l| {
-                let a = l.find(" with ").unwrap() + 6;
-                let b = l.find(" rows").unwrap();
-                l[a..b].parse::<usize>().unwrap()
-            })
-            .sum()
-    };
+    let rows = |entity: &str| chunk_rows(&text, entity);
     for case in ["passive", "skyhook"] {
         for e in [
             "arm_lines",
@@ -562,17 +567,7 @@ fn the_corner_is_drawn_as_its_parts() {
     assert_eq!(code, 0, "{err}");
     verify(tool, &dir.path().join("r.rrd"));
     let text = print_rows(tool, &dir.path().join("r.rrd"));
-    let rows = |entity: &str| -> usize {
-        let tail = format!(" - {entity} - ");
-        text.lines()
-            .filter(|l| l.starts_with("Chunk(") && l.contains(&tail))
-            .map(|l| {
-                let a = l.find(" with ").unwrap() + 6;
-                let b = l.find(" rows").unwrap();
-                l[a..b].parse::<usize>().unwrap()
-            })
-            .sum()
-    };
+    let rows = |entity: &str| chunk_rows(&text, entity);
     // 0.3 s of frames at 100 Hz and t = 0; + 1 for a static style row.
     let frames = 31;
     for (e, extra) in [

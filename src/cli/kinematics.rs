@@ -92,14 +92,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     drop(sink);
     if let Some(p) = &a.out.csv {
-        output::write_atomic(p, |w| {
-            writeln!(w, "{}", kinematics::COLUMNS.join(","))?;
-            for r in &rows {
-                let v: Vec<String> = r.values().iter().map(|x| format!("{x}")).collect();
-                writeln!(w, "{}", v.join(","))?;
-            }
-            Ok(())
-        })?;
+        write_csv(p, &kinematics::COLUMNS, rows.iter().map(|r| r.values()))?;
     }
     if let Some(p) = &a.out.plot {
         let sigs: Vec<String> = PLOTTED.iter().map(|s| s.to_string()).collect();
@@ -155,14 +148,11 @@ fn run_rack(
     }
     drop(sink);
     if let Some(p) = &a.out.csv {
-        output::write_atomic(p, |w| {
-            writeln!(w, "{}", kinematics::RACK_COLUMNS.join(","))?;
-            for r in &rows {
-                let v: Vec<String> = r.values().iter().map(|x| format!("{x}")).collect();
-                writeln!(w, "{}", v.join(","))?;
-            }
-            Ok(())
-        })?;
+        write_csv(
+            p,
+            &kinematics::RACK_COLUMNS,
+            rows.iter().map(|r| r.values()),
+        )?;
     }
     if let Some(p) = &a.out.plot {
         let sigs: Vec<String> = [
@@ -201,4 +191,20 @@ fn run_rack(
         );
     }
     super::finish(sink_err)
+}
+
+/// A sweep's rows as CSV under its column names (written whole or not at all).
+fn write_csv<const N: usize>(
+    p: &std::path::Path,
+    columns: &[&str; N],
+    rows: impl Iterator<Item = [f64; N]>,
+) -> Result<()> {
+    output::write_atomic(p, |w| {
+        writeln!(w, "{}", columns.join(","))?;
+        for v in rows {
+            let v: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+            writeln!(w, "{}", v.join(","))?;
+        }
+        Ok(())
+    })
 }

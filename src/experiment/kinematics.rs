@@ -167,13 +167,21 @@ pub fn poses(
 
 /// A sweep as a record on the travel axis (m), one column per characteristic.
 pub fn record(rows: &[Characteristics]) -> crate::record::Record {
+    table_record("sweep", &COLUMNS, rows.iter().map(|r| r.values()))
+}
+
+/// Rows whose first column is the sweep's axis as a record on that axis.
+fn table_record<const N: usize>(
+    name: &str,
+    columns: &[&str; N],
+    rows: impl Iterator<Item = [f64; N]>,
+) -> crate::record::Record {
     let mut rec = crate::record::Record::new(
-        "sweep",
+        name,
         "kinematics",
-        COLUMNS[1..].iter().map(|s| s.to_string()).collect(),
+        columns[1..].iter().map(|s| s.to_string()).collect(),
     );
-    for r in rows {
-        let v = r.values();
+    for v in rows {
         rec.push(v[0], &v[1..]);
     }
     rec
@@ -290,14 +298,5 @@ pub fn rack_poses(
 
 /// A rack sweep as a record on the rack axis (m).
 pub fn rack_record(rows: &[RackRow]) -> crate::record::Record {
-    let mut rec = crate::record::Record::new(
-        "rack sweep",
-        "kinematics",
-        RACK_COLUMNS[1..].iter().map(|s| s.to_string()).collect(),
-    );
-    for r in rows {
-        let v = r.values();
-        rec.push(v[0], &v[1..]);
-    }
-    rec
+    table_record("rack sweep", &RACK_COLUMNS, rows.iter().map(|r| r.values()))
 }

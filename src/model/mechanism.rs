@@ -179,6 +179,17 @@ impl Curve {
         }
     }
 
+    /// The steepest slope anywhere on the curve (the stiffest it gets), N/m or N·s/m.
+    pub fn steepest(&self) -> f64 {
+        match self {
+            Curve::Rate(k) => *k,
+            Curve::Table(t) => t
+                .windows(2)
+                .map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
+                .fold(0.0, f64::max),
+        }
+    }
+
     /// The slope at `x` ≥ 0 (a rate, N/m or N·s/m).
     pub fn slope(&self, x: f64) -> f64 {
         match self {

@@ -1252,8 +1252,11 @@ impl crate::experiment::simulate::Live for LiveView<'_> {
 pub struct CompareView<'a> {
     sink: &'a Sink,
     /// Per case: the ghost's body and wheel origins and its frame decimation.
-    ghosts: Option<std::collections::HashMap<String, ([f64; 3], [f64; 3], usize)>>,
+    ghosts: Option<std::collections::HashMap<String, GhostPlace>>,
 }
+
+/// Where a 2-DOF ghost stands: its body's and wheel's origins (m) and the frames it skips.
+type GhostPlace = ([f64; 3], [f64; 3], usize);
 
 impl crate::experiment::simulate::Live for CompareView<'_> {
     fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {

@@ -900,14 +900,7 @@ impl MultibodyPlant {
     /// The stiffest mode's angular frequency, rad/s: the wheel hop on tyre and spring, and
     /// on the stops at their steepest (through their motion ratios).
     fn omega_max(&self) -> f64 {
-        use crate::model::mechanism::{Curve, ElementKind};
-        let steepest = |c: &Curve| match c {
-            Curve::Rate(k) => *k,
-            Curve::Table(t) => t
-                .windows(2)
-                .map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
-                .fold(0.0, f64::max),
-        };
+        use crate::model::mechanism::ElementKind;
         let stops: f64 = self
             .mech
             .elements
@@ -915,7 +908,7 @@ impl MultibodyPlant {
             .zip(&self.eq.equilibrium.elements)
             .filter_map(|(e, st)| match &e.kind {
                 ElementKind::BumpStop { curve, .. } | ElementKind::ReboundStop { curve, .. } => {
-                    Some(steepest(curve) * st.motion_ratio * st.motion_ratio)
+                    Some(curve.steepest() * st.motion_ratio * st.motion_ratio)
                 }
                 _ => None,
             })

@@ -270,18 +270,11 @@ impl Plant for NonlinearQuarterCar {
 
     fn check_dt(&self, dt: f64) -> Result<(), String> {
         // The stiffest the corner gets: tyre and spring, plus a stop at its steepest.
-        let slope = |c: &Curve| match c {
-            Curve::Rate(k) => *k,
-            Curve::Table(t) => t
-                .windows(2)
-                .map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
-                .fold(0.0, f64::max),
-        };
         let stops = [&self.bump_stop, &self.rebound_stop]
             .iter()
-            .filter_map(|s| s.as_ref().map(|s| slope(&s.curve)))
+            .filter_map(|s| s.as_ref().map(|s| s.curve.steepest()))
             .fold(0.0, f64::max);
-        let k = self.p.tire_n_per_m + slope(&self.spring) + stops;
+        let k = self.p.tire_n_per_m + self.spring.steepest() + stops;
         let w = (k / self.p.unsprung_mass_kg).sqrt();
         if dt * w > 2.78 {
             return Err(format!(
