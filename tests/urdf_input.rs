@@ -37,19 +37,6 @@ fn rejects(text: &str, needles: &[&str]) {
     }
 }
 
-/// ROS check_urdf, installed by scripts/test; under CI its absence is a failure.
-fn check_urdf() -> Option<&'static str> {
-    if Command::new("check_urdf").arg("--help").output().is_ok() {
-        return Some("check_urdf");
-    }
-    assert!(
-        std::env::var("CI").is_err(),
-        "check_urdf is missing under CI: scripts/test installs liburdfdom-tools"
-    );
-    eprintln!("check_urdf not installed: skipped outside CI (run scripts/test to install it)");
-    None
-}
-
 #[test]
 fn ros_check_urdf_accepts_our_files() {
     let Some(tool) = check_urdf() else { return };

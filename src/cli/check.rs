@@ -22,7 +22,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if file.extension().is_some_and(|e| e == "urdf") {
         let m = wishbone::model::urdf::load(&file)?;
         // The static state, where the corner has a tyre and a spring.
-        let eq = if m.tire.is_some() && m.coilover.is_some() {
+        let eq = if m.tire.is_some() && m.coilover.is_some() && m.rig_chassis().is_some() {
             Some(
                 wishbone::linkage::equivalent(&m, wishbone::model::params::G)
                     .map_err(|e| wishbone::Error::usage(format!("{}: {e}", file.display())))?,
@@ -42,6 +42,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
             m.dof(),
             m.tree_dof()
         );
+        if m.free_chassis().is_some() {
+            let mass: f64 = m.links.iter().map(|l| l.mass).sum();
+            println!(
+                "  a car: free chassis, {} tyres, {} anti-roll bars, {} force elements, {mass:.1} kg (simulating a car is not yet supported)",
+                m.tires.len(),
+                m.antiroll_bars.len(),
+                m.elements.len()
+            );
+        }
         if let Some(eq) = eq {
             println!(
                 "  static: tyre load {:.1} N, spring force {:.1} N, motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",

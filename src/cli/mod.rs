@@ -2,6 +2,7 @@
 //! that loads, calls an experiment and hands the results to outputs. Option groups shared by
 //! several subcommands (viewer targets, `--set`) are defined here once.
 
+pub mod assemble;
 pub mod bench;
 pub mod check;
 pub mod compare;
@@ -47,6 +48,7 @@ pub enum Cmd {
     Check(check::Args),
     Kinematics(kinematics::Args),
     Bench(bench::Args),
+    Assemble(assemble::Args),
 }
 
 impl Cmd {
@@ -62,6 +64,7 @@ impl Cmd {
             Cmd::Check(a) => check::run(a),
             Cmd::Kinematics(a) => kinematics::run(a),
             Cmd::Bench(a) => bench::run(a),
+            Cmd::Assemble(a) => assemble::run(a),
         }
     }
 }

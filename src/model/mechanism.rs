@@ -44,6 +44,9 @@ pub enum JointKind {
     /// Three rotations about a point (a URDF `floating` joint marked `<wb:ball>`).
     Ball,
     Fixed,
+    /// Six degrees of freedom: a car's chassis on the ground (a URDF `floating` joint from
+    /// the root, not marked as a ball).
+    Free,
 }
 
 /// A joint of the tree.
@@ -298,6 +301,31 @@ pub struct Tire {
     pub damping: f64,
 }
 
+/// An anti-roll bar: a torsion bar on the chassis whose drop links meet two links (the left
+/// and right arms) at two points. Its force is `stiffness·(d1 − d2)` with d the rise of
+/// each point relative to the chassis along the chassis's vertical: up on the point that
+/// rose less, down on the other, and the reverse on the chassis.
+#[derive(Debug, Clone)]
+pub struct AntiRollBar {
+    pub name: String,
+    pub chassis: usize,
+    pub link1: usize,
+    pub link2: usize,
+    /// Drop-link points, world frame at design, m.
+    pub point1: Vector3<f64>,
+    pub point2: Vector3<f64>,
+    /// Bar rate, N·m/rad, and its lever arm (drop link to bar axis), m.
+    pub rate_nm_per_rad: f64,
+    pub lever_m: f64,
+}
+
+impl AntiRollBar {
+    /// Linear rate at the drop links, N/m: rate / lever².
+    pub fn stiffness(&self) -> f64 {
+        self.rate_nm_per_rad / (self.lever_m * self.lever_m)
+    }
+}
+
 /// A named point (GUIDE §2 names), world frame at design.
 #[derive(Debug, Clone)]
 pub struct Hardpoint {
@@ -315,6 +343,10 @@ pub struct Mechanism {
     pub coilover: Option<Coilover>,
     pub actuator: Option<LineElement>,
     pub tire: Option<Tire>,
+    /// Every tyre (a car has four); `tire` is the first.
+    pub tires: Vec<Tire>,
+    /// Anti-roll bars between the two sides.
+    pub antiroll_bars: Vec<AntiRollBar>,
     /// Dampers and stops on lines of their own, beside the coilover.
     pub elements: Vec<Element>,
     pub hardpoints: Vec<Hardpoint>,
@@ -343,6 +375,13 @@ impl Mechanism {
             .find(|j| j.parent == self.root && j.kind == JointKind::Prismatic)
             .map(|j| j.child)
     }
+    /// A car's chassis: the link on a free joint from the root.
+    pub fn free_chassis(&self) -> Option<usize> {
+        self.joints
+            .iter()
+            .find(|j| j.parent == self.root && j.kind == JointKind::Free)
+            .map(|j| j.child)
+    }
     /// The joint whose child is `link`.
     pub fn parent_joint(&self, link: usize) -> Option<&Joint> {
         self.joints.iter().find(|j| j.child == link)
@@ -355,6 +394,7 @@ impl Mechanism {
                 JointKind::Prismatic | JointKind::Revolute => 1,
                 JointKind::Ball => 3,
                 JointKind::Fixed => 0,
+                JointKind::Free => 6,
             })
             .sum()
     }

@@ -1,6 +1,7 @@
 //! Model: validated descriptions of what is simulated (lumped parameter sets, scenes).
 //! Nothing here steps time.
 
+pub mod car;
 pub mod mechanism;
 pub mod params;
 pub mod scene;

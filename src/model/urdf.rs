@@ -229,8 +229,9 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
             urdf_rs::JointType::Fixed => JointKind::Fixed,
             urdf_rs::JointType::Floating | urdf_rs::JointType::Spherical if balls.contains(&j.name) => JointKind::Ball,
+            urdf_rs::JointType::Floating if !robot.joints.iter().any(|k| k.child.link == j.parent.link) => JointKind::Free,
             urdf_rs::JointType::Floating => {
-                return Err(cx.err(node, &el, "a floating joint is supported only as a ball joint: add <wb:ball joint=\"…\"/>"))
+                return Err(cx.err(node, &el, "a floating joint is supported only as a ball joint (add <wb:ball joint=\"…\"/>) or from the root (a car's free chassis)"))
             }
             ref t => return Err(cx.err(node, &el, format!("joint type {t:?} is not supported (revolute, continuous, prismatic, fixed, floating as <wb:ball>)"))),
         };
@@ -421,6 +422,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         tire: None,
         elements: Vec::new(),
         hardpoints: Vec::new(),
+        tires: Vec::new(),
+        antiroll_bars: Vec::new(),
         rack: None,
         root: root_idx,
     };
@@ -436,10 +439,11 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             "spring" => &["name", "link1", "link2", "xyz1", "xyz2", "stiffness", "wheel_rate", "table", "free_length", "preload"],
             "actuator" => &["name", "link1", "link2", "xyz1", "xyz2"],
             "tire" => &["link", "radius", "stiffness", "damping"],
+            "antirollbar" => &["name", "chassis", "link1", "link2", "xyz1", "xyz2", "rate", "lever"],
             "hardpoint" => &["name", "xyz"],
             "damper" => &["name", "link1", "link2", "xyz1", "xyz2", "damping", "bump", "rebound", "knee", "bump_high", "rebound_high", "bump_table", "rebound_table"],
             "bumpstop" | "reboundstop" => &["name", "link1", "link2", "xyz1", "xyz2", "clearance", "stiffness", "table"],
-            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, rack, loop, coilover, spring, damper, bumpstop, reboundstop, actuator, tire, hardpoint)"))),
+            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, rack, loop, coilover, spring, damper, bumpstop, reboundstop, antirollbar, actuator, tire, hardpoint)"))),
         };
         for a in node.attributes() {
             if !allowed.contains(&a.name()) {
@@ -769,15 +773,34 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 mech.actuator = Some(line()?);
             }
             "tire" => {
-                if mech.tire.is_some() {
-                    return Err(cx.err(Some(*node), &el, "only one tire is supported"));
-                }
                 let l = link("link")?;
-                mech.tire = Some(Tire {
+                if mech.tires.iter().any(|t| t.link == l) {
+                    return Err(cx.err(Some(*node), &el, "a second tire on this link"));
+                }
+                let t = Tire {
                     link: l,
                     radius: number("radius", false)?,
                     stiffness: number("stiffness", false)?,
                     damping: number("damping", true)?,
+                };
+                if mech.tire.is_none() {
+                    mech.tire = Some(t.clone());
+                }
+                mech.tires.push(t);
+            }
+            "antirollbar" => {
+                let l = line()?;
+                unique(&l.name)?;
+                let chassis = link("chassis")?;
+                mech.antiroll_bars.push(AntiRollBar {
+                    name: l.name,
+                    chassis,
+                    link1: l.link1,
+                    link2: l.link2,
+                    point1: l.point1,
+                    point2: l.point2,
+                    rate_nm_per_rad: number("rate", false)?,
+                    lever_m: number("lever", false)?,
                 });
             }
             _ => {

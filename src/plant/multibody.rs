@@ -530,6 +530,10 @@ impl MultibodyPlant {
             let a2 = v(&(cl.frame_rot.inverse() * (j.point - cl.frame_origin)));
             let ax1 = v(&(pl.frame_rot.inverse() * j.axis));
             let ax2 = v(&(cl.frame_rot.inverse() * j.axis));
+            if j.kind == JointKind::Free {
+                // A free chassis is the root of the rapier multibody: no joint to the ground.
+                continue;
+            }
             let mask = match j.kind {
                 JointKind::Prismatic if self.opts.fixed_chassis && j.child == self.chassis => {
                     JointAxesMask::LOCKED_FIXED_AXES
@@ -537,7 +541,7 @@ impl MultibodyPlant {
                 JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
                 JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
                 JointKind::Ball => JointAxesMask::LOCKED_SPHERICAL_AXES,
-                JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
+                JointKind::Fixed | JointKind::Free => JointAxesMask::LOCKED_FIXED_AXES,
             };
             let mut joint = GenericJointBuilder::new(mask)
                 .local_anchor1(a1)
@@ -864,7 +868,7 @@ impl MultibodyPlant {
                 d.axis_angle()
                     .map_or(0.0, |(ax, ang)| ang * ax.dot(&axis_p).signum())
             }
-            JointKind::Ball | JointKind::Fixed => 0.0,
+            JointKind::Ball | JointKind::Fixed | JointKind::Free => 0.0,
         }
     }
 

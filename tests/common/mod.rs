@@ -96,3 +96,20 @@ pub fn nrmse(a: &[f64], b: &[f64]) -> f64 {
         });
     rms / (hi - lo)
 }
+
+/// ROS check_urdf, installed by scripts/test; under CI its absence is a failure.
+pub fn check_urdf() -> Option<&'static str> {
+    if std::process::Command::new("check_urdf")
+        .arg("--help")
+        .output()
+        .is_ok()
+    {
+        return Some("check_urdf");
+    }
+    assert!(
+        std::env::var("CI").is_err(),
+        "check_urdf is missing under CI: scripts/test installs liburdfdom-tools"
+    );
+    eprintln!("check_urdf not installed: skipped outside CI (run scripts/test to install it)");
+    None
+}

@@ -216,6 +216,15 @@ pub(super) fn resolve_multibody(
         ));
     }
     let mut mech = crate::model::urdf::load(&urdf_path)?;
+    if mech.free_chassis().is_some() {
+        return Err(src.error(
+            &at("urdf"),
+            format!(
+                "{} is a car (its chassis is free): the multibody model takes a corner on a rig; simulating the whole car is not yet supported",
+                urdf_path.display()
+            ),
+        ));
+    }
     if let Some(co) = mech.coilover.as_mut() {
         if p.wheel_rate_n_per_m.is_some() || p.wheel_damping_ns_per_m.is_some() {
             // Overrides are wheel rates; keep the URDF's other value as a wheel rate too.

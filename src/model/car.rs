@@ -1,0 +1,545 @@
+//! A car from corners: a front and a rear left-corner URDF placed by wheelbase (their own
+//! lateral coordinates give the tracks), mirrored for the right side, on one chassis with its
+//! mass, centre of gravity and inertia, with anti-roll bars between the sides; and the car as
+//! one standard URDF with the `wb` extension.
+//!
+//! Car axes: ISO 8855, origin on the ground under the centre of gravity. Each corner keeps its
+//! links, joints, loops and force elements; its rig (root and chassis slide) is replaced by the
+//! car's chassis, its main spring becomes a spring with the free length its own static
+//! position gives (so the car's ride height can follow from the car's weight), its damper a
+//! damper on the same line. Not carried over yet: actuators; a steering rack is locked.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use serde::Deserialize;
+
+use super::mechanism::*;
+use crate::error::{Error, Location};
+
+/// An anti-roll bar of an axle: its rate and lever, and where its drop links meet the arms.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AntiRollSpec {
+    /// Bar rate, N·m/rad.
+    pub rate_nm_per_rad: f64,
+    /// Lever arm from the drop link to the bar's axis, m.
+    pub lever_m: f64,
+    /// The corner's hardpoint where the drop link meets the lower arm (default SPRING_A).
+    #[serde(default)]
+    pub at: Option<String>,
+}
+
+/// A car description (`cars/*.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CarSpec {
+    pub name: Option<String>,
+    /// Left-corner URDFs (relative to the car file).
+    pub front: PathBuf,
+    pub rear: PathBuf,
+    pub wheelbase_m: f64,
+    /// From the centre of gravity forward to the front axle, m.
+    pub cg_to_front_axle_m: f64,
+    pub cg_height_m: f64,
+    pub chassis_mass_kg: f64,
+    /// Roll, pitch and yaw inertia of the chassis about its centre of gravity, kg·m².
+    pub inertia_kg_m2: [f64; 3],
+    #[serde(default)]
+    pub front_antiroll: Option<AntiRollSpec>,
+    #[serde(default)]
+    pub rear_antiroll: Option<AntiRollSpec>,
+}
+
+/// The corners' prefixes, in order: front left, front right, rear left, rear right.
+pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+
+/// Read a car file and the corners it names, and assemble the car.
+pub fn load(path: &Path) -> Result<Mechanism, Error> {
+    let at = |m: String| Error::input(Location::file(path), m);
+    let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read: {e}")))?;
+    let spec: CarSpec = toml::from_str(&text).map_err(|e| at(e.message().to_string()))?;
+    let bad = |k: &str, v: f64| {
+        (!(v.is_finite() && v > 0.0))
+            .then(|| at(format!("{k} = {v}: must be a finite number above zero")))
+    };
+    for (k, v) in [
+        ("wheelbase_m", spec.wheelbase_m),
+        ("cg_height_m", spec.cg_height_m),
+        ("chassis_mass_kg", spec.chassis_mass_kg),
+        ("inertia_kg_m2[0]", spec.inertia_kg_m2[0]),
+        ("inertia_kg_m2[1]", spec.inertia_kg_m2[1]),
+        ("inertia_kg_m2[2]", spec.inertia_kg_m2[2]),
+    ] {
+        if let Some(e) = bad(k, v) {
+            return Err(e);
+        }
+    }
+    let a = spec.cg_to_front_axle_m;
+    if !(a.is_finite() && a > 0.0 && a < spec.wheelbase_m) {
+        return Err(at(format!(
+            "cg_to_front_axle_m = {a}: the centre of gravity must lie between the axles (0 to {} m)",
+            spec.wheelbase_m
+        )));
+    }
+    for (k, arb) in [
+        ("front_antiroll", &spec.front_antiroll),
+        ("rear_antiroll", &spec.rear_antiroll),
+    ] {
+        if let Some(b) = arb {
+            if let Some(e) = bad(&format!("{k}.rate_nm_per_rad"), b.rate_nm_per_rad)
+                .or_else(|| bad(&format!("{k}.lever_m"), b.lever_m))
+            {
+                return Err(e);
+            }
+        }
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+    let front = super::urdf::load(&base.join(&spec.front))?;
+    let rear = super::urdf::load(&base.join(&spec.rear))?;
+    assemble(&spec, &front, &rear).map_err(at)
+}
+
+/// Mirror a point or vector across the car's centre plane (y → −y).
+fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(v.x, -v.y, v.z)
+}
+
+/// Assemble a car from its front and rear left corners.
+pub fn assemble(spec: &CarSpec, front: &Mechanism, rear: &Mechanism) -> Result<Mechanism, String> {
+    let m_flip = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
+    let mut car = Mechanism {
+        name: spec.name.clone().unwrap_or_else(|| "car".into()),
+        links: vec![
+            Link {
+                name: "ground".into(),
+                mass: 0.0,
+                frame_origin: Vector3::zeros(),
+                frame_rot: Rotation3::identity(),
+                com: Vector3::zeros(),
+                inertia: Matrix3::zeros(),
+                visuals: vec![],
+            },
+            Link {
+                name: "chassis".into(),
+                mass: spec.chassis_mass_kg,
+                frame_origin: Vector3::new(0.0, 0.0, spec.cg_height_m),
+                frame_rot: Rotation3::identity(),
+                com: Vector3::new(0.0, 0.0, spec.cg_height_m),
+                inertia: Matrix3::from_diagonal(&Vector3::from(spec.inertia_kg_m2)),
+                visuals: vec![Visual {
+                    origin: Vector3::zeros(),
+                    rot: Rotation3::identity(),
+                    shape: VisualShape::Box {
+                        size: [spec.wheelbase_m + 0.8, 1.2, 0.4],
+                    },
+                }],
+            },
+        ],
+        joints: vec![Joint {
+            name: "chassis_free".into(),
+            kind: JointKind::Free,
+            parent: 0,
+            child: 1,
+            point: Vector3::new(0.0, 0.0, spec.cg_height_m),
+            axis: Vector3::x(),
+            limits: None,
+        }],
+        loops: vec![],
+        coilover: None,
+        actuator: None,
+        tire: None,
+        tires: vec![],
+        antiroll_bars: vec![],
+        elements: vec![],
+        hardpoints: vec![],
+        rack: None,
+        root: 0,
+    };
+    let b = spec.wheelbase_m - spec.cg_to_front_axle_m;
+    let mut lower_arms = Vec::new();
+    for (k, prefix) in CORNERS.iter().enumerate() {
+        let (corner, axle_x) = if k < 2 {
+            (front, spec.cg_to_front_axle_m)
+        } else {
+            (rear, -b)
+        };
+        let flip = k % 2 == 1;
+        let chassis = corner
+            .rig_chassis()
+            .ok_or_else(|| format!("{prefix}: the corner has no chassis on a rig slide"))?;
+        let tire = corner
+            .tire
+            .as_ref()
+            .ok_or_else(|| format!("{prefix}: the corner has no tyre"))?;
+        let spindle_x = corner.links[tire.link].frame_origin.x;
+        let dx = Vector3::new(axle_x - spindle_x, 0.0, 0.0);
+        let place = |p: &Vector3<f64>| if flip { mirror(p) } else { *p } + dx;
+        let turn = |r: &Rotation3<f64>| {
+            if flip {
+                Rotation3::from_matrix_unchecked(m_flip * r.matrix() * m_flip)
+            } else {
+                *r
+            }
+        };
+        let eq = crate::linkage::equivalent(corner, crate::model::params::G)
+            .map_err(|e| format!("{prefix}: {e}"))?;
+        // Corner link → car link.
+        let mut map = vec![usize::MAX; corner.links.len()];
+        map[chassis] = 1;
+        for (i, l) in corner.links.iter().enumerate() {
+            if i == corner.root || i == chassis {
+                continue;
+            }
+            map[i] = car.links.len();
+            car.links.push(Link {
+                name: format!("{prefix}_{}", l.name),
+                mass: l.mass,
+                frame_origin: place(&l.frame_origin),
+                frame_rot: turn(&l.frame_rot),
+                com: place(&l.com),
+                inertia: if flip {
+                    m_flip * l.inertia * m_flip
+                } else {
+                    l.inertia
+                },
+                visuals: l
+                    .visuals
+                    .iter()
+                    .map(|v| Visual {
+                        origin: if flip { mirror(&v.origin) } else { v.origin },
+                        rot: turn(&v.rot),
+                        shape: v.shape.clone(),
+                    })
+                    .collect(),
+            });
+        }
+        for (ji, j) in corner.joints.iter().enumerate() {
+            if j.child == chassis {
+                continue;
+            }
+            let locked = corner.rack == Some(ji);
+            let axis = match (flip, j.kind) {
+                // A rotation mirrors into the opposite rotation about the mirrored axis.
+                (true, JointKind::Revolute) => -mirror(&j.axis),
+                (true, _) => mirror(&j.axis),
+                (false, _) => j.axis,
+            };
+            car.joints.push(Joint {
+                name: format!("{prefix}_{}", j.name),
+                kind: if locked { JointKind::Fixed } else { j.kind },
+                parent: map[j.parent],
+                child: map[j.child],
+                point: place(&j.point),
+                axis,
+                limits: if locked { None } else { j.limits },
+            });
+        }
+        for l in &corner.loops {
+            car.loops.push(LoopClosure {
+                name: format!("{prefix}_{}", l.name),
+                link1: map[l.link1],
+                link2: map[l.link2],
+                point: place(&l.point),
+            });
+        }
+        let line = |l: &LineElement, name: &str| LineElement {
+            name: format!("{prefix}_{name}"),
+            link1: map[l.link1],
+            link2: map[l.link2],
+            point1: place(&l.point1),
+            point2: place(&l.point2),
+        };
+        let co = corner
+            .coilover
+            .as_ref()
+            .ok_or_else(|| format!("{prefix}: the corner has no spring"))?;
+        let name = if co.line.name.is_empty() {
+            "spring"
+        } else {
+            &co.line.name
+        };
+        let l0 = (co.line.point1 - co.line.point2).norm();
+        car.elements.push(Element {
+            line: line(&co.line, name),
+            kind: ElementKind::Spring {
+                curve: eq.equilibrium.spring_curve.clone(),
+                design_deflection: eq.equilibrium.spring_free_length_m - l0,
+            },
+        });
+        if eq.damper_ns_per_m > 0.0 {
+            car.elements.push(Element {
+                line: line(&co.line, &format!("{name}_damper")),
+                kind: ElementKind::Damper {
+                    bump: Curve::Rate(eq.damper_ns_per_m),
+                    rebound: Curve::Rate(eq.damper_ns_per_m),
+                },
+            });
+        }
+        for e in &corner.elements {
+            car.elements.push(Element {
+                line: line(&e.line, &e.line.name),
+                kind: e.kind.clone(),
+            });
+        }
+        car.tires.push(Tire {
+            link: map[tire.link],
+            ..tire.clone()
+        });
+        for h in &corner.hardpoints {
+            car.hardpoints.push(Hardpoint {
+                name: format!("{}_{}", prefix.to_uppercase(), h.name),
+                point: place(&h.point),
+            });
+        }
+        let g = crate::linkage::Geometry::from_mechanism(corner)
+            .map_err(|e| format!("{prefix}: {e}"))?;
+        let roles =
+            crate::linkage::Roles::find(corner, &g).map_err(|e| format!("{prefix}: {e}"))?;
+        let arb = if k < 2 {
+            &spec.front_antiroll
+        } else {
+            &spec.rear_antiroll
+        };
+        let at = arb
+            .as_ref()
+            .and_then(|a| a.at.clone())
+            .unwrap_or_else(|| "SPRING_A".into());
+        let point = match arb {
+            Some(_) => Some(corner.hardpoint(&at).map(|p| place(&p)).ok_or_else(|| {
+                format!("{prefix}: the anti-roll bar's drop link meets hardpoint {at}, which the corner does not have")
+            })?),
+            None => None,
+        };
+        lower_arms.push((map[roles.lower], point));
+    }
+    car.tire = car.tires.first().cloned();
+    for (axle, spec_arb, (l, r)) in [
+        ("front", &spec.front_antiroll, (0, 1)),
+        ("rear", &spec.rear_antiroll, (2, 3)),
+    ] {
+        if let Some(a) = spec_arb {
+            let (Some(p1), Some(p2)) = (lower_arms[l].1, lower_arms[r].1) else {
+                continue;
+            };
+            car.antiroll_bars.push(AntiRollBar {
+                name: format!("{axle}_antiroll"),
+                chassis: 1,
+                link1: lower_arms[l].0,
+                link2: lower_arms[r].0,
+                point1: p1,
+                point2: p2,
+                rate_nm_per_rad: a.rate_nm_per_rad,
+                lever_m: a.lever_m,
+            });
+        }
+    }
+    Ok(car)
+}
+
+fn v3(v: &Vector3<f64>) -> String {
+    format!("{} {} {}", v.x, v.y, v.z)
+}
+
+fn rpy(r: &Rotation3<f64>) -> String {
+    let (a, b, c) = r.euler_angles();
+    format!("{a} {b} {c}")
+}
+
+fn curve_attr(c: &Curve, rate: &str, table: &str) -> String {
+    match c {
+        Curve::Rate(k) => format!("{rate}=\"{k}\""),
+        Curve::Table(t) => {
+            let pts: Vec<String> = t.iter().map(|(x, f)| format!("{x} {f}")).collect();
+            format!("{table}=\"{}\"", pts.join(", "))
+        }
+    }
+}
+
+/// A mechanism as one URDF with the `wb` extension (links and joints as standard tags,
+/// everything else in the extension, points in the world frame at the design position).
+pub fn write_urdf(m: &Mechanism) -> String {
+    let mut o = String::new();
+    o.push_str("<?xml version=\"1.0\"?>\n");
+    o.push_str(&format!(
+        "<!-- Written by wishbone: the car '{}' from its corners (ISO 8855 axes, SI units, origin on the ground under the centre of gravity). -->\n",
+        m.name
+    ));
+    o.push_str(&format!(
+        "<robot name=\"{}\" xmlns:wb=\"{}\">\n",
+        m.name,
+        super::urdf::WB_NS
+    ));
+    for (i, l) in m.links.iter().enumerate() {
+        if i == m.root {
+            o.push_str(&format!("  <link name=\"{}\"/>\n", l.name));
+            continue;
+        }
+        let rinv = l.frame_rot.inverse();
+        let com = rinv * (l.com - l.frame_origin);
+        let inertia = rinv.matrix() * l.inertia * rinv.matrix().transpose();
+        o.push_str(&format!("  <link name=\"{}\">\n", l.name));
+        o.push_str(&format!(
+            "    <inertial>\n      <origin xyz=\"{}\"/>\n      <mass value=\"{}\"/>\n      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>\n    </inertial>\n",
+            v3(&com),
+            l.mass,
+            inertia[(0, 0)],
+            inertia[(0, 1)],
+            inertia[(0, 2)],
+            inertia[(1, 1)],
+            inertia[(1, 2)],
+            inertia[(2, 2)]
+        ));
+        for v in &l.visuals {
+            let geom = match &v.shape {
+                VisualShape::Box { size } => {
+                    format!("<box size=\"{} {} {}\"/>", size[0], size[1], size[2])
+                }
+                VisualShape::Cylinder { radius, length } => {
+                    format!("<cylinder radius=\"{radius}\" length=\"{length}\"/>")
+                }
+                VisualShape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
+                VisualShape::Capsule { radius, length } => {
+                    format!("<capsule radius=\"{radius}\" length=\"{length}\"/>")
+                }
+                VisualShape::Mesh { filename, scale } => format!(
+                    "<mesh filename=\"{filename}\" scale=\"{} {} {}\"/>",
+                    scale[0], scale[1], scale[2]
+                ),
+            };
+            o.push_str(&format!(
+                "    <visual>\n      <origin xyz=\"{}\" rpy=\"{}\"/>\n      <geometry>{geom}</geometry>\n    </visual>\n",
+                v3(&v.origin),
+                rpy(&v.rot)
+            ));
+        }
+        o.push_str("  </link>\n");
+    }
+    for j in &m.joints {
+        let (p, c) = (&m.links[j.parent], &m.links[j.child]);
+        let ty = match j.kind {
+            JointKind::Revolute if j.limits.is_some() => "revolute",
+            JointKind::Revolute => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Fixed => "fixed",
+            JointKind::Ball | JointKind::Free => "floating",
+        };
+        let rel = p.frame_rot.inverse() * c.frame_rot;
+        let xyz = p.frame_rot.inverse() * (c.frame_origin - p.frame_origin);
+        o.push_str(&format!(
+            "  <joint name=\"{}\" type=\"{ty}\">\n    <parent link=\"{}\"/>\n    <child link=\"{}\"/>\n    <origin xyz=\"{}\" rpy=\"{}\"/>\n",
+            j.name,
+            p.name,
+            c.name,
+            v3(&xyz),
+            rpy(&rel)
+        ));
+        if matches!(j.kind, JointKind::Revolute | JointKind::Prismatic) {
+            o.push_str(&format!(
+                "    <axis xyz=\"{}\"/>\n",
+                v3(&(c.frame_rot.inverse() * j.axis))
+            ));
+            match j.limits {
+                Some((lo, hi)) => o.push_str(&format!(
+                    "    <limit lower=\"{lo}\" upper=\"{hi}\" effort=\"100000\" velocity=\"100\"/>\n"
+                )),
+                None if j.kind == JointKind::Prismatic => o.push_str(
+                    "    <limit lower=\"-1\" upper=\"1\" effort=\"100000\" velocity=\"100\"/>\n",
+                ),
+                None => {}
+            }
+        }
+        o.push_str("  </joint>\n");
+    }
+    let ln = |i: usize| &m.links[i].name;
+    for j in m.joints.iter().filter(|j| j.kind == JointKind::Ball) {
+        o.push_str(&format!("  <wb:ball joint=\"{}\"/>\n", j.name));
+    }
+    for l in &m.loops {
+        o.push_str(&format!(
+            "  <wb:loop name=\"{}\" link1=\"{}\" link2=\"{}\" xyz=\"{}\"/>\n",
+            l.name,
+            ln(l.link1),
+            ln(l.link2),
+            v3(&l.point)
+        ));
+    }
+    for e in &m.elements {
+        let l = &e.line;
+        let head = format!(
+            "name=\"{}\" link1=\"{}\" link2=\"{}\" xyz1=\"{}\" xyz2=\"{}\"",
+            l.name,
+            ln(l.link1),
+            ln(l.link2),
+            v3(&l.point1),
+            v3(&l.point2)
+        );
+        let l0 = (l.point1 - l.point2).norm();
+        let body = match &e.kind {
+            ElementKind::Spring {
+                curve,
+                design_deflection,
+            } => format!(
+                "<wb:spring {head} {} free_length=\"{}\"/>",
+                curve_attr(curve, "stiffness", "table"),
+                l0 + design_deflection
+            ),
+            ElementKind::Damper { bump, rebound } => match (bump, rebound) {
+                (Curve::Rate(a), Curve::Rate(b)) if a == b => {
+                    format!("<wb:damper {head} damping=\"{a}\"/>")
+                }
+                _ => {
+                    let t = |c: &Curve| match c {
+                        Curve::Rate(k) => Curve::Table(vec![(0.0, 0.0), (1.0, *k)]),
+                        t => t.clone(),
+                    };
+                    format!(
+                        "<wb:damper {head} {} {}/>",
+                        curve_attr(&t(bump), "", "bump_table"),
+                        curve_attr(&t(rebound), "", "rebound_table")
+                    )
+                }
+            },
+            ElementKind::BumpStop { clearance, curve } => format!(
+                "<wb:bumpstop {head} clearance=\"{clearance}\" {}/>",
+                curve_attr(curve, "stiffness", "table")
+            ),
+            ElementKind::ReboundStop { clearance, curve } => format!(
+                "<wb:reboundstop {head} clearance=\"{clearance}\" {}/>",
+                curve_attr(curve, "stiffness", "table")
+            ),
+        };
+        o.push_str(&format!("  {body}\n"));
+    }
+    for b in &m.antiroll_bars {
+        o.push_str(&format!(
+            "  <wb:antirollbar name=\"{}\" chassis=\"{}\" link1=\"{}\" link2=\"{}\" xyz1=\"{}\" xyz2=\"{}\" rate=\"{}\" lever=\"{}\"/>\n",
+            b.name,
+            ln(b.chassis),
+            ln(b.link1),
+            ln(b.link2),
+            v3(&b.point1),
+            v3(&b.point2),
+            b.rate_nm_per_rad,
+            b.lever_m
+        ));
+    }
+    for t in &m.tires {
+        o.push_str(&format!(
+            "  <wb:tire link=\"{}\" radius=\"{}\" stiffness=\"{}\" damping=\"{}\"/>\n",
+            ln(t.link),
+            t.radius,
+            t.stiffness,
+            t.damping
+        ));
+    }
+    for h in &m.hardpoints {
+        o.push_str(&format!(
+            "  <wb:hardpoint name=\"{}\" xyz=\"{}\"/>\n",
+            h.name,
+            v3(&h.point)
+        ));
+    }
+    o.push_str("</robot>\n");
+    o
+}

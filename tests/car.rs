@@ -1,0 +1,193 @@
+//! The car from corners: assembled from cars/passenger.toml, written as one URDF that ROS
+//! check_urdf and rerun's URDF importer load, read back by our loader to the same mechanism,
+//! the right side the mirror of the left.
+
+mod common;
+use common::*;
+
+use std::process::Command;
+
+use nalgebra::Vector3;
+use wishbone::model::car;
+use wishbone::model::mechanism::{JointKind, Mechanism};
+
+fn assembled() -> Mechanism {
+    car::load(&root().join("cars/passenger.toml")).expect("the car assembles")
+}
+
+fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(v.x, -v.y, v.z)
+}
+
+#[test]
+fn the_car_has_four_corners_on_a_free_chassis() {
+    let m = assembled();
+    let corner =
+        wishbone::model::urdf::load(&root().join("urdf/quarter_car_double_wishbone.urdf")).unwrap();
+    assert_eq!(m.tires.len(), 4);
+    assert_eq!(m.antiroll_bars.len(), 2);
+    assert_eq!(m.free_chassis(), Some(1));
+    // Each corner keeps its mobility less the rig's heave; the chassis adds six.
+    assert_eq!(m.dof(), 6 + 4 * (corner.dof() - 1));
+    // The mass: the car's chassis and four corners without their quarter chassis.
+    let corner_mass: f64 = corner.links.iter().map(|l| l.mass).sum::<f64>()
+        - corner.links[corner.rig_chassis().unwrap()].mass;
+    let total: f64 = m.links.iter().map(|l| l.mass).sum();
+    assert!(
+        (total - (1250.0 + 4.0 * corner_mass)).abs() < 1e-9,
+        "{total}"
+    );
+    // The axles by the wheelbase about the CG: front 1.15 m ahead, rear 1.55 m behind.
+    let wheel = |p: &str| m.links[m.link(&format!("{p}_wheel")).unwrap()].frame_origin;
+    assert!((wheel("fl").x - 1.15).abs() < 1e-12 && (wheel("rr").x + 1.55).abs() < 1e-12);
+    // The right side mirrors the left: hardpoints, link frames, the arms' axes.
+    for (l, r) in [("FL", "FR"), ("RL", "RR")] {
+        for h in ["LCA_F", "LCA_U", "UCA_U", "TIEROD_C", "SPINDLE"] {
+            let a = m.hardpoint(&format!("{l}_{h}")).unwrap();
+            let b = m.hardpoint(&format!("{r}_{h}")).unwrap();
+            assert!(
+                (mirror(&a) - b).norm() < 1e-12,
+                "{l}_{h} {a} vs {r}_{h} {b}"
+            );
+        }
+    }
+    let joint = |n: &str| m.joints.iter().find(|j| j.name == n).unwrap();
+    let (a, b) = (joint("fl_lower_pivot"), joint("fr_lower_pivot"));
+    assert_eq!(a.kind, JointKind::Revolute);
+    assert!((-mirror(&a.axis) - b.axis).norm() < 1e-12);
+    assert_eq!(a.limits, b.limits);
+}
+
+#[test]
+fn the_car_urdf_loads_in_check_urdf_rerun_and_back_in_wishbone() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, out, err) = wishbone(
+        &[
+            "assemble",
+            root().join("cars/passenger.toml").to_str().unwrap(),
+            "--urdf",
+            "car.urdf",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("4 tyres, 2 anti-roll bars"), "{out}");
+    let path = dir.path().join("car.urdf");
+    if let Some(tool) = check_urdf() {
+        let o = Command::new(tool).arg(&path).output().unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success() && text.contains("Successfully Parsed"),
+            "{text}"
+        );
+        assert!(text.contains("child(1):  chassis"), "{text}");
+    }
+    // Read back: the same links where they were, the same joints, loops, tyres and bars.
+    let a = assembled();
+    let b = wishbone::model::urdf::load(&path).expect("our loader reads the car back");
+    assert_eq!(a.links.len(), b.links.len());
+    for (x, y) in a.links.iter().zip(&b.links) {
+        assert_eq!(x.name, y.name);
+        assert!(
+            (x.frame_origin - y.frame_origin).norm() < 1e-9,
+            "{}",
+            x.name
+        );
+        assert!(
+            (x.frame_rot.matrix() - y.frame_rot.matrix()).norm() < 1e-9,
+            "{}",
+            x.name
+        );
+        assert!((x.com - y.com).norm() < 1e-9 && (x.mass - y.mass).abs() < 1e-12);
+        assert!((x.inertia - y.inertia).norm() < 1e-9, "{}", x.name);
+    }
+    for (x, y) in a.joints.iter().zip(&b.joints) {
+        assert_eq!((x.name.as_str(), x.kind), (y.name.as_str(), y.kind));
+        assert!((x.point - y.point).norm() < 1e-9 && (x.axis - y.axis).norm() < 1e-9);
+    }
+    assert_eq!(a.loops.len(), b.loops.len());
+    assert_eq!(b.tires.len(), 4);
+    assert_eq!(b.antiroll_bars.len(), 2);
+    assert!((b.antiroll_bars[0].stiffness() - 900.0 / 0.04).abs() < 1e-9);
+    // The first spring is the main one; the other seven elements follow it.
+    assert_eq!(b.elements.len() + 1, a.elements.len());
+    // rerun's URDF importer (the Python SDK's data loader) logs every link's visual.
+    let script = format!(
+        "import rerun as rr\nrr.init('car')\nrr.save('{}')\nrr.log_file_from_path('{}')\n",
+        dir.path().join("car.rrd").display(),
+        path.display()
+    );
+    match Command::new("python3").args(["-c", &script]).output() {
+        Ok(o) if o.status.success() => {
+            let st = Command::new("rerun")
+                .args(["rrd", "stats"])
+                .arg(dir.path().join("car.rrd"))
+                .output()
+                .expect("the rerun CLI beside its SDK");
+            let text = String::from_utf8_lossy(&st.stdout);
+            for l in [
+                "chassis",
+                "fl_wheel",
+                "fr_wheel",
+                "rl_upright",
+                "rr_lower_arm",
+            ] {
+                assert!(
+                    text.contains(&format!("/passenger_car/visual_geometries/{l}/")),
+                    "{l} missing from rerun's import:\n{text}"
+                );
+            }
+        }
+        other => {
+            assert!(
+                std::env::var("CI").is_err(),
+                "rerun-sdk is missing under CI: scripts/test installs it ({other:?})"
+            );
+            eprintln!("rerun-sdk not installed: its import skipped outside CI");
+        }
+    }
+}
+
+/// Bad car files: one line naming the file, exit 2.
+#[test]
+fn bad_car_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(root().join("cars/passenger.toml"))
+        .unwrap()
+        .replace("../urdf/", &format!("{}/", root().join("urdf").display()));
+    for (bad, needle) in [
+        (
+            good.replace("cg_to_front_axle_m = 1.15", "cg_to_front_axle_m = 3.0"),
+            "between the axles",
+        ),
+        (
+            good.replace("chassis_mass_kg = 1250.0", "chassis_mass_kg = -1.0"),
+            "chassis_mass_kg = -1",
+        ),
+        (
+            good.replace("wheelbase_m", "wheel_base_m"),
+            "unknown field `wheel_base_m`",
+        ),
+        (
+            good.replace(
+                "quarter_car_double_wishbone.urdf\"\nrear",
+                "nope.urdf\"\nrear",
+            ),
+            "cannot read",
+        ),
+        (
+            good.replace("lever_m = 0.20", "lever_m = 0.0"),
+            "front_antiroll.lever_m",
+        ),
+    ] {
+        std::fs::write(dir.path().join("bad.toml"), &bad).unwrap();
+        let (code, _, err) = wishbone(&["assemble", "bad.toml", "--urdf", "car.urdf"], dir.path());
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(needle), "{needle} missing: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            !dir.path().join("car.urdf").exists(),
+            "no half-written output"
+        );
+    }
+}
