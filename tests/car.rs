@@ -191,3 +191,37 @@ fn bad_car_files_are_refused() {
         );
     }
 }
+
+/// The car's static position: the tyres carry the whole weight, left = right, the front
+/// share is the centre of gravity's place between the contact patches (moments about the
+/// rear ones: F_front/W = (x_cg − x_rear)/(x_front − x_rear)), no roll; and the car settles
+/// nose down, since its corners' springs were cut for 3.8 kN each and the CG sits ahead of
+/// mid-wheelbase.
+#[test]
+fn the_static_wheel_loads_balance_the_car() {
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let st = car::statics(&spec, &front, &rear, 9.81).unwrap();
+    let w = st.mass_kg * 9.81;
+    let sum: f64 = st.tire_load_n.iter().sum();
+    let f = &st.tire_load_n;
+    eprintln!(
+        "static loads {f:?} N (sum {sum:.3} of {w:.3}), pitch {:.4}°, roll {:.2e} rad, heave {:.3} mm, CG {:?}",
+        st.pitch_rad.to_degrees(),
+        st.roll_rad,
+        1e3 * st.heave_m,
+        st.cg_m
+    );
+    assert!((sum - w).abs() < 1e-3 * w * 1e-3, "{sum} vs {w}");
+    assert!((f[0] - f[1]).abs() < 1e-6 * f[0] && (f[2] - f[3]).abs() < 1e-6 * f[2]);
+    assert!(st.roll_rad.abs() < 1e-9, "{}", st.roll_rad);
+    let (xf, xr) = (st.contact_m[0][0], st.contact_m[2][0]);
+    let share = (st.cg_m[0] - xr) / (xf - xr);
+    let got = (f[0] + f[1]) / sum;
+    eprintln!(
+        "front share {:.5} % vs (x_cg − x_r)/(x_f − x_r) {:.5} %",
+        100.0 * got,
+        100.0 * share
+    );
+    assert!((got - share).abs() < 1e-3 * share, "{got} vs {share}");
+    assert!(st.pitch_rad > 0.0, "nose down: {}", st.pitch_rad);
+}

@@ -22,7 +22,10 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<ExitCode> {
     super::check_outputs([&a.urdf])?;
-    let m = car::load(&a.car)?;
+    let (spec, front, rear) = car::read(&a.car)?;
+    let bad = |e: String| wishbone::Error::input(wishbone::error::Location::file(&a.car), e);
+    let m = car::assemble(&spec, &front, &rear).map_err(bad)?;
+    let st = car::statics(&spec, &front, &rear, wishbone::model::params::G).map_err(bad)?;
     let text = car::write_urdf(&m);
     wishbone::output::write_atomic(&a.urdf, |w| w.write_all(text.as_bytes()))?;
     let mass: f64 = m.links.iter().map(|l| l.mass).sum();
@@ -38,6 +41,21 @@ pub fn run(a: Args) -> Result<ExitCode> {
         m.antiroll_bars.len(),
         mass,
         a.urdf.display()
+    );
+    println!(
+        "  static on level ground: heave {:+.2} mm, pitch {:+.4}°, roll {:+.4}°; tyre loads fl {:.1}, fr {:.1}, rl {:.1}, rr {:.1} N (front {:.2} %); travels {:+.2}, {:+.2}, {:+.2}, {:+.2} mm",
+        1e3 * st.heave_m,
+        st.pitch_rad.to_degrees(),
+        st.roll_rad.to_degrees(),
+        st.tire_load_n[0],
+        st.tire_load_n[1],
+        st.tire_load_n[2],
+        st.tire_load_n[3],
+        100.0 * (st.tire_load_n[0] + st.tire_load_n[1]) / st.tire_load_n.iter().sum::<f64>(),
+        1e3 * st.travel_m[0],
+        1e3 * st.travel_m[1],
+        1e3 * st.travel_m[2],
+        1e3 * st.travel_m[3]
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -56,6 +56,12 @@ pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
 /// Read a car file and the corners it names, and assemble the car.
 pub fn load(path: &Path) -> Result<Mechanism, Error> {
+    let (spec, front, rear) = read(path)?;
+    assemble(&spec, &front, &rear).map_err(|m| Error::input(Location::file(path), m))
+}
+
+/// Read and check a car file and the corners it names.
+pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
     let at = |m: String| Error::input(Location::file(path), m);
     let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read: {e}")))?;
     let spec: CarSpec = toml::from_str(&text).map_err(|e| at(e.message().to_string()))?;
@@ -97,7 +103,7 @@ pub fn load(path: &Path) -> Result<Mechanism, Error> {
     let base = path.parent().unwrap_or(Path::new("."));
     let front = super::urdf::load(&base.join(&spec.front))?;
     let rear = super::urdf::load(&base.join(&spec.rear))?;
-    assemble(&spec, &front, &rear).map_err(at)
+    Ok((spec, front, rear))
 }
 
 /// Mirror a point or vector across the car's centre plane (y → −y).
@@ -542,4 +548,212 @@ pub fn write_urdf(m: &Mechanism) -> String {
     }
     o.push_str("</robot>\n");
     o
+}
+
+/// The car's static position on level ground: chassis heave, pitch and roll, and each
+/// corner's travel and tyre load.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CarStatics {
+    /// Chassis heave of the CG from design (m, up), pitch (rad, ISO 8855: positive nose down)
+    /// and roll (rad, positive left side up).
+    pub heave_m: f64,
+    pub pitch_rad: f64,
+    pub roll_rad: f64,
+    /// Per corner (fl, fr, rl, rr): wheel travel from design relative to the chassis (m,
+    /// bump positive), tyre load (N) and contact point (world, m).
+    pub travel_m: [f64; 4],
+    pub tire_load_n: [f64; 4],
+    pub contact_m: [[f64; 3]; 4],
+    /// Total mass, kg, and its centre of gravity at the static position (world, m).
+    pub mass_kg: f64,
+    pub cg_m: [f64; 3],
+}
+
+/// One corner of the car for the statics: its template (a left corner) and where it goes.
+struct Placed<'a> {
+    m: &'a Mechanism,
+    g: crate::linkage::Geometry,
+    roles: crate::linkage::Roles,
+    solver: crate::linkage::Solver,
+    flip: bool,
+    dx: Vector3<f64>,
+    chassis: usize,
+    spring: (LineElement, Curve, f64),
+    tire: Tire,
+    arb_point: Option<Vector3<f64>>,
+}
+
+/// Static equilibrium of the car on level ground, by a minimum of its potential (springs,
+/// stops, tyres, anti-roll bars, gravity) over chassis heave, pitch and roll and the four
+/// travels, each corner on its own Newton kinematics (the right ones mirrored). Newton's
+/// method on the potential's gradient, both by central differences.
+pub fn statics(
+    spec: &CarSpec,
+    front: &Mechanism,
+    rear: &Mechanism,
+    gravity: f64,
+) -> Result<CarStatics, String> {
+    let b = spec.wheelbase_m - spec.cg_to_front_axle_m;
+    let mut corners = Vec::new();
+    for k in 0..4 {
+        let (m, axle_x) = if k < 2 {
+            (front, spec.cg_to_front_axle_m)
+        } else {
+            (rear, -b)
+        };
+        let tire = m.tire.clone().ok_or("a corner has no tyre")?;
+        let eq = crate::linkage::equivalent(m, gravity)?;
+        let co = m.coilover.as_ref().ok_or("a corner has no spring")?;
+        let g = crate::linkage::Geometry::from_mechanism(m)?;
+        let roles = crate::linkage::Roles::find(m, &g)?;
+        let arb = if k < 2 {
+            &spec.front_antiroll
+        } else {
+            &spec.rear_antiroll
+        };
+        let arb_point = arb
+            .as_ref()
+            .and_then(|a| m.hardpoint(a.at.as_deref().unwrap_or("SPRING_A")));
+        corners.push(Placed {
+            solver: crate::linkage::Solver::new(g.clone()),
+            g,
+            roles,
+            flip: k % 2 == 1,
+            dx: Vector3::new(axle_x - m.links[tire.link].frame_origin.x, 0.0, 0.0),
+            chassis: m.rig_chassis().ok_or("a corner has no rig chassis")?,
+            spring: (
+                co.line.clone(),
+                eq.equilibrium.spring_curve.clone(),
+                eq.equilibrium.spring_free_length_m,
+            ),
+            tire,
+            arb_point,
+            m,
+        });
+    }
+    let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
+    let mass: f64 = spec.chassis_mass_kg
+        + corners
+            .iter()
+            .map(|c| {
+                c.m.links
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != c.m.root && *i != c.chassis)
+                    .map(|(_, l)| l.mass)
+                    .sum::<f64>()
+            })
+            .sum::<f64>();
+    // Potential (J) at x = [heave, pitch, roll, s_fl, s_fr, s_rl, s_rr]; also the loads and
+    // contacts.
+    type Out = ([f64; 4], [[f64; 3]; 4], Vector3<f64>);
+    let mut eval = |x: &[f64; 7], out: Option<&mut Out>| -> Result<f64, String> {
+        let rot = Rotation3::from_euler_angles(x[2], x[1], 0.0);
+        let to_world = |p: &Vector3<f64>| c0 + Vector3::new(0.0, 0.0, x[0]) + rot * (p - c0);
+        let mut v = spec.chassis_mass_kg * gravity * (c0.z + x[0]);
+        let mut moment = spec.chassis_mass_kg * to_world(&c0);
+        let mut rise = [0.0; 4];
+        let mut loads = [0.0; 4];
+        let mut contacts = [[0.0; 3]; 4];
+        for (k, c) in corners.iter_mut().enumerate() {
+            let p = c.solver.solve_travel(x[3 + k])?;
+            let place = |q: &Vector3<f64>| if c.flip { mirror(q) } else { *q } + c.dx;
+            let at = |l: usize, q: &Vector3<f64>| {
+                c.roles.motion(l, &c.g, &p).map_or(*q, |mo| mo.apply(q))
+            };
+            for (i, l) in c.m.links.iter().enumerate() {
+                if i == c.m.root || i == c.chassis {
+                    continue;
+                }
+                let r = to_world(&place(&at(i, &l.com)));
+                v += l.mass * gravity * r.z;
+                moment += l.mass * r;
+            }
+            let (line, curve, free) = &c.spring;
+            let len = c.roles.line_length(&c.g, &p, line);
+            v += curve.energy((free - len).max(0.0));
+            for e in &c.m.elements {
+                let l0 = (e.line.point1 - e.line.point2).norm();
+                v += e.energy(l0 - c.roles.line_length(&c.g, &p, &e.line));
+            }
+            let axis = rot
+                * if c.flip {
+                    mirror(&p.spin_axis)
+                } else {
+                    p.spin_axis
+                };
+            let cp =
+                crate::linkage::contact_point(&to_world(&place(&p.spindle)), &axis, c.tire.radius);
+            let depth = (-cp.z).max(0.0);
+            v += 0.5 * c.tire.stiffness * depth * depth;
+            loads[k] = c.tire.stiffness * depth;
+            contacts[k] = [cp.x, cp.y, cp.z];
+            if let Some(q) = c.arb_point {
+                rise[k] = at(c.roles.lower, &q).z - q.z;
+            }
+        }
+        for (l, r, arb) in [(0, 1, &spec.front_antiroll), (2, 3, &spec.rear_antiroll)] {
+            if let Some(a) = arb {
+                let k = a.rate_nm_per_rad / (a.lever_m * a.lever_m);
+                v += 0.5 * k * (rise[l] - rise[r]).powi(2);
+            }
+        }
+        if let Some(o) = out {
+            *o = (loads, contacts, moment);
+        }
+        Ok(v)
+    };
+    let grad = |x: &[f64; 7],
+                eval: &mut dyn FnMut(&[f64; 7]) -> Result<f64, String>|
+     -> Result<[f64; 7], String> {
+        let mut gr = [0.0; 7];
+        for i in 0..7 {
+            let h = 1e-6;
+            let (mut a, mut b) = (*x, *x);
+            a[i] += h;
+            b[i] -= h;
+            gr[i] = (eval(&a)? - eval(&b)?) / (2.0 * h);
+        }
+        Ok(gr)
+    };
+    let mut x = [0.0; 7];
+    let mut f = |x: &[f64; 7]| eval(x, None);
+    for _ in 0..30 {
+        let g0 = grad(&x, &mut f)?;
+        if g0.iter().all(|v| v.abs() < 1e-7) {
+            break;
+        }
+        let mut hess = nalgebra::SMatrix::<f64, 7, 7>::zeros();
+        for j in 0..7 {
+            let h = 1e-5;
+            let (mut a, mut b) = (x, x);
+            a[j] += h;
+            b[j] -= h;
+            let (ga, gb) = (grad(&a, &mut f)?, grad(&b, &mut f)?);
+            for i in 0..7 {
+                hess[(i, j)] = (ga[i] - gb[i]) / (2.0 * h);
+            }
+        }
+        let hess = 0.5 * (hess + hess.transpose());
+        let step = hess
+            .lu()
+            .solve(&(-nalgebra::SVector::<f64, 7>::from(g0)))
+            .ok_or("the car's static position is singular (a corner with no stiffness?)")?;
+        for i in 0..7 {
+            x[i] += step[i];
+        }
+    }
+    let mut lc = ([0.0; 4], [[0.0; 3]; 4], Vector3::zeros());
+    eval(&x, Some(&mut lc))?;
+    let cg = lc.2 / mass;
+    Ok(CarStatics {
+        heave_m: x[0],
+        pitch_rad: x[1],
+        roll_rad: x[2],
+        travel_m: [x[3], x[4], x[5], x[6]],
+        tire_load_n: lc.0,
+        contact_m: lc.1,
+        mass_kg: mass,
+        cg_m: [cg.x, cg.y, cg.z],
+    })
 }
