@@ -467,124 +467,11 @@ impl MultibodyPlant {
     }
 
     fn build_world(&mut self, dt: f64) -> Result<(), String> {
-        let m = &self.mech;
-        let mut w = PhysicsWorld::new();
-        w.gravity = V::new(0.0, 0.0, -self.opts.gravity);
-        w.integration_parameters.dt = dt;
-        w.integration_parameters.num_solver_iterations = self.opts.solver_iterations.max(1);
-        w.integration_parameters.num_internal_pgs_iterations = self.opts.pgs_iterations.max(1);
-        // Mass properties of link `k` in the frame of link `i` (a folded wheel loses the
-        // inertia about its spin axis: see `wheel_merge`).
-        let props = |i: usize, k: usize| {
-            let (li, lk) = (&m.links[i], &m.links[k]);
-            let rinv = li.frame_rot.inverse();
-            let com = v(&(rinv * (lk.com - li.frame_origin)));
-            let mut inertia = lk.inertia;
-            if k != i {
-                if let Some(j) = m.parent_joint(k) {
-                    let a = j.axis.normalize();
-                    inertia -= a * a.transpose() * a.dot(&(lk.inertia * a));
-                }
-            }
-            let il = rinv.matrix() * inertia * rinv.matrix().transpose();
-            let im = rapier3d_f64::math::Matrix::from_cols(
-                V::new(il[(0, 0)], il[(1, 0)], il[(2, 0)]),
-                V::new(il[(0, 1)], il[(1, 1)], il[(2, 1)]),
-                V::new(il[(0, 2)], il[(1, 2)], il[(2, 2)]),
-            );
-            MassProperties::with_inertia_matrix(com, lk.mass, im)
-        };
-        let mut bodies = Vec::with_capacity(m.links.len());
-        let start: Vec<rapier3d_f64::math::Pose> = self
-            .start
-            .iter()
-            .map(|(o, r)| rapier3d_f64::math::Pose::from_parts(v(o), quat(r)))
-            .collect();
-        for (i, pose) in start.iter().copied().enumerate() {
-            let rb = if i == m.root {
-                RigidBodyBuilder::fixed().pose(pose).build()
-            } else if self.host[i] != i {
-                // Carried by its host: no body of its own.
-                bodies.push(RigidBodyHandle::invalid());
-                continue;
-            } else {
-                let mut mp = props(i, i);
-                for k in (0..m.links.len()).filter(|&k| k != i && self.host[k] == i) {
-                    mp += props(i, k);
-                }
-                RigidBodyBuilder::dynamic()
-                    .pose(pose)
-                    .additional_mass_properties(mp)
-                    .can_sleep(false)
-                    .build()
-            };
-            bodies.push(w.bodies.insert(rb));
-        }
-        for i in 0..bodies.len() {
-            bodies[i] = bodies[self.host[i]];
-        }
-        let mut handles = Vec::new();
-        for j in m.joints.iter().filter(|j| self.host[j.child] == j.child) {
-            let (pl, cl) = (&m.links[j.parent], &m.links[j.child]);
-            let a1 = v(&(pl.frame_rot.inverse() * (j.point - pl.frame_origin)));
-            let a2 = v(&(cl.frame_rot.inverse() * (j.point - cl.frame_origin)));
-            let ax1 = v(&(pl.frame_rot.inverse() * j.axis));
-            let ax2 = v(&(cl.frame_rot.inverse() * j.axis));
-            if j.kind == JointKind::Free {
-                // A free chassis is the root of the rapier multibody: no joint to the ground.
-                continue;
-            }
-            let mask = match j.kind {
-                JointKind::Prismatic if self.opts.fixed_chassis && j.child == self.chassis => {
-                    JointAxesMask::LOCKED_FIXED_AXES
-                }
-                JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
-                JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
-                JointKind::Ball => JointAxesMask::LOCKED_SPHERICAL_AXES,
-                JointKind::Fixed | JointKind::Free => JointAxesMask::LOCKED_FIXED_AXES,
-            };
-            let mut joint = GenericJointBuilder::new(mask)
-                .local_anchor1(a1)
-                .local_anchor2(a2)
-                .local_axis1(ax1)
-                .local_axis2(ax2)
-                .build();
-            // The joint's zero is the start pose (the static position, which is the design
-            // position unless a spring's free length moves it).
-            joint.local_frame2 = start[j.child].inverse() * start[j.parent] * joint.local_frame1;
-            if self.opts.multibody_tree {
-                let h = w
-                    .multibody_joints
-                    .insert(bodies[j.parent], bodies[j.child], joint, true)
-                    .ok_or_else(|| {
-                        format!("rapier refused joint '{}' in the multibody tree", j.name)
-                    })?;
-                handles.push(h);
-                if let Some(r) = self
-                    .rack
-                    .as_mut()
-                    .filter(|r| m.joints[r.joint].name == j.name)
-                {
-                    r.handle = Some(h);
-                }
-            } else {
-                w.impulse_joints
-                    .insert(bodies[j.parent], bodies[j.child], joint, true);
-            }
-        }
-        for (lp, e) in m.loops.iter().zip(&self.loops) {
-            let joint = SphericalJointBuilder::new()
-                .local_anchor1(e.p1)
-                .local_anchor2(e.p2);
-            let _ = lp;
-            w.impulse_joints
-                .insert(bodies[e.l1], bodies[e.l2], joint, true);
-        }
-        // Rapier damps every free multibody DoF by 0.1 by default: this model has none.
-        for h in &handles {
-            if let Some((mb, _)) = w.multibody_joints.get_mut(*h) {
-                mb.damping_mut().fill(0.0);
-            }
+        let locked = self.opts.fixed_chassis.then_some(self.chassis);
+        let (mut w, bodies, named) =
+            rapier_world(&self.mech, &self.host, &self.start, &self.opts, locked, dt)?;
+        if let Some(r) = self.rack.as_mut() {
+            r.handle = named.iter().find(|(j, _)| *j == r.joint).map(|(_, h)| *h);
         }
         if let Some(r) = self.rack.as_mut() {
             let h = r
@@ -597,14 +484,6 @@ impl MultibodyPlant {
             let dof = link.assembly_id();
             mb.damping_mut()[dof] = RACK_C;
         }
-        // Rapier computes world mass properties inside its first step: prime it with a step
-        // in which nothing acts, so the first real step starts from complete data.
-        let g = w.gravity;
-        w.gravity = V::ZERO;
-        w.integration_parameters.dt = 1e-9;
-        w.step();
-        w.gravity = g;
-        w.integration_parameters.dt = dt;
         self.world = w;
         self.bodies = bodies;
         Ok(())
@@ -935,6 +814,145 @@ pub fn tyre_width(m: &Mechanism, wheel: usize) -> f64 {
             _ => None,
         })
         .unwrap_or(0.2)
+}
+
+/// A rapier world for a mechanism: a body per link that carries one (`host[i] == i`) at its
+/// start frame, the tree as multibody joints whose zero is the start (or impulse joints), the
+/// loops as impulse ball joints, damping zeroed; primed with an empty step. Returns the world,
+/// each link's body and each tree joint's multibody handle by joint index.
+pub(crate) fn rapier_world(
+m: &Mechanism,
+host: &[usize],
+start_frames: &[Frame],
+opts: &Options,
+locked_chassis: Option<usize>,
+dt: f64,
+) -> Result<(PhysicsWorld, Vec<RigidBodyHandle>, Vec<(usize, MultibodyJointHandle)>), String> {
+    let mut w = PhysicsWorld::new();
+    w.gravity = V::new(0.0, 0.0, -opts.gravity);
+    w.integration_parameters.dt = dt;
+    w.integration_parameters.num_solver_iterations = opts.solver_iterations.max(1);
+    w.integration_parameters.num_internal_pgs_iterations = opts.pgs_iterations.max(1);
+    // Mass properties of link `k` in the frame of link `i` (a folded wheel loses the
+    // inertia about its spin axis: see `wheel_merge`).
+    let props = |i: usize, k: usize| {
+        let (li, lk) = (&m.links[i], &m.links[k]);
+        let rinv = li.frame_rot.inverse();
+        let com = v(&(rinv * (lk.com - li.frame_origin)));
+        let mut inertia = lk.inertia;
+        if k != i {
+            if let Some(j) = m.parent_joint(k) {
+                let a = j.axis.normalize();
+                inertia -= a * a.transpose() * a.dot(&(lk.inertia * a));
+            }
+        }
+        let il = rinv.matrix() * inertia * rinv.matrix().transpose();
+        let im = rapier3d_f64::math::Matrix::from_cols(
+            V::new(il[(0, 0)], il[(1, 0)], il[(2, 0)]),
+            V::new(il[(0, 1)], il[(1, 1)], il[(2, 1)]),
+            V::new(il[(0, 2)], il[(1, 2)], il[(2, 2)]),
+        );
+        MassProperties::with_inertia_matrix(com, lk.mass, im)
+    };
+    let mut bodies = Vec::with_capacity(m.links.len());
+    let start: Vec<rapier3d_f64::math::Pose> = start_frames
+        .iter()
+        .map(|(o, r)| rapier3d_f64::math::Pose::from_parts(v(o), quat(r)))
+        .collect();
+    for (i, pose) in start.iter().copied().enumerate() {
+        let rb = if i == m.root {
+            RigidBodyBuilder::fixed().pose(pose).build()
+        } else if host[i] != i {
+            // Carried by its host: no body of its own.
+            bodies.push(RigidBodyHandle::invalid());
+            continue;
+        } else {
+            let mut mp = props(i, i);
+            for k in (0..m.links.len()).filter(|&k| k != i && host[k] == i) {
+                mp += props(i, k);
+            }
+            RigidBodyBuilder::dynamic()
+                .pose(pose)
+                .additional_mass_properties(mp)
+                .can_sleep(false)
+                .build()
+        };
+        bodies.push(w.bodies.insert(rb));
+    }
+    for i in 0..bodies.len() {
+        bodies[i] = bodies[host[i]];
+    }
+    let mut handles = Vec::new();
+    let mut named = Vec::new();
+    for (ji, j) in m.joints.iter().enumerate().filter(|(_, j)| host[j.child] == j.child) {
+        let (pl, cl) = (&m.links[j.parent], &m.links[j.child]);
+        let a1 = v(&(pl.frame_rot.inverse() * (j.point - pl.frame_origin)));
+        let a2 = v(&(cl.frame_rot.inverse() * (j.point - cl.frame_origin)));
+        let ax1 = v(&(pl.frame_rot.inverse() * j.axis));
+        let ax2 = v(&(cl.frame_rot.inverse() * j.axis));
+        if j.kind == JointKind::Free {
+            // A free chassis is the root of the rapier multibody: no joint to the ground.
+            continue;
+        }
+        let mask = match j.kind {
+            JointKind::Prismatic if locked_chassis == Some(j.child) => {
+                JointAxesMask::LOCKED_FIXED_AXES
+            }
+            JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+            JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
+            JointKind::Ball => JointAxesMask::LOCKED_SPHERICAL_AXES,
+            JointKind::Fixed | JointKind::Free => JointAxesMask::LOCKED_FIXED_AXES,
+        };
+        let mut joint = GenericJointBuilder::new(mask)
+            .local_anchor1(a1)
+            .local_anchor2(a2)
+            .local_axis1(ax1)
+            .local_axis2(ax2)
+            .build();
+        // The joint's zero is the start pose (the static position, which is the design
+        // position unless a spring's free length moves it).
+        joint.local_frame2 = start[j.child].inverse() * start[j.parent] * joint.local_frame1;
+        if opts.multibody_tree {
+            let h = w
+                .multibody_joints
+                .insert(bodies[j.parent], bodies[j.child], joint, true)
+                .ok_or_else(|| {
+                    format!("rapier refused joint '{}' in the multibody tree", j.name)
+                })?;
+            handles.push(h);
+            named.push((ji, h));
+        } else {
+            w.impulse_joints
+                .insert(bodies[j.parent], bodies[j.child], joint, true);
+        }
+    }
+    // A point of a link in the frame of the body that carries it.
+    let local = |l: usize, p: &Vector3<f64>| {
+        let link = &m.links[host[l]];
+        v(&(link.frame_rot.inverse() * (p - link.frame_origin)))
+    };
+    for lp in &m.loops {
+        let joint = SphericalJointBuilder::new()
+            .local_anchor1(local(lp.link1, &lp.point))
+            .local_anchor2(local(lp.link2, &lp.point));
+        w.impulse_joints
+            .insert(bodies[lp.link1], bodies[lp.link2], joint, true);
+    }
+    // Rapier damps every free multibody DoF by 0.1 by default: this model has none.
+    for h in &handles {
+        if let Some((mb, _)) = w.multibody_joints.get_mut(*h) {
+            mb.damping_mut().fill(0.0);
+        }
+    }
+    // Rapier computes world mass properties inside its first step: prime it with a step
+    // in which nothing acts, so the first real step starts from complete data.
+    let g = w.gravity;
+    w.gravity = V::ZERO;
+    w.integration_parameters.dt = 1e-9;
+    w.step();
+    w.gravity = g;
+    w.integration_parameters.dt = dt;
+    Ok((w, bodies, named))
 }
 
 /// A link frame in the world: origin (m) and rotation.
