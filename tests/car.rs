@@ -225,3 +225,126 @@ fn the_static_wheel_loads_balance_the_car() {
     assert!((got - share).abs() < 1e-3 * share, "{got} vs {share}");
     assert!(st.pitch_rad > 0.0, "nose down: {}", st.pitch_rad);
 }
+
+fn car_plant() -> wishbone::plant::car::CarPlant {
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    wishbone::plant::car::CarPlant::new(
+        &spec,
+        &front,
+        &rear,
+        wishbone::plant::multibody::Options::default(),
+    )
+    .expect("the car builds")
+}
+
+fn run_car(
+    p: &mut wishbone::plant::car::CarPlant,
+    road: wishbone::road::Road,
+    steps: usize,
+    mut f: impl FnMut(&dyn wishbone::plant::Plant),
+) {
+    use wishbone::plant::Plant;
+    let wr = road.bind(p.wheel_sites());
+    wishbone::experiment::simulate::step_loop(p, &wr, 1e-3, steps, &mut [], |_, _, p, _| {
+        f(p);
+        Ok(())
+    })
+    .expect("the car runs");
+}
+
+fn sig_of(p: &dyn wishbone::plant::Plant, name: &str) -> f64 {
+    let i = p.signals().iter().position(|s| s == name).unwrap();
+    p.signal(i)
+}
+
+/// Started at its static position the rapier car stays there: 10 s on level ground move the
+/// body by at most a micrometre (rad) and the tyres carry the loads the statics gave.
+#[test]
+fn the_car_starts_still_on_level_ground() {
+    use wishbone::plant::Plant;
+    use wishbone::road::{Mode, Road, Shape, Track};
+    let mut p = car_plant();
+    let loads = p.statics.tire_load_n;
+    let mut worst: f64 = 0.0;
+    let mut first = None;
+    run_car(
+        &mut p,
+        Road::with_track(Mode::Time, Shape::Flat, Track::Both),
+        10_000,
+        |p| {
+            if first.is_none() {
+                first =
+                    Some(["fl", "fr", "rl", "rr"].map(|c| sig_of(p, &format!("{c}_tire_force_n"))));
+            }
+            for s in [
+                "heave_m",
+                "pitch_rad",
+                "roll_rad",
+                "fl_susp_defl_m",
+                "rr_susp_defl_m",
+            ] {
+                worst = worst.max(sig_of(p, s).abs());
+            }
+        },
+    );
+    let f = first.unwrap();
+    eprintln!("largest drift over 10 s: {worst:.2e}; loads at start {f:?} vs statics {loads:?}");
+    for k in 0..4 {
+        assert!(
+            (f[k] - loads[k]).abs() < 1e-3 * loads[k],
+            "{k}: {} vs {}",
+            f[k],
+            loads[k]
+        );
+    }
+    assert!(worst <= 1e-6, "{worst}");
+    let _ = p.signals();
+}
+
+/// A bump under both tracks rolls the car not at all; a bump under the left track alone rolls
+/// it the opposite way to the same bump under the right.
+#[test]
+fn symmetric_inputs_do_not_roll_and_mirrored_inputs_mirror() {
+    use wishbone::road::{Mode, Road, Shape, Track};
+    let bump = Shape::Cosine {
+        height: 0.03,
+        at: 0.2,
+        length: 0.3,
+    };
+    let roll = |track: Track| {
+        let mut p = car_plant();
+        let mut r = Vec::new();
+        run_car(
+            &mut p,
+            Road::with_track(Mode::Time, bump.clone(), track),
+            1500,
+            |p| {
+                r.push((
+                    sig_of(p, "roll_rad"),
+                    sig_of(p, "fl_tire_force_n"),
+                    sig_of(p, "fr_tire_force_n"),
+                ));
+            },
+        );
+        r
+    };
+    let both = roll(Track::Both);
+    let worst = both.iter().map(|x| x.0.abs()).fold(0.0, f64::max);
+    eprintln!("roll under a bump on both tracks: {worst:.2e} rad");
+    assert!(worst <= 1e-9, "{worst}");
+    let (l, r) = (roll(Track::Left), roll(Track::Right));
+    let peak = l.iter().map(|x| x.0.abs()).fold(0.0, f64::max);
+    let gap = l
+        .iter()
+        .zip(&r)
+        .map(|(a, b)| (a.0 + b.0).abs())
+        .fold(0.0, f64::max);
+    let load_gap = l
+        .iter()
+        .zip(&r)
+        .map(|(a, b)| (a.1 - b.2).abs())
+        .fold(0.0, f64::max);
+    eprintln!("left bump: peak roll {peak:.3e} rad; left + right {gap:.2e} rad; FL(left) − FR(right) {load_gap:.2e} N");
+    assert!(peak > 1e-3, "the one-sided bump rolls the car");
+    assert!(gap <= 1e-6 * peak.max(1.0), "{gap}");
+}

@@ -2,6 +2,7 @@
 //! named signals. The lumped models and (later) the rapier multibody implement [`Plant`], so
 //! every experiment runs on any of them.
 
+pub mod car;
 pub mod full_car;
 pub mod half_car;
 pub mod linear;

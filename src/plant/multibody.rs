@@ -816,18 +816,26 @@ pub fn tyre_width(m: &Mechanism, wheel: usize) -> f64 {
         .unwrap_or(0.2)
 }
 
+/// A built world: the world, each link's body, each tree joint's multibody handle (by joint
+/// index).
+pub(crate) type RapierWorld = (
+    PhysicsWorld,
+    Vec<RigidBodyHandle>,
+    Vec<(usize, MultibodyJointHandle)>,
+);
+
 /// A rapier world for a mechanism: a body per link that carries one (`host[i] == i`) at its
 /// start frame, the tree as multibody joints whose zero is the start (or impulse joints), the
 /// loops as impulse ball joints, damping zeroed; primed with an empty step. Returns the world,
 /// each link's body and each tree joint's multibody handle by joint index.
 pub(crate) fn rapier_world(
-m: &Mechanism,
-host: &[usize],
-start_frames: &[Frame],
-opts: &Options,
-locked_chassis: Option<usize>,
-dt: f64,
-) -> Result<(PhysicsWorld, Vec<RigidBodyHandle>, Vec<(usize, MultibodyJointHandle)>), String> {
+    m: &Mechanism,
+    host: &[usize],
+    start_frames: &[Frame],
+    opts: &Options,
+    locked_chassis: Option<usize>,
+    dt: f64,
+) -> Result<RapierWorld, String> {
     let mut w = PhysicsWorld::new();
     w.gravity = V::new(0.0, 0.0, -opts.gravity);
     w.integration_parameters.dt = dt;
@@ -884,7 +892,12 @@ dt: f64,
     }
     let mut handles = Vec::new();
     let mut named = Vec::new();
-    for (ji, j) in m.joints.iter().enumerate().filter(|(_, j)| host[j.child] == j.child) {
+    for (ji, j) in m
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| host[j.child] == j.child)
+    {
         let (pl, cl) = (&m.links[j.parent], &m.links[j.child]);
         let a1 = v(&(pl.frame_rot.inverse() * (j.point - pl.frame_origin)));
         let a2 = v(&(cl.frame_rot.inverse() * (j.point - cl.frame_origin)));

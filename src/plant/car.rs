@@ -1,0 +1,551 @@
+//! The whole car in rapier: a chassis free in six DoF (the multibody's root), four
+//! double-wishbone corners with their loops closed, their springs, dampers and stops, the
+//! anti-roll bars, and each tyre on a post that follows its own track of the road (the rear
+//! ones after the wheelbase delay when the car drives). It starts at the car's static
+//! position (`model::car::statics`). Signals: body heave (m, up), pitch (rad, ISO 8855: nose
+//! down positive) and roll (rad, left side up), their rates, the CG's vertical acceleration,
+//! and per corner (`fl_`, `fr_`, `rl_`, `rr_`) the road, tyre force, suspension deflection
+//! (body minus wheel, from static), camber and toe (each wheel's own: top out and toe-in
+//! positive), every element's force, and the largest loop gap.
+
+use std::sync::Arc;
+
+use nalgebra::{Rotation3, Vector3};
+use rapier3d_f64::prelude::*;
+
+use super::multibody::{rapier_world, Options};
+use super::{Plant, WheelSite};
+use crate::linkage::{camber_deg, toe_deg};
+use crate::model::car::{CarSpec, CarStatics, CORNERS};
+use crate::model::mechanism::{Element, Mechanism};
+use crate::road::{Side, WheelRoad};
+
+type V = rapier3d_f64::math::Vector;
+
+fn v(p: &Vector3<f64>) -> V {
+    V::new(p.x, p.y, p.z)
+}
+fn n(p: V) -> Vector3<f64> {
+    Vector3::new(p.x, p.y, p.z)
+}
+
+/// A force line's ends in its bodies' frames.
+#[derive(Debug, Clone, Copy)]
+struct Ends {
+    l1: usize,
+    l2: usize,
+    p1: V,
+    p2: V,
+}
+
+#[derive(Debug, Clone)]
+struct Wheel {
+    link: usize,
+    radius: f64,
+    stiffness: f64,
+    damping: f64,
+    /// Spin axis and centre in the wheel body's frame.
+    axis: V,
+    centre: V,
+    /// Right side: mirror the axis before reading camber and toe.
+    right: bool,
+    /// The wheel centre in the chassis frame at the start (for the deflection).
+    start_local: Vector3<f64>,
+}
+
+/// The rapier car.
+pub struct CarPlant {
+    mech: Arc<Mechanism>,
+    opts: Options,
+    world: PhysicsWorld,
+    bodies: Vec<RigidBodyHandle>,
+    start: Vec<(Vector3<f64>, Rotation3<f64>)>,
+    wheels: Vec<Wheel>,
+    elements: Vec<(Ends, Element, f64)>,
+    /// Anti-roll bars: drop-link ends on the arms, their points in the chassis frame at
+    /// design, and the rate at the drop links (N/m).
+    arbs: Vec<(Ends, Ends, f64)>,
+    loops: Vec<Ends>,
+    names: Vec<String>,
+    sites: Vec<WheelSite>,
+    road_z: [f64; 4],
+    road_v: [f64; 4],
+    prev_vz: f64,
+    az: f64,
+    /// The chassis at the start: CG and rotation.
+    cg0: Vector3<f64>,
+    rot0: Rotation3<f64>,
+    pub statics: CarStatics,
+}
+
+fn mirror(p: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(p.x, -p.y, p.z)
+}
+
+impl CarPlant {
+    /// Build the car from its description and its front and rear left corners.
+    pub fn new(
+        spec: &CarSpec,
+        front: &Mechanism,
+        rear: &Mechanism,
+        opts: Options,
+    ) -> Result<Self, String> {
+        let mech = crate::model::car::assemble(spec, front, rear)?;
+        let st = crate::model::car::statics(spec, front, rear, opts.gravity)?;
+        // Every link's frame at the static position: each corner's template solved at its
+        // travel, placed and mirrored as assembled, then carried by the chassis's pose.
+        let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
+        let rot = Rotation3::from_euler_angles(st.roll_rad, st.pitch_rad, 0.0);
+        let to_world = |p: &Vector3<f64>| c0 + Vector3::new(0.0, 0.0, st.heave_m) + rot * (p - c0);
+        let mut start: Vec<(Vector3<f64>, Rotation3<f64>)> = mech
+            .links
+            .iter()
+            .map(|l| (l.frame_origin, l.frame_rot))
+            .collect();
+        start[1] = (to_world(&mech.links[1].frame_origin), rot);
+        let b = spec.wheelbase_m - spec.cg_to_front_axle_m;
+        for (k, prefix) in CORNERS.iter().enumerate() {
+            let (m, axle_x) = if k < 2 {
+                (front, spec.cg_to_front_axle_m)
+            } else {
+                (rear, -b)
+            };
+            let flip = k % 2 == 1;
+            let g = crate::linkage::Geometry::from_mechanism(m)?;
+            let roles = crate::linkage::Roles::find(m, &g)?;
+            let p = crate::linkage::Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
+            let tire = m.tire.as_ref().ok_or("a corner has no tyre")?;
+            let dx = Vector3::new(axle_x - m.links[tire.link].frame_origin.x, 0.0, 0.0);
+            let flip_m = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
+            for (i, l) in m.links.iter().enumerate() {
+                let Some(ci) = mech.link(&format!("{prefix}_{}", l.name)) else {
+                    continue;
+                };
+                let (o, r) = match roles.motion(i, &g, &p) {
+                    Some(mo) => (mo.apply(&l.frame_origin), mo.rot * l.frame_rot),
+                    None => (l.frame_origin, l.frame_rot),
+                };
+                let (o, r) = if flip {
+                    (
+                        mirror(&o),
+                        Rotation3::from_matrix_unchecked(flip_m * r.matrix() * flip_m),
+                    )
+                } else {
+                    (o, r)
+                };
+                start[ci] = (to_world(&(o + dx)), rot * r);
+            }
+        }
+        let local = |l: usize, p: &Vector3<f64>| {
+            let link = &mech.links[l];
+            v(&(link.frame_rot.inverse() * (p - link.frame_origin)))
+        };
+        let ends = |l1: usize, l2: usize, p1: &Vector3<f64>, p2: &Vector3<f64>| Ends {
+            l1,
+            l2,
+            p1: local(l1, p1),
+            p2: local(l2, p2),
+        };
+        let elements = mech
+            .elements
+            .iter()
+            .map(|e| {
+                (
+                    ends(e.line.link1, e.line.link2, &e.line.point1, &e.line.point2),
+                    e.clone(),
+                    (e.line.point1 - e.line.point2).norm(),
+                )
+            })
+            .collect();
+        let arbs = mech
+            .antiroll_bars
+            .iter()
+            .map(|a| {
+                (
+                    ends(a.link1, a.chassis, &a.point1, &a.point1),
+                    ends(a.link2, a.chassis, &a.point2, &a.point2),
+                    a.stiffness(),
+                )
+            })
+            .collect();
+        let loops = mech
+            .loops
+            .iter()
+            .map(|l| ends(l.link1, l.link2, &l.point, &l.point))
+            .collect();
+        let wheels: Vec<Wheel> = mech
+            .tires
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let j = mech.parent_joint(t.link).expect("a wheel on a joint");
+                let l = &mech.links[t.link];
+                let (so, _) = start[t.link];
+                let (co, cr) = start[1];
+                Wheel {
+                    link: t.link,
+                    radius: t.radius,
+                    stiffness: t.stiffness,
+                    damping: t.damping,
+                    axis: v(&(l.frame_rot.inverse() * j.axis)),
+                    centre: V::ZERO,
+                    right: k % 2 == 1,
+                    start_local: cr.inverse() * (so - co),
+                }
+            })
+            .collect();
+        let mut names: Vec<String> = [
+            "heave_m",
+            "pitch_rad",
+            "roll_rad",
+            "heave_vz_mps",
+            "pitch_rate_radps",
+            "roll_rate_radps",
+            "cg_az_mps2",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for p in CORNERS {
+            for s in [
+                "road_z_m",
+                "tire_force_n",
+                "susp_defl_m",
+                "camber_deg",
+                "toe_deg",
+            ] {
+                names.push(format!("{p}_{s}"));
+            }
+        }
+        for e in &mech.elements {
+            names.push(format!("{}_force_n", e.line.name));
+        }
+        names.push("loop_error_m".into());
+        let sites = (0..4)
+            .map(|k| WheelSite {
+                x_m: st.contact_m[k][0],
+                side: if k % 2 == 0 { Side::Left } else { Side::Right },
+            })
+            .collect();
+        let mech = Arc::new(mech);
+        let host: Vec<usize> = (0..mech.links.len()).collect();
+        let (world, bodies, _) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
+        let cg0 = to_world(&c0);
+        Ok(CarPlant {
+            mech,
+            opts,
+            world,
+            bodies,
+            start,
+            wheels,
+            elements,
+            arbs,
+            loops,
+            names,
+            sites,
+            road_z: [0.0; 4],
+            road_v: [0.0; 4],
+            prev_vz: 0.0,
+            az: 0.0,
+            cg0,
+            rot0: rot,
+            statics: st,
+        })
+    }
+
+    fn body(&self, l: usize) -> &RigidBody {
+        &self.world.bodies[self.bodies[l]]
+    }
+
+    fn point(&self, l: usize, p: V) -> V {
+        self.body(l).position().transform_point(p)
+    }
+
+    /// Length (m), extension rate (m/s), unit direction (end 2 → end 1) and ends of a line.
+    fn line(&self, e: &Ends) -> (f64, f64, V, V, V) {
+        let (p1, p2) = (self.point(e.l1, e.p1), self.point(e.l2, e.p2));
+        let d = p1 - p2;
+        let len = d.length();
+        let u = d / len;
+        let rate =
+            u.dot(self.body(e.l1).velocity_at_point(p1) - self.body(e.l2).velocity_at_point(p2));
+        (len, rate, u, p1, p2)
+    }
+
+    fn push(&mut self, link: usize, f: V, p: V) {
+        let b = &mut self.world.bodies[self.bodies[link]];
+        let com = b.center_of_mass();
+        b.add_force(f, false);
+        b.add_torque((p - com).cross(f), false);
+    }
+
+    /// A wheel's centre, axis and lowest rim point, world.
+    fn wheel_geometry(&self, w: &Wheel) -> (V, V, V) {
+        let b = self.body(w.link);
+        let c = b.position().transform_point(w.centre);
+        let a = b.rotation() * w.axis;
+        let down = V::Z - a * a.z;
+        (c, a, c - down.normalize() * w.radius)
+    }
+
+    /// A tyre's force (N, up, none when lifted off), `lead` s ahead.
+    fn tire_force(&self, k: usize, lead: f64) -> f64 {
+        let w = &self.wheels[k];
+        let (c, _, cp) = self.wheel_geometry(w);
+        let rate = self.road_v[k] - self.body(w.link).velocity_at_point(c).z;
+        let pen = self.road_z[k] - cp.z + rate * lead;
+        if pen <= 0.0 {
+            return 0.0;
+        }
+        (w.stiffness * pen + w.damping * rate).max(0.0)
+    }
+
+    /// The rise of a drop-link point relative to the chassis (chassis frame), m.
+    fn rise(&self, e: &Ends) -> f64 {
+        let p = self.point(e.l1, e.p1);
+        let ch = self.body(e.l2).position();
+        let local = ch.inverse_transform_point(p);
+        local.z - e.p2.z
+    }
+
+    fn apply_forces(&mut self, h: f64) {
+        for hd in &self.bodies {
+            if let Some(b) = self.world.bodies.get_mut(*hd) {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
+        }
+        let n_sub = self.opts.solver_iterations.max(1);
+        let lead = (n_sub as f64 - 1.0) / (2.0 * n_sub as f64) * h;
+        for k in 0..self.elements.len() {
+            let (ends, el, l0) = &self.elements[k];
+            let (len, rate, u, p1, p2) = self.line(ends);
+            // Springs and stops: the mean force over the substeps along the current velocity
+            // (a held force lags the substepped motion); dampers at the current rate.
+            let f = if matches!(el.kind, crate::model::mechanism::ElementKind::Damper { .. }) {
+                el.force(l0 - len, -rate).0
+            } else {
+                (0..n_sub)
+                    .map(|i| {
+                        el.force(l0 - len - rate * h * i as f64 / n_sub as f64, -rate)
+                            .0
+                    })
+                    .sum::<f64>()
+                    / n_sub as f64
+            };
+            let (l1, l2) = (ends.l1, ends.l2);
+            self.push(l1, u * f, p1);
+            self.push(l2, -u * f, p2);
+        }
+        for k in 0..self.arbs.len() {
+            let (a, b, rate) = self.arbs[k];
+            let f = rate * (self.rise(&a) - self.rise(&b));
+            let up = self.body(a.l2).rotation() * V::Z;
+            let (pa, pb) = (self.point(a.l1, a.p1), self.point(b.l1, b.p1));
+            // Down on the side that rose more, up on the other; the reverse on the chassis.
+            self.push(a.l1, -up * f, pa);
+            self.push(a.l2, up * f, pa);
+            self.push(b.l1, up * f, pb);
+            self.push(b.l2, -up * f, pb);
+        }
+        for k in 0..4 {
+            let f = self.tire_force(k, lead);
+            let (_, _, cp) = self.wheel_geometry(&self.wheels[k]);
+            let link = self.wheels[k].link;
+            self.push(link, V::new(0.0, 0.0, f), cp);
+        }
+    }
+
+    /// The chassis's heave (m), pitch and roll (rad) from the start.
+    fn attitude(&self) -> (f64, f64, f64) {
+        let ch = self.body(1);
+        let cg = ch.center_of_mass();
+        let q = ch.rotation();
+        let r = Rotation3::from(nalgebra::UnitQuaternion::from_quaternion(
+            nalgebra::Quaternion::new(q.w, q.x, q.y, q.z),
+        ));
+        let (roll, pitch, _) = r.euler_angles();
+        let (r0, p0, _) = self.rot0.euler_angles();
+        (cg.z - self.cg0.z, pitch - p0, roll - r0)
+    }
+
+    /// Largest loop-closure gap, m.
+    pub fn loop_error(&self) -> f64 {
+        self.loops
+            .iter()
+            .map(|e| (self.point(e.l1, e.p1) - self.point(e.l2, e.p2)).length())
+            .fold(0.0, f64::max)
+    }
+}
+
+impl Plant for CarPlant {
+    fn kind(&self) -> &str {
+        "car"
+    }
+    fn signals(&self) -> &[String] {
+        &self.names
+    }
+    fn wheel_sites(&self) -> &[WheelSite] {
+        &self.sites
+    }
+    fn actuators(&self) -> &[String] {
+        &[]
+    }
+
+    fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
+        let host: Vec<usize> = (0..self.mech.links.len()).collect();
+        let (world, bodies, _) =
+            rapier_world(&self.mech, &host, &self.start, &self.opts, None, dt)?;
+        self.world = world;
+        self.bodies = bodies;
+        road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
+        self.prev_vz = 0.0;
+        self.az = 0.0;
+        Ok(())
+    }
+
+    fn step(&mut self, t: f64, h: f64, road: &WheelRoad, _actuator_n: &[f64]) {
+        road.sample(t, false, &mut self.road_z, &mut self.road_v);
+        self.apply_forces(h);
+        self.world.integration_parameters.dt = h;
+        self.world.step();
+        let vz = self.body(1).linvel().z;
+        self.az = (vz - self.prev_vz) / h;
+        self.prev_vz = vz;
+        road.sample(t + h, true, &mut self.road_z, &mut self.road_v);
+    }
+
+    fn jump(&mut self, wheel: usize, dz: f64) {
+        // The post's velocity is dz·δ(t): the tyre damper's impulse c_t·dz on the wheel.
+        let w = &self.wheels[wheel];
+        let (_, _, cp) = self.wheel_geometry(w);
+        if self.road_z[wheel] + dz > cp.z && w.damping > 0.0 {
+            let hd = self.bodies[w.link];
+            let imp = V::new(0.0, 0.0, w.damping * dz);
+            self.world.bodies[hd].apply_impulse_at_point(imp, cp, false);
+        }
+        self.road_z[wheel] += dz;
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        let (heave, pitch, roll) = self.attitude();
+        let ch = self.body(1);
+        let w = ch.angvel();
+        let mut vals = vec![heave, pitch, roll, ch.linvel().z, w.y, w.x, self.az];
+        let chp = *ch.position();
+        for k in 0..4 {
+            let wh = &self.wheels[k];
+            let (c, a, _) = self.wheel_geometry(wh);
+            let local = n(chp.inverse_transform_point(c));
+            let defl = -(local.z - wh.start_local.z);
+            let axis = if wh.right { mirror(&n(a)) } else { n(a) };
+            vals.extend([
+                self.road_z[k],
+                self.tire_force(k, 0.0),
+                defl,
+                camber_deg(&axis),
+                toe_deg(&axis),
+            ]);
+        }
+        for (ends, el, l0) in &self.elements {
+            let (len, rate, ..) = self.line(ends);
+            vals.push(el.force(l0 - len, -rate).0);
+        }
+        vals.push(self.loop_error());
+        out[..vals.len()].copy_from_slice(&vals);
+    }
+
+    fn signal(&self, idx: usize) -> f64 {
+        let mut out = vec![0.0; self.names.len()];
+        self.outputs(&mut out);
+        out[idx]
+    }
+
+    fn static_report(&self) -> Vec<(String, f64)> {
+        CORNERS
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (format!("{p}_tire_force_n"), self.statics.tire_load_n[k]))
+            .collect()
+    }
+
+    fn check_dt(&self, dt: f64) -> Result<(), String> {
+        let m_u = 35.0f64.max(self.mech.links[self.wheels[0].link].mass);
+        let w = (self.wheels[0].stiffness / m_u).sqrt();
+        if dt * w > 1.0 {
+            return Err(format!("dt {dt} s is too large for the tyre stiffness: the wheel hop needs dt below {:.2e} s", 1.0 / w));
+        }
+        Ok(())
+    }
+
+    fn divergence(&self) -> Option<String> {
+        for (i, h) in self.bodies.iter().enumerate() {
+            let Some(b) = self.world.bodies.get(*h) else {
+                continue;
+            };
+            let (p, vl) = (b.translation(), b.linvel());
+            if !(p.is_finite() && vl.is_finite()) {
+                return Some(format!(
+                    "link '{}' is no longer finite",
+                    self.mech.links[i].name
+                ));
+            }
+            if vl.length() > 100.0 {
+                return Some(format!(
+                    "link '{}' ran away ({:.0} m/s)",
+                    self.mech.links[i].name,
+                    vl.length()
+                ));
+            }
+        }
+        let gap = self.loop_error();
+        if gap > super::multibody::LOOP_GAP_LIMIT_M {
+            return Some(format!("a loop closure opened by {gap:.2e} m"));
+        }
+        None
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Plant> {
+        let mut p = CarPlant {
+            mech: self.mech.clone(),
+            opts: self.opts.clone(),
+            world: PhysicsWorld::new(),
+            bodies: vec![],
+            start: self.start.clone(),
+            wheels: self.wheels.clone(),
+            elements: self.elements.clone(),
+            arbs: self.arbs.clone(),
+            loops: self.loops.clone(),
+            names: self.names.clone(),
+            sites: self.sites.clone(),
+            road_z: self.road_z,
+            road_v: self.road_v,
+            prev_vz: 0.0,
+            az: 0.0,
+            cg0: self.cg0,
+            rot0: self.rot0,
+            statics: self.statics.clone(),
+        };
+        let host: Vec<usize> = (0..p.mech.links.len()).collect();
+        if let Ok((w, b, _)) = rapier_world(&p.mech, &host, &p.start, &p.opts, None, 1e-3) {
+            p.world = w;
+            p.bodies = b;
+        }
+        Box::new(p)
+    }
+
+    fn state(&self) -> Vec<f64> {
+        let mut s = Vec::new();
+        for h in &self.bodies {
+            if let Some(b) = self.world.bodies.get(*h) {
+                let (p, vl) = (b.translation(), b.linvel());
+                s.extend([p.x, p.y, p.z, vl.x, vl.y, vl.z]);
+            }
+        }
+        s
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}
