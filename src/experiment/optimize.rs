@@ -81,7 +81,7 @@ fn with_params(case: &Case, keys: &[(String, f64, f64)], x: &[f64]) -> Result<Ca
             ModelSpec::FullCar(f)
         }
         // Unreachable from `run`, which rebuilds multibody cases from their scene.
-        ModelSpec::Multibody(_) => {
+        ModelSpec::Multibody(_) | ModelSpec::Car(_) => {
             return Err(Error::usage("a multibody case is set up through its scene"))
         }
     };

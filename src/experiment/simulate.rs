@@ -36,6 +36,16 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
         ModelSpec::HalfCar(p) => plant::half_car::build(p, false, case.accel_x.clone(), integ),
         ModelSpec::HalfCar4(p) => plant::half_car::build(p, true, case.accel_x.clone(), integ),
         ModelSpec::FullCar(p) => plant::full_car::build(p, integ),
+        ModelSpec::Car(c) => {
+            let opts = plant::multibody::Options {
+                gravity: c.gravity_mps2,
+                solver_iterations: c.solver_iterations,
+                ..Default::default()
+            };
+            Ok(Box::new(plant::car::CarPlant::new(
+                &c.spec, &c.front, &c.rear, opts,
+            )?))
+        }
         ModelSpec::Multibody(m) => {
             let opts = plant::multibody::Options {
                 gravity: m.params.gravity_mps2,

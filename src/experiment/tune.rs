@@ -153,6 +153,7 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
         ModelSpec::QuarterCar(q) => q.sprung_mass_kg,
         ModelSpec::HalfCar(h) | ModelSpec::HalfCar4(h) => 0.5 * h.body_mass_kg,
         ModelSpec::FullCar(f) => 0.25 * f.body_mass_kg,
+        ModelSpec::Car(c) => 0.25 * c.spec.chassis_mass_kg,
         ModelSpec::Multibody(_) => compare::equivalent_case(&work_case)?.1.sprung_mass_kg,
     };
     let x0 = vec![
@@ -230,6 +231,17 @@ pub fn run_scene(
             .find(|c| c.controller != ControllerSpec::Passive)
             .unwrap_or(&scene.cases[0]),
     };
+    // A PID needs an actuator to drive and a body acceleration to read.
+    let plant = crate::experiment::simulate::build_plant(c)
+        .map_err(|m| Error::usage(format!("case '{}': model: {m}", c.name)))?;
+    if plant.actuators().is_empty() || !plant.signals().iter().any(|s| s.ends_with("body_az_mps2"))
+    {
+        return Err(Error::usage(format!(
+            "case '{}': the {} model has no actuator and body acceleration to tune",
+            c.name,
+            c.model.type_name()
+        )));
+    }
     let passive = {
         let mut p = c.clone();
         p.controller = ControllerSpec::Passive;

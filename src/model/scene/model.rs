@@ -14,6 +14,26 @@ pub enum ModelSpec {
     FullCar(FullCar),
     /// The rapier multibody of a URDF, with the mechanism loaded and overrides applied.
     Multibody(Box<MultibodySpec>),
+    /// The whole car in rapier, from a car file and its corners.
+    Car(Box<CarModel>),
+}
+
+/// A car model: its description, its corners and the solver's settings.
+#[derive(Debug, Clone)]
+pub struct CarModel {
+    pub car_path: PathBuf,
+    pub spec: crate::model::car::CarSpec,
+    pub front: std::sync::Arc<crate::model::mechanism::Mechanism>,
+    pub rear: std::sync::Arc<crate::model::mechanism::Mechanism>,
+    /// Rapier substeps per step.
+    pub solver_iterations: usize,
+    pub gravity_mps2: f64,
+}
+
+impl PartialEq for CarModel {
+    fn eq(&self, o: &Self) -> bool {
+        self.car_path == o.car_path && self.solver_iterations == o.solver_iterations
+    }
 }
 
 /// A multibody model: its parameters and the validated mechanism.
@@ -38,13 +58,15 @@ impl ModelSpec {
             ModelSpec::HalfCar4(_) => "half_car_4dof",
             ModelSpec::FullCar(_) => "full_car",
             ModelSpec::Multibody(_) => "multibody",
+            ModelSpec::Car(_) => "car",
         }
     }
 }
 
 /// Model types a scene can name.
-pub const MODEL_TYPES: [&str; 5] = [
+pub const MODEL_TYPES: [&str; 6] = [
     "multibody",
+    "car",
     "quarter_car",
     "half_car",
     "half_car_4dof",
@@ -128,6 +150,9 @@ pub(super) fn resolve_model(
     if ty == "multibody" {
         return resolve_multibody(src, &table, locate);
     }
+    if ty == "car" {
+        return resolve_car(src, &table, locate);
+    }
     let mut params = toml::Table::new();
     if let Some(p) = table.get("preset") {
         let name = p
@@ -188,6 +213,64 @@ pub(super) fn resolve_model(
             ModelSpec::FullCar(p)
         }
     })
+}
+
+/// `[model] type = "car"`: `car` (a car file, relative to the scene), optional
+/// `solver_iterations` (rapier substeps, default 4) and `gravity_mps2`.
+fn resolve_car(
+    src: &Source,
+    table: &toml::Table,
+    locate: &dyn Fn(Vec<Seg>) -> Vec<Seg>,
+) -> Result<ModelSpec> {
+    let at = |k: &str| locate(vec![key("model"), key(k)]);
+    for k in table.keys() {
+        if !["type", "car", "solver_iterations", "gravity_mps2"].contains(&k.as_str()) {
+            return Err(src.error(
+                &at(k),
+                format!(
+                    "unknown key '{k}' for a car; expected car, solver_iterations or gravity_mps2"
+                ),
+            ));
+        }
+    }
+    let file = table
+        .get("car")
+        .and_then(|v| v.as_str())
+        .ok_or_else(|| src.error(&[key("model")], "a car needs car = \"cars/….toml\""))?;
+    let base = src.path.parent().unwrap_or(Path::new("."));
+    let car_path = base.join(file);
+    if let Err(e) = std::fs::metadata(&car_path) {
+        return Err(src.error(
+            &at("car"),
+            format!("cannot read {}: {e}", car_path.display()),
+        ));
+    }
+    let (spec, front, rear) = crate::model::car::read(&car_path)?;
+    let int = |k: &str, d: i64| -> Result<usize> {
+        match table.get(k) {
+            None => Ok(d as usize),
+            Some(toml::Value::Integer(n)) if (1..=1000).contains(n) => Ok(*n as usize),
+            Some(v) => Err(src.error(&at(k), format!("{v}: a whole number from 1 to 1000"))),
+        }
+    };
+    let gravity_mps2 = match table.get("gravity_mps2") {
+        None => crate::model::params::G,
+        Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
+            Some(g) if g.is_finite() && g >= 0.0 => g,
+            _ => return Err(src.error(&at("gravity_mps2"), "a finite number, zero or more")),
+        },
+    };
+    // The static position must exist.
+    crate::model::car::statics(&spec, &front, &rear, gravity_mps2)
+        .map_err(|e| crate::error::Error::input(crate::error::Location::file(&car_path), e))?;
+    Ok(ModelSpec::Car(Box::new(CarModel {
+        car_path,
+        spec,
+        front: std::sync::Arc::new(front),
+        rear: std::sync::Arc::new(rear),
+        solver_iterations: int("solver_iterations", 4)?,
+        gravity_mps2,
+    })))
 }
 
 pub(super) fn resolve_multibody(
