@@ -348,3 +348,53 @@ fn symmetric_inputs_do_not_roll_and_mirrored_inputs_mirror() {
     assert!(peak > 1e-3, "the one-sided bump rolls the car");
     assert!(gap <= 1e-6 * peak.max(1.0), "{gap}");
 }
+
+/// The car in a recording: every link moving on `sim_time`, each tyre as a torus, each spring
+/// as a coil, and its heave, pitch and roll plotted.
+#[test]
+fn the_car_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/car_bump_one_side.toml");
+    let (code, _, err) = wishbone(
+        &[
+            "simulate",
+            scene.to_str().unwrap(),
+            "--set",
+            "sim.duration_s=0.2",
+            "--rrd",
+            "car.rrd",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let st = match Command::new("rerun")
+        .args(["rrd", "stats"])
+        .arg(dir.path().join("car.rrd"))
+        .output()
+    {
+        Ok(o) => String::from_utf8_lossy(&o.stdout).to_string(),
+        Err(e) => {
+            assert!(
+                std::env::var("CI").is_err(),
+                "the rerun CLI is missing under CI: {e}"
+            );
+            return;
+        }
+    };
+    for c in ["fl", "fr", "rl", "rr"] {
+        for e in [
+            format!("/world/left_bump/{c}_wheel/tyre:"),
+            format!("/world/left_bump/{c}_upright:"),
+            format!("/world/left_bump/lines/{c}_coilover/coil:"),
+            format!("/world/left_bump/lines/{c}_coilover_damper/damper:"),
+        ] {
+            assert!(st.contains(&e), "{e} missing:\n{st}");
+        }
+    }
+    for s in ["heave_m", "pitch_rad", "roll_rad"] {
+        assert!(
+            st.contains(&format!("/plots/{s}/left_bump:")),
+            "{s} missing:\n{st}"
+        );
+    }
+}

@@ -174,7 +174,7 @@ impl Sink {
             if i == m.root {
                 continue;
             }
-            let is_wheel = m.tire.as_ref().is_some_and(|t| t.link == i);
+            let is_wheel = m.tires.iter().any(|t| t.link == i);
             let drawn_from_hardpoints = crate::linkage::Geometry::from_mechanism(m).is_ok();
             if is_wheel {
                 self.tyre(case, m, i)?;
@@ -188,7 +188,7 @@ impl Sink {
                 r.log_static(path.as_str(), &tf).map_err(err)?;
                 // The chassis faint, so that it hides none of the linkage; the links faint too
                 // when the linkage is drawn from its hardpoints (arms as triangles).
-                let colour = if Some(i) == m.rig_chassis() {
+                let colour = if Some(i) == m.rig_chassis() || Some(i) == m.free_chassis() {
                     rerun::Color::from_unmultiplied_rgba(150, 160, 175, 40)
                 } else if drawn_from_hardpoints {
                     rerun::Color::from_unmultiplied_rgba(150, 160, 175, 90)
@@ -261,7 +261,10 @@ impl Sink {
     /// The tyre as a torus in its wheel's frame: outer radius the tyre's, tube radius half
     /// its width (the wheel's cylinder visual, else 0.2 m).
     fn tyre(&self, case: &str, m: &Mechanism, wheel: usize) -> Result<()> {
-        let (Some(t), Some(j)) = (m.tire.as_ref(), m.parent_joint(wheel)) else {
+        let (Some(t), Some(j)) = (
+            m.tires.iter().find(|t| t.link == wheel),
+            m.parent_joint(wheel),
+        ) else {
             return Ok(());
         };
         let w = crate::plant::multibody::tyre_width(m, wheel);
@@ -930,10 +933,20 @@ impl Sink {
     pub fn scene_before(&self, sc: &crate::model::scene::Scene, prefix: &str) -> Result<()> {
         for (i, c) in sc.cases.iter().enumerate() {
             let name = format!("{prefix}{}", c.name);
-            if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
-                let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
-                self.mechanism(&name, &m.mechanism, dir)?;
-                self.place_case(&name, i, &m.mechanism)?;
+            match &c.model {
+                crate::model::scene::ModelSpec::Multibody(m) => {
+                    let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
+                    self.mechanism(&name, &m.mechanism, dir)?;
+                    self.place_case(&name, i, &m.mechanism)?;
+                }
+                crate::model::scene::ModelSpec::Car(car) => {
+                    let mech = crate::model::car::assemble(&car.spec, &car.front, &car.rear)
+                        .map_err(|e| Error::usage(format!("{}: {e}", car.car_path.display())))?;
+                    let dir = car.car_path.parent().unwrap_or(Path::new("."));
+                    self.mechanism(&name, &mech, dir)?;
+                    self.place_case(&name, i, &mech)?;
+                }
+                _ => {}
             }
         }
         Ok(())
@@ -990,12 +1003,18 @@ impl Sink {
     /// stand in a row behind the first, which the cameras frame) and name it above its chassis.
     fn place_case(&self, case: &str, i: usize, m: &Mechanism) -> Result<()> {
         let r = &self.rec;
+        // Cars stand a car's length apart, corners a corner's.
+        let spacing = if m.free_chassis().is_some() {
+            6.0
+        } else {
+            CASE_SPACING_M
+        };
         r.log_static(
             format!("world/{case}"),
-            &rerun::Transform3D::from_translation([-CASE_SPACING_M * i as f32, 0.0, 0.0]),
+            &rerun::Transform3D::from_translation([-spacing * i as f32, 0.0, 0.0]),
         )
         .map_err(err)?;
-        if let Some(ch) = m.rig_chassis() {
+        if let Some(ch) = m.rig_chassis().or(m.free_chassis()) {
             let o = m.links[ch].frame_origin;
             r.log_static(
                 format!("world/{case}/name"),

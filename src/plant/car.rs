@@ -76,6 +76,8 @@ pub struct CarPlant {
     cg0: Vector3<f64>,
     rot0: Rotation3<f64>,
     pub statics: CarStatics,
+    /// Each element's force at the start, N (the springs' colour scale in the 3D view).
+    start_forces: Vec<f64>,
 }
 
 fn mirror(p: &Vector3<f64>) -> Vector3<f64> {
@@ -231,7 +233,7 @@ impl CarPlant {
         let host: Vec<usize> = (0..mech.links.len()).collect();
         let (world, bodies, _) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
         let cg0 = to_world(&c0);
-        Ok(CarPlant {
+        let mut p = CarPlant {
             mech,
             opts,
             world,
@@ -250,7 +252,14 @@ impl CarPlant {
             cg0,
             rot0: rot,
             statics: st,
-        })
+            start_forces: Vec::new(),
+        };
+        p.start_forces = p
+            .elements
+            .iter()
+            .map(|(ends, el, l0)| el.force(l0 - p.line(ends).0, 0.0).0)
+            .collect();
+        Ok(p)
     }
 
     fn body(&self, l: usize) -> &RigidBody {
@@ -525,6 +534,7 @@ impl Plant for CarPlant {
             cg0: self.cg0,
             rot0: self.rot0,
             statics: self.statics.clone(),
+            start_forces: self.start_forces.clone(),
         };
         let host: Vec<usize> = (0..p.mech.links.len()).collect();
         if let Ok((w, b, _)) = rapier_world(&p.mech, &host, &p.start, &p.opts, None, 1e-3) {
@@ -543,6 +553,51 @@ impl Plant for CarPlant {
             }
         }
         s
+    }
+
+    fn frame3d(&self) -> Option<super::Frame3d> {
+        use super::LineKind;
+        use crate::model::mechanism::ElementKind;
+        let mut f = super::Frame3d::default();
+        for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
+            let pose = self.body(i).position();
+            let (t, q) = (pose.translation, pose.rotation);
+            f.links.push((
+                self.mech.links[i].name.clone(),
+                [t.x, t.y, t.z],
+                [q.x, q.y, q.z, q.w],
+            ));
+        }
+        for (k, (ends, el, l0)) in self.elements.iter().enumerate() {
+            let (len, rate, _, p1, p2) = self.line(ends);
+            let (force, engaged) = el.force(l0 - len, -rate);
+            f.lines.push((
+                el.line.name.clone(),
+                [p1.x, p1.y, p1.z],
+                [p2.x, p2.y, p2.z],
+                force,
+            ));
+            f.line_kinds.push(match el.kind {
+                ElementKind::Damper { .. } => LineKind::Damper { design_m: *l0 },
+                ElementKind::BumpStop { .. } => LineKind::Stop {
+                    bump: true,
+                    engaged,
+                },
+                ElementKind::ReboundStop { .. } => LineKind::Stop {
+                    bump: false,
+                    engaged,
+                },
+                ElementKind::Spring { .. } => LineKind::Spring {
+                    static_n: self.start_forces[k],
+                },
+            });
+        }
+        f.readout = vec![
+            ("heave (mm)".into(), 1e3 * self.attitude().0),
+            ("pitch (deg)".into(), self.attitude().1.to_degrees()),
+            ("roll (deg)".into(), self.attitude().2.to_degrees()),
+        ];
+        Some(f)
     }
 
     fn as_any(&self) -> &dyn std::any::Any {
