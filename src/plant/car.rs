@@ -179,12 +179,14 @@ impl CarPlant {
             .tires
             .iter()
             .enumerate()
-            .map(|(k, t)| {
-                let j = mech.parent_joint(t.link).expect("a wheel on a joint");
+            .map(|(k, t)| -> Result<Wheel, String> {
+                let j = mech
+                    .parent_joint(t.link)
+                    .ok_or("a tyre's wheel has no joint to spin on")?;
                 let l = &mech.links[t.link];
                 let (so, _) = start[t.link];
                 let (co, cr) = start[1];
-                Wheel {
+                Ok(Wheel {
                     link: t.link,
                     radius: t.radius,
                     stiffness: t.stiffness,
@@ -193,9 +195,9 @@ impl CarPlant {
                     centre: V::ZERO,
                     right: k % 2 == 1,
                     start_local: cr.inverse() * (so - co),
-                }
+                })
             })
-            .collect();
+            .collect::<Result<_, String>>()?;
         let mut names: Vec<String> = [
             "heave_m",
             "pitch_rad",
@@ -556,8 +558,6 @@ impl Plant for CarPlant {
     }
 
     fn frame3d(&self) -> Option<super::Frame3d> {
-        use super::LineKind;
-        use crate::model::mechanism::ElementKind;
         let mut f = super::Frame3d::default();
         for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
             let pose = self.body(i).position();
@@ -570,27 +570,16 @@ impl Plant for CarPlant {
         }
         for (k, (ends, el, l0)) in self.elements.iter().enumerate() {
             let (len, rate, _, p1, p2) = self.line(ends);
-            let (force, engaged) = el.force(l0 - len, -rate);
-            f.lines.push((
-                el.line.name.clone(),
-                [p1.x, p1.y, p1.z],
-                [p2.x, p2.y, p2.z],
-                force,
-            ));
-            f.line_kinds.push(match el.kind {
-                ElementKind::Damper { .. } => LineKind::Damper { design_m: *l0 },
-                ElementKind::BumpStop { .. } => LineKind::Stop {
-                    bump: true,
-                    engaged,
-                },
-                ElementKind::ReboundStop { .. } => LineKind::Stop {
-                    bump: false,
-                    engaged,
-                },
-                ElementKind::Spring { .. } => LineKind::Spring {
-                    static_n: self.start_forces[k],
-                },
-            });
+            let (line, kind) = super::multibody::element_drawing(
+                el,
+                *l0,
+                len,
+                rate,
+                (p1, p2),
+                self.start_forces[k],
+            );
+            f.lines.push(line);
+            f.line_kinds.push(kind);
         }
         f.readout = vec![
             ("heave (mm)".into(), 1e3 * self.attitude().0),

@@ -804,6 +804,42 @@ impl MultibodyPlant {
     }
 }
 
+/// A force element as a line of a 3D frame and what it is: its ends, its force now (N,
+/// compression positive) and, for a spring, its static force (the colour scale).
+pub(crate) fn element_drawing(
+    el: &crate::model::mechanism::Element,
+    l0: f64,
+    len: f64,
+    rate: f64,
+    (p1, p2): (V, V),
+    static_n: f64,
+) -> ((String, [f64; 3], [f64; 3], f64), super::LineKind) {
+    use super::LineKind;
+    use crate::model::mechanism::ElementKind;
+    let (force, engaged) = el.force(l0 - len, -rate);
+    let kind = match el.kind {
+        ElementKind::Damper { .. } => LineKind::Damper { design_m: l0 },
+        ElementKind::BumpStop { .. } => LineKind::Stop {
+            bump: true,
+            engaged,
+        },
+        ElementKind::ReboundStop { .. } => LineKind::Stop {
+            bump: false,
+            engaged,
+        },
+        ElementKind::Spring { .. } => LineKind::Spring { static_n },
+    };
+    (
+        (
+            el.line.name.clone(),
+            [p1.x, p1.y, p1.z],
+            [p2.x, p2.y, p2.z],
+            force,
+        ),
+        kind,
+    )
+}
+
 /// The tyre's width for drawing: the length of the wheel link's cylinder visual, else 0.2 m.
 pub fn tyre_width(m: &Mechanism, wheel: usize) -> f64 {
     m.links[wheel]
@@ -1272,7 +1308,6 @@ impl Plant for MultibodyPlant {
             ));
         }
         use super::LineKind;
-        use crate::model::mechanism::ElementKind;
         let (fs, fd, _) = self.coilover();
         let (_, _, _, p1, p2) = self.line(&self.spring);
         f.lines.push((
@@ -1292,27 +1327,9 @@ impl Plant for MultibodyPlant {
         });
         for ((ends, el, l0), st) in self.elements.iter().zip(&self.eq.equilibrium.elements) {
             let (len, rate, _, p1, p2) = self.line(ends);
-            let (force, engaged) = el.force(l0 - len, -rate);
-            f.lines.push((
-                el.line.name.clone(),
-                [p1.x, p1.y, p1.z],
-                [p2.x, p2.y, p2.z],
-                force,
-            ));
-            f.line_kinds.push(match el.kind {
-                ElementKind::Damper { .. } => LineKind::Damper { design_m: *l0 },
-                ElementKind::BumpStop { .. } => LineKind::Stop {
-                    bump: true,
-                    engaged,
-                },
-                ElementKind::ReboundStop { .. } => LineKind::Stop {
-                    bump: false,
-                    engaged,
-                },
-                ElementKind::Spring { .. } => LineKind::Spring {
-                    static_n: st.force_n,
-                },
-            });
+            let (line, kind) = element_drawing(el, *l0, len, rate, (p1, p2), st.force_n);
+            f.lines.push(line);
+            f.line_kinds.push(kind);
         }
         for (lp, e) in self.mech.loops.iter().zip(&self.loops) {
             let p = self.point(e.l1, e.p1);
