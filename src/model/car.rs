@@ -111,6 +111,76 @@ fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(v.x, -v.y, v.z)
 }
 
+/// Where corner `k` (fl, fr, rl, rr) of a car goes: its template (the front or rear left
+/// corner), whether it is mirrored to the right side, its shift along x that puts its wheel
+/// centre on its axle, and its axle's anti-roll bar.
+pub struct Placement<'a> {
+    pub template: &'a Mechanism,
+    pub flip: bool,
+    pub dx: Vector3<f64>,
+    pub antiroll: Option<&'a AntiRollSpec>,
+}
+
+impl<'a> Placement<'a> {
+    pub fn of(
+        spec: &'a CarSpec,
+        front: &'a Mechanism,
+        rear: &'a Mechanism,
+        k: usize,
+    ) -> Result<Self, String> {
+        let (template, axle_x, antiroll) = if k < 2 {
+            (front, spec.cg_to_front_axle_m, spec.front_antiroll.as_ref())
+        } else {
+            (
+                rear,
+                spec.cg_to_front_axle_m - spec.wheelbase_m,
+                spec.rear_antiroll.as_ref(),
+            )
+        };
+        let tire = template
+            .tire
+            .as_ref()
+            .ok_or_else(|| format!("{}: the corner has no tyre", CORNERS[k]))?;
+        let spindle_x = template.links[tire.link].frame_origin.x;
+        Ok(Placement {
+            template,
+            flip: k % 2 == 1,
+            dx: Vector3::new(axle_x - spindle_x, 0.0, 0.0),
+            antiroll,
+        })
+    }
+
+    /// A point (or a link frame's origin) of the template, in the car.
+    pub fn point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.vector(p) + self.dx
+    }
+
+    /// A direction of the template, in the car (mirrored, not shifted).
+    pub fn vector(&self, a: &Vector3<f64>) -> Vector3<f64> {
+        if self.flip {
+            mirror(a)
+        } else {
+            *a
+        }
+    }
+
+    /// A rotation of the template, in the car: M·R·M on the mirrored side.
+    pub fn rotation(&self, r: &Rotation3<f64>) -> Rotation3<f64> {
+        if self.flip {
+            let m = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
+            Rotation3::from_matrix_unchecked(m * r.matrix() * m)
+        } else {
+            *r
+        }
+    }
+
+    /// The template's hardpoint where the anti-roll bar's drop link meets the lower arm
+    /// (SPRING_A unless the bar names another), when the axle has a bar.
+    pub fn antiroll_hardpoint(&self) -> Option<&'a str> {
+        self.antiroll.map(|a| a.at.as_deref().unwrap_or("SPRING_A"))
+    }
+}
+
 /// Assemble a car from its front and rear left corners.
 pub fn assemble(spec: &CarSpec, front: &Mechanism, rear: &Mechanism) -> Result<Mechanism, String> {
     let m_flip = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
@@ -162,32 +232,16 @@ pub fn assemble(spec: &CarSpec, front: &Mechanism, rear: &Mechanism) -> Result<M
         rack: None,
         root: 0,
     };
-    let b = spec.wheelbase_m - spec.cg_to_front_axle_m;
     let mut lower_arms = Vec::new();
     for (k, prefix) in CORNERS.iter().enumerate() {
-        let (corner, axle_x) = if k < 2 {
-            (front, spec.cg_to_front_axle_m)
-        } else {
-            (rear, -b)
-        };
-        let flip = k % 2 == 1;
+        let pl = Placement::of(spec, front, rear, k)?;
+        let (corner, flip) = (pl.template, pl.flip);
         let chassis = corner
             .rig_chassis()
             .ok_or_else(|| format!("{prefix}: the corner has no chassis on a rig slide"))?;
-        let tire = corner
-            .tire
-            .as_ref()
-            .ok_or_else(|| format!("{prefix}: the corner has no tyre"))?;
-        let spindle_x = corner.links[tire.link].frame_origin.x;
-        let dx = Vector3::new(axle_x - spindle_x, 0.0, 0.0);
-        let place = |p: &Vector3<f64>| if flip { mirror(p) } else { *p } + dx;
-        let turn = |r: &Rotation3<f64>| {
-            if flip {
-                Rotation3::from_matrix_unchecked(m_flip * r.matrix() * m_flip)
-            } else {
-                *r
-            }
-        };
+        let tire = corner.tire.as_ref().ok_or("no tyre")?;
+        let place = |p: &Vector3<f64>| pl.point(p);
+        let turn = |r: &Rotation3<f64>| pl.rotation(r);
         let eq = crate::linkage::equivalent(corner, crate::model::params::G)
             .map_err(|e| format!("{prefix}: {e}"))?;
         // Corner link → car link.
@@ -302,17 +356,8 @@ pub fn assemble(spec: &CarSpec, front: &Mechanism, rear: &Mechanism) -> Result<M
             .map_err(|e| format!("{prefix}: {e}"))?;
         let roles =
             crate::linkage::Roles::find(corner, &g).map_err(|e| format!("{prefix}: {e}"))?;
-        let arb = if k < 2 {
-            &spec.front_antiroll
-        } else {
-            &spec.rear_antiroll
-        };
-        let at = arb
-            .as_ref()
-            .and_then(|a| a.at.clone())
-            .unwrap_or_else(|| "SPRING_A".into());
-        let point = match arb {
-            Some(_) => Some(corner.hardpoint(&at).map(|p| place(&p)).ok_or_else(|| {
+        let point = match pl.antiroll_hardpoint() {
+            Some(at) => Some(corner.hardpoint(at).map(|p| place(&p)).ok_or_else(|| {
                 format!("{prefix}: the anti-roll bar's drop link meets hardpoint {at}, which the corner does not have")
             })?),
             None => None,
@@ -571,12 +616,10 @@ pub struct CarStatics {
 
 /// One corner of the car for the statics: its template (a left corner) and where it goes.
 struct Placed<'a> {
-    m: &'a Mechanism,
+    pl: Placement<'a>,
     g: crate::linkage::Geometry,
     roles: crate::linkage::Roles,
     solver: crate::linkage::Solver,
-    flip: bool,
-    dx: Vector3<f64>,
     chassis: usize,
     spring: (LineElement, Curve, f64),
     tire: Tire,
@@ -593,33 +636,20 @@ pub fn statics(
     rear: &Mechanism,
     gravity: f64,
 ) -> Result<CarStatics, String> {
-    let b = spec.wheelbase_m - spec.cg_to_front_axle_m;
     let mut corners = Vec::new();
     for k in 0..4 {
-        let (m, axle_x) = if k < 2 {
-            (front, spec.cg_to_front_axle_m)
-        } else {
-            (rear, -b)
-        };
+        let pl = Placement::of(spec, front, rear, k)?;
+        let m = pl.template;
         let tire = m.tire.clone().ok_or("a corner has no tyre")?;
         let eq = crate::linkage::equivalent(m, gravity)?;
         let co = m.coilover.as_ref().ok_or("a corner has no spring")?;
         let g = crate::linkage::Geometry::from_mechanism(m)?;
         let roles = crate::linkage::Roles::find(m, &g)?;
-        let arb = if k < 2 {
-            &spec.front_antiroll
-        } else {
-            &spec.rear_antiroll
-        };
-        let arb_point = arb
-            .as_ref()
-            .and_then(|a| m.hardpoint(a.at.as_deref().unwrap_or("SPRING_A")));
+        let arb_point = pl.antiroll_hardpoint().and_then(|at| m.hardpoint(at));
         corners.push(Placed {
             solver: crate::linkage::Solver::new(g.clone()),
             g,
             roles,
-            flip: k % 2 == 1,
-            dx: Vector3::new(axle_x - m.links[tire.link].frame_origin.x, 0.0, 0.0),
             chassis: m.rig_chassis().ok_or("a corner has no rig chassis")?,
             spring: (
                 co.line.clone(),
@@ -628,7 +658,7 @@ pub fn statics(
             ),
             tire,
             arb_point,
-            m,
+            pl,
         });
     }
     let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
@@ -636,10 +666,11 @@ pub fn statics(
         + corners
             .iter()
             .map(|c| {
-                c.m.links
+                c.pl.template
+                    .links
                     .iter()
                     .enumerate()
-                    .filter(|(i, _)| *i != c.m.root && *i != c.chassis)
+                    .filter(|(i, _)| *i != c.pl.template.root && *i != c.chassis)
                     .map(|(_, l)| l.mass)
                     .sum::<f64>()
             })
@@ -657,12 +688,12 @@ pub fn statics(
         let mut contacts = [[0.0; 3]; 4];
         for (k, c) in corners.iter_mut().enumerate() {
             let p = c.solver.solve_travel(x[3 + k])?;
-            let place = |q: &Vector3<f64>| if c.flip { mirror(q) } else { *q } + c.dx;
+            let place = |q: &Vector3<f64>| c.pl.point(q);
             let at = |l: usize, q: &Vector3<f64>| {
                 c.roles.motion(l, &c.g, &p).map_or(*q, |mo| mo.apply(q))
             };
-            for (i, l) in c.m.links.iter().enumerate() {
-                if i == c.m.root || i == c.chassis {
+            for (i, l) in c.pl.template.links.iter().enumerate() {
+                if i == c.pl.template.root || i == c.chassis {
                     continue;
                 }
                 let r = to_world(&place(&at(i, &l.com)));
@@ -672,16 +703,11 @@ pub fn statics(
             let (line, curve, free) = &c.spring;
             let len = c.roles.line_length(&c.g, &p, line);
             v += curve.energy((free - len).max(0.0));
-            for e in &c.m.elements {
+            for e in &c.pl.template.elements {
                 let l0 = (e.line.point1 - e.line.point2).norm();
                 v += e.energy(l0 - c.roles.line_length(&c.g, &p, &e.line));
             }
-            let axis = rot
-                * if c.flip {
-                    mirror(&p.spin_axis)
-                } else {
-                    p.spin_axis
-                };
+            let axis = rot * c.pl.vector(&p.spin_axis);
             let cp =
                 crate::linkage::contact_point(&to_world(&place(&p.spindle)), &axis, c.tire.radius);
             let depth = (-cp.z).max(0.0);

@@ -105,20 +105,12 @@ impl CarPlant {
             .map(|l| (l.frame_origin, l.frame_rot))
             .collect();
         start[1] = (to_world(&mech.links[1].frame_origin), rot);
-        let b = spec.wheelbase_m - spec.cg_to_front_axle_m;
         for (k, prefix) in CORNERS.iter().enumerate() {
-            let (m, axle_x) = if k < 2 {
-                (front, spec.cg_to_front_axle_m)
-            } else {
-                (rear, -b)
-            };
-            let flip = k % 2 == 1;
+            let pl = crate::model::car::Placement::of(spec, front, rear, k)?;
+            let m = pl.template;
             let g = crate::linkage::Geometry::from_mechanism(m)?;
             let roles = crate::linkage::Roles::find(m, &g)?;
             let p = crate::linkage::Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
-            let tire = m.tire.as_ref().ok_or("a corner has no tyre")?;
-            let dx = Vector3::new(axle_x - m.links[tire.link].frame_origin.x, 0.0, 0.0);
-            let flip_m = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0));
             for (i, l) in m.links.iter().enumerate() {
                 let Some(ci) = mech.link(&format!("{prefix}_{}", l.name)) else {
                     continue;
@@ -127,15 +119,7 @@ impl CarPlant {
                     Some(mo) => (mo.apply(&l.frame_origin), mo.rot * l.frame_rot),
                     None => (l.frame_origin, l.frame_rot),
                 };
-                let (o, r) = if flip {
-                    (
-                        mirror(&o),
-                        Rotation3::from_matrix_unchecked(flip_m * r.matrix() * flip_m),
-                    )
-                } else {
-                    (o, r)
-                };
-                start[ci] = (to_world(&(o + dx)), rot * r);
+                start[ci] = (to_world(&pl.point(&o)), rot * pl.rotation(&r));
             }
         }
         let local = |l: usize, p: &Vector3<f64>| {
