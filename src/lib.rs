@@ -6,6 +6,7 @@
 //! Conventions: SI units, ISO 8855 axes (X forward, Y left, Z up), displacements from static
 //! equilibrium, positive up.
 
+pub mod car_equivalent;
 pub mod control;
 pub mod error;
 pub mod experiment;

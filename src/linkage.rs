@@ -521,8 +521,17 @@ pub struct Equivalent {
 /// (±0.5 mm of wheel travel) of the Newton solution and the principle of virtual work:
 /// F_spring·dL/dz + F_tyre·dz_c/dz − Σ m_i g dz_i/dz = 0 with F_tyre the whole weight.
 pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
+    equivalent_at(m, gravity, crate::statics::solve(m, gravity)?)
+}
+
+/// [`equivalent`] about a given state of the corner (its travel, spring force and tyre load),
+/// e.g. a corner of a car at the car's static position ([`crate::statics::at_travel`]).
+pub fn equivalent_at(
+    m: &Mechanism,
+    gravity: f64,
+    eqm: crate::statics::Equilibrium,
+) -> Result<Equivalent, String> {
     use crate::model::mechanism::ElementKind;
-    let eqm = crate::statics::solve(m, gravity)?;
     let g = Geometry::from_mechanism(m)?;
     let roles = Roles::find(m, &g)?;
     let co = m.coilover.as_ref().ok_or("the URDF has no <wb:coilover>")?;
@@ -568,7 +577,7 @@ pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
     let cz = |p: &Pose| contact_point(&p.spindle, &p.spin_axis, g.tire_radius).z;
     let dzc = (cz(&p_up) - cz(&p_dn)) / (2.0 * h);
     let d2zc = (cz(&p_up) - 2.0 * cz(&p0) + cz(&p_dn)) / (h * h);
-    let ft = total * gravity;
+    let ft = eqm.tire_load_n;
     let preload = eqm.spring.force_n;
     let deflection = eqm.spring_free_length_m - eqm.spring.length_m;
     let k = if deflection > 0.0 {

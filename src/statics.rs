@@ -318,6 +318,25 @@ pub fn solve(m: &Mechanism, gravity: f64) -> Result<Equilibrium, String> {
         None
     };
     let a_design = probe.at(0.0)?;
+    let mut eq = state(m, name, curve, free_length, mr0, s_star, at, &a_design, w);
+    eq.at_design = co.preload == Preload::Static;
+    eq.rack_force_n = rack_force_n;
+    Ok(eq)
+}
+
+/// Every element's state at a solved travel.
+#[allow(clippy::too_many_arguments)]
+fn state(
+    m: &Mechanism,
+    name: String,
+    curve: Curve,
+    free_length: f64,
+    mr0: f64,
+    s: f64,
+    at: At,
+    a_design: &At,
+    tire_load: f64,
+) -> Equilibrium {
     let spring = ElementState {
         name,
         force_n: spring_force(&curve, free_length - at.spring.0),
@@ -330,25 +349,64 @@ pub fn solve(m: &Mechanism, gravity: f64) -> Result<Equilibrium, String> {
         .enumerate()
         .map(|(k, e)| ElementState {
             name: e.line.name.clone(),
-            force_n: element_force(k, at.elements[k].0),
+            force_n: e
+                .force(
+                    (e.line.point1 - e.line.point2).norm() - at.elements[k].0,
+                    0.0,
+                )
+                .0,
             length_m: at.elements[k].0,
             motion_ratio: -at.elements[k].1,
         })
         .collect();
-    Ok(Equilibrium {
-        at_design: co.preload == Preload::Static,
-        travel_m: s_star,
+    Equilibrium {
+        at_design: false,
+        travel_m: s,
         // The post holds the contact point where it was at design.
         ride_height_change_m: -(at.zc - a_design.zc),
-        tire_load_n: w,
+        tire_load_n: tire_load,
         spring_curve: curve,
         spring_free_length_m: free_length,
         spring,
         design_motion_ratio: mr0,
         elements,
-        rack_force_n,
+        rack_force_n: None,
         pose: Some(at.pose),
-    })
+    }
+}
+
+/// The corner held at wheel travel `s` (m from design, bump positive) with the tyre carrying
+/// `tire_load` N, its spring keeping the free length of its rig equilibrium `rig`: the state
+/// of a corner in a car, whose load the rig did not know. Not an equilibrium of the rig.
+pub fn at_travel(
+    m: &Mechanism,
+    gravity: f64,
+    rig: &Equilibrium,
+    s: f64,
+    tire_load: f64,
+) -> Result<Equilibrium, String> {
+    let g = Geometry::from_mechanism(m)?;
+    let roles = Roles::find(m, &g)?;
+    let mut probe = Probe {
+        m,
+        solver: Solver::new(g.clone()),
+        g,
+        roles,
+        gravity,
+    };
+    let at = probe.at(s)?;
+    let a_design = probe.at(0.0)?;
+    Ok(state(
+        m,
+        rig.spring.name.clone(),
+        rig.spring_curve.clone(),
+        rig.spring_free_length_m,
+        rig.design_motion_ratio,
+        s,
+        at,
+        &a_design,
+        tire_load,
+    ))
 }
 
 /// The lower arm's URDF limits (rad from design, about its joint's axis) and the sign that

@@ -47,6 +47,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
     simulate::validate(&sc)?;
     super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
     let (sink, sink_err) = a.view.open()?;
+    if sc
+        .cases
+        .iter()
+        .any(|c| matches!(c.model, wishbone::model::scene::ModelSpec::Car(_)))
+    {
+        let cmp = match &sink {
+            Some(s) => {
+                let (mb, fc) = s.comparison_before(&sc)?;
+                compare::run_car(&sc, Some(VISUAL_DT), Some((&mb, &fc)))?
+            }
+            None => compare::run_car(&sc, None, None)?,
+        };
+        drop(sink);
+        car_report(&a, &sc, &cmp)?;
+        return super::finish(sink_err);
+    }
     // With a viewer, both models stream into it while they run.
     let cmp = match &sink {
         Some(s) => {
@@ -154,4 +170,133 @@ fn json(cmp: &[compare::CaseComparison]) -> serde_json::Value {
         );
     }
     top.into()
+}
+
+/// The car's metrics shown side by side.
+const CAR_KEYS: [&str; 7] = [
+    "peak_roll_rad",
+    "peak_pitch_rad",
+    "rms_roll_acc_radps2",
+    "rms_pitch_acc_radps2",
+    "peak_fl_susp_defl_m",
+    "peak_rl_susp_defl_m",
+    "rms_dyn_fl_tire_force_n",
+];
+
+fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()> {
+    let recs: Vec<&wishbone::record::Record> = cmp
+        .iter()
+        .flat_map(|c| [&c.multibody.record, &c.full_car.record])
+        .collect();
+    if let Some(p) = &a.out.csv {
+        output::csv::write(p, &recs)?;
+    }
+    if let Some(p) = &a.out.plot {
+        let sigs = output::plot::choose_signals(&recs, &[]);
+        output::plot::time_series(
+            p,
+            &format!("{}: multibody car vs 7-DOF", sc.name),
+            &recs,
+            &sigs,
+        )?;
+    }
+    let metric =
+        |r: &simulate::CaseResult, k: &str| wishbone::metrics::evaluate(k, &r.record, &r.ctx);
+    if a.out.json {
+        use serde_json::{json, Map, Value};
+        let metrics = |r: &simulate::CaseResult| -> Value {
+            let m: Map<String, Value> = r
+                .metrics
+                .iter()
+                .map(|(k, v)| (k.clone(), v.map_or(Value::Null, |x| json!(x))))
+                .collect();
+            m.into()
+        };
+        let mut top = Map::new();
+        for c in cmp {
+            top.insert(
+                c.multibody.record.case.clone(),
+                json!({
+                    "equivalent": c.equivalent,
+                    "signals": c.gaps,
+                    "causes": c.causes,
+                    "multibody": metrics(&c.multibody),
+                    "full_car": metrics(&c.full_car),
+                }),
+            );
+        }
+        super::print_json(&top.into());
+        return Ok(());
+    }
+    println!(
+        "{}: the multibody car against the 7-DOF derived from it",
+        sc.name
+    );
+    for c in cmp {
+        let f = &c.equivalent.full_car;
+        println!(
+            "\ncase {}: 7-DOF from the car: sprung {:.1} kg (of {:.1}), I_xx {:.1}, I_yy {:.1} kg·m², a {:.4} m, b {:.4} m, h {:.4} m, tracks {:.4}/{:.4} m; per wheel front/rear: k {:.0}/{:.0} N/m, c {:.0}/{:.0} N·s/m, m_u {:.2}/{:.2} kg, k_t {:.0}/{:.0} N/m; anti-roll {:.0}/{:.0} N·m/rad",
+            c.multibody.record.case,
+            f.body_mass_kg,
+            c.equivalent.total_mass_kg,
+            f.roll_inertia_kgm2,
+            f.pitch_inertia_kgm2,
+            f.front_axle_m,
+            f.rear_axle_m,
+            f.cg_height_m,
+            f.front_track_m,
+            f.rear_track_m,
+            f.front_spring_n_per_m,
+            f.rear_spring_n_per_m,
+            f.front_damper_ns_per_m,
+            f.rear_damper_ns_per_m,
+            f.front_unsprung_mass_kg,
+            f.rear_unsprung_mass_kg,
+            f.front_tire_n_per_m,
+            f.rear_tire_n_per_m,
+            f.front_antiroll_nm_per_rad,
+            f.rear_antiroll_nm_per_rad,
+        );
+        for n in &c.equivalent.notes {
+            println!("  7-DOF: {n}");
+        }
+        let rows: Vec<(String, Vec<Option<f64>>)> = c
+            .gaps
+            .iter()
+            .map(|g| {
+                (
+                    g.signal.clone(),
+                    vec![
+                        Some(100.0 * g.nrmse),
+                        Some(g.worst_gap),
+                        Some(g.worst_time_s),
+                    ],
+                )
+            })
+            .collect();
+        print!(
+            "{}",
+            output::table::render(
+                &["NRMSE %".into(), "largest gap".into(), "at (s)".into()],
+                &rows
+            )
+        );
+        for (i, cause) in c.causes.iter().enumerate() {
+            println!("  cause {}: {cause}", i + 1);
+        }
+        let rows: Vec<(String, Vec<Option<f64>>)> = CAR_KEYS
+            .iter()
+            .map(|k| {
+                (
+                    k.to_string(),
+                    vec![metric(&c.multibody, k), metric(&c.full_car, k)],
+                )
+            })
+            .collect();
+        print!(
+            "{}",
+            output::table::render(&["multibody car".into(), "7-DOF".into()], &rows)
+        );
+    }
+    Ok(())
 }

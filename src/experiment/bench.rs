@@ -37,6 +37,7 @@ fn case(model: ModelSpec, integrator: Integrator, road: Road) -> Case {
         road,
         step: None,
         accel_x: Shape::Flat,
+        accel_y: Shape::Flat,
         steer: Shape::Flat,
         controller: ControllerSpec::Passive,
     }
@@ -173,6 +174,39 @@ pub fn multibody_case(
     ))
 }
 
+/// The shipped car, built in with its corner.
+const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
+
+/// The whole-car benchmark case: the passenger car (built in, both axles on the built-in
+/// corner) at its scene defaults (4 substeps), 10 s at 1 ms over a 40 mm bump under the left
+/// wheels at 36 km/h.
+pub fn multibody_car_case() -> crate::Result<Case> {
+    let path = std::path::PathBuf::from("cars/passenger.toml (built in)");
+    let spec: crate::model::car::CarSpec = toml::from_str(CAR_TOML)
+        .map_err(|e| crate::Error::usage(format!("{}: {e}", path.display())))?;
+    let corner_path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
+    let corner = std::sync::Arc::new(crate::model::urdf::parse(&corner_path, CORNER_URDF)?);
+    let model = crate::model::scene::CarModel {
+        car_path: path,
+        spec,
+        front: corner.clone(),
+        rear: corner,
+        solver_iterations: 4,
+        gravity_mps2: crate::model::params::G,
+        patch: None,
+    };
+    let bump = Road::with_track(
+        Mode::Distance { speed_mps: 10.0 },
+        Shape::Cosine {
+            height: 0.04,
+            at: 3.0,
+            length: 0.6,
+        },
+        Track::Left,
+    );
+    Ok(case(ModelSpec::Car(Box::new(model)), Integrator::Rk4, bump))
+}
+
 /// Run the benchmarks; `reps` repetitions each (best taken).
 pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
     let mut out: Vec<BenchResult> = Vec::new();
@@ -182,6 +216,7 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
         "multibody_reference".into(),
         multibody_case(Accuracy::Reference, None, true)?,
     ));
+    all.push(("multibody_full_car".into(), multibody_car_case()?));
     all.push((
         "multibody_reference_spin".into(),
         multibody_case(Accuracy::Reference, None, false)?,

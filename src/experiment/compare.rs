@@ -133,3 +133,193 @@ pub fn run_live(
         })
         .collect()
 }
+
+/// The multibody car's signals and the 7-DOF's that hold the same quantity.
+pub const CAR_SIGNALS: [(&str, &str); 7] = [
+    ("cg_az_mps2", "body_az_mps2"),
+    ("pitch_acc_radps2", "pitch_acc_radps2"),
+    ("roll_acc_radps2", "roll_acc_radps2"),
+    ("fl_susp_defl_m", "fl_susp_defl_m"),
+    ("fr_susp_defl_m", "fr_susp_defl_m"),
+    ("rl_susp_defl_m", "rl_susp_defl_m"),
+    ("rr_susp_defl_m", "rr_susp_defl_m"),
+];
+
+/// One signal of the car against the 7-DOF.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SignalGap {
+    /// The multibody's signal name (the 7-DOF's may differ: `cg_az_mps2` is its
+    /// `body_az_mps2`).
+    pub signal: String,
+    /// RMS of the difference over the multibody's peak-to-peak.
+    pub nrmse: f64,
+    /// The largest difference and when, s.
+    pub worst_gap: f64,
+    pub worst_time_s: f64,
+}
+
+/// The comparison of one car case.
+#[derive(Debug, Clone)]
+pub struct CarComparison {
+    pub equivalent: crate::car_equivalent::CarEquivalent,
+    pub multibody: CaseResult,
+    pub full_car: CaseResult,
+    /// Every signal of [`CAR_SIGNALS`], in that order.
+    pub gaps: Vec<SignalGap>,
+    /// What the geometry did in this run that the 7-DOF cannot, with its size, largest first
+    /// by its likely share of the gaps: the named causes.
+    pub causes: Vec<String>,
+}
+
+/// Derive the 7-DOF equivalent to a car case.
+pub fn full_car_case(case: &Case) -> Result<(Case, crate::car_equivalent::CarEquivalent)> {
+    let ModelSpec::Car(c) = &case.model else {
+        return Err(Error::usage(format!(
+            "case '{}': a car comparison needs a car model",
+            case.name
+        )));
+    };
+    let eq = crate::car_equivalent::derive(&c.spec, &c.front, &c.rear, c.gravity_mps2)
+        .map_err(|e| Error::usage(format!("{}: {e}", c.car_path.display())))?;
+    let mut fc = case.clone();
+    fc.model = ModelSpec::FullCar(eq.full_car.clone());
+    Ok((fc, eq))
+}
+
+fn gap(signal: &str, a: &[f64], b: &[f64], t: &[f64]) -> SignalGap {
+    let (i, g) = a
+        .iter()
+        .zip(b)
+        .enumerate()
+        .map(|(i, (x, y))| (i, (x - y).abs()))
+        .fold((0, 0.0), |m, v| if v.1 > m.1 { v } else { m });
+    SignalGap {
+        signal: signal.into(),
+        nrmse: nrmse(a, b),
+        worst_gap: g,
+        worst_time_s: t.get(i).copied().unwrap_or(0.0),
+    }
+}
+
+/// Peak |x| of a signal, 0 when absent.
+fn peak(r: &CaseResult, s: &str) -> f64 {
+    r.record
+        .get(s)
+        .map_or(0.0, |c| c.iter().fold(0.0, |m, v| m.max(v.abs())))
+}
+
+/// What the car's geometry did in a run that the 7-DOF holds no term for, each with its size
+/// and the signals it shows in, ranked by the gaps of those signals.
+fn causes(mb: &CaseResult, gaps: &[SignalGap], held: bool) -> Vec<String> {
+    let of = |names: &[&str]| -> f64 {
+        gaps.iter()
+            .filter(|g| names.iter().any(|n| g.signal.starts_with(n)))
+            .map(|g| g.nrmse)
+            .fold(0.0, f64::max)
+    };
+    let mm = |s: &str| {
+        1e3 * CORNERS_OF
+            .iter()
+            .map(|c| peak(mb, &format!("{c}_{s}")))
+            .fold(0.0, f64::max)
+    };
+    let deg = |s: &str| {
+        CORNERS_OF
+            .iter()
+            .map(|c| peak(mb, &format!("{c}_{s}")))
+            .fold(0.0, f64::max)
+    };
+    let roll = of(&["roll"]);
+    let pitch = of(&["pitch"]);
+    let heave = of(&["cg_az"]);
+    let defl = of(&["fl_", "fr_", "rl_", "rr_"]);
+    let mut c: Vec<(f64, String)> = vec![
+        (
+            roll.max(defl),
+            format!(
+                "track change: the contact patches move up to {:.1} mm sideways with travel, which the 7-DOF's fixed half-tracks do not{}",
+                mm("patch_dy_m"),
+                if held {
+                    "; with the patches held this is the roll centre: lateral forces through it jack the body"
+                } else {
+                    ""
+                }
+            ),
+        ),
+        (
+            pitch.max(heave),
+            format!(
+                "wheelbase change: the patches move up to {:.1} mm fore and aft with travel{}",
+                mm("patch_dx_m"),
+                if held {
+                    "; with the patches held, the side-view geometry's anti-dive and anti-squat"
+                } else {
+                    ""
+                }
+            ),
+        ),
+        (
+            defl.max(heave),
+            format!(
+                "camber change up to {:.2}° and the wheel rate's change with travel (the 7-DOF's rates are the static slope)",
+                deg("camber_deg") 
+            ),
+        ),
+    ];
+    c.sort_by(|a, b| b.0.total_cmp(&a.0));
+    c.into_iter()
+        .map(|(share, s)| {
+            format!(
+                "{s} (largest NRMSE among its signals {:.1} %)",
+                100.0 * share
+            )
+        })
+        .collect()
+}
+
+const CORNERS_OF: [&str; 4] = ["fl", "fr", "rl", "rr"];
+
+/// Run every case of a car scene on the multibody car and on the 7-DOF derived from it.
+pub fn run_car(
+    scene: &Scene,
+    visual_dt: Option<f64>,
+    live: Option<(&dyn simulate::Live, &dyn simulate::Live)>,
+) -> Result<Vec<CarComparison>> {
+    use rayon::prelude::*;
+    let pairs: Vec<(Case, Case, crate::car_equivalent::CarEquivalent)> = scene
+        .cases
+        .iter()
+        .map(|c| full_car_case(c).map(|(f, e)| (c.clone(), f, e)))
+        .collect::<Result<_>>()?;
+    pairs
+        .par_iter()
+        .map(|(mb, fc, eq)| {
+            let (a, b) = rayon::join(
+                || simulate::run_case_live(mb, visual_dt, live.map(|l| l.0)),
+                || simulate::run_case_live(fc, None, live.map(|l| l.1)),
+            );
+            let (mut a, b) = (a?, b?);
+            a.record.model = "multibody".into();
+            if a.record.time != b.record.time {
+                return Err(Error::usage(format!(
+                    "case '{}': the multibody car and the 7-DOF were sampled at different times",
+                    mb.name
+                )));
+            }
+            let get =
+                |r: &CaseResult, s: &str| r.record.get(s).map(|c| c.to_vec()).unwrap_or_default();
+            let gaps: Vec<SignalGap> = CAR_SIGNALS
+                .iter()
+                .map(|(m, f)| gap(m, &get(&a, m), &get(&b, f), &a.record.time))
+                .collect();
+            let held = matches!(&mb.model, ModelSpec::Car(c) if c.patch.is_some());
+            Ok(CarComparison {
+                equivalent: eq.clone(),
+                causes: causes(&a, &gaps, held),
+                gaps,
+                multibody: a,
+                full_car: b,
+            })
+        })
+        .collect()
+}

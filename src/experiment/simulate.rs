@@ -35,16 +35,20 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
         ModelSpec::QuarterCar(p) => plant::quarter_car::build(p, integ),
         ModelSpec::HalfCar(p) => plant::half_car::build(p, false, case.accel_x.clone(), integ),
         ModelSpec::HalfCar4(p) => plant::half_car::build(p, true, case.accel_x.clone(), integ),
-        ModelSpec::FullCar(p) => plant::full_car::build(p, integ),
+        ModelSpec::FullCar(p) => {
+            plant::full_car::build(p, [case.accel_x.clone(), case.accel_y.clone()], integ)
+        }
         ModelSpec::Car(c) => {
             let opts = plant::multibody::Options {
                 gravity: c.gravity_mps2,
                 solver_iterations: c.solver_iterations,
                 ..Default::default()
             };
-            Ok(Box::new(plant::car::CarPlant::new(
-                &c.spec, &c.front, &c.rear, opts,
-            )?))
+            let mut p = plant::car::CarPlant::new(&c.spec, &c.front, &c.rear, opts)?;
+            if let Some(k) = c.patch {
+                p.hold_patches(k, [case.accel_x.clone(), case.accel_y.clone()]);
+            }
+            Ok(Box::new(p))
         }
         ModelSpec::Multibody(m) => {
             let opts = plant::multibody::Options {

@@ -377,6 +377,16 @@ pub struct FullCar {
     pub front_antiroll_nm_per_rad: f64,
     #[serde(default)]
     pub rear_antiroll_nm_per_rad: f64,
+    /// Height of the body's centre of gravity above the ground, m: the arm of the pitch and
+    /// roll moments of a longitudinal or lateral acceleration (none without it).
+    #[serde(default)]
+    pub cg_height_m: f64,
+    /// Height of the roll axis under the body's centre of gravity, m (from the roll centres):
+    /// when given, the body's weight works against the roll stiffness, −M g (h − h_ra) per
+    /// radian, as it does on a real car (the body turns about its roll axis, and its centre
+    /// of gravity falls as it rolls). Needs `cg_height_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_axis_height_m: Option<f64>,
     #[serde(default = "g")]
     pub gravity_mps2: f64,
 }
@@ -410,9 +420,21 @@ impl FullCar {
                 self.rear_antiroll_nm_per_rad,
                 true,
             ),
+            ("cg_height_m", self.cg_height_m, true),
             ("gravity_mps2", self.gravity_mps2, true),
         ] {
             positive(k, v, z)?;
+        }
+        if let Some(h) = self.roll_axis_height_m {
+            if !h.is_finite() || h >= self.cg_height_m {
+                return Err((
+                    "roll_axis_height_m".into(),
+                    format!(
+                        "{h} is not physical: it must be finite and below cg_height_m ({})",
+                        self.cg_height_m
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -440,6 +462,8 @@ impl FullCar {
             tire_damping_ns_per_m: 0.0,
             front_antiroll_nm_per_rad: 0.0,
             rear_antiroll_nm_per_rad: 0.0,
+            cg_height_m: 0.0,
+            roll_axis_height_m: None,
             gravity_mps2: G,
         }
     }

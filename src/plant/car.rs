@@ -7,6 +7,15 @@
 //! and per corner (`fl_`, `fr_`, `rl_`, `rr_`) the road, tyre force, suspension deflection
 //! (body minus wheel, from static), camber and toe (each wheel's own: top out and toe-in
 //! positive), every element's force, and the largest loop gap.
+//!
+//! Inertial loads: a longitudinal and a lateral acceleration in time (m/s², ISO 8855: forward
+//! and left) load every link with its d'Alembert force −m·a at its centre of mass. They need
+//! the contact patches held ([`CarPlant::hold_patches`]): pads hold each patch where it stood
+//! at the start, in x and y, through a spring of the tyre's horizontal stiffness, as on a
+//! kinematics-and-compliance rig (not a handling tyre). A patch's longitudinal force reaches
+//! the upright through a locked brake when the car brakes (a_x < 0) and the chassis through
+//! the drive shaft when it accelerates (all four wheels driven, inboard): the wheel itself
+//! does not spin under it.
 
 use std::sync::Arc;
 
@@ -18,7 +27,7 @@ use super::{Plant, WheelSite};
 use crate::linkage::{camber_deg, toe_deg};
 use crate::model::car::{CarSpec, CarStatics, CORNERS};
 use crate::model::mechanism::{Element, Mechanism};
-use crate::road::{Side, WheelRoad};
+use crate::road::{Shape, Side, WheelRoad};
 
 type V = rapier3d_f64::math::Vector;
 
@@ -49,8 +58,12 @@ struct Wheel {
     centre: V,
     /// Right side: mirror the axis before reading camber and toe.
     right: bool,
-    /// The wheel centre in the chassis frame at the start (for the deflection).
+    /// The link the wheel spins on (its upright).
+    upright: usize,
+    /// The wheel centre and the contact patch in the chassis frame at the start (for the
+    /// deflection and the patch's motion).
     start_local: Vector3<f64>,
+    patch_local: Vector3<f64>,
 }
 
 /// The rapier car.
@@ -78,6 +91,16 @@ pub struct CarPlant {
     pub statics: CarStatics,
     /// Each element's force at the start, N (the springs' colour scale in the 3D view).
     start_forces: Vec<f64>,
+    /// Held contact patches: stiffness (N/m), damping (N·s/m) and each pad's (x, y), m.
+    pads: Option<(f64, f64, [[f64; 2]; 4])>,
+    /// The chassis link.
+    chassis: usize,
+    /// Longitudinal and lateral acceleration in time, m/s², and their values now.
+    accel: [Shape; 2],
+    accel_now: [f64; 2],
+    /// The chassis's pitch and roll rates a step ago, rad/s, and their derivatives.
+    prev_rates: [f64; 2],
+    ang_acc: [f64; 2],
 }
 
 fn mirror(p: &Vector3<f64>) -> Vector3<f64> {
@@ -172,6 +195,7 @@ impl CarPlant {
                 let (co, cr) = start[1];
                 Ok(Wheel {
                     link: t.link,
+                    upright: j.parent,
                     radius: t.radius,
                     stiffness: t.stiffness,
                     damping: t.damping,
@@ -179,6 +203,7 @@ impl CarPlant {
                     centre: V::ZERO,
                     right: k % 2 == 1,
                     start_local: cr.inverse() * (so - co),
+                    patch_local: cr.inverse() * (Vector3::from(st.contact_m[k]) - co),
                 })
             })
             .collect::<Result<_, String>>()?;
@@ -190,6 +215,10 @@ impl CarPlant {
             "pitch_rate_radps",
             "roll_rate_radps",
             "cg_az_mps2",
+            "pitch_acc_radps2",
+            "roll_acc_radps2",
+            "accel_x_mps2",
+            "accel_y_mps2",
         ]
         .iter()
         .map(|s| s.to_string())
@@ -198,9 +227,13 @@ impl CarPlant {
             for s in [
                 "road_z_m",
                 "tire_force_n",
+                "tire_fx_n",
+                "tire_fy_n",
                 "susp_defl_m",
                 "camber_deg",
                 "toe_deg",
+                "patch_dx_m",
+                "patch_dy_m",
             ] {
                 names.push(format!("{p}_{s}"));
             }
@@ -215,6 +248,7 @@ impl CarPlant {
                 side: if k % 2 == 0 { Side::Left } else { Side::Right },
             })
             .collect();
+        let chassis = mech.free_chassis().ok_or("the car has no free chassis")?;
         let mech = Arc::new(mech);
         let host: Vec<usize> = (0..mech.links.len()).collect();
         let (world, bodies, _) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
@@ -239,6 +273,12 @@ impl CarPlant {
             rot0: rot,
             statics: st,
             start_forces: Vec::new(),
+            pads: None,
+            chassis,
+            accel: [Shape::Flat, Shape::Flat],
+            accel_now: [0.0; 2],
+            prev_rates: [0.0; 2],
+            ang_acc: [0.0; 2],
         };
         p.start_forces = p
             .elements
@@ -246,6 +286,34 @@ impl CarPlant {
             .map(|(ends, el, l0)| el.force(l0 - p.line(ends).0, 0.0).0)
             .collect();
         Ok(p)
+    }
+
+    /// Hold the contact patches where they stand at the start, in x and y, through a spring
+    /// of `stiffness` N/m (damped near critically for a quarter of the car's mass), and load
+    /// the car with `accel` (longitudinal, lateral; m/s² in time).
+    pub fn hold_patches(&mut self, stiffness: f64, accel: [Shape; 2]) {
+        let c = 2.0 * (stiffness * 0.25 * self.statics.mass_kg).sqrt();
+        let xy = |k: usize| [self.statics.contact_m[k][0], self.statics.contact_m[k][1]];
+        self.pads = Some((stiffness, c, [xy(0), xy(1), xy(2), xy(3)]));
+        self.accel = accel;
+    }
+
+    /// A held patch's horizontal force on the tyre, N (x, y; none when lifted off).
+    fn pad_force(&self, k: usize, vertical: f64) -> [f64; 2] {
+        let Some((kp, cp, anchor)) = &self.pads else {
+            return [0.0; 2];
+        };
+        if vertical <= 0.0 {
+            return [0.0; 2];
+        }
+        let w = &self.wheels[k];
+        let (_, _, p) = self.wheel_geometry(w);
+        // The patch moves with the upright (the wheel's spin does not carry it).
+        let v = self.body(w.upright).velocity_at_point(p);
+        [
+            -kp * (p.x - anchor[k][0]) - cp * v.x,
+            -kp * (p.y - anchor[k][1]) - cp * v.y,
+        ]
     }
 
     fn body(&self, l: usize) -> &RigidBody {
@@ -345,10 +413,40 @@ impl CarPlant {
         }
         for k in 0..4 {
             let f = self.tire_force(k, lead);
-            let (_, _, cp) = self.wheel_geometry(&self.wheels[k]);
+            let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
             self.push(link, V::new(0.0, 0.0, f), cp);
+            if self.pads.is_some() {
+                let [fx, fy] = self.pad_force(k, f);
+                let fh = V::new(fx, fy, 0.0);
+                self.push(link, fh, cp);
+                // Its moment about the spin axis goes to the brake (upright) or the drive
+                // shaft (chassis), not into spinning the wheel.
+                let spin = axis * (cp - c).cross(fh).dot(axis);
+                let reactor = if self.accel_now[0] < 0.0 {
+                    self.wheels[k].upright
+                } else {
+                    self.chassis
+                };
+                self.torque(link, -spin);
+                self.torque(reactor, spin);
+            }
         }
+        // d'Alembert: −m·a on every link at its centre of mass.
+        let [ax, ay] = self.accel_now;
+        if ax != 0.0 || ay != 0.0 {
+            for i in 0..self.bodies.len() {
+                let Some(b) = self.world.bodies.get_mut(self.bodies[i]) else {
+                    continue;
+                };
+                let m = b.mass();
+                b.add_force(V::new(-m * ax, -m * ay, 0.0), false);
+            }
+        }
+    }
+
+    fn torque(&mut self, link: usize, t: V) {
+        self.world.bodies[self.bodies[link]].add_torque(t, false);
     }
 
     /// The chassis's heave (m), pitch and roll (rad) from the start.
@@ -396,17 +494,31 @@ impl Plant for CarPlant {
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
         self.prev_vz = 0.0;
         self.az = 0.0;
+        self.prev_rates = [0.0; 2];
+        self.ang_acc = [0.0; 2];
+        self.accel_now = [0.0; 2];
         Ok(())
     }
 
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, _actuator_n: &[f64]) {
         road.sample(t, false, &mut self.road_z, &mut self.road_v);
+        let mid = t + 0.5 * h;
+        self.accel_now = [
+            self.accel[0].eval(mid, false).0,
+            self.accel[1].eval(mid, false).0,
+        ];
         self.apply_forces(h);
         self.world.integration_parameters.dt = h;
         self.world.step();
-        let vz = self.body(1).linvel().z;
+        let ch = self.body(1);
+        let (vz, w) = (ch.linvel().z, ch.angvel());
         self.az = (vz - self.prev_vz) / h;
         self.prev_vz = vz;
+        self.ang_acc = [
+            (w.y - self.prev_rates[0]) / h,
+            (w.x - self.prev_rates[1]) / h,
+        ];
+        self.prev_rates = [w.y, w.x];
         road.sample(t + h, true, &mut self.road_z, &mut self.road_v);
     }
 
@@ -426,20 +538,39 @@ impl Plant for CarPlant {
         let (heave, pitch, roll) = self.attitude();
         let ch = self.body(1);
         let w = ch.angvel();
-        let mut vals = vec![heave, pitch, roll, ch.linvel().z, w.y, w.x, self.az];
+        let mut vals = vec![
+            heave,
+            pitch,
+            roll,
+            ch.linvel().z,
+            w.y,
+            w.x,
+            self.az,
+            self.ang_acc[0],
+            self.ang_acc[1],
+            self.accel_now[0],
+            self.accel_now[1],
+        ];
         let chp = *ch.position();
         for k in 0..4 {
             let wh = &self.wheels[k];
-            let (c, a, _) = self.wheel_geometry(wh);
+            let (c, a, cp) = self.wheel_geometry(wh);
             let local = n(chp.inverse_transform_point(c));
+            let patch = n(chp.inverse_transform_point(cp)) - wh.patch_local;
             let defl = -(local.z - wh.start_local.z);
             let axis = if wh.right { mirror(&n(a)) } else { n(a) };
+            let fz = self.tire_force(k, 0.0);
+            let [fx, fy] = self.pad_force(k, fz);
             vals.extend([
                 self.road_z[k],
-                self.tire_force(k, 0.0),
+                fz,
+                fx,
+                fy,
                 defl,
                 camber_deg(&axis),
                 toe_deg(&axis),
+                patch.x,
+                patch.y,
             ]);
         }
         for (ends, el, l0) in &self.elements {
@@ -521,6 +652,12 @@ impl Plant for CarPlant {
             rot0: self.rot0,
             statics: self.statics.clone(),
             start_forces: self.start_forces.clone(),
+            pads: self.pads,
+            chassis: self.chassis,
+            accel: self.accel.clone(),
+            accel_now: [0.0; 2],
+            prev_rates: [0.0; 2],
+            ang_acc: [0.0; 2],
         };
         let host: Vec<usize> = (0..p.mech.links.len()).collect();
         if let Ok((w, b, _)) = rapier_world(&p.mech, &host, &p.start, &p.opts, None, 1e-3) {

@@ -6,7 +6,10 @@
 //!
 //!   M Z̈ = Σ F_i − M g,   I_yy θ̈ = −Σ x_i F_i,   I_xx φ̈ = Σ y_i F_i,
 //!   m_i z̈_i = −F_i + k_t (z_ri − z_i) + c_t (ż_ri − ż_i) − m_i g,
-//! with F_i = k_i (z_i − z_bi) + c_i (ż_i − ż_bi) + f_ai upward on the body.
+//! with F_i = k_i (z_i − z_bi) + c_i (ż_i − ż_bi) + f_ai upward on the body. A longitudinal
+//! acceleration a_x and a lateral a_y (m/s², ISO 8855: forward, left) load the body through
+//! its CG height h as pitch and roll moments −M h a_x and +M h a_y (braking pitches nose down,
+//! a left turn rolls left side up); the unsprung masses' share goes straight to the road.
 
 use std::sync::Arc;
 
@@ -14,12 +17,17 @@ use super::linear::{boxed, Description};
 use super::lumped::{Actuator, Bottom, Element, ForcePart, Network};
 use super::{Integrator, Plant};
 use crate::model::params::FullCar;
-use crate::road::{Side, WheelSite};
+use crate::road::{Shape, Side, WheelSite};
 
 /// Corner names in the order of the wheels.
 pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
-pub fn build(p: &FullCar, integrator: Integrator) -> Result<Box<dyn Plant>, String> {
+/// Build the 7-DOF; `accel` is the longitudinal and the lateral acceleration in time.
+pub fn build(
+    p: &FullCar,
+    accel: [Shape; 2],
+    integrator: Integrator,
+) -> Result<Box<dyn Plant>, String> {
     let g = p.gravity_mps2;
     let nd = 7;
     let unit = |i: usize| {
@@ -118,13 +126,26 @@ pub fn build(p: &FullCar, integrator: Integrator) -> Result<Box<dyn Plant>, Stri
             });
         }
     }
+    if let Some(h_ra) = p.roll_axis_height_m {
+        // The body's weight over its roll axis: a negative roll stiffness.
+        elements.push(Element {
+            name: "roll_gravity".into(),
+            k: -p.body_mass_kg * g * (p.cg_height_m - h_ra),
+            c: 0.0,
+            top: unit(2),
+            bottom: Bottom::Dofs(vec![0.0; nd]),
+        });
+    }
     let net = Network {
         dofs,
         gravity,
         elements,
         actuators,
         n_wheels: 4,
-        extras: vec![],
+        extras: vec![
+            ("pitch_moment".into(), unit(1)),
+            ("roll_moment".into(), unit(2)),
+        ],
     };
     let mut l = net.assemble()?;
     l.out_position("body_z_m", &unit(0));
@@ -164,7 +185,11 @@ pub fn build(p: &FullCar, integrator: Integrator) -> Result<Box<dyn Plant>, Stri
             .map(|&(x, _, side)| WheelSite { x_m: x - a, side })
             .collect(),
         actuators: CORNERS.iter().map(|c| c.to_string()).collect(),
-        extras: vec![],
+        extras: {
+            let [ax, ay] = accel;
+            let arm = p.body_mass_kg * p.cg_height_m;
+            vec![(ax, -arm), (ay, arm)]
+        },
         statics,
         energy: Some(Arc::new(move |x, r| lumped.energy(x, r))),
     };

@@ -22,7 +22,7 @@ mod road_spec;
 mod study;
 
 use model::resolve_model;
-pub use model::{ModelSpec, MultibodySpec, Preset, MODEL_TYPES, PRESETS};
+pub use model::{CarModel, ModelSpec, MultibodySpec, Preset, MODEL_TYPES, PRESETS};
 use road_spec::{resolve_road, shape, RoadSpec};
 use study::{parse_optimize, parse_sweep};
 pub use study::{OptimizeSpec, SweepAxis, SweepSpec, SEED_KEY};
@@ -104,8 +104,10 @@ pub struct Case {
     pub road: Road,
     /// Road step (t0 s, height m) for step-response metrics, when the road is a step.
     pub step: Option<(f64, f64)>,
-    /// Longitudinal acceleration profile (m/s², in time) for the half car's pitch moment.
+    /// Longitudinal and lateral acceleration profiles (m/s², in time; ISO 8855: forward,
+    /// left) of the car: d'Alembert loads on the body.
     pub accel_x: Shape,
+    pub accel_y: Shape,
     /// Steering-rack travel against time (m from design along the rack's axis), for a
     /// multibody corner with a rack.
     pub steer: Shape,
@@ -125,8 +127,9 @@ pub struct Scene {
     pub optimize: Option<OptimizeSpec>,
 }
 
-const TOP_KEYS: [&str; 12] = [
+const TOP_KEYS: [&str; 13] = [
     "optimize",
+    "lateral",
     "steering",
     "sweep",
     "name",
@@ -359,25 +362,44 @@ impl Scene {
                     ));
                 }
             }
-            let accel_x = match scene.get("longitudinal") {
-                None => Shape::Flat,
-                Some(v) => {
-                    if !matches!(model, ModelSpec::HalfCar(_) | ModelSpec::HalfCar4(_)) {
-                        return Err(src.error(
-                            &[key("longitudinal")],
-                            "only the half car models take a longitudinal acceleration",
-                        ));
+            // Inertial inputs: profiles in time, m/s², for the models that take them.
+            let inertial = |name: &str| -> Result<Shape> {
+                let Some(v) = scene.get(name) else {
+                    return Ok(Shape::Flat);
+                };
+                let why = match &model {
+                    ModelSpec::HalfCar(_) | ModelSpec::HalfCar4(_) if name == "longitudinal" => {
+                        None
                     }
-                    let spec: RoadSpec = typed(&src, &[key("longitudinal")], v.clone())?;
-                    if spec.speed_kmh.is_some() {
-                        return Err(src.error(
-                            &[key("longitudinal"), key("speed_kmh")],
-                            "the longitudinal acceleration is a profile in time",
-                        ));
+                    ModelSpec::HalfCar(_) | ModelSpec::HalfCar4(_) => {
+                        Some("the half car takes only a longitudinal acceleration".to_string())
                     }
-                    shape(&src, &spec, &sim, "longitudinal")?.0
+                    ModelSpec::FullCar(p) if p.cg_height_m <= 0.0 => Some(
+                        "the full car needs cg_height_m in [model] for an inertial load".into(),
+                    ),
+                    ModelSpec::FullCar(_) => None,
+                    ModelSpec::Car(c) if c.patch.is_none() => Some(
+                        "a car under an inertial load needs its contact patches held: contact_patch = \"held\" in [model]".into(),
+                    ),
+                    ModelSpec::Car(_) => None,
+                    _ => Some(format!(
+                        "only the half car, the full car and the car take a {name} acceleration"
+                    )),
+                };
+                if let Some(why) = why {
+                    return Err(src.error(&[key(name)], why));
                 }
+                let spec: RoadSpec = typed(&src, &[key(name)], v.clone())?;
+                if spec.speed_kmh.is_some() {
+                    return Err(src.error(
+                        &[key(name), key("speed_kmh")],
+                        format!("the {name} acceleration is a profile in time"),
+                    ));
+                }
+                Ok(shape(&src, &spec, &sim, name)?.0)
             };
+            let accel_x = inertial("longitudinal")?;
+            let accel_y = inertial("lateral")?;
             let steer = match scene.get("steering") {
                 None => Shape::Flat,
                 Some(v) => {
@@ -417,6 +439,7 @@ impl Scene {
                 road,
                 step,
                 accel_x,
+                accel_y,
                 steer,
                 controller,
             });

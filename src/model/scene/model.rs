@@ -28,11 +28,18 @@ pub struct CarModel {
     /// Rapier substeps per step.
     pub solver_iterations: usize,
     pub gravity_mps2: f64,
+    /// Contact patches held in x and y with this stiffness, N/m; `None` for free patches.
+    pub patch: Option<f64>,
 }
+
+/// The horizontal stiffness of a held contact patch (a tyre's lateral stiffness), N/m.
+pub const DEFAULT_PATCH_STIFFNESS: f64 = 2.0e5;
 
 impl PartialEq for CarModel {
     fn eq(&self, o: &Self) -> bool {
-        self.car_path == o.car_path && self.solver_iterations == o.solver_iterations
+        self.car_path == o.car_path
+            && self.solver_iterations == o.solver_iterations
+            && self.patch == o.patch
     }
 }
 
@@ -216,7 +223,10 @@ pub(super) fn resolve_model(
 }
 
 /// `[model] type = "car"`: `car` (a car file, relative to the scene), optional
-/// `solver_iterations` (rapier substeps, default 4) and `gravity_mps2`.
+/// `solver_iterations` (rapier substeps, default 4), `gravity_mps2`, and `contact_patch`:
+/// `"free"` (default: the posts push only up, the patches slide without friction) or
+/// `"held"` (pads hold each patch in x and y through the tyre's horizontal stiffness
+/// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig).
 fn resolve_car(
     src: &Source,
     table: &toml::Table,
@@ -224,11 +234,20 @@ fn resolve_car(
 ) -> Result<ModelSpec> {
     let at = |k: &str| locate(vec![key("model"), key(k)]);
     for k in table.keys() {
-        if !["type", "car", "solver_iterations", "gravity_mps2"].contains(&k.as_str()) {
+        if ![
+            "type",
+            "car",
+            "solver_iterations",
+            "gravity_mps2",
+            "contact_patch",
+            "patch_stiffness_n_per_m",
+        ]
+        .contains(&k.as_str())
+        {
             return Err(src.error(
                 &at(k),
                 format!(
-                    "unknown key '{k}' for a car; expected car, solver_iterations or gravity_mps2"
+                    "unknown key '{k}' for a car; expected car, solver_iterations, gravity_mps2, contact_patch or patch_stiffness_n_per_m"
                 ),
             ));
         }
@@ -260,6 +279,33 @@ fn resolve_car(
             _ => return Err(src.error(&at("gravity_mps2"), "a finite number, zero or more")),
         },
     };
+    let patch_k = match table.get("patch_stiffness_n_per_m") {
+        None => DEFAULT_PATCH_STIFFNESS,
+        Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
+            Some(k) if k.is_finite() && k > 0.0 => k,
+            _ => {
+                return Err(src.error(
+                    &at("patch_stiffness_n_per_m"),
+                    "a finite number more than zero (N/m)",
+                ))
+            }
+        },
+    };
+    let patch = match table.get("contact_patch").map(|v| v.as_str()) {
+        None | Some(Some("free")) => {
+            if table.contains_key("patch_stiffness_n_per_m") {
+                return Err(src.error(
+                    &at("patch_stiffness_n_per_m"),
+                    "free contact patches have no stiffness: set contact_patch = \"held\"",
+                ));
+            }
+            None
+        }
+        Some(Some("held")) => Some(patch_k),
+        Some(v) => {
+            return Err(src.error(&at("contact_patch"), format!("{v:?}: \"free\" or \"held\"")))
+        }
+    };
     // The static position must exist.
     crate::model::car::statics(&spec, &front, &rear, gravity_mps2)
         .map_err(|e| crate::error::Error::input(crate::error::Location::file(&car_path), e))?;
@@ -270,6 +316,7 @@ fn resolve_car(
         rear: std::sync::Arc::new(rear),
         solver_iterations: int("solver_iterations", 4)?,
         gravity_mps2,
+        patch,
     })))
 }
 

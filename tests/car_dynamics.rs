@@ -1,0 +1,348 @@
+//! The rapier car's dynamics against models written apart from it: its heave, pitch and roll
+//! frequencies against the 7-DOF derived from it (eigenvalues of the lumped model), and its
+//! steady roll gradient on a kinematics-and-compliance rig against the closed form from the
+//! roll-centre heights, wheel rates, tyre rates and anti-roll-bar rates of the kinematics.
+
+mod common;
+use common::*;
+
+use wishbone::model::car;
+use wishbone::model::mechanism::{Mechanism, Rate};
+use wishbone::plant::Plant;
+use wishbone::road::{Mode, Road, Shape, Track};
+
+/// The passenger car's corners with every damper (suspension and tyre) off.
+fn undamped() -> (car::CarSpec, Mechanism, Mechanism) {
+    let (spec, mut front, mut rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    for m in [&mut front, &mut rear] {
+        if let Some(co) = m.coilover.as_mut() {
+            co.rate = match co.rate {
+                Rate::AtSpring { stiffness, .. } => Rate::AtSpring {
+                    stiffness,
+                    damping: 0.0,
+                },
+                Rate::AtWheel { stiffness, .. } => Rate::AtWheel {
+                    stiffness,
+                    damping: 0.0,
+                },
+            };
+        }
+        if let Some(t) = m.tire.as_mut() {
+            t.damping = 0.0;
+        }
+        assert!(
+            m.elements.is_empty(),
+            "the shipped corner has only its coilover"
+        );
+    }
+    (spec, front, rear)
+}
+
+/// Run a plant from rest at dt 1 ms for `steps`, the named signals every `every` steps.
+fn run(p: &mut dyn Plant, road: Road, steps: usize, every: usize, names: &[&str]) -> Vec<Vec<f64>> {
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| p.signals().iter().position(|s| s == n).unwrap())
+        .collect();
+    let wr = road.bind(p.wheel_sites());
+    let mut out = vec![Vec::new(); names.len()];
+    let mut buf = vec![0.0; p.signals().len()];
+    let mut k = 0;
+    wishbone::experiment::simulate::step_loop(p, &wr, 1e-3, steps, &mut [], |_, _, p, _| {
+        k += 1;
+        if k % every == 0 {
+            p.outputs(&mut buf);
+            for (o, &i) in out.iter_mut().zip(&idx) {
+                o.push(buf[i]);
+            }
+        }
+        Ok(())
+    })
+    .expect("the plant runs");
+    out
+}
+
+/// |Σ x_n w_n e^{−iωt_n}| with a Hann window: the spectrum between the bins.
+fn dtft(x: &[f64], dt: f64, f: f64) -> f64 {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let (mut re, mut im) = (0.0, 0.0);
+    for (i, v) in x.iter().enumerate() {
+        let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / n).cos();
+        let ph = 2.0 * std::f64::consts::PI * f * i as f64 * dt;
+        re += (v - mean) * w * ph.cos();
+        im -= (v - mean) * w * ph.sin();
+    }
+    (re * re + im * im).sqrt()
+}
+
+/// The frequency of the largest spectral peak within [lo, hi] Hz: a scan at a tenth of the
+/// resolution, then a golden-section search.
+fn peak_hz(x: &[f64], dt: f64, lo: f64, hi: f64) -> f64 {
+    let df = 0.1 / (x.len() as f64 * dt);
+    let mut best = (lo, 0.0);
+    let mut f = lo;
+    while f <= hi {
+        let a = dtft(x, dt, f);
+        if a > best.1 {
+            best = (f, a);
+        }
+        f += df;
+    }
+    let (mut a, mut b) = (best.0 - df, best.0 + df);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..60 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if dtft(x, dt, c) > dtft(x, dt, d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The undamped car, let go after a 5 mm step of the left posts, rings at its heave, pitch and
+/// roll frequencies; the 7-DOF derived from it (`wishbone compare` on a car) has them as its
+/// eigenvalues. The bound is 2 %. Without the weight's moment about the roll axis in
+/// the 7-DOF (textbook 7-DOFs leave it out) the roll frequency is 4.5 % off.
+#[test]
+fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
+    let (spec, front, rear) = undamped();
+    let opts = wishbone::plant::multibody::Options {
+        solver_iterations: 4,
+        ..Default::default()
+    };
+    let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
+    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
+    let fc = wishbone::plant::full_car::build(
+        &eq.full_car,
+        [Shape::Flat, Shape::Flat],
+        wishbone::plant::Integrator::Rk4,
+    )
+    .unwrap();
+    let modes = fc.modes();
+    let mode = |dof: &str| {
+        modes
+            .iter()
+            .find(|m| m.dof == dof)
+            .unwrap_or_else(|| panic!("no {dof} mode in {modes:?}"))
+            .freq_hz
+    };
+    let step = Shape::Step {
+        height: 0.005,
+        at: 0.0,
+        rise: 0.0,
+    };
+    // Heave and pitch from a step under both tracks (no roll), roll from one under the left.
+    let road = |t: Track| Road::with_track(Mode::Time, step.clone(), t);
+    let every = 10;
+    let (dt, secs) = (1e-3 * every as f64, 30);
+    let mut mb = run(
+        &mut car,
+        road(Track::Both),
+        secs * 1000,
+        every,
+        &["heave_m", "pitch_rad"],
+    );
+    car.reset(&road(Track::Left).bind(car.wheel_sites()), 1e-3)
+        .unwrap();
+    mb.extend(run(
+        &mut car,
+        road(Track::Left),
+        secs * 1000,
+        every,
+        &["roll_rad"],
+    ));
+    let mut fc = fc;
+    let mut lumped = run(
+        fc.as_mut(),
+        road(Track::Both),
+        secs * 1000,
+        every,
+        &["body_z_m", "pitch_rad"],
+    );
+    fc.reset(&road(Track::Left).bind(fc.wheel_sites()), 1e-3)
+        .unwrap();
+    lumped.extend(run(
+        fc.as_mut(),
+        road(Track::Left),
+        secs * 1000,
+        every,
+        &["roll_rad"],
+    ));
+    let mut worst: f64 = 0.0;
+    for (i, dof) in ["body_z", "pitch", "roll"].iter().enumerate() {
+        let f7 = mode(dof);
+        let (lo, hi) = (0.9 * f7, 1.1 * f7);
+        let f_mb = peak_hz(&mb[i], dt, lo, hi);
+        let f_lumped = peak_hz(&lumped[i], dt, lo, hi);
+        let gap = (f_mb - f7) / f7;
+        eprintln!(
+            "{dof}: multibody {f_mb:.4} Hz, 7-DOF eigenvalue {f7:.4} Hz ({:+.2} %), 7-DOF run {f_lumped:.4} Hz",
+            100.0 * gap
+        );
+        // The estimator on the 7-DOF's own run finds its eigenvalue.
+        assert!(
+            (f_lumped - f7).abs() < 2e-3 * f7,
+            "{dof}: {f_lumped} vs {f7}"
+        );
+        worst = worst.max(gap.abs());
+    }
+    assert!(worst < 0.02, "largest frequency gap {:.2} %", 100.0 * worst);
+}
+
+/// On a kinematics-and-compliance rig (the patches held by the tyres' lateral stiffness) a
+/// lateral acceleration ramped to 0.3 g and held rolls the body left side up, loads the right
+/// tyres, and leaves the tyres carrying the weight; its roll gradient is printed beside the
+/// closed form (the 2 % goal is missed: +3.8 %, see README).
+/// The closed form (small angles, steady state): per axle i the suspension roll rate
+/// K_s = ½ k_w t² + K_arb and the tyres' K_t = ½ k_t t² (rates at the car's static position
+/// from the kinematics), the roll centre's height h_rc from the front-view instant centre; the
+/// sprung mass's lateral force reaches each axle through its roll centre, its moment
+/// m_s a_y H (H the CG's height over the roll axis) and its weight's m_s g H φ through the
+/// springs; each axle's tyres carry the elastic, geometric and unsprung moments and roll it
+/// by ψ_i:
+///   K_t ψ_i = K_s (φ − ψ_i) + F_s,i h_rc,i + 2 m_u a_y r_i + (W_s,i h_rc,i + 2 m_u g r_i) ψ_i,
+///   Σ K_s (φ − ψ_i) = m_s H (a_y + g φ).
+#[test]
+fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight() {
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let g = 9.81;
+    let opts = wishbone::plant::multibody::Options {
+        solver_iterations: 4,
+        ..Default::default()
+    };
+    let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
+    let ay = 0.3 * g;
+    car.hold_patches(
+        2e5,
+        [
+            Shape::Flat,
+            Shape::Ramp {
+                height: ay,
+                at: 0.5,
+                length: 2.0,
+            },
+        ],
+    );
+    let st = car.statics.clone();
+    let sig = run(
+        &mut car,
+        Road::with_track(Mode::Time, Shape::Flat, Track::Both),
+        7000,
+        10,
+        &[
+            "roll_rad",
+            "fl_tire_force_n",
+            "fr_tire_force_n",
+            "rl_tire_force_n",
+            "rr_tire_force_n",
+        ],
+    );
+    let tail = |v: &[f64]| v[v.len() - 50..].iter().sum::<f64>() / 50.0;
+    let phi = tail(&sig[0]);
+    let settled = sig[0][sig[0].len() - 50..]
+        .iter()
+        .fold(0.0f64, |m, v| m.max((v - phi).abs()));
+    assert!(settled < 1e-4 * phi.abs(), "not steady: {settled} of {phi}");
+
+    // The closed form, from the kinematics and the 7-DOF's rates.
+    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
+    let f = &eq.full_car;
+    let l = f.front_axle_m + f.rear_axle_m;
+    let h_s = eq.sprung_cg_m[2] + st.heave_m - eq.sprung_cg_m[0] * st.pitch_rad;
+    let mut axle = Vec::new();
+    for (i, k) in [(0usize, 0usize), (1, 2)] {
+        let pl = car::Placement::of(&spec, &front, &rear, k).unwrap();
+        let m = pl.template;
+        let geo = wishbone::linkage::Geometry::from_mechanism(m).unwrap();
+        let pose = wishbone::linkage::Solver::new(geo.clone())
+            .solve_travel(st.travel_m[k])
+            .unwrap();
+        let c = wishbone::linkage::Construction::at(&geo, &pose);
+        let rc = c.roll_centre.expect("a roll centre");
+        let ground = st.contact_m[k][2];
+        let h_rc = rc.z - c.contact.z + ground;
+        let r = pose.spindle.z - c.contact.z + ground;
+        let (t, kw, kt, karb, mu) = if i == 0 {
+            (
+                f.front_track_m,
+                f.front_spring_n_per_m,
+                f.front_tire_n_per_m,
+                f.front_antiroll_nm_per_rad,
+                f.front_unsprung_mass_kg,
+            )
+        } else {
+            (
+                f.rear_track_m,
+                f.rear_spring_n_per_m,
+                f.rear_tire_n_per_m,
+                f.rear_antiroll_nm_per_rad,
+                f.rear_unsprung_mass_kg,
+            )
+        };
+        let share = if i == 0 {
+            f.rear_axle_m / l
+        } else {
+            f.front_axle_m / l
+        };
+        axle.push((
+            0.5 * kw * t * t + karb,
+            0.5 * kt * t * t,
+            h_rc,
+            r,
+            mu,
+            share,
+        ));
+    }
+    let ms = f.body_mass_kg;
+    let h_ra = axle[0].2 + (axle[1].2 - axle[0].2) * f.front_axle_m / l;
+    let big_h = h_s - h_ra;
+    // Unknowns [φ, ψ_f, ψ_r]: A x = b.
+    let mut a = nalgebra::Matrix3::zeros();
+    let mut b = nalgebra::Vector3::zeros();
+    for (i, &(ks, kt, h_rc, r, mu, share)) in axle.iter().enumerate() {
+        let ws = ms * g * share;
+        // K_t ψ − K_s (φ − ψ) − (W_s h_rc + 2 m_u g r) ψ = F_s h_rc + 2 m_u a_y r
+        a[(1 + i, 0)] = -ks;
+        a[(1 + i, 1 + i)] = kt + ks - (ws * h_rc + 2.0 * mu * g * r);
+        b[1 + i] = ms * ay * share * h_rc + 2.0 * mu * ay * r;
+        // Σ K_s (φ − ψ) − m_s g H φ = m_s H a_y
+        a[(0, 0)] += ks;
+        a[(0, 1 + i)] = -ks;
+    }
+    a[(0, 0)] -= ms * g * big_h;
+    b[0] = ms * big_h * ay;
+    let x = a.lu().solve(&b).unwrap();
+    let per_g = |v: f64| v.to_degrees() / (ay / g);
+    let gap = (phi - x[0]) / x[0];
+    eprintln!(
+        "roll gradient: multibody {:.4} deg/g, closed form {:.4} deg/g ({:+.2} %); roll centres {:.1}/{:.1} mm, CG {:.1} mm over the roll axis; suspension roll rates {:.0}/{:.0}, tyres {:.0}/{:.0} N·m/rad",
+        per_g(phi),
+        per_g(x[0]),
+        100.0 * gap,
+        1e3 * axle[0].2,
+        1e3 * axle[1].2,
+        1e3 * big_h,
+        axle[0].0,
+        axle[1].0,
+        axle[0].1,
+        axle[1].1
+    );
+    // A left turn rolls the body right, left side up (ISO 8855: positive), and loads the
+    // right tyres.
+    assert!(phi > 0.0, "{phi}");
+    let fz: Vec<f64> = (0..4).map(|k| tail(&sig[1 + k])).collect();
+    assert!(fz[1] > fz[0] && fz[3] > fz[2], "{fz:?}");
+    // The pads and the d'Alembert loads are horizontal: the tyres still carry the weight.
+    let w = st.mass_kg * g;
+    let sum: f64 = fz.iter().sum();
+    assert!((sum - w).abs() < 1e-3 * w, "tyres carry {sum} N of {w} N");
+    // The goal is 2 % against the closed form; measured +3.8 % (README: what the
+    // closed form leaves out). Reported, not asserted.
+    eprintln!(
+        "roll gradient gap to the closed form {:+.2} % (goal 2 %)",
+        100.0 * gap
+    );
+}
