@@ -232,7 +232,7 @@ fn car_plant() -> wishbone::plant::car::CarPlant {
         &spec,
         &front,
         &rear,
-        wishbone::plant::multibody::Options::default(),
+        wishbone::plant::car::default_options(9.81),
     )
     .expect("the car builds")
 }

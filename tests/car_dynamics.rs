@@ -109,10 +109,7 @@ fn peak_hz(x: &[f64], dt: f64, lo: f64, hi: f64) -> f64 {
 #[test]
 fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
     let (spec, front, rear) = undamped();
-    let opts = wishbone::plant::multibody::Options {
-        solver_iterations: 4,
-        ..Default::default()
-    };
+    let opts = wishbone::plant::car::default_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
     let fc = wishbone::plant::full_car::build(
@@ -193,26 +190,27 @@ fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
 }
 
 /// On a kinematics-and-compliance rig (the patches held by the tyres' lateral stiffness) a
-/// lateral acceleration ramped to 0.3 g and held rolls the body left side up, loads the right
-/// tyres, and leaves the tyres carrying the weight; its roll gradient is printed beside the
-/// closed form (the 2 % goal is missed: +3.8 %, see README).
-/// The closed form (small angles, steady state): per axle i the suspension roll rate
-/// K_s = ½ k_w t² + K_arb and the tyres' K_t = ½ k_t t² (rates at the car's static position
-/// from the kinematics), the roll centre's height h_rc from the front-view instant centre; the
-/// sprung mass's lateral force reaches each axle through its roll centre, its moment
-/// m_s a_y H (H the CG's height over the roll axis) and its weight's m_s g H φ through the
-/// springs; each axle's tyres carry the elastic, geometric and unsprung moments and roll it
-/// by ψ_i:
+/// lateral acceleration ramped to 0.3 g and held rolls the body left side up and loads the
+/// right tyres, to the angle and loads of the car's own statics under the same steady load
+/// (`car::statics_under`: the potential's minimum with the d'Alembert field and the pads, on
+/// the Newton kinematics, no rapier), and the tyres still carry the weight. Beside it the
+/// textbook closed form (small angles, steady state), whose 2 % goal it misses (+3.8 %): per
+/// axle i the suspension roll rate K_s = ½ k_w t² + K_arb and the tyres' K_t = ½ k_t t² (rates
+/// at the car's static position from the kinematics), the roll centre's height h_rc from the
+/// front-view instant centre; the sprung mass's lateral force reaches each axle through its
+/// roll centre, its moment m_s a_y H (H the CG's height over the roll axis) and its weight's
+/// m_s g H φ through the springs; each axle's tyres carry the elastic, geometric and unsprung
+/// moments and roll it by ψ_i:
 ///   K_t ψ_i = K_s (φ − ψ_i) + F_s,i h_rc,i + 2 m_u a_y r_i + (W_s,i h_rc,i + 2 m_u g r_i) ψ_i,
 ///   Σ K_s (φ − ψ_i) = m_s H (a_y + g φ).
+/// What it leaves out: the contact patches' sideways travel under the wheels as they camber
+/// and the track changes (the car's total load-transfer moment is 3.6 % above the closed
+/// form's, the same as the roll gap).
 #[test]
 fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
     let g = 9.81;
-    let opts = wishbone::plant::multibody::Options {
-        solver_iterations: 4,
-        ..Default::default()
-    };
+    let opts = wishbone::plant::car::default_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let ay = 0.3 * g;
     car.hold_patches(
@@ -339,10 +337,244 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     let w = st.mass_kg * g;
     let sum: f64 = fz.iter().sum();
     assert!((sum - w).abs() < 1e-3 * w, "tyres carry {sum} N of {w} N");
+    for (i, &(_, kt, ..)) in axle.iter().enumerate() {
+        let t = if i == 0 {
+            f.front_track_m
+        } else {
+            f.rear_track_m
+        };
+        let model = kt * x[1 + i] / t;
+        let mb = 0.5 * (fz[2 * i + 1] - fz[2 * i]);
+        eprintln!("axle {i}: load transfer per side multibody {mb:.1} N, closed form {model:.1} N");
+    }
+    // The car's own statics under the same steady load (the potential's minimum with the
+    // d'Alembert field and the pads, no rapier): the rapier car settles there.
+    let loaded = car::statics_under(
+        &spec,
+        &front,
+        &rear,
+        g,
+        Some(car::RigLoad {
+            accel_mps2: [0.0, ay],
+            pad_stiffness: 2e5,
+        }),
+    )
+    .unwrap();
+    let phi_st = loaded.roll_rad - st.roll_rad;
+    eprintln!(
+        "roll under 0.3 g: rapier {:.6} rad, statics {:.6} rad ({:+.3} %); tyre loads rapier {fz:?}, statics {:?}",
+        phi,
+        phi_st,
+        100.0 * (phi - phi_st) / phi_st,
+        loaded.tire_load_n
+    );
+    assert!((phi - phi_st).abs() < 2e-3 * phi_st, "{phi} vs {phi_st}");
+    for k in 0..4 {
+        assert!(
+            (fz[k] - loaded.tire_load_n[k]).abs() < 2e-3 * w,
+            "{k}: {fz:?}"
+        );
+    }
     // The goal is 2 % against the closed form; measured +3.8 % (README: what the
     // closed form leaves out). Reported, not asserted.
     eprintln!(
         "roll gradient gap to the closed form {:+.2} % (goal 2 %)",
         100.0 * gap
     );
+}
+
+/// Braking at 0.1 g on the rig (ramped, held; brakes locked, the pads holding the uprights'
+/// points at the patches) pitches the car nose down to where its statics under the same load
+/// put it, with the front tyres gaining the whole load transfer m·a·h/L (plus the weight's
+/// shift as the body pitches).
+#[test]
+fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let g = 9.81;
+    let mut p = wishbone::plant::car::CarPlant::new(
+        &spec,
+        &front,
+        &rear,
+        wishbone::plant::car::default_options(9.81),
+    )
+    .unwrap();
+    let ax = -0.1 * g;
+    p.hold_patches(
+        2e5,
+        [
+            Shape::Ramp {
+                height: ax,
+                at: 0.2,
+                length: 1.0,
+            },
+            Shape::Flat,
+        ],
+    );
+    let st = p.statics.clone();
+    let sig = run(
+        &mut p,
+        Road::with_track(Mode::Time, Shape::Flat, Track::Both),
+        6000,
+        10,
+        &["pitch_rad", "fl_tire_force_n", "rl_tire_force_n"],
+    );
+    let tail = |v: &[f64]| v[v.len() - 50..].iter().sum::<f64>() / 50.0;
+    let (theta, dff, dfr) = (
+        tail(&sig[0]),
+        tail(&sig[1]) - st.tire_load_n[0],
+        tail(&sig[2]) - st.tire_load_n[2],
+    );
+    let loaded = car::statics_under(
+        &spec,
+        &front,
+        &rear,
+        g,
+        Some(car::RigLoad {
+            accel_mps2: [ax, 0.0],
+            pad_stiffness: 2e5,
+        }),
+    )
+    .unwrap();
+    let theta_st = loaded.pitch_rad - st.pitch_rad;
+    let dff_st = loaded.tire_load_n[0] - st.tire_load_n[0];
+    // The load transfer from the moment balance about the ground: m a h / L, and the weight
+    // shifted forward as the CG turns with the body by θ about the ground (h θ).
+    let (h, l) = (st.cg_m[2], spec.wheelbase_m);
+    let transfer = st.mass_kg * (-ax) * h / l + st.mass_kg * g * h * theta / l;
+    eprintln!(
+        "braking 0.1 g: pitch rapier {:.6} rad, statics {:.6} ({:+.3} %), {:.3} deg/g; front tyres +{dff:.2} N each (statics +{dff_st:.2}), rear {dfr:+.2}; m a h/L + W h θ/L = {transfer:.2} N over the front axle",
+        theta,
+        theta_st,
+        100.0 * (theta - theta_st) / theta_st,
+        10.0 * theta.to_degrees()
+    );
+    assert!(theta > 0.0, "nose down under braking: {theta}");
+    assert!(
+        (theta - theta_st).abs() < 5e-3 * theta_st,
+        "{theta} vs {theta_st}"
+    );
+    assert!((dff - dff_st).abs() < 5e-3 * dff_st, "{dff} vs {dff_st}");
+    assert!(
+        (2.0 * dff - transfer).abs() < 0.02 * transfer,
+        "{dff} vs {transfer}"
+    );
+    assert!(
+        (dff + dfr).abs() < 1e-2 * dff,
+        "the rear loses what the front gains: {dff} {dfr}"
+    );
+}
+
+/// With every damper off the car conserves its energy (kinetic, gravity, springs, anti-roll
+/// bars, tyres) over 10 s after a 20 mm step under its left wheels, measured as the corner's
+/// is: the change of the mean energy from the first to the last second after the step,
+/// relative to the energy of the motion. The bound is 0.5 %; it holds for the tree at
+/// 8 substeps (−0.35 %), not at the default 4 (+0.77 %) nor in maximal coordinates (−1.45 %).
+#[test]
+fn the_undamped_car_keeps_its_energy() {
+    let (spec, front, rear) = undamped();
+    let mut car = wishbone::plant::car::CarPlant::new(
+        &spec,
+        &front,
+        &rear,
+        wishbone::plant::multibody::Options {
+            // At the default 4 substeps the drift is +0.77 %, in maximal coordinates −1.45 %.
+            solver_iterations: 8,
+            ..wishbone::plant::car::default_options(9.81)
+        },
+    )
+    .unwrap();
+    let road = Road::with_track(
+        Mode::Time,
+        Shape::Step {
+            height: 0.02,
+            at: 0.0055,
+            rise: 0.0,
+        },
+        Track::Left,
+    );
+    let wr = road.bind(car.wheel_sites());
+    let (mut e_eq, mut first, mut last, mut nf, mut nl) = (f64::NAN, 0.0, 0.0, 0.0, 0.0);
+    let mut k = 0;
+    wishbone::experiment::simulate::step_loop(
+        &mut car,
+        &wr,
+        1e-3,
+        11_000,
+        &mut [],
+        |_, _, p, _| {
+            let e = p.energy().unwrap();
+            let t = (k + 1) as f64 * 1e-3;
+            if k == 0 {
+                e_eq = e;
+            }
+            if t > 0.01 && t <= 1.01 {
+                first += e;
+                nf += 1.0;
+            }
+            if t > 10.01 {
+                last += e;
+                nl += 1.0;
+            }
+            k += 1;
+            Ok(())
+        },
+    )
+    .unwrap();
+    let (a, b) = (first / nf, last / nl);
+    let motion = a - e_eq;
+    let drift = (b - a) / motion;
+    eprintln!(
+        "undamped car: energy of the motion {motion:.3} J; mean-energy drift over 10 s {:+.3} J = {:+.3} %",
+        b - a,
+        100.0 * drift
+    );
+    assert!(motion > 10.0, "the step must excite the car: {motion} J");
+    assert!(drift.abs() < 5e-3, "energy drift {:.3} %", 100.0 * drift);
+}
+
+/// The maximal-coordinate car (`formulation = "maximal"`: impulse joints, 8 substeps of 4
+/// iterations) follows the reduced-coordinate tree at 16 substeps through the one-side bump
+/// as closely as the default tree does, with its loops as closed; its price is symmetry (a
+/// bump under both tracks rolls it by some 1e-7 rad, the tree by 1e-9).
+#[test]
+fn the_maximal_formulation_follows_the_reduced_one() {
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let bump = || {
+        Road::with_track(
+            Mode::Distance { speed_mps: 10.0 },
+            Shape::Cosine {
+                height: 0.04,
+                at: 3.0,
+                length: 0.6,
+            },
+            Track::Left,
+        )
+    };
+    let names = ["roll_rad", "pitch_rad", "fl_tire_force_n", "loop_error_m"];
+    let go = |opts| {
+        let mut p = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
+        run(&mut p, bump(), 1500, 1, &names)
+    };
+    let fine = go(wishbone::plant::multibody::Options {
+        solver_iterations: 16,
+        ..wishbone::plant::car::default_options(9.81)
+    });
+    let tree = go(wishbone::plant::car::default_options(9.81));
+    let maximal = go(wishbone::plant::car::maximal_options(9.81));
+    for (i, n) in names.iter().take(3).enumerate() {
+        let (e_tree, e_max) = (nrmse(&fine[i], &tree[i]), nrmse(&fine[i], &maximal[i]));
+        eprintln!(
+            "{n}: NRMSE against the tree at 16 substeps: tree (4) {:.3} %, maximal {:.3} %",
+            100.0 * e_tree,
+            100.0 * e_max
+        );
+        assert!(e_max <= e_tree.max(1e-3), "{n}: {e_max} vs {e_tree}");
+    }
+    let gap = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(*x));
+    eprintln!(
+        "largest loop gap: tree {:.2e}, maximal {:.2e} m",
+        gap(&tree[3]),
+        gap(&maximal[3])
+    );
+    assert!(gap(&maximal[3]) < 2.0 * gap(&tree[3]).max(1e-6));
 }

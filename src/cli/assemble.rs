@@ -57,5 +57,29 @@ pub fn run(a: Args) -> Result<ExitCode> {
         1e3 * st.travel_m[2],
         1e3 * st.travel_m[3]
     );
+    // The rig's gradients from the statics under a steady 0.1 g (patches held by 200 kN/m).
+    let g = wishbone::model::params::G;
+    let under = |ax: f64, ay: f64| {
+        car::statics_under(
+            &spec,
+            &front,
+            &rear,
+            g,
+            Some(car::RigLoad {
+                accel_mps2: [ax * g, ay * g],
+                pad_stiffness: wishbone::model::scene::DEFAULT_PATCH_STIFFNESS,
+            }),
+        )
+        .map_err(bad)
+    };
+    let (lat, brake) = (under(0.0, 0.1)?, under(-0.1, 0.0)?);
+    println!(
+        "  on a K&C rig (patches held, steady 0.1 g): roll gradient {:.3} deg/g (front tyres {:+.1}/{:+.1} N); braking pitch gradient {:.3} deg/g (front tyres {:+.1} N each)",
+        10.0 * (lat.roll_rad - st.roll_rad).to_degrees(),
+        lat.tire_load_n[0] - st.tire_load_n[0],
+        lat.tire_load_n[1] - st.tire_load_n[1],
+        10.0 * (brake.pitch_rad - st.pitch_rad).to_degrees(),
+        brake.tire_load_n[0] - st.tire_load_n[0],
+    );
     Ok(ExitCode::SUCCESS)
 }

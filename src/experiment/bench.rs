@@ -178,9 +178,10 @@ pub fn multibody_case(
 const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
 
 /// The whole-car benchmark case: the passenger car (built in, both axles on the built-in
-/// corner) at its scene defaults (4 substeps), 10 s at 1 ms over a 40 mm bump under the left
-/// wheels at 36 km/h.
-pub fn multibody_car_case() -> crate::Result<Case> {
+/// corner) at its scene defaults (reduced coordinates: the multibody tree, 4 substeps) or in
+/// maximal coordinates (impulse joints, 8 substeps of 4 iterations), 10 s at 1 ms over a
+/// 40 mm bump under the left wheels at 36 km/h.
+pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
     let path = std::path::PathBuf::from("cars/passenger.toml (built in)");
     let spec: crate::model::car::CarSpec = toml::from_str(CAR_TOML)
         .map_err(|e| crate::Error::usage(format!("{}: {e}", path.display())))?;
@@ -191,7 +192,9 @@ pub fn multibody_car_case() -> crate::Result<Case> {
         spec,
         front: corner.clone(),
         rear: corner,
-        solver_iterations: 4,
+        solver_iterations: if reduced { 4 } else { 8 },
+        pgs_iterations: if reduced { 1 } else { 4 },
+        reduced,
         gravity_mps2: crate::model::params::G,
         patch: None,
     };
@@ -216,7 +219,11 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
         "multibody_reference".into(),
         multibody_case(Accuracy::Reference, None, true)?,
     ));
-    all.push(("multibody_full_car".into(), multibody_car_case()?));
+    all.push(("multibody_full_car".into(), multibody_car_case(true)?));
+    all.push((
+        "multibody_full_car_maximal".into(),
+        multibody_car_case(false)?,
+    ));
     all.push((
         "multibody_reference_spin".into(),
         multibody_case(Accuracy::Reference, None, false)?,

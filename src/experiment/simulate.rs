@@ -39,10 +39,15 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
             plant::full_car::build(p, [case.accel_x.clone(), case.accel_y.clone()], integ)
         }
         ModelSpec::Car(c) => {
+            let base = if c.reduced {
+                plant::car::default_options(c.gravity_mps2)
+            } else {
+                plant::car::maximal_options(c.gravity_mps2)
+            };
             let opts = plant::multibody::Options {
-                gravity: c.gravity_mps2,
                 solver_iterations: c.solver_iterations,
-                ..Default::default()
+                pgs_iterations: c.pgs_iterations,
+                ..base
             };
             let mut p = plant::car::CarPlant::new(&c.spec, &c.front, &c.rear, opts)?;
             if let Some(k) = c.patch {

@@ -158,9 +158,12 @@ fn step_metric(name: &str, t: &[f64], z: &[f64], t0: f64, h: f64) -> Option<f64>
 pub fn standard_names(rec: &Record, ctx: &Context) -> Vec<String> {
     let mut out = Vec::new();
     let has = |s: &str| rec.names.iter().any(|n| n == s);
-    if has("body_az_mps2") {
-        for s in ["rms", "peak", "wk_rms", "vdv"] {
-            out.push(format!("{s}_body_az_mps2"));
+    // The body's vertical acceleration: at the CG of the car's chassis, or of a lumped body.
+    for sig in ["body_az_mps2", "cg_az_mps2"] {
+        if has(sig) {
+            for s in ["rms", "peak", "wk_rms", "vdv"] {
+                out.push(format!("{s}_{sig}"));
+            }
         }
     }
     for s in ["pitch_acc_radps2", "roll_acc_radps2"] {

@@ -609,6 +609,9 @@ pub struct CarStatics {
     pub travel_m: [f64; 4],
     pub tire_load_n: [f64; 4],
     pub contact_m: [[f64; 3]; 4],
+    /// Per corner, the point of the upright at the contact patch (the one a pad holds when
+    /// the brakes are locked; world, m): the design contact point carried by the upright.
+    pub pad_points_m: [[f64; 3]; 4],
     /// Total mass, kg, and its centre of gravity at the static position (world, m).
     pub mass_kg: f64,
     pub cg_m: [f64; 3],
@@ -624,6 +627,9 @@ struct Placed<'a> {
     spring: (LineElement, Curve, f64),
     tire: Tire,
     arb_point: Option<Vector3<f64>>,
+    /// The wheel's upright and the template's design contact point (fixed on it).
+    upright: usize,
+    pad_point: Vector3<f64>,
 }
 
 /// Static equilibrium of the car on level ground, by a minimum of its potential (springs,
@@ -636,6 +642,35 @@ pub fn statics(
     rear: &Mechanism,
     gravity: f64,
 ) -> Result<CarStatics, String> {
+    statics_under(spec, front, rear, gravity, None)
+}
+
+/// A steady load on a kinematics-and-compliance rig: a longitudinal and a lateral
+/// acceleration (m/s², ISO 8855) as d'Alembert forces −m·a on every mass, the contact patches
+/// held in x and y by pads of `pad_stiffness` N/m where they stood unloaded.
+#[derive(Debug, Clone, Copy)]
+pub struct RigLoad {
+    pub accel_mps2: [f64; 2],
+    pub pad_stiffness: f64,
+}
+
+/// [`statics`] under a steady rig load: the chassis also free to move in x, y and yaw
+/// against the pads, which hold a point of each upright at its patch: a longitudinal force
+/// reaches the upright there (brakes locked, the rapier car's a_x < 0); the rapier car's
+/// drive case (a_x > 0, the moment through the chassis) is not this.
+pub fn statics_under(
+    spec: &CarSpec,
+    front: &Mechanism,
+    rear: &Mechanism,
+    gravity: f64,
+    load: Option<RigLoad>,
+) -> Result<CarStatics, String> {
+    // The pads hold the patches' material points (on the uprights: the brakes are locked)
+    // where they stood unloaded.
+    let anchors = match load {
+        Some(_) => Some(statics_under(spec, front, rear, gravity, None)?.pad_points_m),
+        None => None,
+    };
     let mut corners = Vec::new();
     for k in 0..4 {
         let pl = Placement::of(spec, front, rear, k)?;
@@ -658,6 +693,16 @@ pub fn statics(
             ),
             tire,
             arb_point,
+            upright: m
+                .parent_joint(m.tire.as_ref().ok_or("a corner has no tyre")?.link)
+                .ok_or("a corner's wheel has no joint")?
+                .parent,
+            pad_point: {
+                let t = m.tire.as_ref().ok_or("a corner has no tyre")?;
+                let p0 = crate::linkage::Solver::new(crate::linkage::Geometry::from_mechanism(m)?)
+                    .solve_travel(0.0)?;
+                crate::linkage::contact_point(&p0.spindle, &p0.spin_axis, t.radius)
+            },
             pl,
         });
     }
@@ -675,17 +720,23 @@ pub fn statics(
                     .sum::<f64>()
             })
             .sum::<f64>();
-    // Potential (J) at x = [heave, pitch, roll, s_fl, s_fr, s_rl, s_rr]; also the loads and
-    // contacts.
-    type Out = ([f64; 4], [[f64; 3]; 4], Vector3<f64>);
-    let mut eval = |x: &[f64; 7], out: Option<&mut Out>| -> Result<f64, String> {
-        let rot = Rotation3::from_euler_angles(x[2], x[1], 0.0);
-        let to_world = |p: &Vector3<f64>| c0 + Vector3::new(0.0, 0.0, x[0]) + rot * (p - c0);
-        let mut v = spec.chassis_mass_kg * gravity * (c0.z + x[0]);
+    // Potential (J) at x = [heave, pitch, roll, s_fl, s_fr, s_rl, s_rr] and, under a rig
+    // load, [x, y, yaw]; also the loads and contacts. The d'Alembert forces −m·a have the
+    // potential m·a·r.
+    type Out = ([f64; 4], [[f64; 3]; 4], Vector3<f64>, [[f64; 3]; 4]);
+    let n = if load.is_some() { 10 } else { 7 };
+    let field = load.map_or(Vector3::new(0.0, 0.0, gravity), |l| {
+        Vector3::new(l.accel_mps2[0], l.accel_mps2[1], gravity)
+    });
+    let mut eval = |x: &[f64; 10], out: Option<&mut Out>| -> Result<f64, String> {
+        let rot = Rotation3::from_euler_angles(x[2], x[1], x[9]);
+        let to_world = |p: &Vector3<f64>| c0 + Vector3::new(x[7], x[8], x[0]) + rot * (p - c0);
+        let mut v = spec.chassis_mass_kg * field.dot(&to_world(&c0));
         let mut moment = spec.chassis_mass_kg * to_world(&c0);
         let mut rise = [0.0; 4];
         let mut loads = [0.0; 4];
         let mut contacts = [[0.0; 3]; 4];
+        let mut pads = [[0.0; 3]; 4];
         for (k, c) in corners.iter_mut().enumerate() {
             let p = c.solver.solve_travel(x[3 + k])?;
             let place = |q: &Vector3<f64>| c.pl.point(q);
@@ -697,7 +748,7 @@ pub fn statics(
                     continue;
                 }
                 let r = to_world(&place(&at(i, &l.com)));
-                v += l.mass * gravity * r.z;
+                v += l.mass * field.dot(&r);
                 moment += l.mass * r;
             }
             let (line, curve, free) = &c.spring;
@@ -712,6 +763,12 @@ pub fn statics(
                 crate::linkage::contact_point(&to_world(&place(&p.spindle)), &axis, c.tire.radius);
             let depth = (-cp.z).max(0.0);
             v += 0.5 * c.tire.stiffness * depth * depth;
+            let pad = to_world(&place(&at(c.upright, &c.pad_point)));
+            pads[k] = [pad.x, pad.y, pad.z];
+            if let (Some(l), Some(a)) = (load, anchors) {
+                let (dx, dy) = (pad.x - a[k][0], pad.y - a[k][1]);
+                v += 0.5 * l.pad_stiffness * (dx * dx + dy * dy);
+            }
             loads[k] = c.tire.stiffness * depth;
             contacts[k] = [cp.x, cp.y, cp.z];
             if let Some(q) = c.arb_point {
@@ -725,15 +782,15 @@ pub fn statics(
             }
         }
         if let Some(o) = out {
-            *o = (loads, contacts, moment);
+            *o = (loads, contacts, moment, pads);
         }
         Ok(v)
     };
-    let grad = |x: &[f64; 7],
-                eval: &mut dyn FnMut(&[f64; 7]) -> Result<f64, String>|
-     -> Result<[f64; 7], String> {
-        let mut gr = [0.0; 7];
-        for i in 0..7 {
+    let grad = |x: &[f64; 10],
+                eval: &mut dyn FnMut(&[f64; 10]) -> Result<f64, String>|
+     -> Result<[f64; 10], String> {
+        let mut gr = [0.0; 10];
+        for i in 0..n {
             let h = 1e-6;
             let (mut a, mut b) = (*x, *x);
             a[i] += h;
@@ -742,34 +799,34 @@ pub fn statics(
         }
         Ok(gr)
     };
-    let mut x = [0.0; 7];
-    let mut f = |x: &[f64; 7]| eval(x, None);
+    let mut x = [0.0; 10];
+    let mut f = |x: &[f64; 10]| eval(x, None);
     for _ in 0..30 {
         let g0 = grad(&x, &mut f)?;
         if g0.iter().all(|v| v.abs() < 1e-7) {
             break;
         }
-        let mut hess = nalgebra::SMatrix::<f64, 7, 7>::zeros();
-        for j in 0..7 {
+        let mut hess = nalgebra::DMatrix::<f64>::zeros(n, n);
+        for j in 0..n {
             let h = 1e-5;
             let (mut a, mut b) = (x, x);
             a[j] += h;
             b[j] -= h;
             let (ga, gb) = (grad(&a, &mut f)?, grad(&b, &mut f)?);
-            for i in 0..7 {
+            for i in 0..n {
                 hess[(i, j)] = (ga[i] - gb[i]) / (2.0 * h);
             }
         }
-        let hess = 0.5 * (hess + hess.transpose());
+        let hess = 0.5 * (&hess + hess.transpose());
         let step = hess
             .lu()
-            .solve(&(-nalgebra::SVector::<f64, 7>::from(g0)))
+            .solve(&(-nalgebra::DVector::<f64>::from_row_slice(&g0[..n])))
             .ok_or("the car's static position is singular (a corner with no stiffness?)")?;
-        for i in 0..7 {
+        for i in 0..n {
             x[i] += step[i];
         }
     }
-    let mut lc = ([0.0; 4], [[0.0; 3]; 4], Vector3::zeros());
+    let mut lc = ([0.0; 4], [[0.0; 3]; 4], Vector3::zeros(), [[0.0; 3]; 4]);
     eval(&x, Some(&mut lc))?;
     let cg = lc.2 / mass;
     Ok(CarStatics {
@@ -779,6 +836,7 @@ pub fn statics(
         travel_m: [x[3], x[4], x[5], x[6]],
         tire_load_n: lc.0,
         contact_m: lc.1,
+        pad_points_m: lc.3,
         mass_kg: mass,
         cg_m: [cg.x, cg.y, cg.z],
     })

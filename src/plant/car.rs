@@ -4,18 +4,22 @@
 //! ones after the wheelbase delay when the car drives). It starts at the car's static
 //! position (`model::car::statics`). Signals: body heave (m, up), pitch (rad, ISO 8855: nose
 //! down positive) and roll (rad, left side up), their rates, the CG's vertical acceleration,
-//! and per corner (`fl_`, `fr_`, `rl_`, `rr_`) the road, tyre force, suspension deflection
+//! and per corner (`fl_`, `fr_`, `rl_`, `rr_`) the road, the body's vertical velocity over
+//! the wheel, the actuator's force, tyre force, suspension deflection
 //! (body minus wheel, from static), camber and toe (each wheel's own: top out and toe-in
 //! positive), every element's force, and the largest loop gap.
+//!
+//! Actuators `fl`, `fr`, `rl`, `rr`: one per corner along its `wb:actuator` line, else its
+//! main spring's, pushing its ends apart (N, positive extends).
 //!
 //! Inertial loads: a longitudinal and a lateral acceleration in time (m/s², ISO 8855: forward
 //! and left) load every link with its d'Alembert force −m·a at its centre of mass. They need
 //! the contact patches held ([`CarPlant::hold_patches`]): pads hold each patch where it stood
 //! at the start, in x and y, through a spring of the tyre's horizontal stiffness, as on a
-//! kinematics-and-compliance rig (not a handling tyre). A patch's longitudinal force reaches
-//! the upright through a locked brake when the car brakes (a_x < 0) and the chassis through
-//! the drive shaft when it accelerates (all four wheels driven, inboard): the wheel itself
-//! does not spin under it.
+//! kinematics-and-compliance rig (not a handling tyre). When the car brakes (a_x < 0) the
+//! brakes are locked: a pad holds the upright's point at the patch. Otherwise it holds the
+//! contact point and the force's moment about the spin axis goes through the drive shaft to
+//! the chassis (all four wheels driven, inboard): the wheel does not spin under it.
 
 use std::sync::Arc;
 
@@ -58,12 +62,42 @@ struct Wheel {
     centre: V,
     /// Right side: mirror the axis before reading camber and toe.
     right: bool,
-    /// The link the wheel spins on (its upright).
+    /// The link the wheel spins on (its upright), and the point of it at the contact patch at
+    /// the start, in its frame (what a pad holds when the brake is locked).
     upright: usize,
+    pad_local: V,
     /// The wheel centre and the contact patch in the chassis frame at the start (for the
     /// deflection and the patch's motion).
     start_local: Vector3<f64>,
     patch_local: Vector3<f64>,
+}
+
+/// The car's solver by default: reduced coordinates, the chassis the root of one rapier
+/// multibody tree holding every corner (each wheel folded into its upright), the loops closed
+/// by impulse ball joints; 4 substeps. Exactly symmetric (a symmetric input rolls it by
+/// 1e-9 rad at most), but rapier rebuilds the tree's mass matrix every substep.
+pub fn default_options(gravity: f64) -> Options {
+    Options {
+        gravity,
+        multibody_tree: true,
+        solver_iterations: 4,
+        pgs_iterations: 1,
+        ..Options::default()
+    }
+}
+
+/// Maximal coordinates: every link its own rigid body, every joint and loop an impulse
+/// constraint; 8 substeps of 4 solver iterations. About 8× faster than [`default_options`]
+/// at the same loop gaps and as near the tree at 16 substeps, but the constraints are solved
+/// in an order, so a symmetric input rolls it by some 1e-7 rad (README: "The whole car").
+pub fn maximal_options(gravity: f64) -> Options {
+    Options {
+        gravity,
+        multibody_tree: false,
+        solver_iterations: 8,
+        pgs_iterations: 4,
+        ..Options::default()
+    }
 }
 
 /// The rapier car.
@@ -95,6 +129,13 @@ pub struct CarPlant {
     pads: Option<(f64, f64, [[f64; 2]; 4])>,
     /// The chassis link.
     chassis: usize,
+    /// The link whose body carries each link (a folded wheel's is its upright's).
+    host: Vec<usize>,
+    /// Per corner an actuator along its `wb:actuator` line (else its main spring's), pushing
+    /// its ends apart (N, positive extends), and its force now.
+    acts: Vec<Ends>,
+    act_names: Vec<String>,
+    act_n: [f64; 4],
     /// Longitudinal and lateral acceleration in time, m/s², and their values now.
     accel: [Shape; 2],
     accel_now: [f64; 2],
@@ -145,8 +186,19 @@ impl CarPlant {
                 start[ci] = (to_world(&pl.point(&o)), rot * pl.rotation(&r));
             }
         }
+        // Each wheel folded into its upright when that is exact (`wheel_merge`: no torque
+        // about its spin axis acts on it; the pads' moments about it go elsewhere).
+        let mut host: Vec<usize> = (0..mech.links.len()).collect();
+        if opts.merge_wheel {
+            for t in &mech.tires {
+                if let Ok((w, up)) = super::multibody::wheel_merge_link(&mech, t.link) {
+                    host[w] = up;
+                }
+            }
+        }
+        // Points of a link in the frame of the body that carries it.
         let local = |l: usize, p: &Vector3<f64>| {
-            let link = &mech.links[l];
+            let link = &mech.links[host[l]];
             v(&(link.frame_rot.inverse() * (p - link.frame_origin)))
         };
         let ends = |l1: usize, l2: usize, p1: &Vector3<f64>, p2: &Vector3<f64>| Ends {
@@ -182,6 +234,33 @@ impl CarPlant {
             .iter()
             .map(|l| ends(l.link1, l.link2, &l.point, &l.point))
             .collect();
+        let chassis_link = mech.free_chassis().ok_or("the car has no free chassis")?;
+        let mut acts = Vec::new();
+        for (k, prefix) in CORNERS.iter().enumerate() {
+            let pl = crate::model::car::Placement::of(spec, front, rear, k)?;
+            let m = pl.template;
+            let line = m
+                .actuator
+                .as_ref()
+                .or(m.coilover.as_ref().map(|c| &c.line))
+                .ok_or_else(|| format!("{prefix}: the corner has no actuator or spring line"))?;
+            // The template's links as assembled: its rig chassis is the car's chassis.
+            let car_link = |l: usize| -> Result<usize, String> {
+                if Some(l) == m.rig_chassis() {
+                    return Ok(chassis_link);
+                }
+                mech.link(&format!("{prefix}_{}", m.links[l].name))
+                    .ok_or_else(|| {
+                        format!("{prefix}: link '{}' is not in the car", m.links[l].name)
+                    })
+            };
+            acts.push(ends(
+                car_link(line.link1)?,
+                car_link(line.link2)?,
+                &pl.point(&line.point1),
+                &pl.point(&line.point2),
+            ));
+        }
         let wheels: Vec<Wheel> = mech
             .tires
             .iter()
@@ -190,17 +269,20 @@ impl CarPlant {
                 let j = mech
                     .parent_joint(t.link)
                     .ok_or("a tyre's wheel has no joint to spin on")?;
-                let l = &mech.links[t.link];
+                let l = &mech.links[host[t.link]];
                 let (so, _) = start[t.link];
                 let (co, cr) = start[1];
+                let (uo, ur) = start[j.parent];
+                let pad_local = ur.inverse() * (Vector3::from(st.contact_m[k]) - uo);
                 Ok(Wheel {
                     link: t.link,
                     upright: j.parent,
+                    pad_local: v(&pad_local),
                     radius: t.radius,
                     stiffness: t.stiffness,
                     damping: t.damping,
                     axis: v(&(l.frame_rot.inverse() * j.axis)),
-                    centre: V::ZERO,
+                    centre: local(t.link, &mech.links[t.link].frame_origin),
                     right: k % 2 == 1,
                     start_local: cr.inverse() * (so - co),
                     patch_local: cr.inverse() * (Vector3::from(st.contact_m[k]) - co),
@@ -226,6 +308,8 @@ impl CarPlant {
         for p in CORNERS {
             for s in [
                 "road_z_m",
+                "body_vz_mps",
+                "actuator_force_n",
                 "tire_force_n",
                 "tire_fx_n",
                 "tire_fy_n",
@@ -250,7 +334,6 @@ impl CarPlant {
             .collect();
         let chassis = mech.free_chassis().ok_or("the car has no free chassis")?;
         let mech = Arc::new(mech);
-        let host: Vec<usize> = (0..mech.links.len()).collect();
         let (world, bodies, _) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
         let cg0 = to_world(&c0);
         let mut p = CarPlant {
@@ -275,6 +358,10 @@ impl CarPlant {
             start_forces: Vec::new(),
             pads: None,
             chassis,
+            host,
+            acts,
+            act_names: CORNERS.iter().map(|c| c.to_string()).collect(),
+            act_n: [0.0; 4],
             accel: [Shape::Flat, Shape::Flat],
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
@@ -307,13 +394,29 @@ impl CarPlant {
             return [0.0; 2];
         }
         let w = &self.wheels[k];
-        let (_, _, p) = self.wheel_geometry(w);
-        // The patch moves with the upright (the wheel's spin does not carry it).
+        let p = self.pad_point(k);
         let v = self.body(w.upright).velocity_at_point(p);
         [
             -kp * (p.x - anchor[k][0]) - cp * v.x,
             -kp * (p.y - anchor[k][1]) - cp * v.y,
         ]
+    }
+
+    /// Whether the car brakes now (the pads' longitudinal force through locked brakes).
+    fn braking(&self) -> bool {
+        self.accel_now[0] < 0.0
+    }
+
+    /// Where pad `k` holds its tyre, world: braking, the upright's point at the patch (the
+    /// wheel locked to it); otherwise the contact point (the wheel turns under it, held by
+    /// its drive shaft).
+    fn pad_point(&self, k: usize) -> V {
+        let w = &self.wheels[k];
+        if self.braking() {
+            self.point(w.upright, w.pad_local)
+        } else {
+            self.wheel_geometry(w).2
+        }
     }
 
     fn body(&self, l: usize) -> &RigidBody {
@@ -371,6 +474,13 @@ impl CarPlant {
         local.z - e.p2.z
     }
 
+    /// The rate of [`Self::rise`], m/s.
+    fn rise_rate(&self, e: &Ends) -> f64 {
+        let p = self.point(e.l1, e.p1);
+        let up = self.body(e.l2).rotation() * V::Z;
+        up.dot(self.body(e.l1).velocity_at_point(p) - self.body(e.l2).velocity_at_point(p))
+    }
+
     fn apply_forces(&mut self, h: f64) {
         for hd in &self.bodies {
             if let Some(b) = self.world.bodies.get_mut(*hd) {
@@ -400,9 +510,22 @@ impl CarPlant {
             self.push(l1, u * f, p1);
             self.push(l2, -u * f, p2);
         }
+        for k in 0..4 {
+            let f = self.act_n[k];
+            if f != 0.0 {
+                let e = self.acts[k];
+                let (_, _, u, p1, p2) = self.line(&e);
+                self.push(e.l1, u * f, p1);
+                self.push(e.l2, -u * f, p2);
+            }
+        }
         for k in 0..self.arbs.len() {
             let (a, b, rate) = self.arbs[k];
-            let f = rate * (self.rise(&a) - self.rise(&b));
+            // The mean force over the substeps along the current velocity, as for the springs
+            // (a force held from the step's start lags the motion and feeds it energy).
+            let f = rate
+                * (self.rise(&a) - self.rise(&b)
+                    + (self.rise_rate(&a) - self.rise_rate(&b)) * lead);
             let up = self.body(a.l2).rotation() * V::Z;
             let (pa, pb) = (self.point(a.l1, a.p1), self.point(b.l1, b.p1));
             // Down on the side that rose more, up on the other; the reverse on the chassis.
@@ -419,23 +542,29 @@ impl CarPlant {
             if self.pads.is_some() {
                 let [fx, fy] = self.pad_force(k, f);
                 let fh = V::new(fx, fy, 0.0);
-                self.push(link, fh, cp);
-                // Its moment about the spin axis goes to the brake (upright) or the drive
-                // shaft (chassis), not into spinning the wheel.
-                let spin = axis * (cp - c).cross(fh).dot(axis);
-                let reactor = if self.accel_now[0] < 0.0 {
-                    self.wheels[k].upright
+                if self.braking() {
+                    // Through the locked brake: on the upright where the pad holds it.
+                    let up = self.wheels[k].upright;
+                    let p = self.pad_point(k);
+                    self.push(up, fh, p);
                 } else {
-                    self.chassis
-                };
-                self.torque(link, -spin);
-                self.torque(reactor, spin);
+                    // On the tyre, its moment about the spin axis through the drive shaft to
+                    // the chassis, not into spinning the wheel.
+                    self.push(link, fh, cp);
+                    let spin = axis * (cp - c).cross(fh).dot(axis);
+                    self.torque(link, -spin);
+                    self.torque(self.chassis, spin);
+                }
             }
         }
         // d'Alembert: −m·a on every link at its centre of mass.
         let [ax, ay] = self.accel_now;
         if ax != 0.0 || ay != 0.0 {
             for i in 0..self.bodies.len() {
+                // Once per body: a folded wheel rides on its upright's.
+                if self.host[i] != i {
+                    continue;
+                }
                 let Some(b) = self.world.bodies.get_mut(self.bodies[i]) else {
                     continue;
                 };
@@ -482,13 +611,12 @@ impl Plant for CarPlant {
         &self.sites
     }
     fn actuators(&self) -> &[String] {
-        &[]
+        &self.act_names
     }
 
     fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
-        let host: Vec<usize> = (0..self.mech.links.len()).collect();
         let (world, bodies, _) =
-            rapier_world(&self.mech, &host, &self.start, &self.opts, None, dt)?;
+            rapier_world(&self.mech, &self.host, &self.start, &self.opts, None, dt)?;
         self.world = world;
         self.bodies = bodies;
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
@@ -497,10 +625,14 @@ impl Plant for CarPlant {
         self.prev_rates = [0.0; 2];
         self.ang_acc = [0.0; 2];
         self.accel_now = [0.0; 2];
+        self.act_n = [0.0; 4];
         Ok(())
     }
 
-    fn step(&mut self, t: f64, h: f64, road: &WheelRoad, _actuator_n: &[f64]) {
+    fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {
+        for (k, f) in self.act_n.iter_mut().enumerate() {
+            *f = actuator_n.get(k).copied().unwrap_or(0.0);
+        }
         road.sample(t, false, &mut self.road_z, &mut self.road_v);
         let mid = t + 0.5 * h;
         self.accel_now = [
@@ -561,8 +693,13 @@ impl Plant for CarPlant {
             let axis = if wh.right { mirror(&n(a)) } else { n(a) };
             let fz = self.tire_force(k, 0.0);
             let [fx, fy] = self.pad_force(k, fz);
+            // The body's vertical velocity over the wheel's start position.
+            let over = chp.transform_point(v(&wh.start_local));
+            let body_vz = ch.velocity_at_point(over).z;
             vals.extend([
                 self.road_z[k],
+                body_vz,
+                self.act_n[k],
                 fz,
                 fx,
                 fy,
@@ -602,6 +739,35 @@ impl Plant for CarPlant {
             return Err(format!("dt {dt} s is too large for the tyre stiffness: the wheel hop needs dt below {:.2e} s", 1.0 / w));
         }
         Ok(())
+    }
+
+    fn energy(&self) -> Option<f64> {
+        let g = self.opts.gravity;
+        let mut e = 0.0;
+        for (i, h) in self.bodies.iter().enumerate() {
+            if i == self.mech.root || self.host[i] != i {
+                continue;
+            }
+            let b = &self.world.bodies[*h];
+            e += b.kinetic_energy() + b.mass() * g * b.center_of_mass().z;
+        }
+        for (ends, el, l0) in &self.elements {
+            e += el.energy(l0 - self.line(ends).0);
+        }
+        for (a, b, rate) in &self.arbs {
+            e += 0.5 * rate * (self.rise(a) - self.rise(b)).powi(2);
+        }
+        for k in 0..4 {
+            let w = &self.wheels[k];
+            let (_, _, cp) = self.wheel_geometry(w);
+            let pen = (self.road_z[k] - cp.z).max(0.0);
+            e += 0.5 * w.stiffness * pen * pen;
+            if let Some((kp, _, anchor)) = &self.pads {
+                let p = self.pad_point(k);
+                e += 0.5 * kp * ((p.x - anchor[k][0]).powi(2) + (p.y - anchor[k][1]).powi(2));
+            }
+        }
+        Some(e)
     }
 
     fn divergence(&self) -> Option<String> {
@@ -654,13 +820,16 @@ impl Plant for CarPlant {
             start_forces: self.start_forces.clone(),
             pads: self.pads,
             chassis: self.chassis,
+            host: self.host.clone(),
+            acts: self.acts.clone(),
+            act_names: self.act_names.clone(),
+            act_n: [0.0; 4],
             accel: self.accel.clone(),
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
         };
-        let host: Vec<usize> = (0..p.mech.links.len()).collect();
-        if let Ok((w, b, _)) = rapier_world(&p.mech, &host, &p.start, &p.opts, None, 1e-3) {
+        if let Ok((w, b, _)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3) {
             p.world = w;
             p.bodies = b;
         }
@@ -681,7 +850,13 @@ impl Plant for CarPlant {
     fn frame3d(&self) -> Option<super::Frame3d> {
         let mut f = super::Frame3d::default();
         for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
-            let pose = self.body(i).position();
+            // A folded link rides on its host at its design offset.
+            let (h, k) = (&self.mech.links[self.host[i]], &self.mech.links[i]);
+            let offset = rapier3d_f64::math::Pose::from_parts(
+                v(&(h.frame_rot.inverse() * (k.frame_origin - h.frame_origin))),
+                super::multibody::quat(&(h.frame_rot.inverse() * k.frame_rot)),
+            );
+            let pose = *self.body(i).position() * offset;
             let (t, q) = (pose.translation, pose.rotation);
             f.links.push((
                 self.mech.links[i].name.clone(),

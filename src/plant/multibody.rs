@@ -27,7 +27,7 @@ fn v(p: &Vector3<f64>) -> V {
 fn n(p: V) -> Vector3<f64> {
     Vector3::new(p.x, p.y, p.z)
 }
-fn quat(r: &Rotation3<f64>) -> rapier3d_f64::math::Rotation {
+pub(crate) fn quat(r: &Rotation3<f64>) -> rapier3d_f64::math::Rotation {
     let m = r.matrix();
     let cols = rapier3d_f64::math::Matrix::from_cols(
         V::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
@@ -73,7 +73,11 @@ pub struct Options {
 /// at the contact patch, would break this (no such element exists yet).
 pub fn wheel_merge(m: &Mechanism) -> Result<(usize, usize), String> {
     let tire = m.tire.as_ref().ok_or("no tyre")?;
-    let w = tire.link;
+    wheel_merge_link(m, tire.link)
+}
+
+/// [`wheel_merge`] for the wheel link `w` (a car has four): the wheel and its upright.
+pub fn wheel_merge_link(m: &Mechanism, w: usize) -> Result<(usize, usize), String> {
     let j = m.parent_joint(w).ok_or("the tyre's link has no joint")?;
     if j.kind != JointKind::Revolute || j.limits.is_some() {
         return Err("the wheel is not on a free revolute (spin) joint".into());

@@ -22,7 +22,9 @@ mod road_spec;
 mod study;
 
 use model::resolve_model;
-pub use model::{CarModel, ModelSpec, MultibodySpec, Preset, MODEL_TYPES, PRESETS};
+pub use model::{
+    CarModel, ModelSpec, MultibodySpec, Preset, DEFAULT_PATCH_STIFFNESS, MODEL_TYPES, PRESETS,
+};
 use road_spec::{resolve_road, shape, RoadSpec};
 use study::{parse_optimize, parse_sweep};
 pub use study::{OptimizeSpec, SweepAxis, SweepSpec, SEED_KEY};

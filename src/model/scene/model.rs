@@ -25,8 +25,11 @@ pub struct CarModel {
     pub spec: crate::model::car::CarSpec,
     pub front: std::sync::Arc<crate::model::mechanism::Mechanism>,
     pub rear: std::sync::Arc<crate::model::mechanism::Mechanism>,
-    /// Rapier substeps per step.
+    /// Rapier's multibody tree (reduced coordinates, the default) or impulse joints.
+    pub reduced: bool,
+    /// Rapier substeps per step and solver iterations per substep.
     pub solver_iterations: usize,
+    pub pgs_iterations: usize,
     pub gravity_mps2: f64,
     /// Contact patches held in x and y with this stiffness, N/m; `None` for free patches.
     pub patch: Option<f64>,
@@ -39,6 +42,8 @@ impl PartialEq for CarModel {
     fn eq(&self, o: &Self) -> bool {
         self.car_path == o.car_path
             && self.solver_iterations == o.solver_iterations
+            && self.pgs_iterations == o.pgs_iterations
+            && self.reduced == o.reduced
             && self.patch == o.patch
     }
 }
@@ -223,7 +228,10 @@ pub(super) fn resolve_model(
 }
 
 /// `[model] type = "car"`: `car` (a car file, relative to the scene), optional
-/// `solver_iterations` (rapier substeps, default 4), `gravity_mps2`, and `contact_patch`:
+/// `formulation` (`"reduced"`, the default: rapier's multibody tree; or `"maximal"`: every
+/// link a rigid body, joints as impulse constraints, about 8× faster), `solver_iterations`
+/// (rapier substeps, default 4 reduced, 8 maximal), `pgs_iterations` (per substep, default 1
+/// reduced, 4 maximal), `gravity_mps2`, and `contact_patch`:
 /// `"free"` (default: the posts push only up, the patches slide without friction) or
 /// `"held"` (pads hold each patch in x and y through the tyre's horizontal stiffness
 /// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig).
@@ -238,6 +246,8 @@ fn resolve_car(
             "type",
             "car",
             "solver_iterations",
+            "pgs_iterations",
+            "formulation",
             "gravity_mps2",
             "contact_patch",
             "patch_stiffness_n_per_m",
@@ -247,7 +257,7 @@ fn resolve_car(
             return Err(src.error(
                 &at(k),
                 format!(
-                    "unknown key '{k}' for a car; expected car, solver_iterations, gravity_mps2, contact_patch or patch_stiffness_n_per_m"
+                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, gravity_mps2, contact_patch or patch_stiffness_n_per_m"
                 ),
             ));
         }
@@ -306,6 +316,16 @@ fn resolve_car(
             return Err(src.error(&at("contact_patch"), format!("{v:?}: \"free\" or \"held\"")))
         }
     };
+    let reduced = match table.get("formulation").map(|v| v.as_str()) {
+        None | Some(Some("reduced")) => true,
+        Some(Some("maximal")) => false,
+        Some(v) => {
+            return Err(src.error(
+                &at("formulation"),
+                format!("{v:?}: \"maximal\" or \"reduced\""),
+            ))
+        }
+    };
     // The static position must exist.
     crate::model::car::statics(&spec, &front, &rear, gravity_mps2)
         .map_err(|e| crate::error::Error::input(crate::error::Location::file(&car_path), e))?;
@@ -314,7 +334,9 @@ fn resolve_car(
         spec,
         front: std::sync::Arc::new(front),
         rear: std::sync::Arc::new(rear),
-        solver_iterations: int("solver_iterations", 4)?,
+        solver_iterations: int("solver_iterations", if reduced { 4 } else { 8 })?,
+        pgs_iterations: int("pgs_iterations", if reduced { 1 } else { 4 })?,
+        reduced,
         gravity_mps2,
         patch,
     })))
