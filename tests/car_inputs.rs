@@ -94,3 +94,81 @@ fn compare_on_a_car_scene_runs_the_derived_seven_dof() {
     }
     assert!(c["causes"].as_array().unwrap().len() >= 3);
 }
+
+/// The car file's chassis mass and each axle's coilover at the wheel can be set from the
+/// scene (what `optimize` and seed 003's weights on the car use); bad values are one line.
+#[test]
+fn car_overrides_reach_the_car_and_bad_ones_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    for (extra, want) in [
+        ("chassis_mass_kg = -3.0", "chassis_mass_kg"),
+        (
+            "front_wheel_rate_n_per_m = \"soft\"",
+            "front_wheel_rate_n_per_m",
+        ),
+        ("formulation = \"lagrange\"", "\"maximal\" or \"reduced\""),
+    ] {
+        let p = scene(dir.path(), extra, "");
+        let (code, _, err) = wishbone(&["check", p.to_str().unwrap()], dir.path());
+        assert_eq!(code, 2, "{extra}: {err}");
+        assert!(
+            err.contains(want) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+    }
+    // A heavier chassis and stiffer front springs: the scene's car carries the new weight.
+    let p = scene(
+        dir.path(),
+        "chassis_mass_kg = 1400.0\nfront_wheel_rate_n_per_m = 30000.0",
+        "",
+    );
+    let sc = wishbone::model::scene::Scene::load(&p, &[]).unwrap();
+    let wishbone::model::scene::ModelSpec::Car(c) = &sc.cases[0].model else {
+        panic!("not a car")
+    };
+    let st = wishbone::model::car::statics(&c.spec, &c.front, &c.rear, 9.81).unwrap();
+    let corners = st.mass_kg - 1400.0;
+    let (spec, front, rear) =
+        wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
+    let base = wishbone::model::car::statics(&spec, &front, &rear, 9.81).unwrap();
+    assert!((corners - (base.mass_kg - spec.chassis_mass_kg)).abs() < 1e-9);
+    let w: f64 = st.tire_load_n.iter().sum();
+    assert!((w - st.mass_kg * 9.81).abs() < 1e-6 * w, "{w}");
+    let eq = wishbone::linkage::equivalent(&c.front, 9.81).unwrap();
+    assert!(
+        (eq.wheel_rate_n_per_m - 30000.0).abs() < 1e-6 * 30000.0,
+        "{}",
+        eq.wheel_rate_n_per_m
+    );
+}
+
+/// `optimize` runs its GA on the multibody car (maximal coordinates) and finds nothing worse
+/// than the baseline it starts from.
+#[test]
+fn optimize_runs_on_the_car() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = root().join("scenes/car_optimize.toml");
+    let (code, out, err) = wishbone(
+        &[
+            "optimize",
+            sc.to_str().unwrap(),
+            "--population",
+            "4",
+            "--generations",
+            "2",
+            "--json",
+            "--set",
+            "sim.duration_s=2",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = v.as_object().unwrap().values().next().unwrap();
+    let (b, best) = (
+        r["baseline_objective"].as_f64().unwrap(),
+        r["best_objective"].as_f64().unwrap(),
+    );
+    assert!(best.is_finite() && best <= b + 1e-12, "{best} vs {b}");
+    assert_eq!(r["best"].as_object().unwrap().len(), 4);
+}

@@ -175,9 +175,17 @@ fn run_one(
         let sc = Scene::load(&scene.path, &s)?;
         let base = sc.cases[ci].clone();
         let (baseline, ..) = evaluate(&base, spec)?;
+        if !baseline.is_finite() {
+            return Err(Error::usage(format!(
+                "{}: optimize.objective: '{}' is not a metric of case '{}' (a car reports cg_az_mps2, the lumped models body_az_mps2)",
+                scene.path.display(),
+                spec.objective,
+                base.name
+            )));
+        }
         // A multibody case is rebuilt from its scene with the keys set (its force elements come
         // from the URDF and the derived preload); a lumped one has its parameters replaced.
-        let multibody = matches!(base.model, ModelSpec::Multibody(_));
+        let multibody = matches!(base.model, ModelSpec::Multibody(_) | ModelSpec::Car(_));
         let make = |x: &[f64]| -> Result<Case> {
             if multibody {
                 let mut s2 = s.clone();

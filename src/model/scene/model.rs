@@ -231,7 +231,9 @@ pub(super) fn resolve_model(
 /// `formulation` (`"reduced"`, the default: rapier's multibody tree; or `"maximal"`: every
 /// link a rigid body, joints as impulse constraints, about 8× faster), `solver_iterations`
 /// (rapier substeps, default 4 reduced, 8 maximal), `pgs_iterations` (per substep, default 1
-/// reduced, 4 maximal), `gravity_mps2`, and `contact_patch`:
+/// reduced, 4 maximal), `gravity_mps2`, overrides of the car file (`chassis_mass_kg`,
+/// `front_`/`rear_wheel_rate_n_per_m` and `front_`/`rear_wheel_damping_ns_per_m`: each axle's
+/// coilover at the wheel through its motion ratio at design), and `contact_patch`:
 /// `"free"` (default: the posts push only up, the patches slide without friction) or
 /// `"held"` (pads hold each patch in x and y through the tyre's horizontal stiffness
 /// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig).
@@ -251,13 +253,18 @@ fn resolve_car(
             "gravity_mps2",
             "contact_patch",
             "patch_stiffness_n_per_m",
+            "chassis_mass_kg",
+            "front_wheel_rate_n_per_m",
+            "rear_wheel_rate_n_per_m",
+            "front_wheel_damping_ns_per_m",
+            "rear_wheel_damping_ns_per_m",
         ]
         .contains(&k.as_str())
         {
             return Err(src.error(
                 &at(k),
                 format!(
-                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, gravity_mps2, contact_patch or patch_stiffness_n_per_m"
+                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, gravity_mps2, contact_patch, patch_stiffness_n_per_m, chassis_mass_kg or front_/rear_wheel_rate_n_per_m, front_/rear_wheel_damping_ns_per_m"
                 ),
             ));
         }
@@ -274,7 +281,7 @@ fn resolve_car(
             format!("cannot read {}: {e}", car_path.display()),
         ));
     }
-    let (spec, front, rear) = crate::model::car::read(&car_path)?;
+    let (mut spec, mut front, mut rear) = crate::model::car::read(&car_path)?;
     let int = |k: &str, d: i64| -> Result<usize> {
         match table.get(k) {
             None => Ok(d as usize),
@@ -316,6 +323,49 @@ fn resolve_car(
             return Err(src.error(&at("contact_patch"), format!("{v:?}: \"free\" or \"held\"")))
         }
     };
+    // Overrides of the car file: the chassis mass, and each axle's coilover rate and damping
+    // at the wheel (through the corner's motion ratio at design).
+    let number = |k: &str| -> Result<Option<f64>> {
+        match table.get(k) {
+            None => Ok(None),
+            Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
+                Some(x) if x.is_finite() && x > 0.0 => Ok(Some(x)),
+                _ => Err(src.error(&at(k), "a finite number more than zero")),
+            },
+        }
+    };
+    if let Some(m) = number("chassis_mass_kg")? {
+        spec.chassis_mass_kg = m;
+    }
+    for (axle, m) in [("front", &mut front), ("rear", &mut rear)] {
+        let rate_key = format!("{axle}_wheel_rate_n_per_m");
+        let damping_key = format!("{axle}_wheel_damping_ns_per_m");
+        let (k, c) = (number(&rate_key)?, number(&damping_key)?);
+        if k.is_none() && c.is_none() {
+            continue;
+        }
+        let mr = crate::statics::solve(m, gravity_mps2)
+            .map_err(|e| src.error(&at(&rate_key), format!("{}: {e}", car_path.display())))?
+            .design_motion_ratio;
+        let Some(co) = m.coilover.as_mut() else {
+            return Err(src.error(&at(&rate_key), "the corner has no coilover to set"));
+        };
+        if k.is_some() && co.table.is_some() {
+            return Err(src.error(
+                &at(&rate_key),
+                "the corner's spring is a table: a wheel rate cannot replace it",
+            ));
+        }
+        use crate::model::mechanism::Rate;
+        let (k0, c0) = match co.rate {
+            Rate::AtSpring { stiffness, damping } => (stiffness * mr * mr, damping * mr * mr),
+            Rate::AtWheel { stiffness, damping } => (stiffness, damping),
+        };
+        co.rate = Rate::AtWheel {
+            stiffness: k.unwrap_or(k0),
+            damping: c.unwrap_or(c0),
+        };
+    }
     let reduced = match table.get("formulation").map(|v| v.as_str()) {
         None | Some(Some("reduced")) => true,
         Some(Some("maximal")) => false,

@@ -91,11 +91,18 @@ pub(super) fn parse_optimize(src: &Source, t: &toml::Table) -> Result<OptimizeSp
         .and_then(|v| v.as_str())
         .unwrap_or("wk_rms_body_az_mps2")
         .to_string();
-    if !["rms_body_az_mps2", "wk_rms_body_az_mps2"].contains(&objective.as_str()) {
+    if ![
+        "rms_body_az_mps2",
+        "wk_rms_body_az_mps2",
+        "rms_cg_az_mps2",
+        "wk_rms_cg_az_mps2",
+    ]
+    .contains(&objective.as_str())
+    {
         return Err(src.error(
             &at("objective"),
             format!(
-                "unknown objective '{objective}'; expected rms_body_az_mps2 or wk_rms_body_az_mps2"
+                "unknown objective '{objective}'; expected rms_body_az_mps2 or wk_rms_body_az_mps2 (a car: rms_cg_az_mps2 or wk_rms_cg_az_mps2)"
             ),
         ));
     }
