@@ -386,7 +386,12 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
 /// Braking at 0.1 g on the rig (ramped, held; brakes locked, the pads holding the uprights'
 /// points at the patches) pitches the car nose down to where its statics under the same load
 /// put it, with the front tyres gaining the whole load transfer m·a·h/L (plus the weight's
-/// shift as the body pitches).
+/// shift as the body pitches). Beside it, printed, the textbook closed form from the side-view
+/// geometry (each pad's equal share of the braking force through its patch's fore-aft travel
+/// per wheel travel): 3.33 against 2.70 deg/g, the 2 % missed by far. The statics'
+/// pads share the force unequally (front 411 N, rear 272 N at 0.1 g: the wheelbase changes
+/// with travel), and even with that share the form leaves 0.7 mm of front and 1.9 mm of rear
+/// travel unexplained: not found in this session.
 #[test]
 fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
@@ -447,6 +452,58 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
         theta_st,
         100.0 * (theta - theta_st) / theta_st,
         10.0 * theta.to_degrees()
+    );
+    // The closed form from the side-view geometry: each pad's fore-aft force F_x = m a_x / 4
+    // does work through its patch point's fore-aft travel per unit wheel travel dx_p/ds (the
+    // side-view swing arm: anti-dive in front, anti-lift behind), so per wheel
+    //   k_w Δs = ΔF_z dz_c/ds + F_x dx_p/ds,
+    // the tyres compress by ΔF_z / k_t, the axle's load changes by ±(m a h/L + W h θ/L)/2 per
+    // wheel, and θ = (z_rear − z_front)/L with z = −ΔF_z/k_t − Δs at each axle.
+    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
+    let f = &eq.full_car;
+    let mut geo = Vec::new();
+    for k in [0usize, 2] {
+        let pl = car::Placement::of(&spec, &front, &rear, k).unwrap();
+        let m = pl.template;
+        let gm = wishbone::linkage::Geometry::from_mechanism(m).unwrap();
+        let roles = wishbone::linkage::Roles::find(m, &gm).unwrap();
+        let t = m.tire.as_ref().unwrap();
+        let upright = m.parent_joint(t.link).unwrap().parent;
+        let mut solver = wishbone::linkage::Solver::new(gm.clone());
+        let p0 = solver.solve_travel(0.0).unwrap();
+        let pad = wishbone::linkage::contact_point(&p0.spindle, &p0.spin_axis, t.radius);
+        let hh = 5e-4;
+        let mut at = |s: f64| {
+            let p = solver.solve_travel(st.travel_m[k] + s).unwrap();
+            let x = roles.motion(upright, &gm, &p).unwrap().apply(&pad).x;
+            let zc = wishbone::linkage::contact_point(&p.spindle, &p.spin_axis, t.radius).z;
+            (x, zc)
+        };
+        let ((xa, za), (xb, zb)) = (at(hh), at(-hh));
+        geo.push(((xa - xb) / (2.0 * hh), (za - zb) / (2.0 * hh)));
+    }
+    let fx = st.mass_kg * ax / 4.0;
+    let pitch_of = |th: f64| {
+        let dfz = 0.5 * (st.mass_kg * (-ax) * h / l + st.mass_kg * g * h * th / l);
+        let z = |dfz: f64, kw: f64, kt: f64, (dxds, dzds): (f64, f64)| {
+            let ds = (dfz * dzds + fx * dxds) / kw;
+            -dfz / kt - ds
+        };
+        let zf = z(dfz, f.front_spring_n_per_m, f.front_tire_n_per_m, geo[0]);
+        let zr = z(-dfz, f.rear_spring_n_per_m, f.rear_tire_n_per_m, geo[1]);
+        (zr - zf) / l
+    };
+    // Linear in θ: θ = a + b θ.
+    let (a0, a1) = (pitch_of(0.0), pitch_of(1.0));
+    let theta_cf = a0 / (1.0 - (a1 - a0));
+    // The goal is 2 %; the textbook form is 19 % off (README). Reported, not asserted.
+    eprintln!(
+        "pitch gradient: rapier {:.4} deg/g, closed form from the side-view geometry {:.4} deg/g ({:+.2} %, goal 2 %); patch travel per wheel travel front {:+.4}, rear {:+.4}",
+        10.0 * theta.to_degrees(),
+        10.0 * theta_cf.to_degrees(),
+        100.0 * (theta - theta_cf) / theta_cf,
+        geo[0].0,
+        geo[1].0
     );
     assert!(theta > 0.0, "nose down under braking: {theta}");
     assert!(
