@@ -599,3 +599,73 @@ fn the_corner_is_drawn_as_its_parts() {
         .unwrap_or("");
     assert!(!arms.is_empty(), "the arms' chunk");
 }
+
+/// `compare` on a car scene records the car and, as ghosts, the 7-DOF derived from it: its
+/// body over the chassis's centre of gravity and its four wheels at the car's wheel centres,
+/// at the static position when the run starts, on every 3D frame.
+#[test]
+fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let sc = root().join("scenes/car_bump_one_side.toml");
+    let (code, _, err) = wishbone(
+        &[
+            "compare",
+            sc.to_str().unwrap(),
+            "--rrd",
+            "c.rrd",
+            "--set",
+            "sim.duration_s=0.3",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let file = dir.path().join("c.rrd");
+    verify(tool, &file);
+    let text = print_rows(tool, &file);
+    let (spec, front, rear) =
+        wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
+    let st = wishbone::model::car::statics(&spec, &front, &rear, 9.81).unwrap();
+    let body = first_at_zero(&text, "/world/left_bump/ghost_7dof/body");
+    let want = [0.0, 0.0, spec.cg_height_m + st.heave_m];
+    assert!(
+        body.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-5),
+        "{body:?} vs {want:?}"
+    );
+    let at = text
+        .find(" - /world/left_bump/ghost_7dof/wheels - ")
+        .unwrap();
+    let row = &text[at..][text[at..].find("P0D").unwrap()..];
+    // The row's first cell is the four centres, [[x, y, z], [x, y, z], …], which the print
+    // cuts short: the complete ones (the front wheels at least).
+    let line = row.lines().next().unwrap();
+    let a = line.find("[[").unwrap();
+    let cell = &line[a + 2..];
+    let cell = &cell[..cell.find('┆').unwrap_or(cell.len())];
+    let wheels: Vec<Vec<f64>> = cell
+        .split("], [")
+        .filter_map(|t| {
+            let v: Vec<f64> = t.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+            (v.len() == 3).then_some(v)
+        })
+        .collect();
+    assert!(wheels.len() >= 2, "{line}");
+    let r = front.tire.as_ref().unwrap().radius;
+    for k in 0..wheels.len() {
+        let c = st.contact_m[k];
+        let w = &wheels[k];
+        assert!(
+            (w[0] - c[0]).abs() < 1e-5
+                && (w[1] - c[1]).abs() < 1e-5
+                && (w[2] - c[2] - r).abs() < 1e-5,
+            "wheel {k}: {w:?} over the patch {c:?}"
+        );
+    }
+    // One ghost per 3D frame (every 10 ms over 0.3 s), like the car's own links.
+    let frames = chunk_rows(&text, "/world/left_bump/chassis");
+    assert!(frames >= 30, "{frames}");
+    assert_eq!(
+        chunk_rows(&text, "/world/left_bump/ghost_7dof/body"),
+        frames
+    );
+}

@@ -1052,7 +1052,35 @@ impl Sink {
                 let body = origin(mech.rig_chassis(), "chassis on a rig")?;
                 let wheel = origin(mech.tire.as_ref().map(|t| t.link), "tyre")?;
                 let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
-                ghosts.insert(c.name.clone(), (body, wheel, every));
+                ghosts.insert(c.name.clone(), GhostPlace::Corner(body, wheel, every));
+            }
+            if let crate::model::scene::ModelSpec::Car(car) = &c.model {
+                let bad = |e: String| Error::usage(format!("{}: {e}", car.car_path.display()));
+                let mech =
+                    crate::model::car::assemble(&car.spec, &car.front, &car.rear).map_err(bad)?;
+                let dir = car.car_path.parent().unwrap_or(Path::new("."));
+                self.mechanism(&c.name, &mech, dir)?;
+                self.place_case(&c.name, i, &mech)?;
+                let st =
+                    crate::model::car::statics(&car.spec, &car.front, &car.rear, car.gravity_mps2)
+                        .map_err(bad)?;
+                let cg = [0.0, 0.0, car.spec.cg_height_m + st.heave_m];
+                let mut wheels = [[0.0; 3]; 4];
+                for (k, t) in mech.tires.iter().enumerate().take(4) {
+                    let p = st.contact_m[k];
+                    wheels[k] = [p[0], p[1], p[2] + t.radius];
+                }
+                let half = [0.5 * (car.spec.wheelbase_m + 0.8), 0.6, 0.2];
+                let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
+                ghosts.insert(
+                    c.name.clone(),
+                    GhostPlace::Car {
+                        cg,
+                        half,
+                        wheels,
+                        every,
+                    },
+                );
             }
         }
         Ok((
@@ -1110,6 +1138,59 @@ impl Sink {
                 .with_colors([ghost]),
             )
             .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// The 7-DOF's body (a translucent box over the car's chassis, turned by its pitch and
+    /// roll) and its four wheels (boxes at the wheel centres), following its `body_z_m`,
+    /// `pitch_rad`, `roll_rad` and `<corner>_wheel_z_m`.
+    pub fn car_ghost(
+        &self,
+        case: &str,
+        rec: &Record,
+        cg: [f64; 3],
+        half: [f64; 3],
+        wheels: &[[f64; 3]; 4],
+        every: usize,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let (Some(z), Some(th), Some(ph)) = (
+            rec.get("body_z_m"),
+            rec.get("pitch_rad"),
+            rec.get("roll_rad"),
+        ) else {
+            return Ok(());
+        };
+        let wz: Vec<&[f64]> = ["fl", "fr", "rl", "rr"]
+            .iter()
+            .filter_map(|c| rec.get(&format!("{c}_wheel_z_m")))
+            .collect();
+        let ghost = rerun::Color::from_unmultiplied_rgba(120, 200, 255, 90);
+        for (k, t) in rec.time.iter().enumerate().step_by(every.max(1)) {
+            r.set_duration_secs("sim_time", *t);
+            let rot = nalgebra::Rotation3::from_euler_angles(ph[k], th[k], 0.0);
+            r.log(
+                format!("world/{case}/ghost_7dof/body"),
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [f3([cg[0], cg[1], cg[2] + z[k]])],
+                    [f3(half)],
+                )
+                .with_quaternions([quat_rpy(&rot)])
+                .with_colors([ghost]),
+            )
+            .map_err(err)?;
+            if wz.len() == 4 {
+                let centres: Vec<[f32; 3]> = (0..4)
+                    .map(|i| f3([wheels[i][0], wheels[i][1], wheels[i][2] + wz[i][k]]))
+                    .collect();
+                r.log(
+                    format!("world/{case}/ghost_7dof/wheels"),
+                    &rerun::Boxes3D::from_centers_and_half_sizes(centres, [[0.3, 0.1, 0.3]; 4])
+                        .with_colors([ghost]),
+                )
+                .map_err(err)?;
+            }
         }
         Ok(())
     }
@@ -1274,8 +1355,20 @@ pub struct CompareView<'a> {
     ghosts: Option<std::collections::HashMap<String, GhostPlace>>,
 }
 
-/// Where a 2-DOF ghost stands: its body's and wheel's origins (m) and the frames it skips.
-type GhostPlace = ([f64; 3], [f64; 3], usize);
+/// Where a lumped model's ghost stands (m), and the frames it skips.
+#[derive(Debug, Clone, Copy)]
+enum GhostPlace {
+    /// A 2-DOF beside its corner: its body's and wheel's origins.
+    Corner([f64; 3], [f64; 3], usize),
+    /// A 7-DOF over its car: the body's centre of gravity and half sizes, the wheel centres
+    /// (fl, fr, rl, rr) at the static position.
+    Car {
+        cg: [f64; 3],
+        half: [f64; 3],
+        wheels: [[f64; 3]; 4],
+        every: usize,
+    },
+}
 
 impl crate::experiment::simulate::Live for CompareView<'_> {
     fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {
@@ -1284,12 +1377,23 @@ impl crate::experiment::simulate::Live for CompareView<'_> {
                 self.sink.frames(case, frames)?;
                 self.sink.plots(&format!("{case}/multibody"), part)
             }
-            Some(g) => {
-                if let Some((body, wheel, every)) = g.get(case) {
+            Some(g) => match g.get(case) {
+                Some(GhostPlace::Corner(body, wheel, every)) => {
                     self.sink.ghost(case, part, *body, *wheel, *every)?;
+                    self.sink.plots(&format!("{case}/quarter_car"), part)
                 }
-                self.sink.plots(&format!("{case}/quarter_car"), part)
-            }
+                Some(GhostPlace::Car {
+                    cg,
+                    half,
+                    wheels,
+                    every,
+                }) => {
+                    self.sink
+                        .car_ghost(case, part, *cg, *half, wheels, *every)?;
+                    self.sink.plots(&format!("{case}/full_car"), part)
+                }
+                None => self.sink.plots(&format!("{case}/quarter_car"), part),
+            },
         }
     }
 }
