@@ -651,9 +651,8 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
         .collect();
     assert!(wheels.len() >= 2, "{line}");
     let r = front.tire.as_ref().unwrap().radius;
-    for k in 0..wheels.len() {
+    for (k, w) in wheels.iter().enumerate() {
         let c = st.contact_m[k];
-        let w = &wheels[k];
         assert!(
             (w[0] - c[0]).abs() < 1e-5
                 && (w[1] - c[1]).abs() < 1e-5
