@@ -53,8 +53,8 @@ fn inertial_loads_need_held_patches_and_bad_patch_settings_are_refused() {
 }
 
 /// `compare` on a car scene: the 7-DOF's parameters are those `car_equivalent::derive` gives,
-/// every signal has an NRMSE, and the two models agree in their statistics to a few percent
-/// on seed 000's road.
+/// every signal has an NRMSE under 5 %, and the two models agree in their statistics to a few
+/// percent on seed 000's road.
 #[test]
 fn compare_on_a_car_scene_runs_the_derived_seven_dof() {
     let dir = tempfile::tempdir().unwrap();
@@ -85,7 +85,10 @@ fn compare_on_a_car_scene_runs_the_derived_seven_dof() {
     assert_eq!(sigs.len(), 7);
     for s in sigs {
         let n = s["nrmse"].as_f64().unwrap();
-        assert!(n.is_finite() && n > 0.0 && n < 0.6, "{s}");
+        // Measured 0.4–2.0 % over these 4 s; a road met at different times by the two models
+        // (the car's wheel sites once measured from the CG, the 7-DOF's from the front axle)
+        // gave 15–24 %.
+        assert!(n.is_finite() && n > 0.0 && n < 0.05, "{s}");
     }
     let m = |model: &str, k: &str| c[model][k].as_f64().unwrap();
     for k in ["rms_roll_acc_radps2", "rms_pitch_acc_radps2"] {

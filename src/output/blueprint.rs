@@ -5,7 +5,11 @@
 //! - left: the corner from the front three-quarter, over a row of front, side and top views
 //!   framed on the first case's wheel (orbital eyes: the user can still orbit), and the
 //!   readout following the timeline;
-//! - right: body acceleration, suspension deflection, tyre force and camber.
+//! - right: body acceleration, suspension deflection, tyre force and camber;
+//!
+//! for a whole car the views stand back to frame all of it, and the plots are its vertical
+//! acceleration, pitch, roll and the front-left corner's deflection and tyre force (a 7-DOF's
+//! beside them in `compare`).
 
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
 use rerun::external::re_sdk_types::blueprint::archetypes as bp;
@@ -18,11 +22,55 @@ fn err(e: impl std::fmt::Display) -> Error {
     Error::usage(format!("rerun blueprint: {e}"))
 }
 
-/// Where the 3D views look: the wheel centre of the first case and that case's entity root.
+/// Where the 3D views look: the wheel centre of the first case and that case's entity root;
+/// for a whole car, its centre of gravity instead (the views stand back to see all of it).
 #[derive(Debug, Clone)]
 pub struct Framing {
     pub wheel: [f64; 3],
     pub case: String,
+    pub car: Option<[f64; 3]>,
+}
+
+/// The four cameras framed on a car whose chassis's centre of gravity is at `c`: front
+/// three-quarter, front (along −X), side (along −Y from the left) and top.
+pub fn car_eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
+    let c = [c[0] as f32, c[1] as f32, c[2] as f32];
+    let up = [0.0, 0.0, 1.0];
+    let low = [c[0], c[1], 0.45 * c[2]];
+    [
+        (
+            "car, front three-quarter",
+            Eye {
+                position: [c[0] + 2.9, c[1] - 2.6, c[2] + 1.0],
+                target: low,
+                up,
+            },
+        ),
+        (
+            "front",
+            Eye {
+                position: [c[0] + 4.2, c[1], low[2]],
+                target: low,
+                up,
+            },
+        ),
+        (
+            "side",
+            Eye {
+                position: [c[0], c[1] + 4.4, low[2]],
+                target: low,
+                up,
+            },
+        ),
+        (
+            "top",
+            Eye {
+                position: [c[0], c[1], c[2] + 4.6],
+                target: [c[0], c[1], 0.0],
+                up: [1.0, 0.0, 0.0],
+            },
+        ),
+    ]
 }
 
 /// A camera of the layout: eye position and look target (world, m), up +Z unless given.
@@ -97,7 +145,12 @@ impl Writer {
         self.rec
             .log(
                 format!("{path}/ViewContents"),
-                &bp::ViewContents::new([bc::QueryExpression(contents.to_string().into())]),
+                // One query expression per line.
+                &bp::ViewContents::new(
+                    contents
+                        .lines()
+                        .map(|l| bc::QueryExpression(l.to_string().into())),
+                ),
             )
             .map_err(err)?;
         self.rec
@@ -165,16 +218,39 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             None,
         )
     };
-    let plots = vec![
-        plot("body acceleration (m/s²)", "body_az_mps2")?,
-        plot("suspension deflection (m)", "susp_defl_m")?,
-        plot("tyre force (N)", "tire_force_n")?,
-        plot("camber (deg)", "camber_deg")?,
-    ];
+    // A panel of several signals (each a line per case and model).
+    let plot_of = |name: &str, sigs: &[&str]| {
+        let contents: Vec<String> = sigs.iter().map(|s| format!("+ $origin/{s}/**")).collect();
+        w.view("TimeSeries", name, "plots", &contents.join("\n"), None)
+    };
+    let car = framing.and_then(|f| f.car);
+    let plots = if car.is_some() {
+        // The car's signals beside the 7-DOF's of the same quantity.
+        vec![
+            plot_of(
+                "vertical acceleration (m/s²)",
+                &["cg_az_mps2", "body_az_mps2"],
+            )?,
+            plot_of("pitch (rad, nose down +)", &["pitch_rad"])?,
+            plot_of("roll (rad, left up +)", &["roll_rad"])?,
+            plot_of("front-left suspension deflection (m)", &["fl_susp_defl_m"])?,
+            plot_of("front-left tyre force (N)", &["fl_tire_force_n"])?,
+        ]
+    } else {
+        vec![
+            plot("body acceleration (m/s²)", "body_az_mps2")?,
+            plot("suspension deflection (m)", "susp_defl_m")?,
+            plot("tyre force (N)", "tire_force_n")?,
+            plot("camber (deg)", "camber_deg")?,
+        ]
+    };
     let right = w.container(bc::ContainerKind::Vertical, &plots, &[])?;
     let left = match framing {
         Some(f) => {
-            let [main, rest @ ..] = eyes(f.wheel);
+            let [main, rest @ ..] = match f.car {
+                Some(c) => car_eyes(c),
+                None => eyes(f.wheel),
+            };
             let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
             let one_case = format!("$origin/{}/**", f.case);
             let row: Vec<String> = rest

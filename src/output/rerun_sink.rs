@@ -168,6 +168,7 @@ impl Sink {
             self.layout(Some(&super::blueprint::Framing {
                 wheel: [c.x, c.y, c.z],
                 case: case.to_string(),
+                car: m.free_chassis().map(|ch| m.links[ch].com.into()),
             }))?;
         }
         for (i, l) in m.links.iter().enumerate() {
@@ -1215,6 +1216,7 @@ impl Sink {
         self.layout(Some(&super::blueprint::Framing {
             wheel: g.spindle.into(),
             case: "kinematics".into(),
+            car: None,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         for (i, (travel, p)) in sweep.iter().enumerate() {

@@ -326,9 +326,12 @@ impl CarPlant {
             names.push(format!("{}_force_n", e.line.name));
         }
         names.push("loop_error_m".into());
+        // Measured from the front axle, as the lumped models' are: a road feature reaches the
+        // front wheels of the car and of its 7-DOF at the same time.
+        let front_axle = 0.5 * (st.contact_m[0][0] + st.contact_m[1][0]);
         let sites = (0..4)
             .map(|k| WheelSite {
-                x_m: st.contact_m[k][0],
+                x_m: st.contact_m[k][0] - front_axle,
                 side: if k % 2 == 0 { Side::Left } else { Side::Right },
             })
             .collect();
