@@ -386,12 +386,9 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
 /// Braking at 0.1 g on the rig (ramped, held; brakes locked, the pads holding the uprights'
 /// points at the patches) pitches the car nose down to where its statics under the same load
 /// put it, with the front tyres gaining the whole load transfer m·a·h/L (plus the weight's
-/// shift as the body pitches). Beside it, printed, the textbook closed form from the side-view
-/// geometry (each pad's equal share of the braking force through its patch's fore-aft travel
-/// per wheel travel): 3.33 against 2.70 deg/g, the 2 % missed by far. The statics'
-/// pads share the force unequally (front 411 N, rear 272 N at 0.1 g: the wheelbase changes
-/// with travel), and even with that share the form leaves 0.7 mm of front and 1.9 mm of rear
-/// travel unexplained: not found in this session.
+/// shift as the body pitches). Beside it, printed, the closed form from the side-view geometry
+/// and the pads (the goal 2 %; measured −2.2 %), and the textbook form without the
+/// pads (equal shares of the braking force, no restraint of the patches' scrub): +23 %.
 #[test]
 fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
@@ -453,14 +450,20 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
         100.0 * (theta - theta_st) / theta_st,
         10.0 * theta.to_degrees()
     );
-    // The closed form from the side-view geometry: each pad's fore-aft force F_x = m a_x / 4
-    // does work through its patch point's fore-aft travel per unit wheel travel dx_p/ds (the
-    // side-view swing arm: anti-dive in front, anti-lift behind), so per wheel
-    //   k_w Δs = ΔF_z dz_c/ds + F_x dx_p/ds,
-    // the tyres compress by ΔF_z / k_t, the axle's load changes by ±(m a h/L + W h θ/L)/2 per
-    // wheel, and θ = (z_rear − z_front)/L with z = −ΔF_z/k_t − Δs at each axle.
+    // The closed form from the side-view geometry and the pads, per wheel i (front, rear; the
+    // car symmetric):
+    //   (k_w + k_p (dy_p/ds)²) Δs = ΔF_z dz_c/ds + F_x dx_p/ds,
+    // with dx_p/ds, dy_p/ds the patch point's fore-aft and sideways travel per unit wheel travel
+    // (the side- and front-view swing arms): F_x dx_p/ds is anti-dive in front and anti-lift
+    // (or pro-lift) behind, and k_p (dy_p/ds)² is the pads holding the patches against their
+    // scrub — a symmetric travel moves the two patches of an axle apart, so the pads stiffen the
+    // suspension in heave and pitch (not in roll, where both move the same way). Each pad's
+    // F_x = −k_p (X + dx_p/ds Δs), the car's translation X such that Σ F_x = m a_x. The tyres
+    // compress by ΔF_z / k_t, the axle's load changes by ±(m a h/L + W h θ/L)/2 per wheel, and
+    // θ = (z_rear − z_front)/L with z = −ΔF_z/k_t − Δs at each axle. Solved by fixed point.
     let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
     let f = &eq.full_car;
+    let kp = 2e5;
     let mut geo = Vec::new();
     for k in [0usize, 2] {
         let pl = car::Placement::of(&spec, &front, &rear, k).unwrap();
@@ -475,35 +478,54 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
         let hh = 5e-4;
         let mut at = |s: f64| {
             let p = solver.solve_travel(st.travel_m[k] + s).unwrap();
-            let x = roles.motion(upright, &gm, &p).unwrap().apply(&pad).x;
+            let q = roles.motion(upright, &gm, &p).unwrap().apply(&pad);
             let zc = wishbone::linkage::contact_point(&p.spindle, &p.spin_axis, t.radius).z;
-            (x, zc)
+            (q, zc)
         };
-        let ((xa, za), (xb, zb)) = (at(hh), at(-hh));
-        geo.push(((xa - xb) / (2.0 * hh), (za - zb) / (2.0 * hh)));
+        let ((qa, za), (qb, zb)) = (at(hh), at(-hh));
+        let d = (qa - qb) / (2.0 * hh);
+        geo.push((d.x, d.y, (za - zb) / (2.0 * hh)));
     }
-    let fx = st.mass_kg * ax / 4.0;
-    let pitch_of = |th: f64| {
-        let dfz = 0.5 * (st.mass_kg * (-ax) * h / l + st.mass_kg * g * h * th / l);
-        let z = |dfz: f64, kw: f64, kt: f64, (dxds, dzds): (f64, f64)| {
-            let ds = (dfz * dzds + fx * dxds) / kw;
-            -dfz / kt - ds
-        };
-        let zf = z(dfz, f.front_spring_n_per_m, f.front_tire_n_per_m, geo[0]);
-        let zr = z(-dfz, f.rear_spring_n_per_m, f.rear_tire_n_per_m, geo[1]);
-        (zr - zf) / l
+    let rates = [
+        (f.front_spring_n_per_m, f.front_tire_n_per_m),
+        (f.rear_spring_n_per_m, f.rear_tire_n_per_m),
+    ];
+    let solve = |with_pads: bool| {
+        let mut theta_cf = 0.0;
+        let mut ds = [0.0f64; 2];
+        for _ in 0..200 {
+            let dfz = 0.5 * (st.mass_kg * (-ax) * h / l + st.mass_kg * g * h * theta_cf / l);
+            let u: Vec<f64> = (0..2).map(|i| geo[i].0 * ds[i]).collect();
+            let fx: Vec<f64> = if with_pads {
+                let x = (-st.mass_kg * ax / kp - 2.0 * u[0] - 2.0 * u[1]) / 4.0;
+                (0..2).map(|i| -kp * (x + u[i])).collect()
+            } else {
+                vec![st.mass_kg * ax / 4.0; 2]
+            };
+            let mut z = [0.0; 2];
+            for i in 0..2 {
+                let load = if i == 0 { dfz } else { -dfz };
+                let (dx, dy, dz) = geo[i];
+                let scrub = if with_pads { kp * dy * dy } else { 0.0 };
+                ds[i] = (load * dz + fx[i] * dx) / (rates[i].0 + scrub);
+                z[i] = -load / rates[i].1 - ds[i];
+            }
+            theta_cf = (z[1] - z[0]) / l;
+        }
+        theta_cf
     };
-    // Linear in θ: θ = a + b θ.
-    let (a0, a1) = (pitch_of(0.0), pitch_of(1.0));
-    let theta_cf = a0 / (1.0 - (a1 - a0));
-    // The goal is 2 %; the textbook form is 19 % off (README). Reported, not asserted.
+    let (theta_cf, theta_textbook) = (solve(true), solve(false));
+    let gap = (theta - theta_cf) / theta_cf;
     eprintln!(
-        "pitch gradient: rapier {:.4} deg/g, closed form from the side-view geometry {:.4} deg/g ({:+.2} %, goal 2 %); patch travel per wheel travel front {:+.4}, rear {:+.4}",
+        "pitch gradient: rapier {:.4} deg/g; closed form from the side-view geometry with the pads {:.4} deg/g ({:+.2} %), without them (equal shares, no scrub restraint) {:.4} deg/g; patch travel per wheel travel fore-aft {:+.4}/{:+.4}, sideways {:+.4}/{:+.4} (front/rear)",
         10.0 * theta.to_degrees(),
         10.0 * theta_cf.to_degrees(),
-        100.0 * (theta - theta_cf) / theta_cf,
+        100.0 * gap,
+        10.0 * theta_textbook.to_degrees(),
         geo[0].0,
-        geo[1].0
+        geo[1].0,
+        geo[0].1,
+        geo[1].1
     );
     assert!(theta > 0.0, "nose down under braking: {theta}");
     assert!(
