@@ -7,29 +7,15 @@ mod common;
 use common::*;
 
 use wishbone::model::car;
-use wishbone::model::mechanism::{Mechanism, Rate};
+use wishbone::model::mechanism::Mechanism;
 use wishbone::plant::Plant;
 use wishbone::road::{Mode, Road, Shape, Track};
 
 /// The passenger car's corners with every damper (suspension and tyre) off.
-fn undamped() -> (car::CarSpec, Mechanism, Mechanism) {
-    let (spec, mut front, mut rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
-    for m in [&mut front, &mut rear] {
-        if let Some(co) = m.coilover.as_mut() {
-            co.rate = match co.rate {
-                Rate::AtSpring { stiffness, .. } => Rate::AtSpring {
-                    stiffness,
-                    damping: 0.0,
-                },
-                Rate::AtWheel { stiffness, .. } => Rate::AtWheel {
-                    stiffness,
-                    damping: 0.0,
-                },
-            };
-        }
-        if let Some(t) = m.tire.as_mut() {
-            t.damping = 0.0;
-        }
+fn undamped_car() -> (car::CarSpec, Mechanism, Mechanism) {
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let (front, rear) = (undamped(front), undamped(rear));
+    for m in [&front, &rear] {
         assert!(
             m.elements.is_empty(),
             "the shipped corner has only its coilover"
@@ -108,7 +94,7 @@ fn peak_hz(x: &[f64], dt: f64, lo: f64, hi: f64) -> f64 {
 /// the 7-DOF (textbook 7-DOFs leave it out) the roll frequency is 4.5 % off.
 #[test]
 fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
-    let (spec, front, rear) = undamped();
+    let (spec, front, rear) = undamped_car();
     let opts = wishbone::plant::car::default_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
@@ -550,7 +536,7 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
 /// 8 substeps (−0.35 %), not at the default 4 (+0.77 %) nor in maximal coordinates (−1.45 %).
 #[test]
 fn the_undamped_car_keeps_its_energy() {
-    let (spec, front, rear) = undamped();
+    let (spec, front, rear) = undamped_car();
     let mut car = wishbone::plant::car::CarPlant::new(
         &spec,
         &front,

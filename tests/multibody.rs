@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use wishbone::linkage::{self, Geometry, Solver};
-use wishbone::model::mechanism::{Mechanism, Rate};
+use wishbone::model::mechanism::Mechanism;
 use wishbone::model::params::Accuracy;
 use wishbone::model::params::QuarterCar;
 use wishbone::plant::multibody::{MultibodyPlant, Options};
@@ -19,25 +19,6 @@ use wishbone::road::{Mode, Road, Shape, Table, Track, WheelRoad};
 
 fn mech(file: &str) -> Mechanism {
     wishbone::model::urdf::load(&root().join(file)).expect("URDF loads")
-}
-
-fn undamped(mut m: Mechanism) -> Mechanism {
-    if let Some(c) = m.coilover.as_mut() {
-        c.rate = match c.rate {
-            Rate::AtWheel { stiffness, .. } => Rate::AtWheel {
-                stiffness,
-                damping: 0.0,
-            },
-            Rate::AtSpring { stiffness, .. } => Rate::AtSpring {
-                stiffness,
-                damping: 0.0,
-            },
-        };
-    }
-    if let Some(t) = m.tire.as_mut() {
-        t.damping = 0.0;
-    }
-    m
 }
 
 fn sig(p: &dyn Plant, name: &str) -> f64 {

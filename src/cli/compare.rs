@@ -84,7 +84,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let sigs = output::plot::choose_signals(&recs, &[]);
         output::plot::time_series(p, &format!("{}: multibody vs 2-DOF", sc.name), &recs, &sigs)?;
     }
-    let metric = |r: &simulate::CaseResult, k: &str| r.metrics.get(k).copied().flatten();
     if a.out.json {
         super::print_json(&json(&cmp));
     } else {
@@ -117,18 +116,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 c.worst_gap_mps2,
                 c.worst_time_s
             );
-            let rows: Vec<(String, Vec<Option<f64>>)> = KEYS
-                .iter()
-                .map(|k| {
-                    (
-                        k.to_string(),
-                        vec![metric(&c.multibody, k), metric(&c.quarter_car, k)],
-                    )
-                })
-                .collect();
             print!(
                 "{}",
-                output::table::render(&["multibody".into(), "quarter_car".into()], &rows)
+                side_by_side(
+                    &KEYS,
+                    [&c.multibody, &c.quarter_car],
+                    ["multibody", "quarter_car"]
+                )
             );
         }
     }
@@ -200,8 +194,6 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
             &sigs,
         )?;
     }
-    let metric =
-        |r: &simulate::CaseResult, k: &str| wishbone::metrics::evaluate(k, &r.record, &r.ctx);
     if a.out.json {
         use serde_json::{json, Map, Value};
         let metrics = |r: &simulate::CaseResult| -> Value {
@@ -284,19 +276,30 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
         for (i, cause) in c.causes.iter().enumerate() {
             println!("  cause {}: {cause}", i + 1);
         }
-        let rows: Vec<(String, Vec<Option<f64>>)> = CAR_KEYS
-            .iter()
-            .map(|k| {
-                (
-                    k.to_string(),
-                    vec![metric(&c.multibody, k), metric(&c.full_car, k)],
-                )
-            })
-            .collect();
         print!(
             "{}",
-            output::table::render(&["multibody car".into(), "7-DOF".into()], &rows)
+            side_by_side(
+                &CAR_KEYS,
+                [&c.multibody, &c.full_car],
+                ["multibody car", "7-DOF"]
+            )
         );
     }
     Ok(())
+}
+
+/// The two models' metrics `keys` as a table, one column per model.
+fn side_by_side(keys: &[&str], runs: [&simulate::CaseResult; 2], names: [&str; 2]) -> String {
+    let rows: Vec<(String, Vec<Option<f64>>)> = keys
+        .iter()
+        .map(|k| {
+            (
+                k.to_string(),
+                runs.iter()
+                    .map(|r| wishbone::metrics::evaluate(k, &r.record, &r.ctx))
+                    .collect(),
+            )
+        })
+        .collect();
+    output::table::render(&[names[0].into(), names[1].into()], &rows)
 }

@@ -113,3 +113,27 @@ pub fn check_urdf() -> Option<&'static str> {
     eprintln!("check_urdf not installed: skipped outside CI (run scripts/test to install it)");
     None
 }
+
+/// A corner with its coilover's damping and its tyre's damping at zero (separate damper
+/// elements are left as they are).
+pub fn undamped(
+    mut m: wishbone::model::mechanism::Mechanism,
+) -> wishbone::model::mechanism::Mechanism {
+    use wishbone::model::mechanism::Rate;
+    if let Some(c) = m.coilover.as_mut() {
+        c.rate = match c.rate {
+            Rate::AtWheel { stiffness, .. } => Rate::AtWheel {
+                stiffness,
+                damping: 0.0,
+            },
+            Rate::AtSpring { stiffness, .. } => Rate::AtSpring {
+                stiffness,
+                damping: 0.0,
+            },
+        };
+    }
+    if let Some(t) = m.tire.as_mut() {
+        t.damping = 0.0;
+    }
+    m
+}
