@@ -76,14 +76,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .iter()
         .flat_map(|c| [&c.multibody.record, &c.quarter_car.record])
         .collect();
-    if let Some(p) = &a.out.csv {
-        output::csv::write(p, &recs)?;
-    }
-    if let Some(p) = &a.out.plot {
-        // The preferred panels, as for simulate: road, body, acceleration, deflection, tyre, actuator.
-        let sigs = output::plot::choose_signals(&recs, &[]);
-        output::plot::time_series(p, &format!("{}: multibody vs 2-DOF", sc.name), &recs, &sigs)?;
-    }
+    write_files(&a.out, &format!("{}: multibody vs 2-DOF", sc.name), &recs)?;
     if a.out.json {
         super::print_json(&json(&cmp));
     } else {
@@ -182,18 +175,11 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
         .iter()
         .flat_map(|c| [&c.multibody.record, &c.full_car.record])
         .collect();
-    if let Some(p) = &a.out.csv {
-        output::csv::write(p, &recs)?;
-    }
-    if let Some(p) = &a.out.plot {
-        let sigs = output::plot::choose_signals(&recs, &[]);
-        output::plot::time_series(
-            p,
-            &format!("{}: multibody car vs 7-DOF", sc.name),
-            &recs,
-            &sigs,
-        )?;
-    }
+    write_files(
+        &a.out,
+        &format!("{}: multibody car vs 7-DOF", sc.name),
+        &recs,
+    )?;
     if a.out.json {
         use serde_json::{json, Map, Value};
         let metrics = |r: &simulate::CaseResult| -> Value {
@@ -302,4 +288,17 @@ fn side_by_side(keys: &[&str], runs: [&simulate::CaseResult; 2], names: [&str; 2
         })
         .collect();
     output::table::render(&[names[0].into(), names[1].into()], &rows)
+}
+
+/// Both models' records as tidy CSV (column `model`) and as a plot of the preferred panels
+/// (as for simulate: road, body, acceleration, deflection, tyre, actuator), when asked for.
+fn write_files(out: &OutputArgs, title: &str, recs: &[&wishbone::record::Record]) -> Result<()> {
+    if let Some(p) = &out.csv {
+        output::csv::write(p, recs)?;
+    }
+    if let Some(p) = &out.plot {
+        let sigs = output::plot::choose_signals(recs, &[]);
+        output::plot::time_series(p, title, recs, &sigs)?;
+    }
+    Ok(())
 }

@@ -80,6 +80,45 @@ pub fn run(scene: &Scene, visual_dt: Option<f64>) -> Result<Vec<CaseComparison>>
     run_live(scene, visual_dt, None)
 }
 
+/// Run each (multibody, lumped) pair of cases side by side, the pairs in parallel, with each
+/// model's batches handed to its own live view; the multibody's record named `multibody`.
+/// The two must be sampled at the same times.
+fn run_pairs<'a, E: Sync>(
+    pairs: &'a [(Case, Case, E)],
+    visual_dt: Option<f64>,
+    live: Option<(&dyn simulate::Live, &dyn simulate::Live)>,
+    lumped: &str,
+) -> Result<Vec<(&'a Case, &'a E, CaseResult, CaseResult)>> {
+    use rayon::prelude::*;
+    pairs
+        .par_iter()
+        .map(|(mb, lc, eq)| {
+            let (a, b) = rayon::join(
+                || simulate::run_case_live(mb, visual_dt, live.map(|l| l.0)),
+                || simulate::run_case_live(lc, None, live.map(|l| l.1)),
+            );
+            let (mut a, b) = (a?, b?);
+            // The record's model names tell the two apart in the tidy CSV.
+            a.record.model = "multibody".into();
+            if a.record.time != b.record.time {
+                return Err(Error::usage(format!(
+                    "case '{}': the multibody and the {lumped} were sampled at different times \
+                     ({} and {} samples): nothing to compare point by point",
+                    mb.name,
+                    a.record.time.len(),
+                    b.record.time.len()
+                )));
+            }
+            Ok((mb, eq, a, b))
+        })
+        .collect()
+}
+
+/// A signal of a run, empty when it has none.
+fn column(r: &CaseResult, s: &str) -> Vec<f64> {
+    r.record.get(s).map(|c| c.to_vec()).unwrap_or_default()
+}
+
 /// [`run`], handing each model's batches to its own live view (multibody, 2-DOF) as they
 /// are computed.
 pub fn run_live(
@@ -87,51 +126,33 @@ pub fn run_live(
     visual_dt: Option<f64>,
     live: Option<(&dyn simulate::Live, &dyn simulate::Live)>,
 ) -> Result<Vec<CaseComparison>> {
-    use rayon::prelude::*;
     let pairs: Vec<(Case, Case, Equivalent)> = scene
         .cases
         .iter()
         .map(|c| equivalent_case(c).map(|(q, e)| (c.clone(), q, e)))
         .collect::<Result<_>>()?;
-    pairs
-        .par_iter()
-        .map(|(mb, qc, eq)| {
-            let (a, b) = rayon::join(
-                || simulate::run_case_live(mb, visual_dt, live.map(|l| l.0)),
-                || simulate::run_case_live(qc, None, live.map(|l| l.1)),
-            );
-            let (mut a, b) = (a?, b?);
-            // The record's model names tell the two apart in the tidy CSV.
-            a.record.model = "multibody".into();
-            if a.record.time != b.record.time {
-                return Err(Error::usage(format!(
-                    "case '{}': the multibody and the 2-DOF were sampled at different times \
-                     ({} and {} samples): nothing to compare point by point",
-                    mb.name,
-                    a.record.time.len(),
-                    b.record.time.len()
-                )));
-            }
-            let get =
-                |r: &CaseResult, s: &str| r.record.get(s).map(|c| c.to_vec()).unwrap_or_default();
-            let (az_a, az_b) = (get(&a, "body_az_mps2"), get(&b, "body_az_mps2"));
+    let runs = run_pairs(&pairs, visual_dt, live, "2-DOF")?;
+    Ok(runs
+        .into_iter()
+        .map(|(_, eq, a, b)| {
+            let (az_a, az_b) = (column(&a, "body_az_mps2"), column(&b, "body_az_mps2"));
             let (worst_i, worst_gap) = az_a
                 .iter()
                 .zip(&az_b)
                 .enumerate()
                 .map(|(i, (x, y))| (i, (x - y).abs()))
                 .fold((0, 0.0), |m, v| if v.1 > m.1 { v } else { m });
-            Ok(CaseComparison {
+            CaseComparison {
                 equivalent: eq.clone(),
                 nrmse_body_az: nrmse(&az_a, &az_b),
-                nrmse_body_z: nrmse(&get(&a, "body_z_m"), &get(&b, "body_z_m")),
+                nrmse_body_z: nrmse(&column(&a, "body_z_m"), &column(&b, "body_z_m")),
                 worst_time_s: a.record.time.get(worst_i).copied().unwrap_or(0.0),
                 worst_gap_mps2: worst_gap,
                 multibody: a,
                 quarter_car: b,
-            })
+            }
         })
-        .collect()
+        .collect())
 }
 
 /// The multibody car's signals and the 7-DOF's that hold the same quantity.
@@ -285,41 +306,27 @@ pub fn run_car(
     visual_dt: Option<f64>,
     live: Option<(&dyn simulate::Live, &dyn simulate::Live)>,
 ) -> Result<Vec<CarComparison>> {
-    use rayon::prelude::*;
     let pairs: Vec<(Case, Case, crate::car_equivalent::CarEquivalent)> = scene
         .cases
         .iter()
         .map(|c| full_car_case(c).map(|(f, e)| (c.clone(), f, e)))
         .collect::<Result<_>>()?;
-    pairs
-        .par_iter()
-        .map(|(mb, fc, eq)| {
-            let (a, b) = rayon::join(
-                || simulate::run_case_live(mb, visual_dt, live.map(|l| l.0)),
-                || simulate::run_case_live(fc, None, live.map(|l| l.1)),
-            );
-            let (mut a, b) = (a?, b?);
-            a.record.model = "multibody".into();
-            if a.record.time != b.record.time {
-                return Err(Error::usage(format!(
-                    "case '{}': the multibody car and the 7-DOF were sampled at different times",
-                    mb.name
-                )));
-            }
-            let get =
-                |r: &CaseResult, s: &str| r.record.get(s).map(|c| c.to_vec()).unwrap_or_default();
+    let runs = run_pairs(&pairs, visual_dt, live, "7-DOF")?;
+    Ok(runs
+        .into_iter()
+        .map(|(mb, eq, a, b)| {
             let gaps: Vec<SignalGap> = CAR_SIGNALS
                 .iter()
-                .map(|(m, f)| gap(m, &get(&a, m), &get(&b, f), &a.record.time))
+                .map(|(m, f)| gap(m, &column(&a, m), &column(&b, f), &a.record.time))
                 .collect();
             let held = matches!(&mb.model, ModelSpec::Car(c) if c.patch.is_some());
-            Ok(CarComparison {
+            CarComparison {
                 equivalent: eq.clone(),
                 causes: causes(&a, &gaps, held),
                 gaps,
                 multibody: a,
                 full_car: b,
-            })
+            }
         })
-        .collect()
+        .collect())
 }
