@@ -124,14 +124,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
 
 fn json(cmp: &[compare::CaseComparison]) -> serde_json::Value {
     use serde_json::{json, Map, Value};
-    let metrics = |r: &simulate::CaseResult| -> Value {
-        let m: Map<String, Value> = r
-            .metrics
-            .iter()
-            .map(|(k, v)| (k.clone(), v.map_or(Value::Null, |x| json!(x))))
-            .collect();
-        m.into()
-    };
     let mut top = Map::new();
     let eqs: Vec<Value> = cmp
         .iter()
@@ -181,15 +173,7 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
         &recs,
     )?;
     if a.out.json {
-        use serde_json::{json, Map, Value};
-        let metrics = |r: &simulate::CaseResult| -> Value {
-            let m: Map<String, Value> = r
-                .metrics
-                .iter()
-                .map(|(k, v)| (k.clone(), v.map_or(Value::Null, |x| json!(x))))
-                .collect();
-            m.into()
-        };
+        use serde_json::{json, Map};
         let mut top = Map::new();
         for c in cmp {
             top.insert(
@@ -301,4 +285,19 @@ fn write_files(out: &OutputArgs, title: &str, recs: &[&wishbone::record::Record]
         output::plot::time_series(p, title, recs, &sigs)?;
     }
     Ok(())
+}
+
+/// A run's standard metrics as a JSON object (null where a metric does not apply).
+fn metrics(r: &simulate::CaseResult) -> serde_json::Value {
+    let m: serde_json::Map<String, serde_json::Value> = r
+        .metrics
+        .iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                v.map_or(serde_json::Value::Null, |x| serde_json::json!(x)),
+            )
+        })
+        .collect();
+    m.into()
 }
