@@ -36,6 +36,9 @@ fn inertial_loads_need_held_patches_and_bad_patch_settings_are_refused() {
             "[lateral]\ntype = \"ramp\"\nheight_m = 3.0\nspeed_kmh = 20.0\nat_m = 1.0\nlength_m = 1.0\n",
             "profile in time",
         ),
+        ("road_contact = \"rubber\"", "", "\"post\" or \"surface\""),
+        // The flat road of `scene` has no speed: nothing to drive over.
+        ("road_contact = \"surface\"", "", "the road needs speed_kmh"),
     ] {
         let p = scene(dir.path(), extra, tail);
         let (code, out, err) = wishbone(&["simulate", p.to_str().unwrap()], dir.path());

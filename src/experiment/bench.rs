@@ -197,6 +197,7 @@ pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
         reduced,
         gravity_mps2: crate::model::params::G,
         patch: None,
+        surface: false,
     };
     let bump = Road::with_track(
         Mode::Distance { speed_mps: 10.0 },

@@ -47,6 +47,11 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
             let opts = plant::multibody::Options {
                 solver_iterations: c.solver_iterations,
                 pgs_iterations: c.pgs_iterations,
+                contact: if c.surface {
+                    plant::multibody::Contact::Surface
+                } else {
+                    plant::multibody::Contact::Post
+                },
                 ..base
             };
             let mut p = plant::car::CarPlant::new(&c.spec, &c.front, &c.rear, opts)?;

@@ -26,7 +26,8 @@ use std::sync::Arc;
 use nalgebra::{Rotation3, Vector3};
 use rapier3d_f64::prelude::*;
 
-use super::multibody::{rapier_world, Options};
+use super::multibody::{rapier_world, Contact, Options};
+use super::road_surface::RoadSurface;
 use super::{Plant, WheelSite};
 use crate::linkage::{camber_deg, toe_deg};
 use crate::model::car::{CarSpec, CarStatics, CORNERS};
@@ -100,6 +101,10 @@ pub fn maximal_options(gravity: f64) -> Options {
     }
 }
 
+/// The driver's natural frequency holding the car on its road (speed, lane and heading) on
+/// surfaces, Hz (critically damped): soft beside the ride's 1–2 Hz.
+const DRIVER_HZ: f64 = 0.5;
+
 /// The rapier car.
 pub struct CarPlant {
     mech: Arc<Mechanism>,
@@ -127,6 +132,15 @@ pub struct CarPlant {
     start_forces: Vec<f64>,
     /// Held contact patches: stiffness (N/m), damping (N·s/m) and each pad's (x, y), m.
     pads: Option<(f64, f64, [[f64; 2]; 4])>,
+    /// The road as a surface under each wheel (surface contact; empty on posts).
+    surfaces: Vec<RoadSurface>,
+    /// On surfaces with free patches, the driver: the tyres roll free and slide sideways
+    /// without friction, so the slopes' pushes would carry the car off its road; a force and a
+    /// yaw moment on the chassis at its CG (no pitch or roll moment) hold its speed, lane and
+    /// heading, soft beside the ride ([`DRIVER_HZ`]). The car's yaw inertia, kg·m², when on.
+    driver: Option<f64>,
+    /// Something a step could not do (a contact query that failed): reported as divergence.
+    fault: Option<String>,
     /// The chassis link.
     chassis: usize,
     /// The link whose body carries each link (a folded wheel's is its upright's).
@@ -360,6 +374,9 @@ impl CarPlant {
             statics: st,
             start_forces: Vec::new(),
             pads: None,
+            surfaces: Vec::new(),
+            driver: None,
+            fault: None,
             chassis,
             host,
             acts,
@@ -457,9 +474,13 @@ impl CarPlant {
         (c, a, c - down.normalize() * w.radius)
     }
 
-    /// A tyre's force (N, up, none when lifted off), `lead` s ahead.
+    /// A tyre's force (N, up on a post, along the surface's normal on a surface; none when
+    /// lifted off), `lead` s ahead.
     fn tire_force(&self, k: usize, lead: f64) -> f64 {
         let w = &self.wheels[k];
+        if let Some(s) = self.surfaces.get(k) {
+            return s.force(w.stiffness, w.damping, lead).map_or(0.0, |f| f.2);
+        }
         let (c, _, cp) = self.wheel_geometry(w);
         let rate = self.road_v[k] - self.body(w.link).velocity_at_point(c).z;
         let pen = self.road_z[k] - cp.z + rate * lead;
@@ -541,7 +562,15 @@ impl CarPlant {
             let f = self.tire_force(k, lead);
             let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
-            self.push(link, V::new(0.0, 0.0, f), cp);
+            let w = &self.wheels[k];
+            match self.surfaces.get(k) {
+                Some(s) => {
+                    if let Some((fv, p, _)) = s.force(w.stiffness, w.damping, lead) {
+                        self.push(link, fv, p);
+                    }
+                }
+                None => self.push(link, V::new(0.0, 0.0, f), cp),
+            }
             if self.pads.is_some() {
                 let [fx, fy] = self.pad_force(k, f);
                 let fh = V::new(fx, fy, 0.0);
@@ -559,6 +588,23 @@ impl CarPlant {
                     self.torque(self.chassis, spin);
                 }
             }
+        }
+        if let Some(i_zz) = self.driver {
+            let w = 2.0 * std::f64::consts::PI * DRIVER_HZ;
+            let m = self.statics.mass_kg;
+            let yaw = self.yaw();
+            let ch = &mut self.world.bodies[self.bodies[self.chassis]];
+            let (p, vl, wz) = (
+                ch.center_of_mass() - v(&self.cg0),
+                ch.linvel(),
+                ch.angvel().z,
+            );
+            let f = -(p * (m * w * w) + vl * (2.0 * m * w));
+            ch.add_force(V::new(f.x, f.y, 0.0), false);
+            ch.add_torque(
+                V::new(0.0, 0.0, -i_zz * (w * w * yaw + 2.0 * w * wz)),
+                false,
+            );
         }
         // d'Alembert: −m·a on every link at its centre of mass.
         let [ax, ay] = self.accel_now;
@@ -579,6 +625,27 @@ impl CarPlant {
 
     fn torque(&mut self, link: usize, t: V) {
         self.world.bodies[self.bodies[link]].add_torque(t, false);
+    }
+
+    /// The chassis's heading from the start, rad (left positive).
+    fn yaw(&self) -> f64 {
+        let f = self.body(self.chassis).rotation() * V::X;
+        let f0 = self.rot0 * Vector3::x();
+        f.y.atan2(f.x) - f0.y.atan2(f0.x)
+    }
+
+    /// The car's moment of inertia about the vertical through its CG at the start, kg·m².
+    fn yaw_inertia(&self) -> f64 {
+        let c = &self.cg0;
+        self.mech
+            .links
+            .iter()
+            .zip(&self.start)
+            .map(|(l, (o, r))| {
+                let p = o + r * l.com - c;
+                (r * l.inertia * r.transpose())[(2, 2)] + l.mass * (p.x * p.x + p.y * p.y)
+            })
+            .sum()
     }
 
     /// The chassis's heave (m), pitch and roll (rad) from the start.
@@ -623,6 +690,20 @@ impl Plant for CarPlant {
         self.world = world;
         self.bodies = bodies;
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
+        self.surfaces.clear();
+        self.driver = None;
+        self.fault = None;
+        if let (Contact::Surface, Some(speed)) = (self.opts.contact, road.speed_mps()) {
+            for k in 0..4 {
+                let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
+                let r = self.wheels[k].radius;
+                self.surfaces
+                    .push(RoadSurface::new(road, k, speed, 0.0, r, c, a)?);
+            }
+            if self.pads.is_none() {
+                self.driver = Some(self.yaw_inertia());
+            }
+        }
         self.prev_vz = 0.0;
         self.az = 0.0;
         self.prev_rates = [0.0; 2];
@@ -655,9 +736,20 @@ impl Plant for CarPlant {
         ];
         self.prev_rates = [w.y, w.x];
         road.sample(t + h, true, &mut self.road_z, &mut self.road_v);
+        for k in 0..self.surfaces.len() {
+            let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
+            if let Err(e) = self.surfaces[k].advance(road, t + h, h, c, a) {
+                self.fault = Some(e);
+            }
+        }
     }
 
     fn jump(&mut self, wheel: usize, dz: f64) {
+        if !self.surfaces.is_empty() {
+            // The surface has the step's edge itself: the tyre rolls over it.
+            self.road_z[wheel] += dz;
+            return;
+        }
         // The post's velocity is dz·δ(t): the tyre damper's impulse c_t·dz on the wheel.
         let w = &self.wheels[wheel];
         let (_, _, cp) = self.wheel_geometry(w);
@@ -763,12 +855,21 @@ impl Plant for CarPlant {
         for k in 0..4 {
             let w = &self.wheels[k];
             let (_, _, cp) = self.wheel_geometry(w);
-            let pen = (self.road_z[k] - cp.z).max(0.0);
+            let pen = match self.surfaces.get(k) {
+                Some(s) => s.touch().map_or(0.0, |c| c.depth),
+                None => (self.road_z[k] - cp.z).max(0.0),
+            };
             e += 0.5 * w.stiffness * pen * pen;
             if let Some((kp, _, anchor)) = &self.pads {
                 let p = self.pad_point(k);
                 e += 0.5 * kp * ((p.x - anchor[k][0]).powi(2) + (p.y - anchor[k][1]).powi(2));
             }
+        }
+        if let Some(i_zz) = self.driver {
+            let w = 2.0 * std::f64::consts::PI * DRIVER_HZ;
+            let p = self.body(self.chassis).center_of_mass() - v(&self.cg0);
+            e += 0.5 * w * w * (self.statics.mass_kg * (p.x * p.x + p.y * p.y))
+                + 0.5 * w * w * i_zz * self.yaw().powi(2);
         }
         Some(e)
     }
@@ -797,6 +898,31 @@ impl Plant for CarPlant {
         if gap > super::multibody::LOOP_GAP_LIMIT_M {
             return Some(format!("a loop closure opened by {gap:.2e} m"));
         }
+        if let Some(e) = &self.fault {
+            return Some(e.clone());
+        }
+        // A wheel below the road by more than its tyre can deflect: it fell through.
+        for (k, w) in self.wheels.iter().enumerate() {
+            if let Some(s) = self.surfaces.get(k) {
+                if let Some(why) = s.lost() {
+                    return Some(format!(
+                        "the {} wheel {why} (likely cause: a road step higher than the tyre can \
+                         deflect, or a tyre too soft for its load)",
+                        CORNERS[k]
+                    ));
+                }
+                continue;
+            }
+            let sink = self.road_z[k] - self.wheel_geometry(w).2.z;
+            if sink > w.radius {
+                return Some(format!(
+                    "the {} wheel is {sink:.3} m below the road surface, more than the tyre \
+                     radius {} m: it fell through the road (likely cause: a road step higher \
+                     than the tyre can deflect, or a tyre too soft for its load)",
+                    CORNERS[k], w.radius
+                ));
+            }
+        }
         None
     }
 
@@ -822,6 +948,9 @@ impl Plant for CarPlant {
             statics: self.statics.clone(),
             start_forces: self.start_forces.clone(),
             pads: self.pads,
+            surfaces: Vec::new(),
+            driver: None,
+            fault: None,
             chassis: self.chassis,
             host: self.host.clone(),
             acts: self.acts.clone(),

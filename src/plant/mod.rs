@@ -10,6 +10,7 @@ pub mod lumped;
 pub mod multibody;
 pub mod quarter_car;
 pub mod quarter_car_nl;
+pub mod road_surface;
 
 use crate::road::{WheelRoad, WheelSite};
 

@@ -14,6 +14,7 @@ use std::sync::Arc;
 use nalgebra::{Rotation3, Vector3};
 use rapier3d_f64::prelude::*;
 
+use super::road_surface::RoadSurface;
 use super::{Mode, Plant};
 use crate::linkage::{self, camber_deg, toe_deg, Equivalent};
 use crate::model::mechanism::{JointKind, Mechanism};
@@ -129,25 +130,11 @@ pub enum Contact {
     /// A flat post under the rim's lowest point follows the road height (a post rig).
     #[default]
     Post,
-    /// The road is a parry3d heightfield that moves under the wheel at the driving speed; the
-    /// tyre meets it as a ball of its radius, so short bumps are enveloped by the radius (the
-    /// ball ignores camber: 0.2 mm of height at 2°).
+    /// The road is a parry3d heightfield that moves under the wheel at the driving speed; a
+    /// ball of the tyre's radius finds the touch and the normal, so short bumps are enveloped
+    /// by the radius; the force acts at the thin disc's point along that normal
+    /// ([`super::road_surface`]).
     Surface,
-}
-
-/// The road as a surface, for [`Contact::Surface`]: a window of the road around the wheel,
-/// laid anew ahead of it as it advances, so a run of any length stays on the road.
-struct Surface {
-    hf: rapier3d_f64::parry::shape::HeightField,
-    /// Road coordinate ξ (m) at the heightfield's centre, and the speed (m/s).
-    xi_centre: f64,
-    /// The last road coordinate the window holds, m.
-    xi_end: f64,
-    speed: f64,
-    /// Lateral position of the road strip (under the wheel), m.
-    y: f64,
-    /// The tyre's envelope in the wheel plane: a ball of the tyre radius.
-    ball: rapier3d_f64::parry::shape::Ball,
 }
 
 impl Default for Options {
@@ -219,17 +206,11 @@ pub struct MultibodyPlant {
     u: f64,
     prev_vz: f64,
     az: f64,
-    surface: Option<Surface>,
-    /// Road time of the state (for the moving surface), s.
-    t: f64,
-    /// Tyre deflection and its rate at the last contact query (surface contact).
-    last_depth: f64,
-    last_rate: f64,
+    /// The road as a surface under the wheel (surface contact), its contact queried once when
+    /// the state changes (reset, end of a step) and used by forces and outputs.
+    surface: Option<RoadSurface>,
     /// Something the step could not do (a contact query that failed): reported as divergence.
     fault: Option<String>,
-    /// The surface contact at the current state (deflection m, normal, point), queried once
-    /// when the state changes (reset, end of a step) and used by forces and outputs.
-    contact_now: Option<(f64, V, V)>,
     /// Joints with URDF limits: (joint index, lower, upper), rad or m from design.
     limited: Vec<(usize, f64, f64)>,
     /// The link whose rapier body carries each link (itself, or the upright for a wheel
@@ -283,10 +264,6 @@ impl Rack {
 const RACK_K: f64 = 2e7;
 const RACK_C: f64 = 5e3;
 
-/// Cell length of the road surface along the road, m.
-const SURFACE_DX: f64 = 0.002;
-/// Road length a surface window holds ahead of the wheel, m.
-const SURFACE_AHEAD: f64 = 200.0;
 /// Largest loop-closure gap a run may have, m: beyond it the linkage is no longer the one the
 /// URDF describes (gaps are ~1e-6 m in a healthy run).
 pub const LOOP_GAP_LIMIT_M: f64 = 1e-3;
@@ -443,11 +420,7 @@ impl MultibodyPlant {
             prev_vz: 0.0,
             az: 0.0,
             surface: None,
-            t: 0.0,
-            last_depth: f64::NAN,
-            last_rate: 0.0,
             fault: None,
-            contact_now: None,
             limited: Vec::new(),
             host,
             offset,
@@ -540,34 +513,10 @@ impl MultibodyPlant {
         (c, a, c - down.normalize() * r)
     }
 
-    /// Surface contact now: deflection (m, positive in contact), unit normal (out of the road)
-    /// and contact point on the tyre.
-    fn surface_contact(&self, s: &Surface) -> Result<Option<(f64, V, V)>, String> {
-        use rapier3d_f64::math::{Pose, Rotation};
-        let hf_pose = Pose::from_parts(
-            V::new(s.xi_centre - s.speed * self.t, s.y, 0.0),
-            Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2),
-        );
-        let ball_pose = Pose::from_translation(self.wheel_geometry().0);
-        let c = rapier3d_f64::parry::query::contact(&hf_pose, &s.hf, &ball_pose, &s.ball, 0.0)
-            .map_err(|e| format!("the tyre–road contact query failed: {e:?}"))?;
-        Ok(c.and_then(|c| (c.dist < 0.0).then_some((-c.dist, c.normal1, c.point2))))
-    }
-
-    /// Tyre force vector (N) and its point for surface contact, with the deflection rate from
-    /// the last query.
+    /// Surface contact: the tyre's force vector (N), its point and its size, `lead` s ahead.
     fn surface_force(&self, lead: f64) -> Option<(V, V, f64)> {
-        let s = self.surface.as_ref()?;
         let t = self.mech.tire.as_ref()?;
-        let _ = s;
-        let (depth, normal, point) = self.contact_now?;
-        let rate = if self.last_depth.is_finite() {
-            self.last_rate
-        } else {
-            0.0
-        };
-        let f = (t.stiffness * (depth + rate * lead) + t.damping * rate).max(0.0);
-        Some((normal * f, point, f))
+        self.surface.as_ref()?.force(t.stiffness, t.damping, lead)
     }
 
     /// Tyre force (N, up, zero when lifted off) for the current state and post, with the
@@ -680,52 +629,6 @@ impl MultibodyPlant {
             let ft = self.tire_force_at(lead);
             let (_, _, cp) = self.wheel_geometry();
             self.push(self.tire_link, V::new(0.0, 0.0, ft), cp);
-        }
-    }
-
-    /// The road as a heightfield strip under the wheel: 2 mm cells along the road, 1 m wide,
-    /// heights from the road profile (sampled at the wheel) plus the post's static height,
-    /// from 2 m behind road coordinate `xi` (m) to [`SURFACE_AHEAD`] in front. Cells sit on
-    /// the fixed grid ξ = k·dx, so windows laid at different times agree where they overlap.
-    fn build_surface(&self, road: &WheelRoad, speed: f64, xi: f64) -> Surface {
-        use rapier3d_f64::parry::{
-            shape::{Ball, HeightField},
-            utils::Array2,
-        };
-        let t = self.mech.tire.as_ref().expect("validated");
-        let dx = SURFACE_DX;
-        let k0 = ((xi - 2.0) / dx).floor() as i64;
-        let n = (SURFACE_AHEAD / dx).ceil() as usize + 1;
-        let xi0 = k0 as f64 * dx;
-        let (mut z, mut v) = ([0.0], [0.0]);
-        let heights: Vec<f64> = (0..n)
-            .map(|j| {
-                let xi = (k0 + j as i64) as f64 * dx;
-                road.sample(xi / speed, false, &mut z, &mut v);
-                self.post_z0 + z[0]
-            })
-            .collect();
-        // Rows advance along the heightfield's local z (world −y), columns along x; the
-        // array is column-major, element (i, j) at j·nrows + i.
-        let len = (n - 1) as f64 * dx;
-        let mut cm = vec![0.0; 2 * n];
-        for j in 0..n {
-            cm[2 * j] = heights[j];
-            cm[2 * j + 1] = heights[j];
-        }
-        let hf = HeightField::new(Array2::new(2, n, cm), V::new(len, 1.0, 1.0));
-        // The strip stays where it was first laid (the wheel's design track).
-        let wheel_y = self
-            .surface
-            .as_ref()
-            .map_or(self.wheel_geometry().0.y, |s| s.y);
-        Surface {
-            hf,
-            xi_centre: xi0 + 0.5 * len,
-            xi_end: xi0 + len,
-            speed,
-            y: wheel_y,
-            ball: Ball::new(t.radius),
         }
     }
 
@@ -1058,22 +961,17 @@ impl Plant for MultibodyPlant {
         self.u = 0.0;
         self.prev_vz = 0.0;
         self.az = 0.0;
-        self.t = 0.0;
-        self.last_depth = f64::NAN;
-        self.last_rate = 0.0;
         self.surface = None;
-        self.contact_now = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
-            let s = self.build_surface(road, v, 0.0);
-            self.contact_now = self.surface_contact(&s)?;
-            self.surface = Some(s);
+            let r = self.tire_radius;
+            let (c, a, _) = self.wheel_geometry();
+            self.surface = Some(RoadSurface::new(road, 0, v, self.post_z0, r, c, a)?);
         }
         Ok(())
     }
 
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {
         let (mut z, mut vz) = ([0.0], [0.0]);
-        self.t = t;
         road.sample(t, false, &mut z, &mut vz);
         self.road_z = z[0];
         self.road_v = vz[0];
@@ -1098,30 +996,13 @@ impl Plant for MultibodyPlant {
         road.sample(t + h, true, &mut z, &mut vz);
         self.road_z = z[0];
         self.road_v = vz[0];
-        self.t = t + h;
-        // Lay the road ahead before the wheel reaches the end of the window.
-        if let Some(s) = &self.surface {
-            let xi = s.speed * self.t;
-            if xi > s.xi_end - 10.0 {
-                let speed = s.speed;
-                self.surface = Some(self.build_surface(road, speed, xi));
-            }
-        }
-        if let Some(s) = &self.surface {
-            self.contact_now = match self.surface_contact(s) {
-                Ok(c) => c,
-                Err(e) => {
-                    self.fault = Some(e);
-                    None
-                }
-            };
-            let depth = self.contact_now.map_or(0.0, |c| c.0);
-            self.last_rate = if self.last_depth.is_finite() {
-                (depth - self.last_depth) / h
-            } else {
-                0.0
-            };
-            self.last_depth = depth;
+        let (c, a, _) = self.wheel_geometry();
+        if let Some(Err(e)) = self
+            .surface
+            .as_mut()
+            .map(|s| s.advance(road, t + h, h, c, a))
+        {
+            self.fault = Some(e);
         }
     }
 
@@ -1354,9 +1235,9 @@ impl Plant for MultibodyPlant {
         f.contact = Some(([cp.x, cp.y, cp.z], [0.0, 0.0, ft]));
         // The patch of a radial tyre deflected by δ: a chord of 2√(2Rδ − δ²).
         let k_t = self.mech.tire.as_ref().map_or(1.0, |t| t.stiffness);
-        let depth = match self.contact_now {
-            Some((d, ..)) if self.surface.is_some() => d,
-            _ => ft / k_t,
+        let depth = match &self.surface {
+            Some(s) => s.touch().map_or(0.0, |c| c.depth),
+            None => ft / k_t,
         }
         .clamp(0.0, self.tire_radius);
         let r = self.tire_radius;

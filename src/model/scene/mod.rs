@@ -354,10 +354,15 @@ impl Scene {
             let model = resolve_model(&src, &scene, &locate)?;
             let sim = resolve_sim(&src, &scene)?;
             let (road, step) = resolve_road(&src, &scene, &sim, &model, "road")?;
-            if let ModelSpec::Multibody(m) = &model {
-                if m.params.road_contact == super::params::RoadContact::Surface
-                    && road.mode == Mode::Time
-                {
+            let surface = match &model {
+                ModelSpec::Multibody(m) => {
+                    m.params.road_contact == super::params::RoadContact::Surface
+                }
+                ModelSpec::Car(c) => c.surface,
+                _ => false,
+            };
+            {
+                if surface && road.mode == Mode::Time {
                     return Err(src.error(
                         &locate(vec![key("model"), key("road_contact")]),
                         "surface contact drives over the road: the road needs speed_kmh",

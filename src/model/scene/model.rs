@@ -33,6 +33,8 @@ pub struct CarModel {
     pub gravity_mps2: f64,
     /// Contact patches held in x and y with this stiffness, N/m; `None` for free patches.
     pub patch: Option<f64>,
+    /// Each tyre on the road as a surface (enveloping it by the tyre's radius), not a post.
+    pub surface: bool,
 }
 
 /// The horizontal stiffness of a held contact patch (a tyre's lateral stiffness), N/m.
@@ -45,6 +47,7 @@ impl PartialEq for CarModel {
             && self.pgs_iterations == o.pgs_iterations
             && self.reduced == o.reduced
             && self.patch == o.patch
+            && self.surface == o.surface
     }
 }
 
@@ -236,7 +239,9 @@ pub(super) fn resolve_model(
 /// coilover at the wheel through its motion ratio at design), and `contact_patch`:
 /// `"free"` (default: the posts push only up, the patches slide without friction) or
 /// `"held"` (pads hold each patch in x and y through the tyre's horizontal stiffness
-/// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig).
+/// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig), and
+/// `road_contact`: `"post"` (default) or `"surface"` (each tyre a ball on its track of the road
+/// as a surface, driven at the road's speed; the drive holds each patch along the road).
 fn resolve_car(
     src: &Source,
     table: &toml::Table,
@@ -252,6 +257,7 @@ fn resolve_car(
             "formulation",
             "gravity_mps2",
             "contact_patch",
+            "road_contact",
             "patch_stiffness_n_per_m",
             "chassis_mass_kg",
             "front_wheel_rate_n_per_m",
@@ -264,7 +270,7 @@ fn resolve_car(
             return Err(src.error(
                 &at(k),
                 format!(
-                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, gravity_mps2, contact_patch, patch_stiffness_n_per_m, chassis_mass_kg or front_/rear_wheel_rate_n_per_m, front_/rear_wheel_damping_ns_per_m"
+                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, gravity_mps2, contact_patch, road_contact, patch_stiffness_n_per_m, chassis_mass_kg or front_/rear_wheel_rate_n_per_m, front_/rear_wheel_damping_ns_per_m"
                 ),
             ));
         }
@@ -321,6 +327,16 @@ fn resolve_car(
         Some(Some("held")) => Some(patch_k),
         Some(v) => {
             return Err(src.error(&at("contact_patch"), format!("{v:?}: \"free\" or \"held\"")))
+        }
+    };
+    let surface = match table.get("road_contact").map(|v| v.as_str()) {
+        None | Some(Some("post")) => false,
+        Some(Some("surface")) => true,
+        Some(v) => {
+            return Err(src.error(
+                &at("road_contact"),
+                format!("{v:?}: \"post\" or \"surface\""),
+            ))
         }
     };
     // Overrides of the car file: the chassis mass, and each axle's coilover rate and damping
@@ -389,6 +405,7 @@ fn resolve_car(
         reduced,
         gravity_mps2,
         patch,
+        surface,
     })))
 }
 
