@@ -387,6 +387,13 @@ fn the_car_is_recorded() {
             format!("/world/left_bump/{c}_upright:"),
             format!("/world/left_bump/lines/{c}_coilover/coil:"),
             format!("/world/left_bump/lines/{c}_coilover_damper/damper:"),
+            // Each corner's arms, construction lines, tyre and road strip.
+            format!("/world/left_bump/{c}/linkage/arms:"),
+            format!("/world/left_bump/{c}/construction/roll_centre:"),
+            format!("/world/left_bump/{c}/tire/patch:"),
+            format!("/world/left_bump/{c}/tire/force:"),
+            format!("/world/left_bump/{c}/road/post:"),
+            format!("/world/left_bump/{c}/road/surface:"),
         ] {
             assert!(st.contains(&e), "{e} missing:\n{st}");
         }
@@ -397,4 +404,79 @@ fn the_car_is_recorded() {
             "{s} missing:\n{st}"
         );
     }
+}
+
+/// The car's arms as drawn (the 3D frame's corners) against the Newton kinematics: while a
+/// bump under the left track rolls the car, each corner's outer ball joints and tie-rod end,
+/// taken into the chassis's frame, are where the corner's own solver puts them at the travel
+/// its wheel centre shows, placed (and mirrored) as assembled.
+#[test]
+fn the_drawn_arms_follow_the_kinematics() {
+    use wishbone::road::{Mode, Road, Shape, Track};
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let mech = car::assemble(&spec, &front, &rear).unwrap();
+    let mut p = car_plant();
+    let (o_d, r_d) = (mech.links[1].frame_origin, mech.links[1].frame_rot);
+    let road = Road::with_track(
+        Mode::Distance { speed_mps: 10.0 },
+        Shape::Cosine {
+            height: 0.04,
+            at: 1.0,
+            length: 0.6,
+        },
+        Track::Left,
+    );
+    let (mut k, mut worst, mut most_travel) = (0, 0.0f64, [0.0f64; 4]);
+    run_car(&mut p, road, 600, |p| {
+        k += 1;
+        if k % 25 != 0 {
+            return;
+        }
+        let f = p.frame3d().unwrap();
+        let ch = f.links.iter().find(|l| l.0 == mech.links[1].name).unwrap();
+        let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            ch.2[3], ch.2[0], ch.2[1], ch.2[2],
+        ));
+        let t = Vector3::from(ch.1);
+        // A world point in the car's design frame (the chassis's).
+        let unmove = |v: [f64; 3]| o_d + r_d * (q.inverse() * (Vector3::from(v) - t));
+        for (c, (name, cf)) in f.corners.iter().enumerate() {
+            assert_eq!(name, ["fl", "fr", "rl", "rr"][c]);
+            let l = cf.linkage.expect("the corner's arms are drawn");
+            let pl = car::Placement::of(&spec, &front, &rear, c).unwrap();
+            let back = |v: [f64; 3]| {
+                let a = unmove(v) - pl.dx;
+                if pl.flip {
+                    mirror(&a)
+                } else {
+                    a
+                }
+            };
+            let g = wishbone::linkage::Geometry::from_mechanism(pl.template).unwrap();
+            let travel = back(l.spindle).z - g.spindle.z;
+            most_travel[c] = most_travel[c].max(travel.abs());
+            let pose = wishbone::linkage::Solver::new(g.clone())
+                .solve_travel(travel)
+                .unwrap();
+            for (drawn, solved) in [
+                (l.lca_u, pose.lca_u),
+                (l.uca_u, pose.uca_u),
+                (l.tierod_u, pose.tierod_u),
+                (l.lca_f, g.lca_f),
+                (l.uca_b, g.uca_b),
+            ] {
+                worst = worst.max((back(drawn) - solved).norm());
+            }
+            let rc = cf.construction.as_ref().unwrap();
+            assert!(rc.roll_centre.is_some(), "{name}: a roll centre");
+        }
+    });
+    eprintln!(
+        "drawn arms against the Newton kinematics: largest gap {worst:.2e} m over travels up to {most_travel:?} m"
+    );
+    assert!(
+        most_travel[0] > 0.01,
+        "the bump moves the front left: {most_travel:?}"
+    );
+    assert!(worst < 2e-5, "{worst} m");
 }

@@ -142,7 +142,6 @@ fn simulate_recording_holds_what_the_run_logged() {
         "/world/passive/linkage/arms:",
         "/world/passive/wheel/tyre:",
         "/world/passive/tire/force:",
-        "/world/passive/road/post:",
         "/world/passive/road/surface:",
         "/plots/ctrl_i_n/skyhook:",
         "/world/passive/hardpoints:",
@@ -151,6 +150,10 @@ fn simulate_recording_holds_what_the_run_logged() {
     ] {
         assert!(st.contains(e), "{e} missing from:\n{st}");
     }
+    assert!(
+        !st.contains("/road/post:"),
+        "a post under a tyre on the surface:\n{st}"
+    );
     // Rows: every output sample of every signal and case, every 3D frame (100 Hz), and the
     // static rows (view coordinates, per case the visuals, hardpoints and road mesh, a series
     // style per plot, the recording's properties).
@@ -170,7 +173,8 @@ fn simulate_recording_holds_what_the_run_logged() {
     let frames_per_case = 3.0f64 / 0.01 + 1.0;
     let cases = 2.0;
     // Per frame: six links; the coilover as coil and damper and the two loop links as lines;
-    // contact, force, patch, post and the road surface around the wheel; nine construction
+    // contact, force, patch and the road surface around the wheel (no post: the tyre drives on
+    // the surface); nine construction
     // entities (arm lines, roll-centre line, instant and roll centres, kingpin axis, side
     // view, side-view centre, scrub and trail, kingpin at the ground); the arms and their
     // edges; the readout. The wheel's path every tenth frame. Static per case: six visuals
@@ -178,7 +182,7 @@ fn simulate_recording_holds_what_the_run_logged() {
     // linkage styles, the case's placement and its name.
     let paths_per_case = (frames_per_case / 10.0).ceil();
     let expect = cells as f64
-        + frames_per_case * 27.0 * cases
+        + frames_per_case * 26.0 * cases
         + paths_per_case * cases
         + 1.0
         + 28.0 * cases

@@ -391,7 +391,7 @@ impl Sink {
             r.send_columns(format!("readout/{case}"), [times()], cols)
                 .map_err(err)?;
         }
-        if first.road.is_some() {
+        if first.road.is_some() && !first.on_surface {
             let centres: Vec<[f32; 3]> = frames
                 .iter()
                 .map(|f| {
@@ -410,6 +410,14 @@ impl Sink {
             .map_err(err)?;
             r.send_columns(format!("world/{case}/road/post"), [times()], cols)
                 .map_err(err)?;
+        }
+        // A car's corners, each under its own name.
+        for (j, (name, _)) in first.corners.iter().enumerate() {
+            let sub: Vec<(f64, Frame3d)> = frames
+                .iter()
+                .filter_map(|f| f.1.corners.get(j).map(|c| (f.0, c.1.clone())))
+                .collect();
+            self.frames(&format!("{case}/{name}"), &sub)?;
         }
         Ok(())
     }
@@ -964,27 +972,58 @@ impl Sink {
         use crate::road::{Mode, Side, WheelSite};
         for (c, r) in sc.cases.iter().zip(results) {
             let name = format!("{prefix}{}", c.name);
-            // A road driven over: its surface under the wheel, at the post's static level.
-            if let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, r.frames.first()) {
-                if let Some((z_post, xy)) = f0.road {
-                    let site = [WheelSite {
-                        x_m: 0.0,
-                        side: Side::Centre,
-                    }];
-                    let wr = c.road.bind(&site);
-                    let (mut z, mut v) = ([0.0], [0.0]);
-                    wr.sample(0.0, false, &mut z, &mut v);
-                    let base = z_post - z[0];
-                    let len = speed_mps * c.sim.duration_s + 4.0;
-                    let profile: Vec<(f64, f64)> = (0..=((len / 0.02) as usize))
-                        .map(|i| {
-                            let xi = -2.0 + i as f64 * 0.02;
-                            wr.sample(xi / speed_mps, false, &mut z, &mut v);
-                            (xy[0] + xi, base + z[0])
-                        })
-                        .collect();
-                    let times: Vec<f64> = r.frames.iter().map(|f| f.0).collect();
-                    self.road_surface(&name, &profile, xy[1], speed_mps, &times, xy[0])?;
+            // A road driven over: its surface under each wheel, at the post's static level.
+            let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, r.frames.first())
+            else {
+                continue;
+            };
+            let times: Vec<f64> = r.frames.iter().map(|f| f.0).collect();
+            let len = speed_mps * c.sim.duration_s + 4.0;
+            // One wheel's track of the road (wheel `j` of `sites`), as (world x, z).
+            let track = |sites: &[WheelSite], j: usize, z_post: f64, x: f64| {
+                let wr = c.road.bind(sites);
+                let (mut z, mut v) = (vec![0.0; sites.len()], vec![0.0; sites.len()]);
+                wr.sample(0.0, false, &mut z, &mut v);
+                let base = z_post - z[j];
+                (0..=((len / 0.02) as usize))
+                    .map(|i| {
+                        let xi = -2.0 + i as f64 * 0.02;
+                        wr.sample(xi / speed_mps, false, &mut z, &mut v);
+                        (x + xi, base + z[j])
+                    })
+                    .collect::<Vec<(f64, f64)>>()
+            };
+            if let Some((z_post, xy)) = f0.road {
+                let site = [WheelSite {
+                    x_m: 0.0,
+                    side: Side::Centre,
+                }];
+                let profile = track(&site, 0, z_post, xy[0]);
+                self.road_surface(&name, &profile, xy[1], speed_mps, &times, xy[0])?;
+            }
+            // A car: each corner's track, the rear after the wheelbase, left and right apart.
+            let wheels: Vec<(f64, [f64; 2])> = f0.corners.iter().filter_map(|c| c.1.road).collect();
+            if wheels.len() == f0.corners.len() && !wheels.is_empty() {
+                let front = wheels
+                    .iter()
+                    .map(|w| w.1[0])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let sites: Vec<WheelSite> = wheels
+                    .iter()
+                    .map(|(_, xy)| WheelSite {
+                        x_m: xy[0] - front,
+                        side: if xy[1] >= 0.0 {
+                            Side::Left
+                        } else {
+                            Side::Right
+                        },
+                    })
+                    .collect();
+                for (j, (cn, _)) in f0.corners.iter().enumerate() {
+                    let (z_post, xy) = wheels[j];
+                    let profile = track(&sites, j, z_post, xy[0]);
+                    let at = format!("{name}/{cn}");
+                    self.road_surface(&at, &profile, xy[1], speed_mps, &times, xy[0])?;
                 }
             }
         }

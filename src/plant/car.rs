@@ -73,6 +73,21 @@ struct Wheel {
     patch_local: Vector3<f64>,
 }
 
+/// A corner's hardpoints for drawing its arms and construction lines: each on the car link
+/// that carries it, at design in the car's frame.
+#[derive(Debug, Clone)]
+struct CornerDrawing {
+    /// Links: chassis side, upright, tie rod (or the upright).
+    upright: usize,
+    tie: usize,
+    /// Lower front, lower back, upper front, upper back pivots (chassis); the arms' outer
+    /// ball joints (upright); the tie rod's inner and outer ends (tie rod).
+    pivots: [Vector3<f64>; 4],
+    lca_u: Vector3<f64>,
+    uca_u: Vector3<f64>,
+    tierod: [Vector3<f64>; 2],
+}
+
 /// The car's solver by default: reduced coordinates, the chassis the root of one rapier
 /// multibody tree holding every corner (each wheel folded into its upright), the loops closed
 /// by impulse ball joints; 4 substeps. Exactly symmetric (a symmetric input rolls it by
@@ -156,6 +171,8 @@ pub struct CarPlant {
     /// The chassis's pitch and roll rates a step ago, rad/s, and their derivatives.
     prev_rates: [f64; 2],
     ang_acc: [f64; 2],
+    /// Each corner's hardpoints, for the 3D view.
+    drawings: Vec<CornerDrawing>,
 }
 
 fn mirror(p: &Vector3<f64>) -> Vector3<f64> {
@@ -183,11 +200,27 @@ impl CarPlant {
             .map(|l| (l.frame_origin, l.frame_rot))
             .collect();
         start[1] = (to_world(&mech.links[1].frame_origin), rot);
+        let mut drawings = Vec::new();
         for (k, prefix) in CORNERS.iter().enumerate() {
             let pl = crate::model::car::Placement::of(spec, front, rear, k)?;
             let m = pl.template;
             let g = crate::linkage::Geometry::from_mechanism(m)?;
             let roles = crate::linkage::Roles::find(m, &g)?;
+            let in_car = |l: usize| {
+                mech.link(&format!("{prefix}_{}", m.links[l].name))
+                    .ok_or_else(|| {
+                        format!("{prefix}: link '{}' is not in the car", m.links[l].name)
+                    })
+            };
+            let upright = in_car(roles.upright)?;
+            drawings.push(CornerDrawing {
+                upright,
+                tie: roles.tie_rod.map(in_car).transpose()?.unwrap_or(upright),
+                pivots: [g.lca_f, g.lca_b, g.uca_f, g.uca_b].map(|p| pl.point(&p)),
+                lca_u: pl.point(&g.lca_u),
+                uca_u: pl.point(&g.uca_u),
+                tierod: [pl.point(&g.tierod_c), pl.point(&g.tierod_u)],
+            });
             let p = crate::linkage::Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
             for (i, l) in m.links.iter().enumerate() {
                 let Some(ci) = mech.link(&format!("{prefix}_{}", l.name)) else {
@@ -386,6 +419,7 @@ impl CarPlant {
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
+            drawings,
         };
         p.start_forces = p
             .elements
@@ -625,6 +659,75 @@ impl CarPlant {
 
     fn torque(&mut self, link: usize, t: V) {
         self.world.bodies[self.bodies[link]].add_torque(t, false);
+    }
+
+    /// World pose of link `i`'s frame (a folded link rides on its host at its design offset).
+    fn link_pose(&self, i: usize) -> rapier3d_f64::math::Pose {
+        let (h, k) = (&self.mech.links[self.host[i]], &self.mech.links[i]);
+        let offset = rapier3d_f64::math::Pose::from_parts(
+            v(&(h.frame_rot.inverse() * (k.frame_origin - h.frame_origin))),
+            super::multibody::quat(&(h.frame_rot.inverse() * k.frame_rot)),
+        );
+        *self.body(i).position() * offset
+    }
+
+    /// A design point (car frame) carried by link `l`'s motion since design, world.
+    fn moved(&self, l: usize, p: &Vector3<f64>) -> Vector3<f64> {
+        let link = &self.mech.links[l];
+        n(self
+            .link_pose(l)
+            .transform_point(v(&(link.frame_rot.inverse() * (p - link.frame_origin)))))
+    }
+
+    /// Corner `k` for the 3D view: its arms, construction lines, tyre contact and road.
+    fn corner_frame(&self, k: usize) -> super::Frame3d {
+        let mut f = super::Frame3d::default();
+        let w = &self.wheels[k];
+        let (c, axis, cp) = self.wheel_geometry(w);
+        let fz = self.tire_force(k, 0.0);
+        let touch = self.surfaces.get(k).and_then(|s| s.touch());
+        // On a surface the force acts along its normal at the disc's point.
+        let (point, dir) = touch.map_or((cp, V::Z), |t| (t.point, t.normal));
+        f.contact = Some(([point.x, point.y, point.z], (dir * fz).into()));
+        let depth = touch
+            .map_or(fz / w.stiffness, |t| t.depth)
+            .clamp(0.0, w.radius);
+        let width = super::multibody::tyre_width(&self.mech, w.link);
+        f.patch = Some((
+            [point.x, point.y, point.z],
+            2.0 * (2.0 * w.radius * depth - depth * depth).sqrt(),
+            width,
+        ));
+        f.road = Some((self.road_z[k], [c.x, c.y]));
+        f.on_surface = !self.surfaces.is_empty();
+        let d = &self.drawings[k];
+        let ch = self.chassis;
+        let pivots = d.pivots.map(|p| self.moved(ch, &p));
+        let (lca_u, uca_u) = (
+            self.moved(d.upright, &d.lca_u),
+            self.moved(d.upright, &d.uca_u),
+        );
+        let a3 = |v: Vector3<f64>| [v.x, v.y, v.z];
+        f.linkage = Some(super::LinkagePoints {
+            lca_f: a3(pivots[0]),
+            lca_b: a3(pivots[1]),
+            lca_u: a3(lca_u),
+            uca_f: a3(pivots[2]),
+            uca_b: a3(pivots[3]),
+            uca_u: a3(uca_u),
+            tierod_c: a3(self.moved(d.tie, &d.tierod[0])),
+            tierod_u: a3(self.moved(d.tie, &d.tierod[1])),
+            spindle: [c.x, c.y, c.z],
+        });
+        f.construction = Some(crate::linkage::Construction::of(
+            pivots,
+            &lca_u,
+            &uca_u,
+            &n(c),
+            &n(axis),
+            w.radius,
+        ));
+        f
     }
 
     /// The chassis's heading from the start, rad (left positive).
@@ -960,6 +1063,7 @@ impl Plant for CarPlant {
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
+            drawings: self.drawings.clone(),
         };
         if let Ok((w, b, _)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3) {
             p.world = w;
@@ -982,19 +1086,17 @@ impl Plant for CarPlant {
     fn frame3d(&self) -> Option<super::Frame3d> {
         let mut f = super::Frame3d::default();
         for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
-            // A folded link rides on its host at its design offset.
-            let (h, k) = (&self.mech.links[self.host[i]], &self.mech.links[i]);
-            let offset = rapier3d_f64::math::Pose::from_parts(
-                v(&(h.frame_rot.inverse() * (k.frame_origin - h.frame_origin))),
-                super::multibody::quat(&(h.frame_rot.inverse() * k.frame_rot)),
-            );
-            let pose = *self.body(i).position() * offset;
+            let pose = self.link_pose(i);
             let (t, q) = (pose.translation, pose.rotation);
             f.links.push((
                 self.mech.links[i].name.clone(),
                 [t.x, t.y, t.z],
                 [q.x, q.y, q.z, q.w],
             ));
+        }
+        for k in 0..4 {
+            f.corners
+                .push((CORNERS[k].to_string(), self.corner_frame(k)));
         }
         for (k, (ends, el, l0)) in self.elements.iter().enumerate() {
             let (len, rate, _, p1, p2) = self.line(ends);

@@ -54,11 +54,16 @@ pub struct Frame3d {
     pub contact: Option<([f64; 3], [f64; 3])>,
     /// Road (post) height under the wheel, m, and the wheel centre (x, y).
     pub road: Option<(f64, [f64; 2])>,
+    /// Whether the tyre drives on the road as a surface (no post under it).
+    pub on_surface: bool,
     /// The suspension's construction lines now (instant and roll centres, kingpin axis),
     /// when the mechanism has the hardpoints for them.
     pub construction: Option<crate::linkage::Construction>,
     /// Values to show beside the view: a readable name with its unit, and the value.
     pub readout: Vec<(String, f64)>,
+    /// A car's corners, each with its own linkage, construction lines, tyre and road (drawn
+    /// under `<name>/`), by name (`fl` …).
+    pub corners: Vec<(String, Frame3d)>,
 }
 
 /// What a force line of a 3D frame is.

@@ -1247,6 +1247,7 @@ impl Plant for MultibodyPlant {
             self.tyre_width,
         ));
         f.road = Some((self.post_z0 + self.road_z, [c.x, c.y]));
+        f.on_surface = self.surface.is_some();
         if let Some((g, roles)) = &self.drawing {
             // Design hardpoints carried by their links' motion since design.
             let moved = |link: usize, p: &Vector3<f64>| {
