@@ -1094,9 +1094,8 @@ impl Plant for CarPlant {
                 [q.x, q.y, q.z, q.w],
             ));
         }
-        for k in 0..4 {
-            f.corners
-                .push((CORNERS[k].to_string(), self.corner_frame(k)));
+        for (k, name) in CORNERS.iter().enumerate() {
+            f.corners.push((name.to_string(), self.corner_frame(k)));
         }
         for (k, (ends, el, l0)) in self.elements.iter().enumerate() {
             let (len, rate, _, p1, p2) = self.line(ends);
