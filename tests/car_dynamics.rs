@@ -532,8 +532,9 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
 /// With every damper off the car conserves its energy (kinetic, gravity, springs, anti-roll
 /// bars, tyres) over 10 s after a 20 mm step under its left wheels, measured as the corner's
 /// is: the change of the mean energy from the first to the last second after the step,
-/// relative to the energy of the motion. The bound is 0.5 %; it holds for the tree at
-/// 8 substeps (−0.35 %), not at the default 4 (+0.77 %) nor in maximal coordinates (−1.45 %).
+/// relative to the energy of the motion. The bound is 0.5 %; it holds for the default
+/// tree (5 substeps of 2 iterations: +0.39 %; 8 substeps −0.35 %), not at 4 × 1 (+0.77 %) nor in
+/// maximal coordinates (−1.45 %).
 #[test]
 fn the_undamped_car_keeps_its_energy() {
     let (spec, front, rear) = undamped_car();
@@ -541,11 +542,7 @@ fn the_undamped_car_keeps_its_energy() {
         &spec,
         &front,
         &rear,
-        wishbone::plant::multibody::Options {
-            // At the default 4 substeps the drift is +0.77 %, in maximal coordinates −1.45 %.
-            solver_iterations: 8,
-            ..wishbone::plant::car::default_options(9.81)
-        },
+        wishbone::plant::car::default_options(9.81),
     )
     .unwrap();
     let road = Road::with_track(
@@ -629,7 +626,7 @@ fn the_maximal_formulation_follows_the_reduced_one() {
     for (i, n) in names.iter().take(3).enumerate() {
         let (e_tree, e_max) = (nrmse(&fine[i], &tree[i]), nrmse(&fine[i], &maximal[i]));
         eprintln!(
-            "{n}: NRMSE against the tree at 16 substeps: tree (4) {:.3} %, maximal {:.3} %",
+            "{n}: NRMSE against the tree at 16 substeps: tree (default) {:.3} %, maximal {:.3} %",
             100.0 * e_tree,
             100.0 * e_max
         );

@@ -178,7 +178,7 @@ pub fn multibody_case(
 const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
 
 /// The whole-car benchmark case: the passenger car (built in, both axles on the built-in
-/// corner) at its scene defaults (reduced coordinates: the multibody tree, 4 substeps) or in
+/// corner) at its scene defaults (reduced coordinates: the multibody tree, 5 substeps of 2 iterations) or in
 /// maximal coordinates (impulse joints, 8 substeps of 4 iterations), 10 s at 1 ms over a
 /// 40 mm bump under the left wheels at 36 km/h.
 pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
@@ -192,8 +192,8 @@ pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
         spec,
         front: corner.clone(),
         rear: corner,
-        solver_iterations: if reduced { 4 } else { 8 },
-        pgs_iterations: if reduced { 1 } else { 4 },
+        solver_iterations: None,
+        pgs_iterations: None,
         reduced,
         gravity_mps2: crate::model::params::G,
         patch: None,

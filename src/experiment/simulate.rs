@@ -45,8 +45,8 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
                 plant::car::maximal_options(c.gravity_mps2)
             };
             let opts = plant::multibody::Options {
-                solver_iterations: c.solver_iterations,
-                pgs_iterations: c.pgs_iterations,
+                solver_iterations: c.solver_iterations.unwrap_or(base.solver_iterations),
+                pgs_iterations: c.pgs_iterations.unwrap_or(base.pgs_iterations),
                 contact: if c.surface {
                     plant::multibody::Contact::Surface
                 } else {

@@ -90,14 +90,16 @@ struct CornerDrawing {
 
 /// The car's solver by default: reduced coordinates, the chassis the root of one rapier
 /// multibody tree holding every corner (each wheel folded into its upright), the loops closed
-/// by impulse ball joints; 4 substeps. Exactly symmetric (a symmetric input rolls it by
-/// 1e-9 rad at most), but rapier rebuilds the tree's mass matrix every substep.
+/// by impulse ball joints; 5 substeps of 2 solver iterations (undamped energy within 0.4 % over
+/// 10 s, loop gaps within 4e-7 m through a bump; at 4 × 1: +0.77 % and 1.3e-6 m). Exactly
+/// symmetric (a symmetric input rolls it by 1e-9 rad at most), but rapier rebuilds the tree's
+/// mass matrix every substep.
 pub fn default_options(gravity: f64) -> Options {
     Options {
         gravity,
         multibody_tree: true,
-        solver_iterations: 4,
-        pgs_iterations: 1,
+        solver_iterations: 5,
+        pgs_iterations: 2,
         ..Options::default()
     }
 }

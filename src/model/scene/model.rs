@@ -27,9 +27,10 @@ pub struct CarModel {
     pub rear: std::sync::Arc<crate::model::mechanism::Mechanism>,
     /// Rapier's multibody tree (reduced coordinates, the default) or impulse joints.
     pub reduced: bool,
-    /// Rapier substeps per step and solver iterations per substep.
-    pub solver_iterations: usize,
-    pub pgs_iterations: usize,
+    /// Rapier substeps per step and solver iterations per substep; `None` for the
+    /// formulation's own (`plant::car::default_options`, `maximal_options`).
+    pub solver_iterations: Option<usize>,
+    pub pgs_iterations: Option<usize>,
     pub gravity_mps2: f64,
     /// Contact patches held in x and y with this stiffness, N/m; `None` for free patches.
     pub patch: Option<f64>,
@@ -233,7 +234,7 @@ pub(super) fn resolve_model(
 /// `[model] type = "car"`: `car` (a car file, relative to the scene), optional
 /// `formulation` (`"reduced"`, the default: rapier's multibody tree; or `"maximal"`: every
 /// link a rigid body, joints as impulse constraints, about 8× faster), `solver_iterations`
-/// (rapier substeps, default 4 reduced, 8 maximal), `pgs_iterations` (per substep, default 1
+/// (rapier substeps, default 5 reduced, 8 maximal), `pgs_iterations` (per substep, default 2
 /// reduced, 4 maximal), `gravity_mps2`, overrides of the car file (`chassis_mass_kg`,
 /// `front_`/`rear_wheel_rate_n_per_m` and `front_`/`rear_wheel_damping_ns_per_m`: each axle's
 /// coilover at the wheel through its motion ratio at design), and `contact_patch`:
@@ -288,10 +289,10 @@ fn resolve_car(
         ));
     }
     let (mut spec, mut front, mut rear) = crate::model::car::read(&car_path)?;
-    let int = |k: &str, d: i64| -> Result<usize> {
+    let int = |k: &str| -> Result<Option<usize>> {
         match table.get(k) {
-            None => Ok(d as usize),
-            Some(toml::Value::Integer(n)) if (1..=1000).contains(n) => Ok(*n as usize),
+            None => Ok(None),
+            Some(toml::Value::Integer(n)) if (1..=1000).contains(n) => Ok(Some(*n as usize)),
             Some(v) => Err(src.error(&at(k), format!("{v}: a whole number from 1 to 1000"))),
         }
     };
@@ -400,8 +401,8 @@ fn resolve_car(
         spec,
         front: std::sync::Arc::new(front),
         rear: std::sync::Arc::new(rear),
-        solver_iterations: int("solver_iterations", if reduced { 4 } else { 8 })?,
-        pgs_iterations: int("pgs_iterations", if reduced { 1 } else { 4 })?,
+        solver_iterations: int("solver_iterations")?,
+        pgs_iterations: int("pgs_iterations")?,
         reduced,
         gravity_mps2,
         patch,
