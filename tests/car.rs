@@ -289,14 +289,7 @@ fn the_car_starts_still_on_level_ground() {
     );
     let f = first.unwrap();
     eprintln!("largest drift over 10 s: {worst:.2e}; loads at start {f:?} vs statics {loads:?}");
-    for k in 0..4 {
-        assert!(
-            (f[k] - loads[k]).abs() < 1e-3 * loads[k],
-            "{k}: {} vs {}",
-            f[k],
-            loads[k]
-        );
-    }
+    assert_start_loads(&f, &loads);
     assert!(worst <= 1e-6, "{worst}");
     let _ = p.signals();
 }

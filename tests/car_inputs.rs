@@ -112,7 +112,7 @@ fn car_overrides_reach_the_car_and_bad_ones_are_refused() {
             "front_wheel_rate_n_per_m = \"soft\"",
             "front_wheel_rate_n_per_m",
         ),
-        ("formulation = \"lagrange\"", "\"maximal\" or \"reduced\""),
+        ("formulation = \"lagrange\"", "\"reduced\" or \"maximal\""),
     ] {
         let p = scene(dir.path(), extra, "");
         let (code, _, err) = wishbone(&["check", p.to_str().unwrap()], dir.path());

@@ -82,14 +82,7 @@ fn the_car_on_a_level_surface_stays_still() {
     eprintln!(
         "surface, level road: largest drift {worst:.2e}, chassis x/y {worst_x:.2e} m; loads {f:?} vs statics {loads:?}"
     );
-    for k in 0..4 {
-        assert!(
-            (f[k] - loads[k]).abs() < 1e-3 * loads[k],
-            "{k}: {} vs {}",
-            f[k],
-            loads[k]
-        );
-    }
+    assert_start_loads(&f, &loads);
     assert!(worst <= 1e-6, "{worst}");
     assert!(worst_x <= 1e-6, "{worst_x} m along the road");
 }

@@ -137,3 +137,15 @@ pub fn undamped(
     }
     m
 }
+
+/// The car's tyre loads at its start against its statics', each within 1e-3 of its own.
+pub fn assert_start_loads(start: &[f64; 4], statics: &[f64; 4]) {
+    for k in 0..4 {
+        assert!(
+            (start[k] - statics[k]).abs() < 1e-3 * statics[k],
+            "tyre {k}: {} N at the start against {} N",
+            start[k],
+            statics[k]
+        );
+    }
+}

@@ -315,31 +315,27 @@ fn resolve_car(
             }
         },
     };
-    let patch = match table.get("contact_patch").map(|v| v.as_str()) {
-        None | Some(Some("free")) => {
-            if table.contains_key("patch_stiffness_n_per_m") {
-                return Err(src.error(
-                    &at("patch_stiffness_n_per_m"),
-                    "free contact patches have no stiffness: set contact_patch = \"held\"",
-                ));
-            }
-            None
-        }
-        Some(Some("held")) => Some(patch_k),
-        Some(v) => {
-            return Err(src.error(&at("contact_patch"), format!("{v:?}: \"free\" or \"held\"")))
+    // Which of two named choices key `k` makes (`None` or the first: false), the error naming
+    // both.
+    let second = |k: &str, [a, b]: [&str; 2]| -> Result<bool> {
+        match table.get(k).map(|v| v.as_str()) {
+            None => Ok(false),
+            Some(Some(v)) if v == a => Ok(false),
+            Some(Some(v)) if v == b => Ok(true),
+            Some(v) => Err(src.error(&at(k), format!("{v:?}: \"{a}\" or \"{b}\""))),
         }
     };
-    let surface = match table.get("road_contact").map(|v| v.as_str()) {
-        None | Some(Some("post")) => false,
-        Some(Some("surface")) => true,
-        Some(v) => {
-            return Err(src.error(
-                &at("road_contact"),
-                format!("{v:?}: \"post\" or \"surface\""),
-            ))
-        }
+    let patch = if second("contact_patch", ["free", "held"])? {
+        Some(patch_k)
+    } else if table.contains_key("patch_stiffness_n_per_m") {
+        return Err(src.error(
+            &at("patch_stiffness_n_per_m"),
+            "free contact patches have no stiffness: set contact_patch = \"held\"",
+        ));
+    } else {
+        None
     };
+    let surface = second("road_contact", ["post", "surface"])?;
     // Overrides of the car file: the chassis mass, and each axle's coilover rate and damping
     // at the wheel (through the corner's motion ratio at design).
     let number = |k: &str| -> Result<Option<f64>> {
@@ -383,16 +379,7 @@ fn resolve_car(
             damping: c.unwrap_or(c0),
         };
     }
-    let reduced = match table.get("formulation").map(|v| v.as_str()) {
-        None | Some(Some("reduced")) => true,
-        Some(Some("maximal")) => false,
-        Some(v) => {
-            return Err(src.error(
-                &at("formulation"),
-                format!("{v:?}: \"maximal\" or \"reduced\""),
-            ))
-        }
-    };
+    let reduced = !second("formulation", ["reduced", "maximal"])?;
     // The static position must exist.
     crate::model::car::statics(&spec, &front, &rear, gravity_mps2)
         .map_err(|e| crate::error::Error::input(crate::error::Location::file(&car_path), e))?;
