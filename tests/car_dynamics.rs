@@ -361,6 +361,25 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
             "{k}: {fz:?}"
         );
     }
+    // At zero load (the statics at 0.001 g) the car's gradient is the same: the gap is not
+    // the load's size.
+    let small = car::statics_under(
+        &spec,
+        &front,
+        &rear,
+        g,
+        Some(car::RigLoad {
+            accel_mps2: [0.0, 0.001 * g],
+            pad_stiffness: 2e5,
+        }),
+    )
+    .unwrap();
+    let grad0 = (small.roll_rad - st.roll_rad).to_degrees() / 0.001;
+    eprintln!(
+        "roll gradient at zero load (statics at 0.001 g) {grad0:.4} deg/g, closed form {:.4}: {:+.2} %",
+        per_g(x[0]),
+        100.0 * (grad0 - per_g(x[0])) / per_g(x[0])
+    );
     // The goal is 2 % against the closed form; measured +3.8 % (README: what the
     // closed form leaves out). Reported, not asserted.
     eprintln!(
@@ -372,8 +391,9 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
 /// Braking at 0.1 g on the rig (ramped, held; brakes locked, the pads holding the uprights'
 /// points at the patches) pitches the car nose down to where its statics under the same load
 /// put it, with the front tyres gaining the whole load transfer m·a·h/L (plus the weight's
-/// shift as the body pitches). Beside it, printed, the closed form from the side-view geometry
-/// and the pads (the goal 2 %; measured −2.2 %), and the textbook form without the
+/// shift as the body pitches). Beside it, the closed form from the side-view geometry
+/// and the pads against the car's slope at zero load (the goal 2 %, asserted; measured
+/// −1.06 %; against the 0.1 g run −2.2 %, the geometry's nonlinearity), and the textbook form without the
 /// pads (equal shares of the braking force, no restraint of the patches' scrub): +23 %.
 #[test]
 fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
@@ -513,6 +533,30 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
         geo[0].1,
         geo[1].1
     );
+    // The gradient is the slope at zero load, what the closed form (linear) gives: the car's
+    // statics at 0.001 g. At 0.1 g the car pitches 1 % less than that slope says (the
+    // geometry's own nonlinearity), which a comparison at 0.1 g would charge to the form.
+    let slope = |a: f64| {
+        let l = car::statics_under(
+            &spec,
+            &front,
+            &rear,
+            g,
+            Some(car::RigLoad {
+                accel_mps2: [a * g, 0.0],
+                pad_stiffness: kp,
+            }),
+        )
+        .unwrap();
+        (l.pitch_rad - st.pitch_rad).to_degrees() / a.abs()
+    };
+    let (grad0, grad_cf) = (slope(-0.001), 10.0 * theta_cf.to_degrees());
+    let gap0 = (grad0 - grad_cf) / grad_cf;
+    eprintln!(
+        "pitch gradient at zero load (the car's statics at 0.001 g) {grad0:.4} deg/g against the closed form's {grad_cf:.4} deg/g: {:+.2} % (issue's goal 2 %)",
+        100.0 * gap0
+    );
+    assert!(gap0.abs() < 0.02, "{grad0} vs {grad_cf} deg/g");
     assert!(theta > 0.0, "nose down under braking: {theta}");
     assert!(
         (theta - theta_st).abs() < 5e-3 * theta_st,
