@@ -684,3 +684,53 @@ fn the_maximal_formulation_follows_the_reduced_one() {
     );
     assert!(gap(&maximal[3]) < 2.0 * gap(&tree[3]).max(1e-6));
 }
+
+/// Each corner of the undamped car on its own: a step under all four posts rings every wheel
+/// at its hop frequency (the anti-roll bars idle: both sides move together), against the
+/// single-corner model of that corner — the two-mass quarter car of its unsprung mass,
+/// effective wheel rate and tyre rate where it sits in the car, its sprung mass the corner's
+/// static load — by the closed form of its eigenvalues. The bound is 2 %.
+#[test]
+fn each_corner_hops_at_its_single_corner_frequency() {
+    let (spec, front, rear) = undamped_car();
+    let opts = wishbone::plant::car::default_options(9.81);
+    let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
+    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
+    let loads = car.statics.tire_load_n;
+    let step = Shape::Step {
+        height: 0.005,
+        at: 0.0,
+        rise: 0.0,
+    };
+    let names = ["fl", "fr", "rl", "rr"].map(|c| format!("{c}_tire_force_n"));
+    let refs: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let sig = run(
+        &mut car,
+        Road::with_track(Mode::Time, step, Track::Both),
+        10_000,
+        1,
+        &refs,
+    );
+    let mut worst: f64 = 0.0;
+    for (k, e) in eq.corners.iter().enumerate() {
+        // m_s m_u ω⁴ − (m_s (k + k_t) + m_u k) ω² + k k_t = 0: the larger root is the hop.
+        let (mu, kw, kt) = (
+            e.unsprung_mass_kg,
+            e.effective_wheel_rate_n_per_m,
+            e.tire_n_per_m,
+        );
+        let ms = loads[k] / 9.81 - mu;
+        let (a, b, c) = (ms * mu, ms * (kw + kt) + mu * kw, kw * kt);
+        let w2 = (b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
+        let f_corner = w2.sqrt() / (2.0 * std::f64::consts::PI);
+        let f_car = peak_hz(&sig[k], 1e-3, 0.8 * f_corner, 1.2 * f_corner);
+        let gap = (f_car - f_corner) / f_corner;
+        eprintln!(
+            "{}: wheel hop in the car {f_car:.3} Hz, single corner {f_corner:.3} Hz ({:+.2} %)",
+            ["fl", "fr", "rl", "rr"][k],
+            100.0 * gap
+        );
+        worst = worst.max(gap.abs());
+    }
+    assert!(worst < 0.02, "largest hop gap {:.2} %", 100.0 * worst);
+}
