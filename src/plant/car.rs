@@ -202,18 +202,35 @@ impl CarPlant {
             .map(|l| (l.frame_origin, l.frame_rot))
             .collect();
         start[1] = (to_world(&mech.links[1].frame_origin), rot);
-        let mut drawings = Vec::new();
+        let chassis_link = mech.free_chassis().ok_or("the car has no free chassis")?;
+        let (mut drawings, mut act_lines) = (Vec::new(), Vec::new());
         for (k, prefix) in CORNERS.iter().enumerate() {
             let pl = crate::model::car::Placement::of(spec, front, rear, k)?;
             let m = pl.template;
             let g = crate::linkage::Geometry::from_mechanism(m)?;
             let roles = crate::linkage::Roles::find(m, &g)?;
-            let in_car = |l: usize| {
+            // The template's links as assembled: its rig chassis is the car's chassis.
+            let in_car = |l: usize| -> Result<usize, String> {
+                if Some(l) == m.rig_chassis() {
+                    return Ok(chassis_link);
+                }
                 mech.link(&format!("{prefix}_{}", m.links[l].name))
                     .ok_or_else(|| {
                         format!("{prefix}: link '{}' is not in the car", m.links[l].name)
                     })
             };
+            // The actuator's line: its `wb:actuator`, else the main spring's.
+            let line = m
+                .actuator
+                .as_ref()
+                .or(m.coilover.as_ref().map(|c| &c.line))
+                .ok_or_else(|| format!("{prefix}: the corner has no actuator or spring line"))?;
+            act_lines.push((
+                in_car(line.link1)?,
+                in_car(line.link2)?,
+                pl.point(&line.point1),
+                pl.point(&line.point2),
+            ));
             let upright = in_car(roles.upright)?;
             drawings.push(CornerDrawing {
                 upright,
@@ -283,33 +300,10 @@ impl CarPlant {
             .iter()
             .map(|l| ends(l.link1, l.link2, &l.point, &l.point))
             .collect();
-        let chassis_link = mech.free_chassis().ok_or("the car has no free chassis")?;
-        let mut acts = Vec::new();
-        for (k, prefix) in CORNERS.iter().enumerate() {
-            let pl = crate::model::car::Placement::of(spec, front, rear, k)?;
-            let m = pl.template;
-            let line = m
-                .actuator
-                .as_ref()
-                .or(m.coilover.as_ref().map(|c| &c.line))
-                .ok_or_else(|| format!("{prefix}: the corner has no actuator or spring line"))?;
-            // The template's links as assembled: its rig chassis is the car's chassis.
-            let car_link = |l: usize| -> Result<usize, String> {
-                if Some(l) == m.rig_chassis() {
-                    return Ok(chassis_link);
-                }
-                mech.link(&format!("{prefix}_{}", m.links[l].name))
-                    .ok_or_else(|| {
-                        format!("{prefix}: link '{}' is not in the car", m.links[l].name)
-                    })
-            };
-            acts.push(ends(
-                car_link(line.link1)?,
-                car_link(line.link2)?,
-                &pl.point(&line.point1),
-                &pl.point(&line.point2),
-            ));
-        }
+        let acts: Vec<Ends> = act_lines
+            .iter()
+            .map(|(l1, l2, p1, p2)| ends(*l1, *l2, p1, p2))
+            .collect();
         let wheels: Vec<Wheel> = mech
             .tires
             .iter()
@@ -384,7 +378,7 @@ impl CarPlant {
                 side: if k % 2 == 0 { Side::Left } else { Side::Right },
             })
             .collect();
-        let chassis = mech.free_chassis().ok_or("the car has no free chassis")?;
+        let chassis = chassis_link;
         let mech = Arc::new(mech);
         let (world, bodies, _) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
         let cg0 = to_world(&c0);
@@ -645,14 +639,10 @@ impl CarPlant {
         // d'Alembert: −m·a on every link at its centre of mass.
         let [ax, ay] = self.accel_now;
         if ax != 0.0 || ay != 0.0 {
-            for i in 0..self.bodies.len() {
-                // Once per body: a folded wheel rides on its upright's.
-                if self.host[i] != i {
-                    continue;
-                }
-                let Some(b) = self.world.bodies.get_mut(self.bodies[i]) else {
-                    continue;
-                };
+            // Once per body: a folded wheel rides on its upright's.
+            let carriers: Vec<usize> = self.carriers().collect();
+            for i in carriers {
+                let b = &mut self.world.bodies[self.bodies[i]];
                 let m = b.mass();
                 b.add_force(V::new(-m * ax, -m * ay, 0.0), false);
             }
@@ -661,6 +651,11 @@ impl CarPlant {
 
     fn torque(&mut self, link: usize, t: V) {
         self.world.bodies[self.bodies[link]].add_torque(t, false);
+    }
+
+    /// The links that carry a rapier body (every moving link, less a folded wheel).
+    fn carriers(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.bodies.len()).filter(|&i| i != self.mech.root && self.host[i] == i)
     }
 
     /// World pose of link `i`'s frame (a folded link rides on its host at its design offset).
@@ -944,11 +939,8 @@ impl Plant for CarPlant {
     fn energy(&self) -> Option<f64> {
         let g = self.opts.gravity;
         let mut e = 0.0;
-        for (i, h) in self.bodies.iter().enumerate() {
-            if i == self.mech.root || self.host[i] != i {
-                continue;
-            }
-            let b = &self.world.bodies[*h];
+        for i in self.carriers() {
+            let b = &self.world.bodies[self.bodies[i]];
             e += b.kinetic_energy() + b.mass() * g * b.center_of_mass().z;
         }
         for (ends, el, l0) in &self.elements {
