@@ -599,7 +599,7 @@ fn the_undamped_car_keeps_its_energy() {
         Track::Left,
     );
     let wr = road.bind(car.wheel_sites());
-    let (mut e_eq, mut first, mut last, mut nf, mut nl) = (f64::NAN, 0.0, 0.0, 0.0, 0.0);
+    let mut energy = EnergyDrift::new(10.01);
     let mut k = 0;
     wishbone::experiment::simulate::step_loop(
         &mut car,
@@ -608,30 +608,15 @@ fn the_undamped_car_keeps_its_energy() {
         11_000,
         &mut [],
         |_, _, p, _| {
-            let e = p.energy().unwrap();
-            let t = (k + 1) as f64 * 1e-3;
-            if k == 0 {
-                e_eq = e;
-            }
-            if t > 0.01 && t <= 1.01 {
-                first += e;
-                nf += 1.0;
-            }
-            if t > 10.01 {
-                last += e;
-                nl += 1.0;
-            }
+            energy.record((k + 1) as f64 * 1e-3, p.energy().unwrap());
             k += 1;
             Ok(())
         },
     )
     .unwrap();
-    let (a, b) = (first / nf, last / nl);
-    let motion = a - e_eq;
-    let drift = (b - a) / motion;
+    let (motion, change, drift) = energy.result();
     eprintln!(
-        "undamped car: energy of the motion {motion:.3} J; mean-energy drift over 10 s {:+.3} J = {:+.3} %",
-        b - a,
+        "undamped car: energy of the motion {motion:.3} J; mean-energy drift over 10 s {change:+.3} J = {:+.3} %",
         100.0 * drift
     );
     assert!(motion > 10.0, "the step must excite the car: {motion} J");

@@ -271,31 +271,15 @@ fn energy_is_conserved_without_dampers() {
             Track::Both,
         )
         .bind(p.wheel_sites());
-        let mut e_eq = 0.0;
-        let (mut first, mut last, mut nf, mut nl) = (0.0, 0.0, 0.0, 0.0);
+        let mut energy = EnergyDrift::new(10.01);
         let mut gap = 0.0f64;
         run(&mut p, &road, 1e-3, 11_000, |k, p| {
-            let e = p.energy().unwrap();
-            let t = (k + 1) as f64 * 1e-3;
-            if k == 0 {
-                e_eq = e;
-            }
-            if t > 0.01 && t <= 1.01 {
-                first += e;
-                nf += 1.0;
-            }
-            if t > 10.01 {
-                last += e;
-                nl += 1.0;
-            }
+            energy.record((k + 1) as f64 * 1e-3, p.energy().unwrap());
             gap = gap.max(sig(p, "loop_error_m"));
         });
-        let (a, b) = (first / nf, last / nl);
-        let motion = a - e_eq;
-        let drift = (b - a) / motion;
+        let (motion, change, drift) = energy.result();
         eprintln!(
-            "{level:?}: energy of the motion {motion:.3} J; mean-energy drift over 10 s {:.3e} J = {:.3} %; loop gap {gap:.2e} m",
-            b - a,
+            "{level:?}: energy of the motion {motion:.3} J; mean-energy drift over 10 s {change:.3e} J = {:.3} %; loop gap {gap:.2e} m",
             100.0 * drift
         );
         assert!(motion > 1.0, "the step must excite the suspension");
@@ -533,33 +517,18 @@ fn energy_is_conserved_with_the_stops_in_play() {
         Track::Both,
     )
     .bind(p.wheel_sites());
-    let (mut e_eq, mut first, mut last, mut nf, mut nl, mut hits) = (0.0, 0.0, 0.0, 0.0, 0.0, 0);
-    let mut was = false;
+    let (mut energy, mut hits, mut was) = (EnergyDrift::new(5.01), 0, false);
     run(&mut p, &road, DT, (5.5 / DT) as usize, |k, p| {
-        let e = p.energy().unwrap();
-        let t = (k + 1) as f64 * DT;
-        if k == 0 {
-            e_eq = e;
-        }
+        energy.record((k + 1) as f64 * DT, p.energy().unwrap());
         let on = sig(p, "bumpstop_engaged") > 0.5;
         if on && !was {
             hits += 1;
         }
         was = on;
-        if t > 0.01 && t <= 1.01 {
-            first += e;
-            nf += 1.0;
-        }
-        if t > 5.01 {
-            last += e;
-            nl += 1.0;
-        }
     });
-    let (a, b) = (first / nf, last / nl);
-    let drift = (b - a) / (a - e_eq);
+    let (motion, _, drift) = energy.result();
     eprintln!(
-        "stops in play ({hits} hits): energy of the motion {:.2} J, drift over 5 s {:.3} %",
-        a - e_eq,
+        "stops in play ({hits} hits): energy of the motion {motion:.2} J, drift over 5 s {:.3} %",
         100.0 * drift
     );
     assert!(hits >= 2, "the wheel must hit the stop repeatedly ({hits})");

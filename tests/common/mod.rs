@@ -149,3 +149,44 @@ pub fn assert_start_loads(start: &[f64; 4], statics: &[f64; 4]) {
         );
     }
 }
+
+/// The energy drift of an undamped run, measured as the change of the mean energy from the
+/// first second after the excitation (0.01–1.01 s) to the time after `last_from_s` s, against
+/// the energy of the motion (the first record's, the static energy, taken away): symplectic
+/// schemes oscillate about their energy, so means and not samples.
+pub struct EnergyDrift {
+    last_from_s: f64,
+    at_rest: Option<f64>,
+    first: (f64, f64),
+    last: (f64, f64),
+}
+
+impl EnergyDrift {
+    pub fn new(last_from_s: f64) -> Self {
+        EnergyDrift {
+            last_from_s,
+            at_rest: None,
+            first: (0.0, 0.0),
+            last: (0.0, 0.0),
+        }
+    }
+
+    /// The energy `e` (J) at time `t` (s).
+    pub fn record(&mut self, t: f64, e: f64) {
+        self.at_rest.get_or_insert(e);
+        if t > 0.01 && t <= 1.01 {
+            self.first = (self.first.0 + e, self.first.1 + 1.0);
+        }
+        if t > self.last_from_s {
+            self.last = (self.last.0 + e, self.last.1 + 1.0);
+        }
+    }
+
+    /// The energy of the motion (J), the mean energy's change (J) and that change relative to
+    /// the motion's.
+    pub fn result(&self) -> (f64, f64, f64) {
+        let (a, b) = (self.first.0 / self.first.1, self.last.0 / self.last.1);
+        let motion = a - self.at_rest.unwrap_or(f64::NAN);
+        (motion, b - a, (b - a) / motion)
+    }
+}
