@@ -671,4 +671,11 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
         chunk_rows(&text, "/world/left_bump/ghost_7dof/body"),
         frames
     );
+    // The road strip under each wheel and each corner's arms, as in a simulation's recording.
+    for c in ["fl", "fr", "rl", "rr"] {
+        for e in ["road/surface", "linkage/arms", "construction/roll_centre"] {
+            let entity = format!("/world/left_bump/{c}/{e}");
+            assert!(chunk_rows(&text, &entity) > 0, "{entity} missing");
+        }
+    }
 }

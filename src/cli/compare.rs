@@ -55,7 +55,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let cmp = match &sink {
             Some(s) => {
                 let (mb, fc) = s.comparison_before(&sc)?;
-                compare::run_car(&sc, Some(VISUAL_DT), Some((&mb, &fc)))?
+                let cmp = compare::run_car(&sc, Some(VISUAL_DT), Some((&mb, &fc)))?;
+                for (c, r) in sc.cases.iter().zip(&cmp) {
+                    s.road_strips(c, &c.name, &r.multibody.frames)?;
+                }
+                cmp
             }
             None => compare::run_car(&sc, None, None)?,
         };
@@ -67,7 +71,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let cmp = match &sink {
         Some(s) => {
             let (mb, qc) = s.comparison_before(&sc)?;
-            compare::run_live(&sc, Some(VISUAL_DT), Some((&mb, &qc)))?
+            let cmp = compare::run_live(&sc, Some(VISUAL_DT), Some((&mb, &qc)))?;
+            for (c, r) in sc.cases.iter().zip(&cmp) {
+                s.road_strips(c, &c.name, &r.multibody.frames)?;
+            }
+            cmp
         }
         None => compare::run(&sc, None)?,
     };

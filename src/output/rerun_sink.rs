@@ -969,62 +969,71 @@ impl Sink {
         prefix: &str,
         results: &[crate::experiment::simulate::CaseResult],
     ) -> Result<()> {
-        use crate::road::{Mode, Side, WheelSite};
         for (c, r) in sc.cases.iter().zip(results) {
-            let name = format!("{prefix}{}", c.name);
-            // A road driven over: its surface under each wheel, at the post's static level.
-            let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, r.frames.first())
-            else {
-                continue;
-            };
-            let times: Vec<f64> = r.frames.iter().map(|f| f.0).collect();
-            let len = speed_mps * c.sim.duration_s + 4.0;
-            // One wheel's track of the road (wheel `j` of `sites`), as (world x, z).
-            let track = |sites: &[WheelSite], j: usize, z_post: f64, x: f64| {
-                let wr = c.road.bind(sites);
-                let (mut z, mut v) = (vec![0.0; sites.len()], vec![0.0; sites.len()]);
-                wr.sample(0.0, false, &mut z, &mut v);
-                let base = z_post - z[j];
-                (0..=((len / 0.02) as usize))
-                    .map(|i| {
-                        let xi = -2.0 + i as f64 * 0.02;
-                        wr.sample(xi / speed_mps, false, &mut z, &mut v);
-                        (x + xi, base + z[j])
-                    })
-                    .collect::<Vec<(f64, f64)>>()
-            };
-            if let Some((z_post, xy)) = f0.road {
-                let site = [WheelSite {
-                    x_m: 0.0,
-                    side: Side::Centre,
-                }];
-                let profile = track(&site, 0, z_post, xy[0]);
-                self.road_surface(&name, &profile, xy[1], speed_mps, &times, xy[0])?;
-            }
-            // A car: each corner's track, the rear after the wheelbase, left and right apart.
-            let wheels: Vec<(f64, [f64; 2])> = f0.corners.iter().filter_map(|c| c.1.road).collect();
-            if wheels.len() == f0.corners.len() && !wheels.is_empty() {
-                let front = wheels
-                    .iter()
-                    .map(|w| w.1[0])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                let sites: Vec<WheelSite> = wheels
-                    .iter()
-                    .map(|(_, xy)| WheelSite {
-                        x_m: xy[0] - front,
-                        side: if xy[1] >= 0.0 {
-                            Side::Left
-                        } else {
-                            Side::Right
-                        },
-                    })
-                    .collect();
-                for (j, (cn, _)) in f0.corners.iter().enumerate() {
-                    let (z_post, xy) = wheels[j];
-                    let profile = track(&sites, j, z_post, xy[0]);
-                    let at = format!("{name}/{cn}");
-                    self.road_surface(&at, &profile, xy[1], speed_mps, &times, xy[0])?;
-                }
+            self.road_strips(c, &format!("{prefix}{}", c.name), &r.frames)?;
+        }
+        Ok(())
+    }
+
+    /// The road under each wheel of case `c`, recorded as `name`, when it drives: at every
+    /// frame the strip of its own track around the wheel, at the post's static level.
+    pub fn road_strips(
+        &self,
+        c: &crate::model::scene::Case,
+        name: &str,
+        frames: &[(f64, Frame3d)],
+    ) -> Result<()> {
+        use crate::road::{Mode, Side, WheelSite};
+        let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, frames.first()) else {
+            return Ok(());
+        };
+        let times: Vec<f64> = frames.iter().map(|f| f.0).collect();
+        let len = speed_mps * c.sim.duration_s + 4.0;
+        // One wheel's track of the road (wheel `j` of `sites`), as (world x, z).
+        let track = |sites: &[WheelSite], j: usize, z_post: f64, x: f64| {
+            let wr = c.road.bind(sites);
+            let (mut z, mut v) = (vec![0.0; sites.len()], vec![0.0; sites.len()]);
+            wr.sample(0.0, false, &mut z, &mut v);
+            let base = z_post - z[j];
+            (0..=((len / 0.02) as usize))
+                .map(|i| {
+                    let xi = -2.0 + i as f64 * 0.02;
+                    wr.sample(xi / speed_mps, false, &mut z, &mut v);
+                    (x + xi, base + z[j])
+                })
+                .collect::<Vec<(f64, f64)>>()
+        };
+        if let Some((z_post, xy)) = f0.road {
+            let site = [WheelSite {
+                x_m: 0.0,
+                side: Side::Centre,
+            }];
+            let profile = track(&site, 0, z_post, xy[0]);
+            self.road_surface(name, &profile, xy[1], speed_mps, &times, xy[0])?;
+        }
+        // A car: each corner's track, the rear after the wheelbase, left and right apart.
+        let wheels: Vec<(f64, [f64; 2])> = f0.corners.iter().filter_map(|c| c.1.road).collect();
+        if wheels.len() == f0.corners.len() && !wheels.is_empty() {
+            let front = wheels
+                .iter()
+                .map(|w| w.1[0])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let sites: Vec<WheelSite> = wheels
+                .iter()
+                .map(|(_, xy)| WheelSite {
+                    x_m: xy[0] - front,
+                    side: if xy[1] >= 0.0 {
+                        Side::Left
+                    } else {
+                        Side::Right
+                    },
+                })
+                .collect();
+            for (j, (cn, _)) in f0.corners.iter().enumerate() {
+                let (z_post, xy) = wheels[j];
+                let profile = track(&sites, j, z_post, xy[0]);
+                let at = format!("{name}/{cn}");
+                self.road_surface(&at, &profile, xy[1], speed_mps, &times, xy[0])?;
             }
         }
         Ok(())
