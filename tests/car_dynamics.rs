@@ -189,9 +189,8 @@ fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
 /// moments and roll it by ψ_i:
 ///   K_t ψ_i = K_s (φ − ψ_i) + F_s,i h_rc,i + 2 m_u a_y r_i + (W_s,i h_rc,i + 2 m_u g r_i) ψ_i,
 ///   Σ K_s (φ − ψ_i) = m_s H (a_y + g φ).
-/// What it leaves out: the contact patches' sideways travel under the wheels as they camber
-/// and the track changes (the car's total load-transfer moment is 3.6 % above the closed
-/// form's, the same as the roll gap).
+/// What it leaves out, in part: the thin-disc tyres' rocking (−F_z r γ²/2 each), printed as a
+/// second form: −1.24 % with it, but a stiffening term is still missing (README).
 #[test]
 fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
@@ -236,7 +235,7 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     let f = &eq.full_car;
     let l = f.front_axle_m + f.rear_axle_m;
     let h_s = eq.sprung_cg_m[2] + st.heave_m - eq.sprung_cg_m[0] * st.pitch_rad;
-    let mut axle = Vec::new();
+    let (mut axle, mut disc) = (Vec::new(), Vec::new());
     for (i, k) in [(0usize, 0usize), (1, 2)] {
         let pl = car::Placement::of(&spec, &front, &rear, k).unwrap();
         let m = pl.template;
@@ -271,6 +270,20 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
         } else {
             f.front_axle_m / l
         };
+        // The thin disc's rocking: a wheel leaning by γ to the ground lowers its centre over
+        // its lowest rim point by r(1 − cos γ), so each tyre's load F_z adds −F_z r γ²/2 to
+        // the potential. γ = ψ + c (φ − ψ), c the lean per body roll from the kinematics (the
+        // body rolled about the centreline, each wheel travelling ∓ t/2 per radian).
+        let radius = m.tire.as_ref().unwrap().radius;
+        let mut solver = wishbone::linkage::Solver::new(geo.clone());
+        let mut lean = |phi: f64| {
+            let p = solver.solve_travel(st.travel_m[k] - 0.5 * t * phi).unwrap();
+            (nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), phi) * p.spin_axis)
+                .z
+                .asin()
+        };
+        let lean_per_roll = (lean(1e-4) - lean(-1e-4)) / 2e-4;
+        disc.push((lean_per_roll, 2.0 * st.tire_load_n[k] * radius));
         axle.push((
             0.5 * kw * t * t + karb,
             0.5 * kt * t * t,
@@ -299,6 +312,15 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     a[(0, 0)] -= ms * g * big_h;
     b[0] = ms * big_h * ay;
     let x = a.lu().solve(&b).unwrap();
+    // The same form with the discs' rocking (Hessian of −Σ F_z r γ²/2 in φ and ψ).
+    let mut a_disc = a;
+    for (i, &(c, d)) in disc.iter().enumerate() {
+        a_disc[(0, 0)] -= d * c * c;
+        a_disc[(0, 1 + i)] -= d * c * (1.0 - c);
+        a_disc[(1 + i, 0)] -= d * c * (1.0 - c);
+        a_disc[(1 + i, 1 + i)] -= d * (1.0 - c) * (1.0 - c);
+    }
+    let x_disc = a_disc.lu().solve(&b).unwrap();
     let per_g = |v: f64| v.to_degrees() / (ay / g);
     let gap = (phi - x[0]) / x[0];
     eprintln!(
@@ -380,8 +402,18 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
         per_g(x[0]),
         100.0 * (grad0 - per_g(x[0])) / per_g(x[0])
     );
-    // The goal is 2 % against the closed form; measured +3.8 % (README: what the
-    // closed form leaves out). Reported, not asserted.
+    eprintln!(
+        "with the discs' rocking (lean per body roll {:.4}/{:.4}, 2 F_z r = {:.0}/{:.0} N·m): closed form {:.4} deg/g, the car at zero load {:+.2} %",
+        disc[0].0,
+        disc[1].0,
+        disc[0].1,
+        disc[1].1,
+        per_g(x_disc[0]),
+        100.0 * (grad0 - per_g(x_disc[0])) / per_g(x_disc[0])
+    );
+    // The goal is 2 % against the closed form; measured +3.8 % without the discs'
+    // rocking, −1.2 % with it, but −5.6 % with it on the car without its anti-roll bars: the
+    // form still misses a stiffening term (README). Reported, not asserted.
     eprintln!(
         "roll gradient gap to the closed form {:+.2} % (goal 2 %)",
         100.0 * gap
