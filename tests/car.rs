@@ -261,37 +261,20 @@ fn sig_of(p: &dyn wishbone::plant::Plant, name: &str) -> f64 {
 /// body by at most a micrometre (rad) and the tyres carry the loads the statics gave.
 #[test]
 fn the_car_starts_still_on_level_ground() {
-    use wishbone::plant::Plant;
     use wishbone::road::{Mode, Road, Shape, Track};
     let mut p = car_plant();
     let loads = p.statics.tire_load_n;
-    let mut worst: f64 = 0.0;
-    let mut first = None;
+    let mut still = Stillness::default();
     run_car(
         &mut p,
         Road::with_track(Mode::Time, Shape::Flat, Track::Both),
         10_000,
-        |p| {
-            if first.is_none() {
-                first =
-                    Some(["fl", "fr", "rl", "rr"].map(|c| sig_of(p, &format!("{c}_tire_force_n"))));
-            }
-            for s in [
-                "heave_m",
-                "pitch_rad",
-                "roll_rad",
-                "fl_susp_defl_m",
-                "rr_susp_defl_m",
-            ] {
-                worst = worst.max(sig_of(p, s).abs());
-            }
-        },
+        |p| still.record(p),
     );
-    let f = first.unwrap();
+    let (f, worst) = (still.start_loads.unwrap(), still.drift);
     eprintln!("largest drift over 10 s: {worst:.2e}; loads at start {f:?} vs statics {loads:?}");
     assert_start_loads(&f, &loads);
     assert!(worst <= 1e-6, "{worst}");
-    let _ = p.signals();
 }
 
 /// A bump under both tracks rolls the car not at all; a bump under the left track alone rolls

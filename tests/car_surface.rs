@@ -60,25 +60,14 @@ fn the_car_on_a_level_surface_stays_still() {
     let loads = p.statics.tire_load_n;
     let chassis = mech.links[1].name.clone();
     let x0 = link_at(&p, &chassis);
-    let (mut worst, mut worst_x, mut first) = (0.0f64, 0.0f64, None);
+    let (mut still, mut worst_x) = (Stillness::default(), 0.0f64);
     let road = Road::with_track(Mode::Distance { speed_mps: 20.0 }, Shape::Flat, Track::Both);
     run(&mut p, road, 1e-3, 10_000, |_, p| {
-        first.get_or_insert_with(|| {
-            ["fl", "fr", "rl", "rr"].map(|c| sig(p, &format!("{c}_tire_force_n")))
-        });
-        for s in [
-            "heave_m",
-            "pitch_rad",
-            "roll_rad",
-            "fl_susp_defl_m",
-            "rr_susp_defl_m",
-        ] {
-            worst = worst.max(sig(p, s).abs());
-        }
+        still.record(p);
         let x = link_at(p, &chassis);
         worst_x = worst_x.max((x[0] - x0[0]).abs().max((x[1] - x0[1]).abs()));
     });
-    let f = first.unwrap();
+    let (f, worst) = (still.start_loads.unwrap(), still.drift);
     eprintln!(
         "surface, level road: largest drift {worst:.2e}, chassis x/y {worst_x:.2e} m; loads {f:?} vs statics {loads:?}"
     );

@@ -190,3 +190,33 @@ impl EnergyDrift {
         (motion, b - a, (b - a) / motion)
     }
 }
+
+/// What a car standing still shows: its tyre loads at the first record (N: fl, fr, rl, rr) and
+/// the largest drift of its heave, pitch, roll and two corners' deflections from the start (m,
+/// rad) over every record.
+#[derive(Debug, Default)]
+pub struct Stillness {
+    pub start_loads: Option<[f64; 4]>,
+    pub drift: f64,
+}
+
+impl Stillness {
+    pub fn record(&mut self, p: &dyn wishbone::plant::Plant) {
+        let sig = |name: &str| {
+            let i = p.signals().iter().position(|s| s == name).unwrap();
+            p.signal(i)
+        };
+        self.start_loads.get_or_insert_with(|| {
+            ["fl", "fr", "rl", "rr"].map(|c| sig(&format!("{c}_tire_force_n")))
+        });
+        for s in [
+            "heave_m",
+            "pitch_rad",
+            "roll_rad",
+            "fl_susp_defl_m",
+            "rr_susp_defl_m",
+        ] {
+            self.drift = self.drift.max(sig(s).abs());
+        }
+    }
+}
