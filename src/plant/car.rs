@@ -655,7 +655,7 @@ impl CarPlant {
 
     /// The links that carry a rapier body (every moving link, less a folded wheel).
     fn carriers(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.bodies.len()).filter(|&i| i != self.mech.root && self.host[i] == i)
+        super::multibody::carriers(&self.mech, &self.host)
     }
 
     /// World pose of link `i`'s frame (a folded link rides on its host at its design offset).
@@ -939,10 +939,7 @@ impl Plant for CarPlant {
     fn energy(&self) -> Option<f64> {
         let g = self.opts.gravity;
         let mut e = 0.0;
-        for i in self.carriers() {
-            let b = &self.world.bodies[self.bodies[i]];
-            e += b.kinetic_energy() + b.mass() * g * b.center_of_mass().z;
-        }
+        e += super::multibody::bodies_energy(&self.world, &self.bodies, self.carriers(), g);
         for (ends, el, l0) in &self.elements {
             e += el.energy(l0 - self.line(ends).0);
         }

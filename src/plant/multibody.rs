@@ -549,7 +549,7 @@ impl MultibodyPlant {
 
     /// The links that carry a rapier body (every moving link, less a folded wheel).
     fn carriers(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.bodies.len()).filter(|&i| i != self.mech.root && self.host[i] == i)
+        carriers(&self.mech, &self.host)
     }
 
     /// Whether the wheel is folded into its upright (its spin DoF removed, exactly).
@@ -745,6 +745,31 @@ pub(crate) fn element_drawing(
         ),
         kind,
     )
+}
+
+/// The links that carry a rapier body: every moving link, less one folded into its host
+/// (`host[i]` the link whose body carries link `i`).
+pub(crate) fn carriers<'a>(
+    m: &'a Mechanism,
+    host: &'a [usize],
+) -> impl Iterator<Item = usize> + 'a {
+    (0..host.len()).filter(move |&i| i != m.root && host[i] == i)
+}
+
+/// Kinetic and gravitational energy (gravity `g` m/s² along −z, zero at z = 0) of the bodies of
+/// `links`, J.
+pub(crate) fn bodies_energy(
+    w: &PhysicsWorld,
+    bodies: &[RigidBodyHandle],
+    links: impl Iterator<Item = usize>,
+    g: f64,
+) -> f64 {
+    links
+        .map(|i| {
+            let b = &w.bodies[bodies[i]];
+            b.kinetic_energy() + b.mass() * g * b.center_of_mass().z
+        })
+        .sum()
 }
 
 /// The tyre's width for drawing: the length of the wheel link's cylinder visual, else 0.2 m.
@@ -1105,10 +1130,7 @@ impl Plant for MultibodyPlant {
     fn energy(&self) -> Option<f64> {
         let g = self.opts.gravity;
         let mut e = 0.0;
-        for i in self.carriers() {
-            let b = &self.world.bodies[self.bodies[i]];
-            e += b.kinetic_energy() + b.mass() * g * b.center_of_mass().z;
-        }
+        e += bodies_energy(&self.world, &self.bodies, self.carriers(), g);
         let (len, ..) = self.line(&self.spring);
         let d = (self.spring_d0 + self.spring_l0 - len).max(0.0);
         e += self.eq.equilibrium.spring_curve.energy(d);
