@@ -127,11 +127,7 @@ fn the_car_rolls_onto_a_step_on_its_tyres_radius() {
         if !(-0.05..r).contains(&d) {
             return;
         }
-        let expect = if d <= 0.0 {
-            h
-        } else {
-            (h + (r * r - d * d).max(0.0).sqrt() - r).max(0.0)
-        };
+        let expect = step_envelope(h, r, d);
         peak = peak.max(rise);
         worst = worst.max((rise - expect).abs());
     });

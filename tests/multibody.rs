@@ -405,11 +405,7 @@ fn surface_contact_envelops_a_step_by_the_tyre_radius() {
         if !(-0.05..r).contains(&d) {
             return;
         }
-        let expect = if d <= 0.0 {
-            h
-        } else {
-            (h + (r * r - d * d).max(0.0).sqrt() - r).max(0.0)
-        };
+        let expect = step_envelope(h, r, d);
         let rise = sig(p, "wheel_z_m");
         peak = peak.max(rise);
         worst = worst.max((rise - expect).abs());

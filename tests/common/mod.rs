@@ -220,3 +220,13 @@ impl Stillness {
         }
     }
 }
+
+/// The closed form of a wheel of loaded radius `r` rolling onto a step of height `h`: its
+/// centre's rise (m) with the edge `d` m ahead of it, max(0, h + √(r² − d²) − r); `h` once past.
+pub fn step_envelope(h: f64, r: f64, d: f64) -> f64 {
+    if d <= 0.0 {
+        h
+    } else {
+        (h + (r * r - d * d).max(0.0).sqrt() - r).max(0.0)
+    }
+}
