@@ -73,21 +73,6 @@ struct Wheel {
     patch_local: Vector3<f64>,
 }
 
-/// A corner's hardpoints for drawing its arms and construction lines: each on the car link
-/// that carries it, at design in the car's frame.
-#[derive(Debug, Clone)]
-struct CornerDrawing {
-    /// Links: chassis side, upright, tie rod (or the upright).
-    upright: usize,
-    tie: usize,
-    /// Lower front, lower back, upper front, upper back pivots (chassis); the arms' outer
-    /// ball joints (upright); the tie rod's inner and outer ends (tie rod).
-    pivots: [Vector3<f64>; 4],
-    lca_u: Vector3<f64>,
-    uca_u: Vector3<f64>,
-    tierod: [Vector3<f64>; 2],
-}
-
 /// The car's solver by default: reduced coordinates, the chassis the root of one rapier
 /// multibody tree holding every corner (each wheel folded into its upright), the loops closed
 /// by impulse ball joints; 5 substeps of 2 solver iterations (undamped energy within 0.4 % over
@@ -174,7 +159,7 @@ pub struct CarPlant {
     prev_rates: [f64; 2],
     ang_acc: [f64; 2],
     /// Each corner's hardpoints, for the 3D view.
-    drawings: Vec<CornerDrawing>,
+    drawings: Vec<super::CornerDrawing>,
 }
 
 fn mirror(p: &Vector3<f64>) -> Vector3<f64> {
@@ -231,15 +216,12 @@ impl CarPlant {
                 pl.point(&line.point1),
                 pl.point(&line.point2),
             ));
-            let upright = in_car(roles.upright)?;
-            drawings.push(CornerDrawing {
-                upright,
-                tie: roles.tie_rod.map(in_car).transpose()?.unwrap_or(upright),
-                pivots: [g.lca_f, g.lca_b, g.uca_f, g.uca_b].map(|p| pl.point(&p)),
-                lca_u: pl.point(&g.lca_u),
-                uca_u: pl.point(&g.uca_u),
-                tierod: [pl.point(&g.tierod_c), pl.point(&g.tierod_u)],
-            });
+            drawings.push(super::CornerDrawing::of(
+                &g,
+                &roles,
+                |q| pl.point(q),
+                in_car,
+            )?);
             let p = crate::linkage::Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
             for (i, l) in m.links.iter().enumerate() {
                 let Some(ci) = mech.link(&format!("{prefix}_{}", l.name)) else {
@@ -504,20 +486,30 @@ impl CarPlant {
         (c, a, c - down.normalize() * w.radius)
     }
 
-    /// A tyre's force (N, up on a post, along the surface's normal on a surface; none when
-    /// lifted off), `lead` s ahead.
-    fn tire_force(&self, k: usize, lead: f64) -> f64 {
+    /// A tyre's force on its wheel `lead` s ahead: the vector (N; up on a post, along the
+    /// surface's normal on a surface), where it acts (world) and its size (N; none when lifted
+    /// off).
+    fn tire_push(&self, k: usize, lead: f64) -> (V, V, f64) {
         let w = &self.wheels[k];
-        if let Some(s) = self.surfaces.get(k) {
-            return s.force(w.stiffness, w.damping, lead).map_or(0.0, |f| f.2);
-        }
         let (c, _, cp) = self.wheel_geometry(w);
+        if let Some(s) = self.surfaces.get(k) {
+            return s
+                .force(w.stiffness, w.damping, lead)
+                .unwrap_or((V::ZERO, cp, 0.0));
+        }
         let rate = self.road_v[k] - self.body(w.link).velocity_at_point(c).z;
         let pen = self.road_z[k] - cp.z + rate * lead;
-        if pen <= 0.0 {
-            return 0.0;
-        }
-        (w.stiffness * pen + w.damping * rate).max(0.0)
+        let f = if pen <= 0.0 {
+            0.0
+        } else {
+            (w.stiffness * pen + w.damping * rate).max(0.0)
+        };
+        (V::new(0.0, 0.0, f), cp, f)
+    }
+
+    /// A tyre's force, N, `lead` s ahead (see [`Self::tire_push`]).
+    fn tire_force(&self, k: usize, lead: f64) -> f64 {
+        self.tire_push(k, lead).2
     }
 
     /// The rise of a drop-link point relative to the chassis (chassis frame), m.
@@ -589,18 +581,10 @@ impl CarPlant {
             self.push(b.l2, -up * f, pb);
         }
         for k in 0..4 {
-            let f = self.tire_force(k, lead);
+            let (fv, at, f) = self.tire_push(k, lead);
             let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
-            let w = &self.wheels[k];
-            match self.surfaces.get(k) {
-                Some(s) => {
-                    if let Some((fv, p, _)) = s.force(w.stiffness, w.damping, lead) {
-                        self.push(link, fv, p);
-                    }
-                }
-                None => self.push(link, V::new(0.0, 0.0, f), cp),
-            }
+            self.push(link, fv, at);
             if self.pads.is_some() {
                 let [fx, fy] = self.pad_force(k, f);
                 let fh = V::new(fx, fy, 0.0);
@@ -680,15 +664,14 @@ impl CarPlant {
     fn corner_frame(&self, k: usize) -> super::Frame3d {
         let mut f = super::Frame3d::default();
         let w = &self.wheels[k];
-        let (c, axis, cp) = self.wheel_geometry(w);
-        let fz = self.tire_force(k, 0.0);
-        let touch = self.surfaces.get(k).and_then(|s| s.touch());
-        // On a surface the force acts along its normal at the disc's point.
-        let (point, dir) = touch.map_or((cp, V::Z), |t| (t.point, t.normal));
-        f.contact = Some(([point.x, point.y, point.z], (dir * fz).into()));
-        let depth = touch
-            .map_or(fz / w.stiffness, |t| t.depth)
-            .clamp(0.0, w.radius);
+        let (c, axis, _) = self.wheel_geometry(w);
+        let (fv, point, fz) = self.tire_push(k, 0.0);
+        f.contact = Some(([point.x, point.y, point.z], fv.into()));
+        let depth = match self.surfaces.get(k) {
+            Some(s) => s.touch().map_or(0.0, |t| t.depth),
+            None => fz / w.stiffness,
+        }
+        .clamp(0.0, w.radius);
         let width = super::multibody::tyre_width(&self.mech, w.link);
         f.patch = Some((
             [point.x, point.y, point.z],
@@ -697,33 +680,10 @@ impl CarPlant {
         ));
         f.road = Some((self.road_z[k], [c.x, c.y]));
         f.on_surface = !self.surfaces.is_empty();
-        let d = &self.drawings[k];
-        let ch = self.chassis;
-        let pivots = d.pivots.map(|p| self.moved(ch, &p));
-        let (lca_u, uca_u) = (
-            self.moved(d.upright, &d.lca_u),
-            self.moved(d.upright, &d.uca_u),
-        );
-        let a3 = |v: Vector3<f64>| [v.x, v.y, v.z];
-        f.linkage = Some(super::LinkagePoints {
-            lca_f: a3(pivots[0]),
-            lca_b: a3(pivots[1]),
-            lca_u: a3(lca_u),
-            uca_f: a3(pivots[2]),
-            uca_b: a3(pivots[3]),
-            uca_u: a3(uca_u),
-            tierod_c: a3(self.moved(d.tie, &d.tierod[0])),
-            tierod_u: a3(self.moved(d.tie, &d.tierod[1])),
-            spindle: [c.x, c.y, c.z],
-        });
-        f.construction = Some(crate::linkage::Construction::of(
-            pivots,
-            &lca_u,
-            &uca_u,
-            &n(c),
-            &n(axis),
-            w.radius,
-        ));
+        let moved = |l: usize, q: &Vector3<f64>| self.moved(l, q);
+        let (points, construction) = self.drawings[k].draw(moved, &n(c), &n(axis), w.radius);
+        f.linkage = Some(points);
+        f.construction = Some(construction);
         f
     }
 

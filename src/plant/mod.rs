@@ -96,6 +96,76 @@ pub struct LinkagePoints {
     pub spindle: [f64; 3],
 }
 
+/// A double wishbone's hardpoints for drawing its arms and construction lines: each design
+/// point (the mechanism's frame) with the link that carries it.
+#[derive(Debug, Clone)]
+pub(crate) struct CornerDrawing {
+    chassis: usize,
+    upright: usize,
+    /// The tie rod's link, else the upright.
+    tie: usize,
+    /// Lower front, lower back, upper front, upper back pivots (on the chassis).
+    pivots: [nalgebra::Vector3<f64>; 4],
+    /// The arms' outer ball joints (on the upright).
+    lca_u: nalgebra::Vector3<f64>,
+    uca_u: nalgebra::Vector3<f64>,
+    /// The tie rod's inner and outer ends (on the tie rod).
+    tierod: [nalgebra::Vector3<f64>; 2],
+}
+
+impl CornerDrawing {
+    /// From a corner's geometry and roles, its points placed by `place` and its links mapped
+    /// by `link` (both the identity for the corner on its own).
+    pub(crate) fn of(
+        g: &crate::linkage::Geometry,
+        roles: &crate::linkage::Roles,
+        place: impl Fn(&nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64>,
+        link: impl Fn(usize) -> Result<usize, String>,
+    ) -> Result<Self, String> {
+        let upright = link(roles.upright)?;
+        Ok(CornerDrawing {
+            chassis: link(roles.chassis)?,
+            upright,
+            tie: roles.tie_rod.map(&link).transpose()?.unwrap_or(upright),
+            pivots: [g.lca_f, g.lca_b, g.uca_f, g.uca_b].map(|p| place(&p)),
+            lca_u: place(&g.lca_u),
+            uca_u: place(&g.uca_u),
+            tierod: [place(&g.tierod_c), place(&g.tierod_u)],
+        })
+    }
+
+    /// The arms' points and the construction lines now, each design point carried by its
+    /// link's motion (`moved`, world), the wheel centred at `spindle` on `axis` (radius m).
+    pub(crate) fn draw(
+        &self,
+        moved: impl Fn(usize, &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64>,
+        spindle: &nalgebra::Vector3<f64>,
+        axis: &nalgebra::Vector3<f64>,
+        radius: f64,
+    ) -> (LinkagePoints, crate::linkage::Construction) {
+        let pivots = self.pivots.map(|p| moved(self.chassis, &p));
+        let (lca_u, uca_u) = (
+            moved(self.upright, &self.lca_u),
+            moved(self.upright, &self.uca_u),
+        );
+        let a3 = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        let points = LinkagePoints {
+            lca_f: a3(pivots[0]),
+            lca_b: a3(pivots[1]),
+            lca_u: a3(lca_u),
+            uca_f: a3(pivots[2]),
+            uca_b: a3(pivots[3]),
+            uca_u: a3(uca_u),
+            tierod_c: a3(moved(self.tie, &self.tierod[0])),
+            tierod_u: a3(moved(self.tie, &self.tierod[1])),
+            spindle: a3(*spindle),
+        };
+        let construction =
+            crate::linkage::Construction::of(pivots, &lca_u, &uca_u, spindle, axis, radius);
+        (points, construction)
+    }
+}
+
 /// A plant stepped at a fixed time step.
 ///
 /// Signal values are those at the current time, computed with the actuator force applied over

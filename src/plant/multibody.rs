@@ -222,7 +222,7 @@ pub struct MultibodyPlant {
     /// Why the wheel keeps its spin DoF (None: folded into the upright).
     pub wheel_spin_kept: Option<String>,
     /// The hardpoints and the links' roles, for the construction lines of the 3D view.
-    drawing: Option<(linkage::Geometry, linkage::Roles)>,
+    drawing: Option<super::CornerDrawing>,
     /// Dampers and stops on their own lines: ends, element and design length (m).
     elements: Vec<(Ends, crate::model::mechanism::Element, f64)>,
     /// The main spring's deflection from its free length at the design length, m.
@@ -431,7 +431,10 @@ impl MultibodyPlant {
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
-            .and_then(|g| linkage::Roles::find(&p.mech, &g).ok().map(|r| (g, r)));
+            .and_then(|g| {
+                let roles = linkage::Roles::find(&p.mech, &g).ok()?;
+                super::CornerDrawing::of(&g, &roles, |q| *q, Ok).ok()
+            });
         p.limited = p
             .mech
             .joints
@@ -1270,35 +1273,16 @@ impl Plant for MultibodyPlant {
         ));
         f.road = Some((self.post_z0 + self.road_z, [c.x, c.y]));
         f.on_surface = self.surface.is_some();
-        if let Some((g, roles)) = &self.drawing {
+        if let Some(d) = &self.drawing {
             // Design hardpoints carried by their links' motion since design.
             let moved = |link: usize, p: &Vector3<f64>| {
                 let l = &self.mech.links[link];
                 let (o, r) = self.link_pose(link);
                 o + r * (l.frame_rot.inverse() * (p - l.frame_origin))
             };
-            let ch = roles.chassis;
-            let a3 = |v: Vector3<f64>| [v.x, v.y, v.z];
-            let tie = roles.tie_rod.unwrap_or(roles.upright);
-            f.linkage = Some(super::LinkagePoints {
-                lca_f: a3(moved(ch, &g.lca_f)),
-                lca_b: a3(moved(ch, &g.lca_b)),
-                lca_u: a3(moved(roles.upright, &g.lca_u)),
-                uca_f: a3(moved(ch, &g.uca_f)),
-                uca_b: a3(moved(ch, &g.uca_b)),
-                uca_u: a3(moved(roles.upright, &g.uca_u)),
-                tierod_c: a3(moved(tie, &g.tierod_c)),
-                tierod_u: a3(moved(tie, &g.tierod_u)),
-                spindle: [c.x, c.y, c.z],
-            });
-            f.construction = Some(linkage::Construction::of(
-                [g.lca_f, g.lca_b, g.uca_f, g.uca_b].map(|p| moved(ch, &p)),
-                &moved(roles.upright, &g.lca_u),
-                &moved(roles.upright, &g.uca_u),
-                &n(c),
-                &n(axis),
-                self.tire_radius,
-            ));
+            let (points, construction) = d.draw(moved, &n(c), &n(axis), self.tire_radius);
+            f.linkage = Some(points);
+            f.construction = Some(construction);
         }
         let (fs, ..) = self.coilover();
         f.readout = vec![
