@@ -11,6 +11,7 @@ pub mod control;
 pub mod error;
 pub mod experiment;
 pub mod ga;
+pub mod inputs;
 pub mod linkage;
 pub mod metrics;
 pub mod model;

@@ -304,7 +304,7 @@ impl Solver {
             x += dx;
         }
         let r = self.residual(&l, &x);
-        if r.amax() > 1e-10 {
+        if !(r.amax() <= 1e-10) || r.iter().any(|x| !x.is_finite()) {
             return Err(format!("the loop closures do not close at θ_L = {theta_lower:.4} rad (residual {:.2e} m): out of travel", r.amax()));
         }
         self.guess = x;
@@ -349,15 +349,25 @@ impl Solver {
                 break;
             }
             let c = b - fb * (b - a) / (fb - fa);
-            let p = self.solve_at(c)?;
+            if !(c.is_finite() && c.abs() < std::f64::consts::PI) {
+                return Err(format!(
+                    "cannot reach {travel} m of wheel travel (beyond the arms' reach)"
+                ));
+            }
+            let p = self
+                .solve_at(c)
+                .map_err(|e| format!("cannot reach {travel} m of wheel travel: {e}"))?;
             a = b;
             fa = fb;
             b = c;
             fb = p.spindle.z - z0 - travel;
         }
         let p = self.solve_at(b)?;
-        if (p.spindle.z - z0 - travel).abs() > 1e-10 {
-            return Err(format!("cannot reach {travel} m of wheel travel"));
+        // Written so that a NaN (a travel far beyond the arms' reach) fails too.
+        if !((p.spindle.z - z0 - travel).abs() <= 1e-10) {
+            return Err(format!(
+                "cannot reach {travel} m of wheel travel (beyond the arms' reach)"
+            ));
         }
         Ok(p)
     }

@@ -162,7 +162,29 @@ fn bad_car_files_are_refused() {
         ),
         (
             good.replace("chassis_mass_kg = 1250.0", "chassis_mass_kg = -1.0"),
-            "chassis_mass_kg = -1",
+            "chassis_mass_kg: -1 kg must lie in [50, 20000] kg",
+        ),
+        (
+            good.replace(
+                "inertia_kg_m2 = [480.0, 2100.0, 2300.0]",
+                "inertia_kg_m2 = [1.0, 1.0, 100.0]",
+            ),
+            "no rigid body's",
+        ),
+        (
+            good.replace(
+                "inertia_kg_m2 = [480.0, 2100.0, 2300.0]",
+                "inertia_kg_m2 = [480.0, 2100.0, 2300.0, 5.0]",
+            ),
+            "4 values where three are needed",
+        ),
+        (
+            good.replace("lever_m = 0.20", "lever_m = 1e-300"),
+            "front_antiroll.lever_m: 1e-300 m must lie in",
+        ),
+        (
+            good.replace("wheelbase_m = 2.70", "wheelbase_m = true"),
+            "bad.toml:7:",
         ),
         (
             good.replace("wheelbase_m", "wheel_base_m"),

@@ -426,47 +426,77 @@ fn mutate(text: &str, rng: &mut Lcg) -> String {
     }
 }
 
-/// Random mutations of the shipped URDFs and scenes never panic: every run ends in exit 0, 1
-/// or 2, and a failure is one line that starts with `error:`.
+/// Random mutations of the shipped URDFs, car files and scenes never panic: every run ends in
+/// exit 0, 1 or 2, a failure is one line that starts with `error:`, and a run that exits 0
+/// reports finite metrics of physical size (no acceleration beyond 1e5 m/s²). Every file a
+/// scene reads (the URDFs, the car file) sits beside the mutants, so a mutant fails on its
+/// mutation, not on a missing file.
 #[test]
 fn mutated_inputs_end_in_a_clear_exit() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = Lcg(20261214);
-    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("scenes"))
-        .unwrap()
-        .chain(std::fs::read_dir(root().join("urdf")).unwrap())
+    let mut files: Vec<std::path::PathBuf> = ["scenes", "urdf", "cars"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(root().join(d)).unwrap())
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
     let mut by_code = [0usize; 3];
-    std::fs::create_dir_all(dir.path().join("scenes")).unwrap();
-    std::fs::create_dir_all(dir.path().join("urdf")).unwrap();
-    for u in [
-        "quarter_car_double_wishbone.urdf",
-        "seed002_double_wishbone.urdf",
-    ] {
-        std::fs::copy(root().join("urdf").join(u), dir.path().join("urdf").join(u)).unwrap();
+    for sub in ["scenes", "urdf", "cars"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+    }
+    for sub in ["urdf", "cars"] {
+        for e in std::fs::read_dir(root().join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            std::fs::copy(&p, dir.path().join(sub).join(p.file_name().unwrap())).unwrap();
+        }
     }
     for (n, f) in files.iter().cycle().take(12 * files.len()).enumerate() {
         let text = std::fs::read_to_string(f).unwrap();
         let mutant = mutate(&text, &mut rng);
         let ext = f.extension().unwrap().to_str().unwrap();
-        // Scenes name their URDF relative to themselves: keep them beside a copy of urdf/.
+        let is_car = f.parent().is_some_and(|p| p.ends_with("cars"));
+        // Scenes name their URDF or car relative to themselves: keep them beside copies.
         let name = format!("m{n}.{ext}");
-        let path = if ext == "toml" {
-            dir.path().join("scenes").join(&name)
+        let folder = if is_car {
+            "cars"
+        } else if ext == "toml" {
+            "scenes"
         } else {
-            dir.path().join("urdf").join(&name)
+            "urdf"
         };
+        let path = dir.path().join(folder).join(&name);
         std::fs::write(&path, &mutant).unwrap();
-        let p = path.to_str().unwrap();
-        // `check` for every mutant; a short `simulate` for every third scene.
+        // A car file is read through a scene that drives it.
+        let target = if is_car {
+            let s = dir.path().join("scenes").join(format!("car{n}.toml"));
+            std::fs::write(
+                &s,
+                format!(
+                    "[model]\ntype = \"car\"\ncar = \"../cars/{name}\"\n[sim]\nduration_s = 0.05\n\
+                     dt_s = 0.001\n[road]\ntype = \"step\"\nheight_m = 0.02\nat_s = 0.01\n\
+                     [[case]]\nname = \"c\"\n"
+                ),
+            )
+            .unwrap();
+            s
+        } else {
+            path.clone()
+        };
+        let p = target.to_str().unwrap();
+        // `check` for every mutant; a short `simulate` for every third scene and every car.
         let mut runs = vec![vec!["check", p]];
-        if ext == "toml" && n % 3 == 0 {
-            runs.push(vec!["simulate", p, "--set", "sim.duration_s=0.05"]);
+        if (ext == "toml" && n % 3 == 0) || is_car {
+            runs.push(vec![
+                "simulate",
+                p,
+                "--set",
+                "sim.duration_s=0.05",
+                "--json",
+            ]);
         }
         for args in runs {
-            let (code, _, err) = wishbone(&args, dir.path());
+            let (code, out, err) = wishbone(&args, dir.path());
             assert!(
                 (0..=2).contains(&code),
                 "{args:?} on a mutant of {}: exit {code}\n{err}\n--- mutant ---\n{mutant}",
@@ -479,6 +509,20 @@ fn mutated_inputs_end_in_a_clear_exit() {
                     last.starts_with("error: "),
                     "{args:?}: {err}\n--- mutant ---\n{mutant}"
                 );
+            } else if args[0] == "simulate" {
+                let v: serde_json::Value = serde_json::from_str(&out)
+                    .unwrap_or_else(|e| panic!("{args:?}: not JSON ({e}): {out}"));
+                for (case, m) in v.as_object().unwrap() {
+                    for (k, x) in m.as_object().unwrap() {
+                        if let Some(x) = x.as_f64() {
+                            let sane = x.is_finite() && !(k.contains("az_mps2") && x.abs() > 1e5);
+                            assert!(
+                                sane,
+                                "{args:?}: case {case}: {k} = {x} with exit 0\n--- mutant ---\n{mutant}"
+                            );
+                        }
+                    }
+                }
             }
             by_code[code as usize] += 1;
         }

@@ -21,7 +21,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
-    super::check_outputs([&a.urdf])?;
+    super::check_outputs([&a.urdf], false)?;
     let (spec, front, rear) = car::read(&a.car)?;
     let bad = |e: String| wishbone::Error::input(wishbone::error::Location::file(&a.car), e);
     let m = car::assemble(&spec, &front, &rear).map_err(bad)?;
@@ -29,7 +29,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let text = car::write_urdf(&m);
     wishbone::output::write_atomic(&a.urdf, |w| w.write_all(text.as_bytes()))?;
     let mass: f64 = m.links.iter().map(|l| l.mass).sum();
-    println!(
+    say!(
         "{}: car '{}': {} links, {} joints, {} loop closures, {} DoF, {} tyres, {} anti-roll bars, {:.1} kg; written to {}",
         a.car.display(),
         m.name,
@@ -42,7 +42,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         mass,
         a.urdf.display()
     );
-    println!(
+    say!(
         "  static on level ground: heave {:+.2} mm, pitch {:+.4}°, roll {:+.4}°; tyre loads fl {:.1}, fr {:.1}, rl {:.1}, rr {:.1} N (front {:.2} %); travels {:+.2}, {:+.2}, {:+.2}, {:+.2} mm",
         1e3 * st.heave_m,
         st.pitch_rad.to_degrees(),
@@ -73,7 +73,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .map_err(bad)
     };
     let (lat, brake) = (under(0.0, 0.1)?, under(-0.1, 0.0)?);
-    println!(
+    say!(
         "  on a K&C rig (patches held, steady 0.1 g): roll gradient {:.3} deg/g (front tyres {:+.1}/{:+.1} N); braking pitch gradient {:.3} deg/g (front tyres {:+.1} N each)",
         10.0 * (lat.roll_rad - st.roll_rad).to_degrees(),
         lat.tire_load_n[0] - st.tire_load_n[0],

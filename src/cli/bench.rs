@@ -59,12 +59,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
         super::print_json(&m.into());
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    say!(
         "{:<26} {:>14} {:>12} {:>14} {:>10}",
-        "plant", "steps_per_s", "run_10s_us", "s_per_sim_s", "ratio"
+        "plant",
+        "steps_per_s",
+        "run_10s_us",
+        "s_per_sim_s",
+        "ratio"
     );
     for r in &res {
-        println!(
+        say!(
             "{:<26} {:>14.0} {:>12.1} {:>14.3e} {:>10.2}",
             r.name,
             r.steps_per_s,
@@ -74,7 +78,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     for (name, ratio) in &ratios {
-        println!("{name} / mujoco_corner steps per second: {ratio:.3}");
+        say!("{name} / mujoco_corner steps per second: {ratio:.3}");
     }
     Ok(ExitCode::SUCCESS)
 }

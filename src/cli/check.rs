@@ -31,7 +31,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             None
         };
         let names: Vec<&str> = m.links.iter().map(|l| l.name.as_str()).collect();
-        println!(
+        say!(
             "{}: ok: robot '{}', {} links ({}), {} joints, {} loop closures, {} DoF ({} in the tree)",
             file.display(),
             m.name,
@@ -44,15 +44,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         if m.free_chassis().is_some() {
             let mass: f64 = m.links.iter().map(|l| l.mass).sum();
-            println!(
-                "  a car: free chassis, {} tyres, {} anti-roll bars, {} force elements, {mass:.1} kg (simulating a car is not yet supported)",
+            say!(
+                "  a car: free chassis, {} tyres, {} anti-roll bars, {} force elements, {mass:.1} kg (simulate it from its car file: [model] type = \"car\")",
                 m.tires.len(),
                 m.antiroll_bars.len(),
                 m.elements.len()
             );
         }
         if let Some(eq) = eq {
-            println!(
+            say!(
                 "  static: tyre load {:.1} N, spring force {:.1} N, motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",
                 eq.tire_load_n,
                 eq.spring_preload_n,
@@ -62,7 +62,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 eq.wheel_damping_ns_per_m
             );
             let q = &eq.equilibrium;
-            println!(
+            say!(
                 "  static position: {} wheel travel {:+.2} mm, ride height {:+.2} mm from design; spring '{}' free length {:.4} m, {:.1} N at {:.4} m",
                 if q.at_design { "the design (preload solved):" } else { "solved from the free length:" },
                 1e3 * q.travel_m,
@@ -73,10 +73,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 q.spring.length_m
             );
             for e in &q.elements {
-                println!("    {}: {:.1} N at {:.4} m", e.name, e.force_n, e.length_m);
+                say!("    {}: {:.1} N at {:.4} m", e.name, e.force_n, e.length_m);
             }
             for n in &eq.notes {
-                println!("  {n}");
+                say!("  {n}");
             }
         }
         return Ok(ExitCode::SUCCESS);
@@ -84,7 +84,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&file, &[])?;
     simulate::validate(&sc)?;
     let c0 = &sc.cases[0];
-    println!(
+    say!(
         "{}: ok: scene '{}', model {}, {} case(s), {} s at dt {} s, {} expectation(s)",
         file.display(),
         sc.name,

@@ -45,7 +45,14 @@ const KEYS: [&str; 6] = [
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
+    super::check_outputs(
+        a.out
+            .csv
+            .iter()
+            .chain(a.out.plot.iter())
+            .chain(a.view.rrd.iter()),
+        a.out.json,
+    )?;
     let (sink, sink_err) = a.view.open()?;
     if sc
         .cases
@@ -88,13 +95,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.out.json {
         super::print_json(&json(&cmp));
     } else {
-        println!(
+        say!(
             "{}: multibody against the equivalent 2-DOF of each case",
             sc.name
         );
         for c in &cmp {
             let eq = &c.equivalent;
-            println!(
+            say!(
                 "\ncase {}: equivalent 2-DOF from the URDF: m_s {:.2} kg, m_u {:.2} kg (coupling {:.2} kg), k_eq {:.1} N/m (k·MR² {:.1} with preload and gravity terms), c_eq {:.2} N·s/m, k_t {:.1} N/m, c_t {:.2} N·s/m, motion ratio {:.4}",
                 c.multibody.record.case,
                 eq.sprung_mass_kg,
@@ -108,16 +115,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 eq.motion_ratio
             );
             for n in &eq.notes {
-                println!("  2-DOF: {n}");
+                say!("  2-DOF: {n}");
             }
-            println!(
+            say!(
                 "NRMSE body_az {:.2} %, body_z {:.2} %; largest body-acceleration gap {:.4} m/s² at t = {:.3} s",
                 100.0 * c.nrmse_body_az,
                 100.0 * c.nrmse_body_z,
                 c.worst_gap_mps2,
                 c.worst_time_s
             );
-            print!(
+            say_part!(
                 "{}",
                 side_by_side(
                     &KEYS,
@@ -198,13 +205,13 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
         super::print_json(&top.into());
         return Ok(());
     }
-    println!(
+    say!(
         "{}: the multibody car against the 7-DOF derived from it",
         sc.name
     );
     for c in cmp {
         let f = &c.equivalent.full_car;
-        println!(
+        say!(
             "\ncase {}: 7-DOF from the car: sprung {:.1} kg (of {:.1}), I_xx {:.1}, I_yy {:.1} kg·m², a {:.4} m, b {:.4} m, h {:.4} m, tracks {:.4}/{:.4} m; per wheel front/rear: k {:.0}/{:.0} N/m, c {:.0}/{:.0} N·s/m, m_u {:.2}/{:.2} kg, k_t {:.0}/{:.0} N/m; anti-roll {:.0}/{:.0} N·m/rad",
             c.multibody.record.case,
             f.body_mass_kg,
@@ -228,7 +235,7 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
             f.rear_antiroll_nm_per_rad,
         );
         for n in &c.equivalent.notes {
-            println!("  7-DOF: {n}");
+            say!("  7-DOF: {n}");
         }
         let rows: Vec<(String, Vec<Option<f64>>)> = c
             .gaps
@@ -244,7 +251,7 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
                 )
             })
             .collect();
-        print!(
+        say_part!(
             "{}",
             output::table::render(
                 &["NRMSE %".into(), "largest gap".into(), "at (s)".into()],
@@ -252,9 +259,9 @@ fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()
             )
         );
         for (i, cause) in c.causes.iter().enumerate() {
-            println!("  cause {}: {cause}", i + 1);
+            say!("  cause {}: {cause}", i + 1);
         }
-        print!(
+        say_part!(
             "{}",
             side_by_side(
                 &CAR_KEYS,

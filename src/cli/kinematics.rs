@@ -75,7 +75,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let (lo, hi) = range("--rack", r, "-0.03:0.03")?;
         return run_rack(&a, &m, lo, hi);
     }
-    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
+    super::check_outputs(
+        a.out
+            .csv
+            .iter()
+            .chain(a.out.plot.iter())
+            .chain(a.view.rrd.iter()),
+        a.out.json,
+    )?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
     let d = kinematics::design(&m).map_err(kin)?;
     let rows = kinematics::sweep(&m, lo, hi, a.points).map_err(kin)?;
@@ -108,18 +115,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.out.json {
         super::print_json(&serde_json::json!({ "design": d, "sweep": rows }));
     } else {
-        println!(
+        say!(
             "{}: design position (left wheel; camber + top out, toe + in)",
             m.name
         );
         let v = d.values();
         for (k, x) in kinematics::COLUMNS.iter().zip(v).skip(1) {
-            println!("  {k:<22} {}", output::fmt_num(x, 5));
+            say!("  {k:<22} {}", output::fmt_num(x, 5));
         }
         let (first, last) = (&rows[0], &rows[rows.len() - 1]);
-        println!(
+        say!(
             "  over {:+.3} to {:+.3} m: camber {:+.3} to {:+.3} deg, toe {:+.3} to {:+.3} deg",
-            lo, hi, first.camber_deg, last.camber_deg, first.toe_deg, last.toe_deg
+            lo,
+            hi,
+            first.camber_deg,
+            last.camber_deg,
+            first.toe_deg,
+            last.toe_deg
         );
     }
     super::finish(sink_err)
@@ -132,7 +144,14 @@ fn run_rack(
     lo: f64,
     hi: f64,
 ) -> Result<ExitCode> {
-    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()))?;
+    super::check_outputs(
+        a.out
+            .csv
+            .iter()
+            .chain(a.out.plot.iter())
+            .chain(a.view.rrd.iter()),
+        a.out.json,
+    )?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
     let rows = kinematics::rack_sweep(m, lo, hi, a.points, a.at_travel).map_err(kin)?;
     let (sink, sink_err) = a.view.open()?;
@@ -172,15 +191,16 @@ fn run_rack(
     } else {
         let mid = &rows[rows.len() / 2];
         let (first, last) = (&rows[0], &rows[rows.len() - 1]);
-        println!(
+        say!(
             "{}: rack sweep at {:+.3} m of wheel travel (left wheel; steer + left, toe + in)",
-            m.name, a.at_travel
+            m.name,
+            a.at_travel
         );
-        println!(
+        say!(
             "  over {:+.3} to {:+.3} m of rack: steer {:+.3} to {:+.3} deg, toe {:+.3} to {:+.3} deg, camber {:+.3} to {:+.3} deg",
             lo, hi, first.steer_deg, last.steer_deg, first.toe_deg, last.toe_deg, first.camber_deg, last.camber_deg
         );
-        println!(
+        say!(
             "  rack ratio {:.3} mm/deg at {:+.3} m ({:.3} at {:+.3}, {:.3} at {:+.3})",
             mid.rack_ratio_mm_per_deg,
             mid.rack_m,

@@ -2,6 +2,20 @@
 //! that loads, calls an experiment and hands the results to outputs. Option groups shared by
 //! several subcommands (viewer targets, `--set`) are defined here once.
 
+/// A line of a report (table, summary): to stdout, or to stderr when an output went to `-`.
+macro_rules! say {
+    ($($t:tt)*) => {
+        if $crate::cli::stdout_is_data() { eprintln!($($t)*) } else { println!($($t)*) }
+    };
+}
+
+/// [`say!`] without the newline.
+macro_rules! say_part {
+    ($($t:tt)*) => {
+        if $crate::cli::stdout_is_data() { eprint!($($t)*) } else { print!($($t)*) }
+    };
+}
+
 pub mod assemble;
 pub mod bench;
 pub mod check;
@@ -140,10 +154,35 @@ pub fn finish(sink_err: Option<Error>) -> Result<ExitCode> {
     }
 }
 
-/// Check that each output file can be written before a long run.
-pub fn check_outputs<'a>(paths: impl IntoIterator<Item = &'a PathBuf>) -> Result<()> {
+/// Whether stdout carries an output's data (a `-` path), so reports go to stderr.
+static STDOUT_DATA: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether an output was sent to `-` (stdout).
+pub fn stdout_is_data() -> bool {
+    STDOUT_DATA.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Check that each output file can be written before a long run; at most one output (or
+/// `--json`) may go to stdout (`-`), and then the reports go to stderr.
+pub fn check_outputs<'a>(paths: impl IntoIterator<Item = &'a PathBuf>, json: bool) -> Result<()> {
+    let mut to_stdout: Vec<String> = Vec::new();
+    if json {
+        to_stdout.push("--json".into());
+    }
     for p in paths {
         wishbone::output::check_writable(p)?;
+        if p.as_os_str() == "-" {
+            to_stdout.push(format!("an output to '-'"));
+        }
+    }
+    if to_stdout.len() > 1 {
+        return Err(Error::usage(format!(
+            "{} all want stdout: send all but one to files",
+            to_stdout.join(" and ")
+        )));
+    }
+    if to_stdout.len() == 1 && !json {
+        STDOUT_DATA.store(true, std::sync::atomic::Ordering::Relaxed);
     }
     Ok(())
 }

@@ -59,7 +59,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    super::check_outputs(a.plot.iter())?;
+    super::check_outputs(a.plot.iter(), a.json)?;
     let params = wishbone::ga::Params {
         population: a.population,
         generations: a.generations,
@@ -105,14 +105,18 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     if a.json {
         super::print_json(&json(&res, several));
-        return Ok(ExitCode::SUCCESS);
+        return verdict(&res);
     }
-    println!(
+    say!(
         "{}: population {} × {} generations, seed {}, {:.1} s wall",
-        sc.name, a.population, a.generations, a.seed, wall
+        sc.name,
+        a.population,
+        a.generations,
+        a.seed,
+        wall
     );
     for r in &res {
-        println!(
+        say!(
             "\n{}: objective {:.4} → {:.4} ({:+.1} %), peak deflection {:.4} m, dynamic tyre load ratio {:.3}",
             label(r),
             r.baseline_objective,
@@ -122,7 +126,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             r.best_dyn_tire_ratio
         );
         if r.failed_evaluations > 0 {
-            println!(
+            say!(
                 "  {} of {} evaluations failed (cost ∞); the first: {}",
                 r.failed_evaluations,
                 r.evaluations,
@@ -130,10 +134,35 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
         for (k, v) in &r.best {
-            println!("  {k:<28} {}", output::fmt_num(*v, 5));
+            say!("  {k:<28} {}", output::fmt_num(*v, 5));
+        }
+        for c in &r.constraints {
+            say!("  limit {}", c.describe());
+        }
+        if !r.improved() {
+            say!("  the best point found is no better than the scene's own values");
         }
     }
-    Ok(ExitCode::SUCCESS)
+    verdict(&res)
+}
+
+/// Exit 0 when every limit holds at each best point, else exit 1 naming what misses.
+fn verdict(res: &[optimize::SpeedResult]) -> Result<ExitCode> {
+    let missed: Vec<String> = res
+        .iter()
+        .filter_map(|r| {
+            wishbone::experiment::constraint::misses(&r.constraints)
+                .map(|m| format!("case {} at {} km/h: {m}", r.case, r.speed_kmh))
+        })
+        .collect();
+    if missed.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        Err(wishbone::Error::Expectation(format!(
+            "no point found within the limits: {}",
+            missed.join("; ")
+        )))
+    }
 }
 
 fn json(res: &[optimize::SpeedResult], several: bool) -> serde_json::Value {
@@ -148,6 +177,9 @@ fn json(res: &[optimize::SpeedResult], several: bool) -> serde_json::Value {
             "best_dyn_tire_ratio": r.best_dyn_tire_ratio,
             "evaluations": r.evaluations,
             "failed_evaluations": r.failed_evaluations,
+            "constraints": r.constraints,
+            "feasible": r.feasible(),
+            "improved": r.improved(),
         })
     };
     let mut top = Map::new();

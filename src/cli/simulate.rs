@@ -13,7 +13,7 @@ use super::{OutputArgs, SetArgs, ViewArgs};
 /// Run every case of a scene; print a metrics table (or JSON).
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --plot out.png\n  wishbone simulate scenes/default.toml --set model.damper_ns_per_m=2500 --json"
+    after_help = "Examples:\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --plot out.png\n  wishbone simulate scenes/default.toml --set model.wheel_damping_ns_per_m=2500 --json\n  wishbone simulate scenes/seed001_quarter_step.toml --csv - | head -3"
 )]
 pub struct Args {
     /// Scene file (TOML).
@@ -35,7 +35,38 @@ pub fn run(a: Args) -> Result<ExitCode> {
     simulate::validate(&sc)?;
     let csv = a.out.csv.or(sc.output.csv.clone());
     let plot = a.out.plot.or(sc.output.plot.clone());
-    super::check_outputs(csv.iter().chain(plot.iter()))?;
+    super::check_outputs(
+        csv.iter().chain(plot.iter()).chain(a.view.rrd.iter()),
+        a.out.json,
+    )?;
+    if !a.signals.is_empty() {
+        // Every name asked for must be a signal of some case (checked before the run).
+        let mut known: Vec<String> = Vec::new();
+        for c in &sc.cases {
+            let p = simulate::build_plant(c)
+                .map_err(|m| Error::usage(format!("case '{}': model: {m}", c.name)))?;
+            known.extend(
+                p.signals()
+                    .iter()
+                    .filter(|s| !known.contains(s))
+                    .cloned()
+                    .collect::<Vec<_>>(),
+            );
+        }
+        let unknown: Vec<&String> = a.signals.iter().filter(|s| !known.contains(s)).collect();
+        if !unknown.is_empty() {
+            return Err(Error::usage(format!(
+                "--signals: {} not a signal of this scene; its signals: {}",
+                unknown
+                    .iter()
+                    .map(|s| format!("'{s}'"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+                    + if unknown.len() == 1 { " is" } else { " are" },
+                known.join(", ")
+            )));
+        }
+    }
     let (sink, sink_err) = a.view.open()?;
     // A recording receives the run as it is computed: a live viewer follows it, and an
     // interrupted run leaves everything computed until then.
@@ -70,7 +101,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.out.json {
         super::print_json(&output::json::cases(&results));
     } else {
-        println!(
+        say!(
             "{}  ({} cases, {})",
             sc.name,
             results.len(),
@@ -80,7 +111,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .iter()
             .map(|r| (r.record.case.clone(), &r.metrics))
             .collect();
-        print!("{}", output::table::from_cases(&cases));
+        say_part!("{}", output::table::from_cases(&cases));
     }
     super::finish(sink_err)
 }

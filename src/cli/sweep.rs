@@ -60,6 +60,7 @@ impl Outputs {
                 .iter()
                 .chain(&self.out.plot)
                 .chain(&self.summary),
+            self.out.json,
         )
     }
 }
@@ -174,7 +175,7 @@ pub fn report(
         super::print_json(&json(spec, rows));
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    say!(
         "{}: {} points × {} runs each, {:.2} s wall",
         sc.name,
         rows.iter().map(|r| r.point).max().map_or(0, |m| m + 1),
@@ -187,7 +188,7 @@ pub fn report(
     }
     for (m, metric) in spec.metrics.iter().enumerate() {
         for (c, model) in &groups {
-            println!("\n{metric} — case {c}, {model}");
+            say!("\n{metric} — case {c}, {model}");
             let heads: Vec<String> = xs.iter().map(|x| output::fmt_num(*x, 4)).collect();
             let label = |j: usize| {
                 if spec.axes.len() == 1 {
@@ -201,7 +202,7 @@ pub fn report(
                 .enumerate()
                 .map(|(j, row)| (label(j), row))
                 .collect();
-            print!("{}", output::table::render(&heads, &table));
+            say_part!("{}", output::table::render(&heads, &table));
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -221,7 +222,7 @@ fn other_axes(spec: &SweepSpec) -> Vec<String> {
 fn print_summary(spec: &SweepSpec, summary: &[sweep::Summary]) {
     let names = other_axes(spec);
     for metric in &spec.metrics {
-        println!("\n{metric} across road seeds");
+        say!("\n{metric} across road seeds");
         let rows: Vec<(String, Vec<Option<f64>>)> = summary
             .iter()
             .filter(|s| &s.metric == metric)
@@ -247,7 +248,7 @@ fn print_summary(spec: &SweepSpec, summary: &[sweep::Summary]) {
         let heads: Vec<String> = ["seeds", "mean", "std", "p5", "p95"]
             .map(String::from)
             .to_vec();
-        print!("{}", output::table::render(&heads, &rows));
+        say_part!("{}", output::table::render(&heads, &rows));
     }
 }
 

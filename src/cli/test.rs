@@ -47,13 +47,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
             s.scene_after(sc, &format!("{}/", sc.name), results)?;
         }
         for o in outcomes {
-            println!("{}", o.line());
+            say!("{}", o.line());
         }
         Ok(())
     })?;
     let passed = outcomes.iter().filter(|o| o.passed).count();
     let failed = outcomes.len() - passed;
-    println!("{passed} passed, {failed} failed");
+    say!("{passed} passed, {failed} failed");
     drop(sink);
     super::finish(sink_err)?;
     Ok(if failed > 0 {

@@ -59,11 +59,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let r = tune::run_scene(&sc, a.case.as_deref(), &goal)?;
     if a.json {
         super::print_json(&serde_json::to_value(&r).unwrap_or_default());
-        return Ok(ExitCode::SUCCESS);
+        return verdict(&r);
     }
-    println!(
+    say!(
         "{}: case '{}', minimising {} with |F| <= {} N and deflection <= {} m",
-        sc.name, r.case, goal.objective, goal.max_force_n, goal.max_defl_m
+        sc.name,
+        r.case,
+        goal.objective,
+        goal.max_force_n,
+        goal.max_defl_m
     );
     let (p, b, t) = (r.passive.as_ref(), &r.before, &r.after);
     let row = |k: &str, f: fn(&tune::Outcome) -> f64, passive: Option<f64>| {
@@ -81,16 +85,41 @@ pub fn run(a: Args) -> Result<ExitCode> {
         row("peak_susp_defl_m", |o| o.peak_susp_defl_m, None),
         row("peak_actuator_force_n", |o| o.peak_actuator_force_n, None),
     ];
-    print!(
+    say_part!(
         "{}",
         output::table::render(&["passive".into(), "before".into(), "tuned".into()], &rows)
     );
     if let Some(p) = p {
-        println!(
+        say!(
             "tuned / passive {}: {:.3}",
             goal.objective,
             t.objective / p.objective
         );
     }
-    Ok(ExitCode::SUCCESS)
+    for c in &r.constraints {
+        say!("limit {}", c.describe());
+    }
+    if !r.improved {
+        say!(
+            "the tuned gains are no better than the starting ones ({} {} against {})",
+            goal.objective,
+            output::fmt_num(t.objective, 5),
+            output::fmt_num(b.objective, 5)
+        );
+    }
+    verdict(&r)
+}
+
+/// Exit 0 when every limit holds at the tuned gains, else exit 1 naming what misses.
+fn verdict(r: &tune::Report) -> Result<ExitCode> {
+    match wishbone::experiment::constraint::misses(&r.constraints) {
+        None => Ok(ExitCode::SUCCESS),
+        Some(m) => Err(wishbone::Error::Expectation(format!(
+            "case '{}': no gains found within the limits (best found: kp {}, ki {}, kd {}): {m}",
+            r.case,
+            output::fmt_num(r.after.kp, 4),
+            output::fmt_num(r.after.ki, 4),
+            output::fmt_num(r.after.kd, 4)
+        ))),
+    }
 }

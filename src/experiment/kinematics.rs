@@ -131,9 +131,16 @@ pub fn sweep(m: &Mechanism, min: f64, max: f64, n: usize) -> Result<Vec<Characte
     let design_mr = motion_ratio(&mut s, 0.0)?;
     for i in 0..n {
         let travel = min + (max - min) * i as f64 / (n - 1) as f64;
-        let p = s.solve_travel(travel)?;
+        let at = |e: String| {
+            if e.contains("wheel travel") {
+                e
+            } else {
+                format!("at {travel} m of wheel travel: {e}")
+            }
+        };
+        let p = s.solve_travel(travel).map_err(at)?;
         let mut ch = characteristics(&s, &p, travel);
-        let mr = motion_ratio(&mut s, travel)?;
+        let mr = motion_ratio(&mut s, travel).map_err(at)?;
         ch.spring_motion_ratio = mr;
         ch.damper_motion_ratio = mr;
         ch.wheel_rate_n_per_m = match s.g.spring_rate {

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod constraint;
 pub mod expect;
 pub mod kinematics;
 pub mod optimize;

@@ -5,6 +5,7 @@
 
 use serde::Serialize;
 
+use super::constraint::Constraint;
 use super::simulate;
 use crate::error::{Error, Result};
 use crate::ga;
@@ -30,6 +31,19 @@ pub struct SpeedResult {
     pub failed_evaluations: usize,
     /// The first failure's message, when any failed.
     pub first_failure: Option<String>,
+    /// The scene's limits held against the best point's run.
+    pub constraints: Vec<Constraint>,
+}
+
+impl SpeedResult {
+    /// Whether every limit holds at the best point.
+    pub fn feasible(&self) -> bool {
+        self.constraints.iter().all(|c| c.holds)
+    }
+    /// Whether the best point's objective is below the scene's own values'.
+    pub fn improved(&self) -> bool {
+        self.best_objective < self.baseline_objective
+    }
 }
 
 /// Replace model keys of a lumped case (through its serialised parameters).
@@ -256,7 +270,15 @@ fn run_one(
         }
         let best_case = make(&res.best)?;
         let (obj, defl, tire) = evaluate(&best_case, spec)?;
+        let constraints = [
+            ("peak_susp_defl_m", defl, spec.max_susp_defl_m),
+            ("dyn_tire_ratio", tire, spec.max_dyn_tire_ratio),
+        ]
+        .into_iter()
+        .filter_map(|(n, v, lim)| lim.map(|l| Constraint::at_most(n, v, l)))
+        .collect();
         Ok(SpeedResult {
+            constraints,
             case: base.name.clone(),
             speed_kmh: v,
             baseline_objective: baseline,

@@ -28,6 +28,12 @@ pub struct Manifest {
     pub points: Vec<usize>,
     /// Rows in the part's CSV (points × cases × models).
     pub rows: usize,
+    /// SHA-256 of the part's CSV as written (hex).
+    pub rows_sha256: String,
+}
+
+fn hex(d: impl AsRef<[u8]>) -> String {
+    d.as_ref().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// The manifest beside a part's CSV.
@@ -41,7 +47,8 @@ pub fn manifest_path(csv: &Path) -> PathBuf {
 pub fn scene_hash(scene: &Scene, sets: &[String]) -> Result<String> {
     let mut h = Sha256::new();
     let read = |p: &Path| {
-        std::fs::read(p).map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))
+        crate::inputs::read(p)
+            .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))
     };
     h.update(read(&scene.path)?);
     for s in sets {
@@ -60,7 +67,7 @@ pub fn scene_hash(scene: &Scene, sets: &[String]) -> Result<String> {
         h.update(b"\n");
         h.update(read(f)?);
     }
-    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+    Ok(hex(h.finalize()))
 }
 
 /// Write a shard's rows to `csv` and its manifest beside it (each atomically).
@@ -73,6 +80,8 @@ pub fn write_part(
     rows: &[Row],
 ) -> Result<Manifest> {
     let total = points(spec).len();
+    let mut bytes = Vec::new();
+    crate::output::sweep::write_to(&mut bytes, spec, rows).map_err(|e| Error::output(csv, e))?;
     let m = Manifest {
         version: env!("CARGO_PKG_VERSION").into(),
         scene: scene.path.clone(),
@@ -82,8 +91,9 @@ pub fn write_part(
         total_points: total,
         points: shard.points(total),
         rows: rows.len(),
+        rows_sha256: hex(Sha256::digest(&bytes)),
     };
-    crate::output::sweep::write(csv, spec, rows)?;
+    crate::output::write_atomic(csv, |w| w.write_all(&bytes))?;
     let path = manifest_path(csv);
     let text = serde_json::to_string_pretty(&m).map_err(|e| Error::usage(e.to_string()))?;
     crate::output::write_atomic(&path, |w| writeln!(w, "{text}"))?;
@@ -118,7 +128,7 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
     let mut manifests = Vec::new();
     for p in parts {
         let mp = manifest_path(p);
-        let text = std::fs::read_to_string(&mp).map_err(|e| {
+        let text = crate::inputs::read_to_string(&mp).map_err(|e| {
             Error::usage(format!(
                 "{}: cannot read the part's manifest {}: {e}",
                 p.display(),
@@ -127,6 +137,14 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
         })?;
         let m: Manifest = serde_json::from_str(&text)
             .map_err(|e| Error::usage(format!("{}: corrupt manifest: {e}", mp.display())))?;
+        if m.shard.count == 0 || m.shard.index >= m.shard.count {
+            return Err(Error::usage(format!(
+                "{}: corrupt manifest: shard {}/{} (the index must be below the count, the count at least 1)",
+                mp.display(),
+                m.shard.index,
+                m.shard.count
+            )));
+        }
         manifests.push(m);
     }
     let first = &manifests[0];
@@ -155,6 +173,29 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
             )));
         }
     }
+    // The scene as the parts ran it, unchanged since; its grid bounds what a manifest may say.
+    let scene = Scene::load(&first.scene, &first.sets)?;
+    if scene_hash(&scene, &first.sets)? != first.scene_hash {
+        return Err(Error::usage(format!(
+            "{}: the scene (or a file it reads) changed since the parts ran",
+            first.scene.display()
+        )));
+    }
+    let spec = scene.sweep.clone().ok_or_else(|| {
+        Error::usage(format!(
+            "{}: the scene has no [sweep] table",
+            first.scene.display()
+        ))
+    })?;
+    let grid = points(&spec).len();
+    if first.total_points != grid || first.shard.count > grid.max(1) {
+        return Err(Error::usage(format!(
+            "{}: corrupt manifest: {} shards of {} points, but the scene's grid has {grid} points",
+            manifest_path(&parts[0]).display(),
+            first.shard.count,
+            first.total_points
+        )));
+    }
     let n = first.shard.count;
     let mut seen: Vec<Option<usize>> = vec![None; n];
     for (k, m) in manifests.iter().enumerate() {
@@ -182,20 +223,6 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
             }
         )));
     }
-    // The scene as the parts ran it, unchanged since.
-    let scene = Scene::load(&first.scene, &first.sets)?;
-    if scene_hash(&scene, &first.sets)? != first.scene_hash {
-        return Err(Error::usage(format!(
-            "{}: the scene (or a file it reads) changed since the parts ran",
-            first.scene.display()
-        )));
-    }
-    let spec = scene.sweep.clone().ok_or_else(|| {
-        Error::usage(format!(
-            "{}: the scene has no [sweep] table",
-            first.scene.display()
-        ))
-    })?;
     let mut rows = Vec::new();
     for (p, m) in parts.iter().zip(&manifests) {
         let r = crate::output::sweep::read(p, &spec)?;
@@ -210,6 +237,15 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
                 r.len(),
                 m.rows,
                 list(&m.points)
+            )));
+        }
+        let bytes = crate::inputs::read(p)
+            .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))?;
+        if hex(Sha256::digest(&bytes)) != m.rows_sha256 {
+            return Err(Error::usage(format!(
+                "{}: shard {}/{n} is corrupt: its rows changed since it ran (their SHA-256 is not its manifest's)",
+                p.display(),
+                m.shard.index
             )));
         }
         rows.extend(r);

@@ -195,6 +195,7 @@ pub fn step_loop(
         if t1 > ta {
             plant.step(ta, t1 - ta, road, &u);
         }
+        plant.end_step(dt);
         if let Some(what) = plant.divergence() {
             return Err(Halt::Diverged { time_s: t1, what });
         }

@@ -5,6 +5,7 @@
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 
+use super::constraint::Constraint;
 use super::{compare, simulate};
 use crate::control::{AntiWindup, ControllerSpec};
 use crate::error::{Error, Result};
@@ -199,6 +200,17 @@ pub struct Report {
     pub passive: Option<Outcome>,
     pub before: Outcome,
     pub after: Outcome,
+    /// The limits held against the tuned gains' run.
+    pub constraints: Vec<Constraint>,
+    /// Whether the tuned objective is below the starting gains'.
+    pub improved: bool,
+}
+
+impl Report {
+    /// Whether every limit holds at the tuned gains.
+    pub fn feasible(&self) -> bool {
+        self.constraints.iter().all(|c| c.holds)
+    }
 }
 
 /// Tune case `case` of a scene (None: the first with a controller, else the first), after
@@ -248,10 +260,21 @@ pub fn run_scene(
         evaluate(&p, [0.0, 0.0, 0.0], goal)?
     };
     let (before, after) = tune(c, goal)?;
+    let constraints = vec![
+        Constraint::at_most("peak_susp_defl_m", after.peak_susp_defl_m, goal.max_defl_m),
+        // The actuator saturates at the limit; checked all the same.
+        Constraint::at_most(
+            "peak_actuator_force_n",
+            after.peak_actuator_force_n,
+            goal.max_force_n * (1.0 + 1e-9),
+        ),
+    ];
     Ok(Report {
         case: c.name.clone(),
         passive,
+        improved: after.objective < before.objective,
         before,
         after,
+        constraints,
     })
 }

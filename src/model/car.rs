@@ -43,8 +43,9 @@ pub struct CarSpec {
     pub cg_to_front_axle_m: f64,
     pub cg_height_m: f64,
     pub chassis_mass_kg: f64,
-    /// Roll, pitch and yaw inertia of the chassis about its centre of gravity, kg·m².
-    pub inertia_kg_m2: [f64; 3],
+    /// Roll, pitch and yaw inertia of the chassis about its centre of gravity, kg·m²
+    /// (exactly three, checked on reading).
+    pub inertia_kg_m2: Vec<f64>,
     #[serde(default)]
     pub front_antiroll: Option<AntiRollSpec>,
     #[serde(default)]
@@ -62,39 +63,101 @@ pub fn load(path: &Path) -> Result<Mechanism, Error> {
 
 /// Read and check a car file and the corners it names.
 pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
-    let at = |m: String| Error::input(Location::file(path), m);
-    let text = std::fs::read_to_string(path).map_err(|e| at(format!("cannot read: {e}")))?;
-    let spec: CarSpec = toml::from_str(&text).map_err(|e| at(e.message().to_string()))?;
-    let bad = |k: &str, v: f64| {
-        (!(v.is_finite() && v > 0.0))
-            .then(|| at(format!("{k} = {v}: must be a finite number above zero")))
+    use super::source::{parse_path, Source};
+    let (src, table) = Source::read(path)?;
+    let spec: CarSpec = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            // Name the key the message is about, and its line, where the message says.
+            let msg = e.message().to_string();
+            let key = msg
+                .split('`')
+                .nth(1)
+                .filter(|k| src.line(&parse_path(k)).is_some())
+                .map(str::to_string);
+            match key {
+                Some(k) => src.error(&parse_path(&k), msg),
+                None => match toml::from_str::<CarSpec>(&src.text) {
+                    Err(e2) => Error::input(
+                        Location::file(path).with_line(e2.span().map(|r| {
+                            src.text[..r.start.min(src.text.len())]
+                                .lines()
+                                .count()
+                                .max(1)
+                        })),
+                        e2.message().to_string(),
+                    ),
+                    Ok(_) => Error::input(Location::file(path), msg),
+                },
+            }
+        })?;
+    let at_key = |k: &str, m: String| src.error(&parse_path(k), format!("{k}: {m}"));
+    // Physical ranges: a chassis between 50 kg and 20 t, lengths between 1 mm and 20 m.
+    let range = |k: &str, v: f64, lo: f64, hi: f64, unit: &str| {
+        (!(v.is_finite() && v >= lo && v <= hi))
+            .then(|| at_key(k, format!("{v} {unit} must lie in [{lo}, {hi}] {unit}")))
     };
-    for (k, v) in [
-        ("wheelbase_m", spec.wheelbase_m),
-        ("cg_height_m", spec.cg_height_m),
-        ("chassis_mass_kg", spec.chassis_mass_kg),
-        ("inertia_kg_m2[0]", spec.inertia_kg_m2[0]),
-        ("inertia_kg_m2[1]", spec.inertia_kg_m2[1]),
-        ("inertia_kg_m2[2]", spec.inertia_kg_m2[2]),
+    for (k, v, lo, hi, unit) in [
+        ("wheelbase_m", spec.wheelbase_m, 0.3, 20.0, "m"),
+        ("cg_height_m", spec.cg_height_m, 0.01, 5.0, "m"),
+        (
+            "chassis_mass_kg",
+            spec.chassis_mass_kg,
+            50.0,
+            20_000.0,
+            "kg",
+        ),
     ] {
-        if let Some(e) = bad(k, v) {
+        if let Some(e) = range(k, v, lo, hi, unit) {
             return Err(e);
         }
     }
+    if spec.inertia_kg_m2.len() != 3 {
+        return Err(at_key(
+            "inertia_kg_m2",
+            format!(
+                "{} values where three are needed: roll, pitch and yaw, kg·m²",
+                spec.inertia_kg_m2.len()
+            ),
+        ));
+    }
+    let i = &spec.inertia_kg_m2;
+    if let Some(e) = (0..3).find_map(|j| range("inertia_kg_m2", i[j], 1.0, 1e6, "kg·m²")) {
+        return Err(e);
+    }
+    // Principal moments of a rigid body obey the triangle inequality.
+    if i[0] > i[1] + i[2] || i[1] > i[0] + i[2] || i[2] > i[0] + i[1] {
+        return Err(at_key(
+            "inertia_kg_m2",
+            format!(
+                "[{}, {}, {}] kg·m² is no rigid body's: each moment must be at most the sum of the other two",
+                i[0], i[1], i[2]
+            ),
+        ));
+    }
     let a = spec.cg_to_front_axle_m;
     if !(a.is_finite() && a > 0.0 && a < spec.wheelbase_m) {
-        return Err(at(format!(
-            "cg_to_front_axle_m = {a}: the centre of gravity must lie between the axles (0 to {} m)",
-            spec.wheelbase_m
-        )));
+        return Err(at_key(
+            "cg_to_front_axle_m",
+            format!(
+                "{a} m: the centre of gravity must lie between the axles (0 to {} m)",
+                spec.wheelbase_m
+            ),
+        ));
     }
     for (k, arb) in [
         ("front_antiroll", &spec.front_antiroll),
         ("rear_antiroll", &spec.rear_antiroll),
     ] {
         if let Some(b) = arb {
-            if let Some(e) = bad(&format!("{k}.rate_nm_per_rad"), b.rate_nm_per_rad)
-                .or_else(|| bad(&format!("{k}.lever_m"), b.lever_m))
+            if let Some(e) = range(
+                &format!("{k}.rate_nm_per_rad"),
+                b.rate_nm_per_rad,
+                1e-3,
+                1e7,
+                "N·m/rad",
+            )
+            .or_else(|| range(&format!("{k}.lever_m"), b.lever_m, 0.01, 2.0, "m"))
             {
                 return Err(e);
             }
@@ -202,7 +265,7 @@ pub fn assemble(spec: &CarSpec, front: &Mechanism, rear: &Mechanism) -> Result<M
                 frame_origin: Vector3::new(0.0, 0.0, spec.cg_height_m),
                 frame_rot: Rotation3::identity(),
                 com: Vector3::new(0.0, 0.0, spec.cg_height_m),
-                inertia: Matrix3::from_diagonal(&Vector3::from(spec.inertia_kg_m2)),
+                inertia: Matrix3::from_diagonal(&Vector3::from_column_slice(&spec.inertia_kg_m2)),
                 visuals: vec![Visual {
                     origin: Vector3::zeros(),
                     rot: Rotation3::identity(),

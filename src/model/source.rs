@@ -65,7 +65,7 @@ pub struct Source {
 impl Source {
     /// Read and syntax-check a TOML file.
     pub fn read(path: &Path) -> Result<(Self, toml::Table), Error> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::inputs::read_to_string(path)
             .map_err(|e| Error::input(Location::file(path), format!("cannot read: {e}")))?;
         Self::from_text(path, text)
     }

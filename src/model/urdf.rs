@@ -15,6 +15,22 @@ use crate::error::{Error, Location};
 /// The XML namespace of wishbone's URDF extension.
 pub const WB_NS: &str = "https://wishbone.dev/urdf/1";
 
+/// The extension's element names.
+const EXTENSION_ELEMENTS: [&str; 12] = [
+    "ball",
+    "rack",
+    "loop",
+    "coilover",
+    "spring",
+    "damper",
+    "bumpstop",
+    "reboundstop",
+    "antirollbar",
+    "actuator",
+    "tire",
+    "hardpoint",
+];
+
 /// Distance within which two points coincide, m.
 const COINCIDE_M: f64 = 1e-6;
 
@@ -81,7 +97,7 @@ fn parse3(s: &str) -> Option<Vector3<f64>> {
 
 /// Load and validate a URDF file.
 pub fn load(path: &Path) -> Result<Mechanism, Error> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::inputs::read_to_string(path)
         .map_err(|e| Error::input(Location::file(path), format!("cannot read: {e}")))?;
     parse(path, &text)
 }
@@ -160,6 +176,22 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
     };
     let link_idx = |name: &str| robot.links.iter().position(|l| l.name == name);
 
+    // An extension element in another namespace (a mistyped xmlns:wb) would be dropped
+    // silently, and the mechanism read without it.
+    if let Some(n) = root.descendants().find(|n| {
+        n.is_element()
+            && n.tag_name().namespace().is_some_and(|ns| ns != WB_NS)
+            && EXTENSION_ELEMENTS.contains(&n.tag_name().name())
+    }) {
+        return Err(cx.err(
+            Some(n),
+            format!("<{}>", n.tag_name().name()),
+            format!(
+                "is in namespace '{}', not wishbone's: declare xmlns:wb=\"{WB_NS}\"",
+                n.tag_name().namespace().unwrap_or("")
+            ),
+        ));
+    }
     // Extension: ball marks first (they change what a floating joint means).
     let wb: Vec<Node> = root
         .descendants()
@@ -235,6 +267,20 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             }
             ref t => return Err(cx.err(node, &el, format!("joint type {t:?} is not supported (revolute, continuous, prismatic, fixed, floating as <wb:ball>)"))),
         };
+        if matches!(
+            j.joint_type,
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
+        ) && !(j.limit.lower <= j.limit.upper)
+        {
+            return Err(cx.err(
+                node,
+                &el,
+                format!(
+                    "<limit lower=\"{}\" upper=\"{}\">: lower must not exceed upper",
+                    j.limit.lower, j.limit.upper
+                ),
+            ));
+        }
         let ax = Vector3::from(j.axis.xyz.0);
         if matches!(kind, JointKind::Revolute | JointKind::Prismatic) && ax.norm() < 1e-9 {
             return Err(cx.err(node, &el, "the axis is zero"));
@@ -870,6 +916,27 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
                 n,
                 format!("<wb:loop name=\"{}\">", lp.name),
                 "a second loop with this name",
+            ));
+        }
+    }
+    // A slider from the chassis that carries the tie rod's inner ball is a steering rack; one
+    // that no <wb:rack> drives would slide freely and steer the wheel at will.
+    for (k, jt) in mech.joints.iter().enumerate() {
+        let from_chassis = mech
+            .parent_joint(jt.parent)
+            .is_some_and(|p| p.parent == mech.root && p.kind == JointKind::Prismatic);
+        let carries_ball = mech
+            .joints
+            .iter()
+            .any(|b| b.parent == jt.child && b.kind == JointKind::Ball);
+        if jt.kind == JointKind::Prismatic && from_chassis && carries_ball && mech.rack != Some(k) {
+            return Err(cx.err(
+                jnode(&jt.name),
+                format!("<joint name=\"{}\">", jt.name),
+                format!(
+                    "a slider from the chassis carrying the tie rod that no <wb:rack> drives would steer freely: add <wb:rack joint=\"{}\"/>",
+                    jt.name
+                ),
             ));
         }
     }

@@ -91,7 +91,7 @@ pub fn series(
     if signals.is_empty() {
         return Err(Error::output(path, "no signal to plot"));
     }
-    let tmp = super::temp_beside(path, ".png")?;
+    let tmp = super::stage(path, ".png")?;
     let cols = if signals.len() > 3 { 2 } else { 1 };
     let rows = signals.len().div_ceil(cols);
     let size = (800 * cols as u32, 40 + 260 * rows as u32);
@@ -106,7 +106,7 @@ pub fn series(
         size,
     )
     .map_err(|e| Error::output(path, e))?;
-    super::publish(tmp, path)
+    tmp.publish()
 }
 
 fn label(r: &Record, multi_model: bool) -> String {
@@ -246,7 +246,7 @@ pub fn heatmap(
     panels: &[HeatPanel],
 ) -> Result<()> {
     register_font();
-    let tmp = super::temp_beside(path, ".png")?;
+    let tmp = super::stage(path, ".png")?;
     let cols = panels.len().clamp(1, 2);
     let rows = panels.len().div_ceil(cols);
     let size = (700 * cols as u32, 40 + 520 * rows as u32);
@@ -263,7 +263,7 @@ pub fn heatmap(
         size,
     )
     .map_err(|e| Error::output(path, e))?;
-    super::publish(tmp, path)
+    tmp.publish()
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -359,10 +359,10 @@ pub fn spread(
     if series.iter().all(|s| s.points.is_empty()) {
         return Err(Error::output(path, "nothing to plot"));
     }
-    let tmp = super::temp_beside(path, ".png")?;
+    let tmp = super::stage(path, ".png")?;
     draw_spread(tmp.path(), title, x_label, y_label, series, categorical)
         .map_err(|e| Error::output(path, e))?;
-    super::publish(tmp, path)
+    tmp.publish()
 }
 
 fn draw_spread(

@@ -81,10 +81,13 @@ impl Sink {
         let _ = app;
         let b = RecordingStreamBuilder::new("wishbone");
         let rec = match target {
-            Target::Save(p) => {
-                super::check_writable(p)?;
-                b.save(p).map_err(|e| Error::output(p, e))?
-            }
+            Target::Save(p) => match super::dest(p)? {
+                super::Dest::Stdout => b.stdout().map_err(|e| Error::output(p, e))?,
+                _ => {
+                    super::check_writable(p)?;
+                    b.save(p).map_err(|e| Error::output(p, e))?
+                }
+            },
             Target::Spawn => {
                 let ok = std::process::Command::new("rerun")
                     .arg("--version")

@@ -50,7 +50,7 @@ pub fn write(path: &Path, spec: &SweepSpec, rows: &[Row]) -> Result<()> {
 /// line.
 pub fn read(path: &Path, spec: &SweepSpec) -> Result<Vec<Row>> {
     let bad = |line: usize, m: String| Error::usage(format!("{}:{line}: {m}", path.display()));
-    let text = std::fs::read_to_string(path)
+    let text = crate::inputs::read_to_string(path)
         .map_err(|e| Error::usage(format!("{}: cannot read: {e}", path.display())))?;
     let mut lines = text.lines();
     let head = lines.next().ok_or_else(|| bad(1, "empty file".into()))?;
@@ -66,9 +66,9 @@ pub fn read(path: &Path, spec: &SweepSpec) -> Result<Vec<Row>> {
         if cells.len() != width {
             return Err(bad(n, format!("{} cells, expected {width}", cells.len())));
         }
-        let num = |s: &str| {
-            s.parse::<f64>()
-                .map_err(|_| bad(n, format!("'{s}' is not a number")))
+        let num = |s: &str| match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(bad(n, format!("'{s}' is not a finite number"))),
         };
         let point = cells[0]
             .parse::<usize>()

@@ -58,10 +58,11 @@ struct Wheel {
     radius: f64,
     stiffness: f64,
     damping: f64,
-    /// Spin axis and centre in the wheel body's frame.
+    /// Spin axis (outboard) and centre in the wheel body's frame.
     axis: V,
     centre: V,
-    /// Right side: mirror the axis before reading camber and toe.
+    /// Right side (centre at negative y in the chassis frame): its axis is mirrored y → −y
+    /// before camber and toe are read, so both sides read in their own sense.
     right: bool,
     /// The link the wheel spins on (its upright), and the point of it at the contact patch at
     /// the start, in its frame (what a pad holds when the brake is locked).
@@ -297,6 +298,15 @@ impl CarPlant {
                 let l = &mech.links[host[t.link]];
                 let (so, _) = start[t.link];
                 let (co, cr) = start[1];
+                let (_, hr) = start[host[t.link]];
+                // The spin axis made to point outboard (away from the chassis's centre
+                // plane), whichever way the URDF's joint axis turns: each wheel's angles are
+                // read from its outboard axis.
+                let start_local = cr.inverse() * (so - co);
+                let mut axis = l.frame_rot.inverse() * j.axis;
+                if (cr.inverse() * (hr * axis)).y * start_local.y < 0.0 {
+                    axis = -axis;
+                }
                 let (uo, ur) = start[j.parent];
                 let pad_local = ur.inverse() * (Vector3::from(st.contact_m[k]) - uo);
                 Ok(Wheel {
@@ -306,10 +316,10 @@ impl CarPlant {
                     radius: t.radius,
                     stiffness: t.stiffness,
                     damping: t.damping,
-                    axis: v(&(l.frame_rot.inverse() * j.axis)),
+                    axis: v(&axis),
                     centre: local(t.link, &mech.links[t.link].frame_origin),
-                    right: k % 2 == 1,
-                    start_local: cr.inverse() * (so - co),
+                    right: start_local.y < 0.0,
+                    start_local,
                     patch_local: cr.inverse() * (Vector3::from(st.contact_m[k]) - co),
                 })
             })
@@ -773,6 +783,18 @@ impl Plant for CarPlant {
         Ok(())
     }
 
+    fn end_step(&mut self, dt: f64) {
+        let ch = self.body(self.chassis);
+        let (vz, w) = (ch.linvel().z, ch.angvel());
+        self.az = (vz - self.prev_vz) / dt;
+        self.prev_vz = vz;
+        self.ang_acc = [
+            (w.y - self.prev_rates[0]) / dt,
+            (w.x - self.prev_rates[1]) / dt,
+        ];
+        self.prev_rates = [w.y, w.x];
+    }
+
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {
         for (k, f) in self.act_n.iter_mut().enumerate() {
             *f = actuator_n.get(k).copied().unwrap_or(0.0);
@@ -786,15 +808,6 @@ impl Plant for CarPlant {
         self.apply_forces(h);
         self.world.integration_parameters.dt = h;
         self.world.step();
-        let ch = self.body(1);
-        let (vz, w) = (ch.linvel().z, ch.angvel());
-        self.az = (vz - self.prev_vz) / h;
-        self.prev_vz = vz;
-        self.ang_acc = [
-            (w.y - self.prev_rates[0]) / h,
-            (w.x - self.prev_rates[1]) / h,
-        ];
-        self.prev_rates = [w.y, w.x];
         road.sample(t + h, true, &mut self.road_z, &mut self.road_v);
         for k in 0..self.surfaces.len() {
             let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
@@ -839,13 +852,17 @@ impl Plant for CarPlant {
             self.accel_now[1],
         ];
         let chp = *ch.position();
+        let yaw = self.yaw();
         for k in 0..4 {
             let wh = &self.wheels[k];
             let (c, a, cp) = self.wheel_geometry(wh);
             let local = n(chp.inverse_transform_point(c));
             let patch = n(chp.inverse_transform_point(cp)) - wh.patch_local;
             let defl = -(local.z - wh.start_local.z);
-            let axis = if wh.right { mirror(&n(a)) } else { n(a) };
+            // The outboard axis in the car's heading frame (the world turned by the chassis's
+            // yaw: camber to the road, toe to the heading), then mirrored on the right.
+            let heading = Rotation3::from_axis_angle(&Vector3::z_axis(), -yaw) * n(a);
+            let axis = if wh.right { mirror(&heading) } else { heading };
             let fz = self.tire_force(k, 0.0);
             let [fx, fy] = self.pad_force(k, fz);
             // The body's vertical velocity over the wheel's start position.

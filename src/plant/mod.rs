@@ -186,6 +186,12 @@ pub trait Plant: Send {
     /// Advance from `t` by `h` with the actuator forces held. The road is sampled inside the
     /// step and at its end as a left limit: jumps are applied by [`Plant::jump`].
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]);
+    /// Close an output step of `dt` s, after all of its parts (a road jump splits a step):
+    /// a quantity differenced over time (an acceleration from velocities) is taken over the
+    /// whole step here, never over a part that can be 1e-12 s long.
+    fn end_step(&mut self, dt: f64) {
+        let _ = dt;
+    }
     /// Apply an exact road jump of `dz` m under `wheel` at the current time.
     fn jump(&mut self, wheel: usize, dz: f64);
     /// All signals now, in the order of [`Plant::signals`].

@@ -998,6 +998,12 @@ impl Plant for MultibodyPlant {
         Ok(())
     }
 
+    fn end_step(&mut self, dt: f64) {
+        let vz_now = self.body(self.chassis).linvel().z;
+        self.az = (vz_now - self.prev_vz) / dt;
+        self.prev_vz = vz_now;
+    }
+
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {
         let (mut z, mut vz) = ([0.0], [0.0]);
         road.sample(t, false, &mut z, &mut vz);
@@ -1018,9 +1024,6 @@ impl Plant for MultibodyPlant {
         self.apply_forces(h);
         self.world.integration_parameters.dt = h;
         self.world.step();
-        let vz_now = self.body(self.chassis).linvel().z;
-        self.az = (vz_now - self.prev_vz) / h;
-        self.prev_vz = vz_now;
         road.sample(t + h, true, &mut z, &mut vz);
         self.road_z = z[0];
         self.road_v = vz[0];

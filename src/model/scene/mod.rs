@@ -495,7 +495,30 @@ impl Scene {
         }
         let sweep = match root.get("sweep") {
             None => None,
-            Some(toml::Value::Table(t)) => Some(parse_sweep(&src, t, &cases)?),
+            Some(toml::Value::Table(t)) => {
+                // Whether any case drives a random road (what a road.seed axis varies).
+                let road_type = |tab: &toml::Table| {
+                    tab.get("road")
+                        .and_then(|r| r.get("type"))
+                        .and_then(|v| v.as_str())
+                        .map(str::to_string)
+                };
+                let mut types: Vec<String> = road_type(&root).into_iter().collect();
+                if let Some(toml::Value::Array(cs)) = root.get("case") {
+                    for c in cs.iter().filter_map(|c| c.as_table()) {
+                        types.extend(road_type(c));
+                        if let Some(v) = c
+                            .get("set")
+                            .and_then(|s| s.get("road.type"))
+                            .and_then(|v| v.as_str())
+                        {
+                            types.push(v.to_string());
+                        }
+                    }
+                }
+                let random = types.iter().any(|t| t == "iso8608") || t.get("road.type").is_some();
+                Some(parse_sweep(&src, t, &cases, random)?)
+            }
             Some(_) => return Err(src.error(&[key("sweep")], "must be a table ([sweep])")),
         };
         let optimize = match root.get("optimize") {

@@ -348,6 +348,12 @@ fn resolve_car(
         }
     };
     if let Some(m) = number("chassis_mass_kg")? {
+        if !(50.0..=20_000.0).contains(&m) {
+            return Err(src.error(
+                &at("chassis_mass_kg"),
+                format!("{m} kg must lie in [50, 20000] kg"),
+            ));
+        }
         spec.chassis_mass_kg = m;
     }
     for (axle, m) in [("front", &mut front), ("rear", &mut rear)] {
@@ -427,7 +433,7 @@ pub(super) fn resolve_multibody(
         return Err(src.error(
             &at("urdf"),
             format!(
-                "{} is a car (its chassis is free): the multibody model takes a corner on a rig; simulating the whole car is not yet supported",
+                "{} is a car (its chassis is free): the multibody model takes a corner on a rig; simulate a car with [model] type = \"car\" and car = \"cars/….toml\"",
                 urdf_path.display()
             ),
         ));

@@ -162,6 +162,12 @@ pub(super) fn shape(src: &Source, r: &RoadSpec, sim: &SimSpec, sec: &str) -> Res
                 return Err(src.error(&[key(sec), key("dx_m")], format!("{} must be in (0, 0.1] m to resolve the ISO band up to 2.83 cycles/m", iso.dx_m)));
             }
             let length = speed / 3.6 * sim.duration_s + 20.0;
+            if !(speed > 0.0 && speed <= MAX_SPEED_KMH) {
+                return Err(src.error(&[key(sec), key("speed_kmh")], format!("{speed} km/h must be above zero and at most {MAX_SPEED_KMH} km/h")));
+            }
+            if length / iso.dx_m > MAX_ROAD_SAMPLES {
+                return Err(src.error(&[key(sec), key("dx_m")], format!("{length:.0} m of road at {} m spacing is more than {MAX_ROAD_SAMPLES:e} samples: shorten the run or widen dx_m", iso.dx_m)));
+            }
             Shape::Table(iso.generate(length, iso.seed))
         }
         "csv" => {
@@ -194,6 +200,11 @@ pub(super) fn shape(src: &Source, r: &RoadSpec, sim: &SimSpec, sec: &str) -> Res
     Ok((s, distance, step))
 }
 
+/// The fastest road speed a scene may drive, km/h.
+const MAX_SPEED_KMH: f64 = 500.0;
+/// The most samples a generated road profile may have (8 bytes each, twice).
+const MAX_ROAD_SAMPLES: f64 = 5e7;
+
 pub(super) fn resolve_road(
     src: &Source,
     scene: &toml::Table,
@@ -207,11 +218,13 @@ pub(super) fn resolve_road(
     let r: RoadSpec = typed(src, &[key(sec)], v.clone())?;
     let mode = match r.speed_kmh {
         None => Mode::Time,
-        Some(v) if v.is_finite() && v > 0.0 => Mode::Distance { speed_mps: v / 3.6 },
+        Some(v) if v.is_finite() && v > 0.0 && v <= MAX_SPEED_KMH => {
+            Mode::Distance { speed_mps: v / 3.6 }
+        }
         Some(v) => {
             return Err(src.error(
                 &[key(sec), key("speed_kmh")],
-                format!("{v} must be a finite number above zero"),
+                format!("{v} km/h must be above zero and at most {MAX_SPEED_KMH} km/h"),
             ))
         }
     };

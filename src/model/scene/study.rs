@@ -151,7 +151,14 @@ pub(super) fn parse_optimize(src: &Source, t: &toml::Table) -> Result<OptimizeSp
     })
 }
 
-pub(super) fn parse_sweep(src: &Source, t: &toml::Table, cases: &[Case]) -> Result<SweepSpec> {
+/// The `[sweep]` table; `random_road` says whether any case drives a random road (what a
+/// `road.seed` axis varies).
+pub(super) fn parse_sweep(
+    src: &Source,
+    t: &toml::Table,
+    cases: &[Case],
+    random_road: bool,
+) -> Result<SweepSpec> {
     let at = |k: &str| vec![key("sweep"), key(k)];
     let strings = |k: &str| -> Result<Option<Vec<String>>> {
         match t.get(k) {
@@ -245,6 +252,22 @@ pub(super) fn parse_sweep(src: &Source, t: &toml::Table, cases: &[Case]) -> Resu
         };
         if values.is_empty() {
             return Err(src.error(&at(k), "no values"));
+        }
+        if let Some(d) = values
+            .iter()
+            .enumerate()
+            .find(|(i, v)| values[..*i].contains(v))
+        {
+            return Err(src.error(
+                &at(k),
+                format!("{} is given twice: each grid point runs once", d.1),
+            ));
+        }
+        if k == SEED_KEY && !random_road {
+            return Err(src.error(
+                &at(k),
+                "the road has no randomness to vary (a road.seed axis needs type = \"iso8608\")",
+            ));
         }
         if k == SEED_KEY
             && values
