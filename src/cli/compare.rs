@@ -50,7 +50,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .csv
             .iter()
             .chain(a.out.plot.iter())
-            .chain(a.view.rrd.iter()),
+            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
         a.out.json,
     )?;
     let (sink, sink_err) = a.view.open()?;

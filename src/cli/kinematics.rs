@@ -80,7 +80,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .csv
             .iter()
             .chain(a.out.plot.iter())
-            .chain(a.view.rrd.iter()),
+            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
         a.out.json,
     )?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
@@ -149,7 +149,7 @@ fn run_rack(
             .csv
             .iter()
             .chain(a.out.plot.iter())
-            .chain(a.view.rrd.iter()),
+            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
         a.out.json,
     )?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));

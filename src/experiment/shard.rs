@@ -188,7 +188,7 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
         ))
     })?;
     let grid = points(&spec).len();
-    if first.total_points != grid || first.shard.count > grid.max(1) {
+    if first.total_points != grid {
         return Err(Error::usage(format!(
             "{}: corrupt manifest: {} shards of {} points, but the scene's grid has {grid} points",
             manifest_path(&parts[0]).display(),
@@ -197,6 +197,23 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
         )));
     }
     let n = first.shard.count;
+    // More shards than parts: one is missing (found without a table of `n` entries).
+    if n > parts.len() {
+        let i = (0..=parts.len())
+            .find(|i| !manifests.iter().any(|m| m.shard.index == *i))
+            .unwrap_or(0);
+        let s = Shard { index: i, count: n };
+        let others = n - parts.len() - 1;
+        return Err(Error::usage(format!(
+            "shard {i}/{n} is missing (points {}){}; run it with --shard {i}/{n}",
+            list(&s.points(first.total_points)),
+            if others > 0 {
+                format!(", and {others} other shard(s)")
+            } else {
+                String::new()
+            }
+        )));
+    }
     let mut seen: Vec<Option<usize>> = vec![None; n];
     for (k, m) in manifests.iter().enumerate() {
         if let Some(j) = seen[m.shard.index] {

@@ -91,11 +91,22 @@ pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
                 },
             }
         })?;
-    let at_key = |k: &str, m: String| src.error(&parse_path(k), format!("{k}: {m}"));
+    let at_key = |k: &str, m: String| src.error(&parse_path(k), m);
+    let num = |v: f64| {
+        if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {
+            format!("{v:e}")
+        } else {
+            format!("{v}")
+        }
+    };
     // Physical ranges: a chassis between 50 kg and 20 t, lengths between 1 mm and 20 m.
     let range = |k: &str, v: f64, lo: f64, hi: f64, unit: &str| {
-        (!(v.is_finite() && v >= lo && v <= hi))
-            .then(|| at_key(k, format!("{v} {unit} must lie in [{lo}, {hi}] {unit}")))
+        (!(v.is_finite() && v >= lo && v <= hi)).then(|| {
+            at_key(
+                k,
+                format!("{} {unit} must lie in [{lo}, {hi}] {unit}", num(v)),
+            )
+        })
     };
     for (k, v, lo, hi, unit) in [
         ("wheelbase_m", spec.wheelbase_m, 0.3, 20.0, "m"),
