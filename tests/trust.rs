@@ -438,34 +438,20 @@ fn urdfs_that_would_be_misread_are_refused() {
         .find(|l| l.contains("<limit") && l.contains("lower=\"") && !l.contains("lower=\"0\""))
         .expect("a joint with limits")
         .to_string();
-    let lo = limit
-        .split("lower=\"")
-        .nth(1)
-        .unwrap()
-        .split('"')
-        .next()
-        .unwrap()
-        .to_string();
-    let hi = limit
-        .split("upper=\"")
-        .nth(1)
-        .unwrap()
-        .split('"')
-        .next()
-        .unwrap()
-        .to_string();
+    // The value of attribute `name` in `text` (its first occurrence).
+    let attr = |text: &str, name: &str| {
+        let after = text
+            .split(&format!("{name}=\""))
+            .nth(1)
+            .expect("the attribute");
+        after.split('"').next().unwrap().to_string()
+    };
+    let (lo, hi) = (attr(&limit, "lower"), attr(&limit, "upper"));
     let swapped = limit
         .replace(&format!("lower=\"{lo}\""), "lower=\"@@\"")
         .replace(&format!("upper=\"{hi}\""), &format!("upper=\"{lo}\""))
         .replace("lower=\"@@\"", &format!("lower=\"{hi}\""));
-    let ns = text
-        .split("xmlns:wb=\"")
-        .nth(1)
-        .unwrap()
-        .split('"')
-        .next()
-        .unwrap()
-        .to_string();
+    let ns = attr(&text, "xmlns:wb");
     for (bad, needle) in [
         (
             text.replace(&limit, &swapped),

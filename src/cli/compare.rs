@@ -45,14 +45,7 @@ const KEYS: [&str; 6] = [
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    super::check_outputs(
-        a.out
-            .csv
-            .iter()
-            .chain(a.out.plot.iter())
-            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
-        a.out.json,
-    )?;
+    a.out.check(&a.view)?;
     let (sink, sink_err) = a.view.open()?;
     if sc
         .cases

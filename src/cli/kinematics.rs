@@ -75,14 +75,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let (lo, hi) = range("--rack", r, "-0.03:0.03")?;
         return run_rack(&a, &m, lo, hi);
     }
-    super::check_outputs(
-        a.out
-            .csv
-            .iter()
-            .chain(a.out.plot.iter())
-            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
-        a.out.json,
-    )?;
+    a.out.check(&a.view)?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
     let d = kinematics::design(&m).map_err(kin)?;
     let rows = kinematics::sweep(&m, lo, hi, a.points).map_err(kin)?;
@@ -144,14 +137,7 @@ fn run_rack(
     lo: f64,
     hi: f64,
 ) -> Result<ExitCode> {
-    super::check_outputs(
-        a.out
-            .csv
-            .iter()
-            .chain(a.out.plot.iter())
-            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
-        a.out.json,
-    )?;
+    a.out.check(&a.view)?;
     let kin = |e: String| Error::usage(format!("{}: {e}", a.urdf.display()));
     let rows = kinematics::rack_sweep(m, lo, hi, a.points, a.at_travel).map_err(kin)?;
     let (sink, sink_err) = a.view.open()?;

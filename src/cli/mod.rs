@@ -119,7 +119,24 @@ pub struct ViewArgs {
     connect: Option<String>,
 }
 
+impl OutputArgs {
+    /// [`check_outputs`] for these outputs and the recording's (see [`ViewArgs::to_stdout`]).
+    pub fn check(&self, view: &ViewArgs) -> Result<()> {
+        check_outputs(
+            self.csv.iter().chain(&self.plot).chain(view.to_stdout()),
+            self.json,
+        )
+    }
+}
+
 impl ViewArgs {
+    /// The recording's path when it goes to stdout (`--rrd -`), for the stdout check. Other
+    /// recording paths are checked when the recording opens, so that its errors leave the
+    /// run's other outputs written.
+    pub fn to_stdout(&self) -> Option<&PathBuf> {
+        self.rrd.as_ref().filter(|p| p.as_os_str() == "-")
+    }
+
     fn target(&self) -> Result<Option<Target>> {
         let n = self.rrd.is_some() as u8 + self.spawn as u8 + self.connect.is_some() as u8;
         if n > 1 {
@@ -172,7 +189,7 @@ pub fn check_outputs<'a>(paths: impl IntoIterator<Item = &'a PathBuf>, json: boo
     for p in paths {
         wishbone::output::check_writable(p)?;
         if p.as_os_str() == "-" {
-            to_stdout.push(format!("an output to '-'"));
+            to_stdout.push("an output to '-'".into());
         }
     }
     if to_stdout.len() > 1 {

@@ -36,9 +36,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let csv = a.out.csv.or(sc.output.csv.clone());
     let plot = a.out.plot.or(sc.output.plot.clone());
     super::check_outputs(
-        csv.iter()
-            .chain(plot.iter())
-            .chain(a.view.rrd.iter().filter(|p| p.as_os_str() == "-")),
+        csv.iter().chain(plot.iter()).chain(a.view.to_stdout()),
         a.out.json,
     )?;
     if !a.signals.is_empty() {

@@ -242,7 +242,12 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
     }
     let mut rows = Vec::new();
     for (p, m) in parts.iter().zip(&manifests) {
-        let r = crate::output::sweep::read(p, &spec)?;
+        // Read once: the rows parsed from the bytes their digest is taken over.
+        let bytes = crate::inputs::read(p)
+            .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|_| Error::usage(format!("{}: not a UTF-8 text file", p.display())))?;
+        let r = crate::output::sweep::parse(p, &text, &spec)?;
         let ok = r.len() == m.rows
             && r.iter().all(|row| m.shard.holds(row.point))
             && m.points.iter().all(|q| r.iter().any(|row| row.point == *q));
@@ -256,9 +261,7 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
                 list(&m.points)
             )));
         }
-        let bytes = crate::inputs::read(p)
-            .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))?;
-        if hex(Sha256::digest(&bytes)) != m.rows_sha256 {
+        if hex(Sha256::digest(text.as_bytes())) != m.rows_sha256 {
             return Err(Error::usage(format!(
                 "{}: shard {}/{n} is corrupt: its rows changed since it ran (their SHA-256 is not its manifest's)",
                 p.display(),

@@ -63,34 +63,26 @@ pub fn load(path: &Path) -> Result<Mechanism, Error> {
 
 /// Read and check a car file and the corners it names.
 pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
-    use super::source::{parse_path, Source};
-    let (src, table) = Source::read(path)?;
-    let spec: CarSpec = toml::Value::Table(table)
-        .try_into()
-        .map_err(|e: toml::de::Error| {
-            // Name the key the message is about, and its line, where the message says.
-            let msg = e.message().to_string();
-            let key = msg
-                .split('`')
-                .nth(1)
-                .filter(|k| src.line(&parse_path(k)).is_some())
-                .map(str::to_string);
-            match key {
-                Some(k) => src.error(&parse_path(&k), msg),
-                None => match toml::from_str::<CarSpec>(&src.text) {
-                    Err(e2) => Error::input(
-                        Location::file(path).with_line(e2.span().map(|r| {
-                            src.text[..r.start.min(src.text.len())]
-                                .lines()
-                                .count()
-                                .max(1)
-                        })),
-                        e2.message().to_string(),
-                    ),
-                    Ok(_) => Error::input(Location::file(path), msg),
-                },
-            }
-        })?;
+    use super::source::{line_of_offset, parse_path, Source};
+    let (src, _) = Source::read(path)?;
+    let spec: CarSpec = toml::from_str(&src.text).map_err(|e: toml::de::Error| {
+        // The line the error's span starts on, and the key written there.
+        let line = e.span().map(|r| line_of_offset(&src.text, r.start));
+        let key = line
+            .and_then(|l| src.text.lines().nth(l - 1))
+            .and_then(|t| t.split_once('='))
+            .map(|(k, _)| k.trim())
+            .filter(|k| {
+                !k.is_empty()
+                    && k.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_.\"".contains(c))
+            });
+        let mut loc = Location::file(path).with_line(line);
+        if let Some(k) = key {
+            loc = loc.with_element(k);
+        }
+        Error::input(loc, e.message())
+    })?;
     let at_key = |k: &str, m: String| src.error(&parse_path(k), m);
     let num = |v: f64| {
         if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {

@@ -166,7 +166,8 @@ impl<'a> Node<'a> {
     }
 }
 
-fn line_of_offset(text: &str, offset: usize) -> usize {
+/// The 1-based line of byte `offset` in `text`.
+pub(crate) fn line_of_offset(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())]
         .bytes()
         .filter(|&b| b == b'\n')

@@ -101,28 +101,25 @@ impl Staged {
                     .map_err(|e| Error::output(&named, e.error))?;
             }
             Dest::InPlace(p) => {
-                let mut src =
-                    std::fs::File::open(self.tmp.path()).map_err(|e| Error::output(&named, e))?;
-                let mut out = std::fs::OpenOptions::new()
+                let out = std::fs::OpenOptions::new()
                     .write(true)
                     .create(true)
                     .truncate(true)
                     .open(&p)
                     .map_err(|e| Error::output(&named, e))?;
-                std::io::copy(&mut src, &mut out).map_err(|e| Error::output(&named, e))?;
-                out.flush().map_err(|e| Error::output(&named, e))?;
+                copy_into(self.tmp.path(), out, &named)?;
             }
-            Dest::Stdout => {
-                let mut src =
-                    std::fs::File::open(self.tmp.path()).map_err(|e| Error::output(&named, e))?;
-                let stdout = std::io::stdout();
-                let mut out = stdout.lock();
-                std::io::copy(&mut src, &mut out).map_err(|e| Error::output(&named, e))?;
-                out.flush().map_err(|e| Error::output(&named, e))?;
-            }
+            Dest::Stdout => copy_into(self.tmp.path(), std::io::stdout().lock(), &named)?,
         }
         Ok(())
     }
+}
+
+/// Copy the finished file `from` into `out` (a device, FIFO or stdout), for output `named`.
+fn copy_into(from: &Path, mut out: impl Write, named: &Path) -> Result<()> {
+    let mut src = std::fs::File::open(from).map_err(|e| Error::output(named, e))?;
+    std::io::copy(&mut src, &mut out).map_err(|e| Error::output(named, e))?;
+    out.flush().map_err(|e| Error::output(named, e))
 }
 
 /// Start writing the output `path`, in a temporary file with `suffix` (some encoders choose
@@ -168,15 +165,8 @@ pub fn write_atomic(
 /// anything behind.
 pub fn check_writable(path: &Path) -> Result<()> {
     match dest(path)? {
-        Dest::Stdout => Ok(()),
-        Dest::InPlace(p) => {
-            if std::fs::metadata(&p).is_err() {
-                // A dangling link: its target's folder must take a new file.
-                stage(path, "").map(|_| ())
-            } else {
-                Ok(())
-            }
-        }
+        // A stream or device is opened when the output is complete.
+        Dest::Stdout | Dest::InPlace(_) => Ok(()),
         Dest::Replace(_) => stage(path, "").map(|_| ()),
     }
 }

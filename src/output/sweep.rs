@@ -46,12 +46,10 @@ pub fn write(path: &Path, spec: &SweepSpec, rows: &[Row]) -> Result<()> {
     super::write_atomic(path, |w| write_to(w, spec, rows))
 }
 
-/// Read the rows of a sweep CSV written by [`write`] for `spec`; errors name the file and
-/// line.
-pub fn read(path: &Path, spec: &SweepSpec) -> Result<Vec<Row>> {
+/// The rows of a sweep CSV's `text` as [`write`] wrote it for `spec` (read from `path`, which
+/// errors name with the line).
+pub fn parse(path: &Path, text: &str, spec: &SweepSpec) -> Result<Vec<Row>> {
     let bad = |line: usize, m: String| Error::usage(format!("{}:{line}: {m}", path.display()));
-    let text = crate::inputs::read_to_string(path)
-        .map_err(|e| Error::usage(format!("{}: cannot read: {e}", path.display())))?;
     let mut lines = text.lines();
     let head = lines.next().ok_or_else(|| bad(1, "empty file".into()))?;
     if head != header(spec).join(",") {
