@@ -304,7 +304,7 @@ impl Solver {
             x += dx;
         }
         let r = self.residual(&l, &x);
-        if !(r.amax() <= 1e-10) || r.iter().any(|x| !x.is_finite()) {
+        if r.iter().any(|x| !x.is_finite()) || r.amax() > 1e-10 {
             return Err(format!("the loop closures do not close at θ_L = {theta_lower:.4} rad (residual {:.2e} m): out of travel", r.amax()));
         }
         self.guess = x;
@@ -364,7 +364,8 @@ impl Solver {
         }
         let p = self.solve_at(b)?;
         // Written so that a NaN (a travel far beyond the arms' reach) fails too.
-        if !((p.spindle.z - z0 - travel).abs() <= 1e-10) {
+        let gap = (p.spindle.z - z0 - travel).abs();
+        if gap.is_nan() || gap > 1e-10 {
             return Err(format!(
                 "cannot reach {travel} m of wheel travel (beyond the arms' reach)"
             ));

@@ -270,7 +270,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         if matches!(
             j.joint_type,
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
-        ) && !(j.limit.lower <= j.limit.upper)
+        ) && (j.limit.lower.is_nan() || j.limit.upper.is_nan() || j.limit.lower > j.limit.upper)
         {
             return Err(cx.err(
                 node,
