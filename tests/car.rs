@@ -344,7 +344,8 @@ fn symmetric_inputs_do_not_roll_and_mirrored_inputs_mirror() {
         .fold(0.0, f64::max);
     eprintln!("left bump: peak roll {peak:.3e} rad; left + right {gap:.2e} rad; FL(left) − FR(right) {load_gap:.2e} N");
     assert!(peak > 1e-3, "the one-sided bump rolls the car");
-    assert!(gap <= 1e-6 * peak.max(1.0), "{gap}");
+    // Measured 1.4e-10 rad against a 2.5e-2 rad peak: the order of rapier's solver sweep.
+    assert!(gap <= 1e-8 * peak, "{gap}");
 }
 
 /// The car in a recording: every link moving on `sim_time`, each tyre as a torus, each spring
@@ -476,5 +477,36 @@ fn the_drawn_arms_follow_the_kinematics() {
         most_travel[0] > 0.01,
         "the bump moves the front left: {most_travel:?}"
     );
-    assert!(worst < 2e-5, "{worst} m");
+    // The drawn arms are the rapier links; their loops close to ~4e-7 m. Measured 3.6e-7 m.
+    assert!(worst < 1e-6, "{worst} m");
+}
+
+/// A spring too soft to carry its corner is one line naming the car file and the corner
+/// whose linkage the static search cannot keep closed (exit 2), never a panic or a car at
+/// rest on its arms.
+#[test]
+fn a_corner_that_cannot_carry_the_car_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let sc = root().join("scenes/car_bump_one_side.toml");
+    for rate in ["500", "2000"] {
+        let (code, _, err) = wishbone(
+            &[
+                "simulate",
+                sc.to_str().unwrap(),
+                "--set",
+                &format!("model.rear_wheel_rate_n_per_m={rate}"),
+                "--set",
+                "sim.duration_s=0.01",
+            ],
+            dir.path(),
+        );
+        assert_eq!(code, 2, "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("passenger.toml")
+                && (err.contains("corner rl") || err.contains("corner rr"))
+                && err.contains("too soft"),
+            "{err}"
+        );
+    }
 }

@@ -613,14 +613,45 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
 /// maximal coordinates (−1.45 %).
 #[test]
 fn the_undamped_car_keeps_its_energy() {
-    let (spec, front, rear) = undamped_car();
-    let mut car = wishbone::plant::car::CarPlant::new(
+    let drift = undamped_energy_drift(wishbone::plant::car::default_options(9.81), "tree");
+    assert!(drift.abs() < 5e-3, "energy drift {:.3} %", 100.0 * drift);
+}
+
+/// The price of the maximal formulation, held at its README figures: undamped it loses
+/// energy (measured −1.45 % in 10 s; bound 2 %), and a 40 mm bump under both tracks at
+/// 36 km/h rolls it (measured 4.1e-7 rad; bound 1e-6, against 2.5e-2 rad when under one
+/// track) where the tree's roll is 7e-11 rad.
+#[test]
+fn the_maximal_formulation_s_price_is_bounded() {
+    let drift = undamped_energy_drift(wishbone::plant::car::maximal_options(9.81), "maximal");
+    assert!(drift.abs() < 0.02, "energy drift {:.3} %", 100.0 * drift);
+    let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
+    let mut p = wishbone::plant::car::CarPlant::new(
         &spec,
         &front,
         &rear,
-        wishbone::plant::car::default_options(9.81),
+        wishbone::plant::car::maximal_options(9.81),
     )
     .unwrap();
+    let road = Road::with_track(
+        Mode::Distance { speed_mps: 10.0 },
+        Shape::Cosine {
+            height: 0.04,
+            at: 3.0,
+            length: 0.6,
+        },
+        Track::Both,
+    );
+    let roll = run(&mut p, road, 1500, 1, &["roll_rad"]);
+    let worst = roll[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    eprintln!("maximal formulation, bump under both tracks: roll {worst:.2e} rad");
+    assert!(worst < 1e-6, "{worst} rad");
+}
+
+/// The energy drift of the undamped car after a 20 mm step under its left wheels (see above).
+fn undamped_energy_drift(opts: wishbone::plant::multibody::Options, label: &str) -> f64 {
+    let (spec, front, rear) = undamped_car();
+    let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let road = Road::with_track(
         Mode::Time,
         Shape::Step {
@@ -648,11 +679,11 @@ fn the_undamped_car_keeps_its_energy() {
     .unwrap();
     let (motion, change, drift) = energy.result();
     eprintln!(
-        "undamped car: energy of the motion {motion:.3} J; mean-energy drift over 10 s {change:+.3} J = {:+.3} %",
+        "undamped car ({label}): energy of the motion {motion:.3} J; mean-energy drift over 10 s {change:+.3} J = {:+.3} %",
         100.0 * drift
     );
     assert!(motion > 10.0, "the step must excite the car: {motion} J");
-    assert!(drift.abs() < 5e-3, "energy drift {:.3} %", 100.0 * drift);
+    drift
 }
 
 /// The maximal-coordinate car (`formulation = "maximal"`: impulse joints, 8 substeps of 4

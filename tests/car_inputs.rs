@@ -177,4 +177,37 @@ fn optimize_runs_on_the_car() {
     );
     assert!(best.is_finite() && best <= b + 1e-12, "{best} vs {b}");
     assert_eq!(r["best"].as_object().unwrap().len(), 4);
+    // The best point's objective is what `simulate` gives with its four values set.
+    let objective = std::fs::read_to_string(&sc).unwrap();
+    let objective = objective
+        .lines()
+        .find_map(|l| l.strip_prefix("objective = "))
+        .unwrap()
+        .trim_matches('"')
+        .to_string();
+    let mut args: Vec<String> = vec![
+        "simulate".into(),
+        sc.to_str().unwrap().into(),
+        "--json".into(),
+        "--set".into(),
+        "sim.duration_s=2".into(),
+    ];
+    // Each value as printed (serde_json's parser may move a float by an ulp, and the GA's
+    // objective on this road is not smooth at that scale).
+    for k in r["best"].as_object().unwrap().keys() {
+        let at = out.find(&format!("\"{k}\": ")).unwrap() + k.len() + 4;
+        let v = &out[at..at + out[at..].find([',', '\n', '}']).unwrap()];
+        args.extend(["--set".into(), format!("{k}={}", v.trim())]);
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = wishbone(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let s: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let got = s.as_object().unwrap().values().next().unwrap()[&objective]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (got - best).abs() <= 1e-9 * best,
+        "{objective}: simulate {got} vs optimize {best}"
+    );
 }

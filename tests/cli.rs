@@ -237,16 +237,39 @@ fn csv_is_tidy_and_json_has_metrics_and_statics() {
     assert_eq!(&png[1..4], b"PNG");
 }
 
+/// `check` accepts every shipped scene and reports what the file holds: its model type, its
+/// number of cases and expectations, its duration and step (read here from the TOML alone).
 #[test]
 fn check_accepts_every_shipped_scene() {
+    let mut n = 0;
     for entry in std::fs::read_dir(root().join("scenes")).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "toml") {
             let (code, out, err) = wishbone(&["check", p.to_str().unwrap()], &root());
             assert_eq!(code, 0, "{}: {err}", p.display());
-            assert!(out.contains(": ok:"), "{out}");
+            let t: toml::Table = std::fs::read_to_string(&p).unwrap().parse().unwrap();
+            let count = |k: &str| t.get(k).and_then(|v| v.as_array()).map_or(0, |a| a.len());
+            let ty = t["model"]["type"].as_str().unwrap();
+            let sim = t["sim"].as_table().unwrap();
+            let num = |k: &str| {
+                sim[k]
+                    .as_float()
+                    .or(sim[k].as_integer().map(|i| i as f64))
+                    .unwrap()
+            };
+            let want = format!(
+                ": ok: scene '{}', model {ty}, {} case(s), {} s at dt {} s, {} expectation(s)",
+                t["name"].as_str().unwrap(),
+                count("case").max(1),
+                num("duration_s"),
+                num("dt_s"),
+                count("expect")
+            );
+            assert!(out.contains(&want), "{}: {out} lacks {want}", p.display());
+            n += 1;
         }
     }
+    assert!(n >= 20, "{n} scenes");
 }
 
 #[test]

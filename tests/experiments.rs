@@ -269,11 +269,63 @@ fn sweep_writes_csv_and_heat_map() {
     );
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("9 points"), "{out}");
-    let (h, rows) = {
+    let (h, records) = {
         let mut r = csv::Reader::from_path(dir.path().join("s.csv")).unwrap();
         let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-        (h, r.records().count())
+        let rows: Vec<Vec<String>> = r
+            .records()
+            .map(|x| x.unwrap().iter().map(String::from).collect())
+            .collect();
+        (h, rows)
     };
+    let rows = records.len();
+    // The grid is the product of the two axes, each point with both cases.
+    let mut grid: Vec<(f64, f64)> = records
+        .iter()
+        .map(|r| (r[1].parse().unwrap(), r[2].parse().unwrap()))
+        .collect();
+    grid.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    grid.dedup();
+    let want: Vec<(f64, f64)> = [5000.0, 6000.0, 7000.0]
+        .iter()
+        .flat_map(|&k| [800.0, 1000.0, 1200.0].map(|c| (k, c)))
+        .collect();
+    assert_eq!(grid, want);
+    // Each row is what `simulate` gives for that point: two corners of the grid, both cases.
+    for (k, c) in [(5000.0, 800.0), (7000.0, 1200.0)] {
+        let (code, out, err) = wishbone(
+            &[
+                "simulate",
+                "sweep.toml",
+                "--json",
+                "--set",
+                &format!("model.spring_n_per_m={k}"),
+                "--set",
+                &format!("model.damper_ns_per_m={c}"),
+            ],
+            dir.path(),
+        );
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let at: Vec<&Vec<String>> = records
+            .iter()
+            .filter(|r| r[1].parse::<f64>().unwrap() == k && r[2].parse::<f64>().unwrap() == c)
+            .collect();
+        assert_eq!(at.len(), 2, "both cases at ({k}, {c})");
+        for r in at {
+            for (j, metric) in [(5, "rms_body_az_mps2"), (6, "peak_susp_defl_m")] {
+                let (swept, alone) = (
+                    r[j].parse::<f64>().unwrap(),
+                    v[&r[3]][metric].as_f64().unwrap(),
+                );
+                assert!(
+                    (swept - alone).abs() <= 1e-12 * alone.abs(),
+                    "{} at ({k}, {c}): {metric} swept {swept} vs simulated {alone}",
+                    r[3]
+                );
+            }
+        }
+    }
     assert_eq!(
         h,
         [
@@ -455,6 +507,28 @@ fn the_multibody_can_be_the_objective() {
         .as_f64()
         .unwrap();
     assert!((300.0..=5000.0).contains(&c));
+    // The objectives reported are those `simulate` gives at the scene's own damping and at
+    // the best one found.
+    for (sets, want) in [
+        (vec![], b),
+        (vec![format!("model.wheel_damping_ns_per_m={c}")], o),
+    ] {
+        let mut args = vec!["simulate".to_string(), "m.toml".into(), "--json".into()];
+        for s in sets {
+            args.extend(["--set".into(), s]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, out, err) = wishbone(&args, dir.path());
+        assert_eq!(code, 0, "{err}");
+        let s: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let got = s.as_object().unwrap().values().next().unwrap()["rms_body_az_mps2"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "simulate {got} vs optimize {want}"
+        );
+    }
 }
 
 /// A damper on its own line acts at the wheel as c·MR_damper² (its line's own motion ratio):

@@ -319,7 +319,9 @@ fn compare_gives_each_case_its_own_equivalent() {
     );
 }
 
-/// `bench` runs from an installed binary in any folder (it read the source tree's URDF).
+/// `bench` runs from an installed binary in any folder (it read the source tree's URDF), and
+/// gives the rows the README's table names (the table read from the README here), each
+/// with its time ratio to the first row of the same run.
 #[test]
 fn bench_runs_from_an_installed_binary() {
     let dir = tempfile::tempdir().unwrap();
@@ -333,16 +335,37 @@ fn bench_runs_from_an_installed_binary() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for row in [
-        "quarter_car",
-        "multibody_reference",
-        "multibody_fast",
-        "multibody_recorded_rrd",
-    ] {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let table: Vec<&str> = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| plant | steps/s"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| "))
+        .map(|l| l[2..].split([' ', '|']).next().unwrap())
+        .collect();
+    assert!(table.len() >= 10, "the README's bench table: {table:?}");
+    let mut rows: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    rows.retain(|r| *r != "multibody_recorded_rrd" && *r != "ratio_to_mujoco");
+    let mut named = table.clone();
+    named.sort();
+    rows.sort();
+    assert_eq!(rows, named, "bench rows against the README's table");
+    let base = v["quarter_car"]["run_10s_s"].as_f64().unwrap();
+    for row in &table {
+        let r = &v[*row];
+        assert!(r["steps_per_s"].as_f64().unwrap() > 0.0, "{row}: {r}");
+        if let Some(ratio) = r["ratio_to_quarter_car_rk4"].as_f64() {
+            let run = r["run_10s_s"].as_f64().unwrap();
+            assert!((ratio * base / run - 1.0).abs() < 1e-9, "{row}: {r}");
+        }
+    }
+    assert!(v["multibody_recorded_rrd"]["steps_per_s"].as_f64().unwrap() > 0.0);
+    let mujoco = v["mujoco_corner"]["steps_per_s"].as_f64().unwrap();
+    for (row, ratio) in v["ratio_to_mujoco"].as_object().unwrap() {
+        let sps = v[row]["steps_per_s"].as_f64().unwrap();
         assert!(
-            v[row]["steps_per_s"].as_f64().unwrap() > 0.0,
-            "{row}: {}",
-            v[row]
+            (ratio.as_f64().unwrap() * mujoco / sps - 1.0).abs() < 1e-9,
+            "{row}"
         );
     }
 }

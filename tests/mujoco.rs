@@ -53,11 +53,12 @@ fn every_accuracy_level_agrees_with_mujoco_on_the_same_urdf() {
     };
     let (mz, mw) = (col("body_z_m"), col("wheel_z_m"));
     // (level, bound on body motion NRMSE, on wheel motion NRMSE): measured 0.039/0.143 %,
-    // 0.034/0.194 % and 0.045/0.295 %; a factor of ~2 over them.
+    // 0.034/0.194 % and 0.045/0.295 %; the README's 0.05 % body and 0.2–0.35 % wheel (the
+    // two engines' step errors differ, so the margin is what a MuJoCo release may move).
     for (level, bb, bw) in [
-        (Accuracy::Reference, 1e-3, 3e-3),
-        (Accuracy::Fast, 1e-3, 4e-3),
-        (Accuracy::Draft, 1e-3, 6e-3),
+        (Accuracy::Reference, 5e-4, 2e-3),
+        (Accuracy::Fast, 5e-4, 2.5e-3),
+        (Accuracy::Draft, 5e-4, 3.5e-3),
     ] {
         let r = simulate::run_case(&bench::multibody_case(level, None, true).unwrap()).unwrap();
         let (z, w) = (

@@ -76,34 +76,49 @@ fn still_road_stays_still() {
 }
 
 /// The faster levels against the reference on two shipped scenes: NRMSE of body acceleration
-/// and wheel motion (RMS difference over the reference's peak-to-peak), and their loop gaps.
+/// and wheel motion (RMS difference over the reference's peak-to-peak), and every level's loop
+/// gaps (the README's table).
 #[test]
 fn accuracy_levels_agree_with_the_reference() {
-    // (level, bound on body acceleration NRMSE, on wheel motion NRMSE): the README's figures.
-    for (level, b_az, b_wz) in [
-        (Accuracy::Fast, 0.005, 0.005),
-        (Accuracy::Draft, 0.01, 0.005),
+    let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    // The reference level's loop gaps on the two scenes: measured 2.6e-7 and 1.2e-6 m (the
+    // 20 mm step opens its loops past the 1e-6 m goal; the README says so).
+    let scenes = [
+        ("scenes/seed002_wishbone_bump.toml", "passive", 3.5e-7),
+        ("scenes/multibody_bump.toml", "passive", 1.4e-6),
+    ];
+    let references: Vec<_> = scenes
+        .iter()
+        .map(|(scene, case, bound)| {
+            let r = run_case(scene, case, &["model.accuracy=\"reference\""]);
+            let gap = largest(r.record.get("loop_error_m").unwrap());
+            eprintln!("Reference on {scene}: loop gap {gap:.2e} m");
+            assert!(gap < *bound, "Reference {scene}: loop gap {gap:e}");
+            r
+        })
+        .collect();
+    // (level, bound on body acceleration NRMSE, on wheel motion NRMSE, on the loop gap of each
+    // scene): the README's figures (loop gaps measured 4.2e-7/1.3e-6 and 4.7e-7/2.1e-6 m).
+    for (level, b_az, b_wz, b_gap) in [
+        (Accuracy::Fast, 0.005, 0.005, [5.5e-7, 1.6e-6]),
+        (Accuracy::Draft, 0.01, 0.005, [6e-7, 2.5e-6]),
     ] {
-        for (scene, case) in [
-            ("scenes/seed002_wishbone_bump.toml", "passive"),
-            ("scenes/multibody_bump.toml", "passive"),
-        ] {
+        for (((scene, case, _), reference), b_gap) in scenes.iter().zip(&references).zip(b_gap) {
             let set = format!("model.accuracy=\"{}\"", format!("{level:?}").to_lowercase());
-            let reference = run_case(scene, case, &["model.accuracy=\"reference\""]);
             let r = run_case(scene, case, &[&set]);
             let get = |r: &wishbone::experiment::simulate::CaseResult, s: &str| {
                 r.record.get(s).unwrap().to_vec()
             };
-            let az = nrmse(&get(&reference, "body_az_mps2"), &get(&r, "body_az_mps2"));
-            let wz = nrmse(&get(&reference, "wheel_z_m"), &get(&r, "wheel_z_m"));
-            let gap = get(&r, "loop_error_m").into_iter().fold(0.0, f64::max);
+            let az = nrmse(&get(reference, "body_az_mps2"), &get(&r, "body_az_mps2"));
+            let wz = nrmse(&get(reference, "wheel_z_m"), &get(&r, "wheel_z_m"));
+            let gap = largest(&get(&r, "loop_error_m"));
             eprintln!(
                 "{level:?} on {scene}: NRMSE body_az {:.3} %, wheel_z {:.3} %, loop gap {gap:.2e} m",
                 100.0 * az,
                 100.0 * wz
             );
             assert!(az < b_az && wz < b_wz, "{level:?} {scene}: {az} {wz}");
-            assert!(gap < 2.5e-6, "{level:?} {scene}: loop gap {gap:e}");
+            assert!(gap < b_gap, "{level:?} {scene}: loop gap {gap:e}");
         }
     }
 }
@@ -253,11 +268,12 @@ fn energy_is_conserved_without_dampers() {
     // A 10 mm road step (no tyre damper, so no impulse) sets the undamped corner ringing.
     // Drift: the change of the mean energy between the first and the last second after the
     // step, relative to the energy of the motion (symplectic schemes oscillate about it).
-    // Bounds per level: the README's figures (0.27 %, 1.23 %, 1.10 %) with a margin.
-    for (level, bound) in [
-        (Accuracy::Reference, 0.005),
-        (Accuracy::Fast, 0.015),
-        (Accuracy::Draft, 0.015),
+    // Bounds per level: the README's figures (0.27 %, 1.23 %, 1.10 %) with a margin, and
+    // its loop gaps (8.1e-7, 1.05e-6, 1.8e-6 m).
+    for (level, bound, b_gap) in [
+        (Accuracy::Reference, 0.005, 1e-6),
+        (Accuracy::Fast, 0.015, 1.3e-6),
+        (Accuracy::Draft, 0.015, 2.2e-6),
     ] {
         let m = undamped(mech("urdf/quarter_car_double_wishbone.urdf"));
         let mut p = MultibodyPlant::new(Arc::new(m), at_level(level)).unwrap();
@@ -283,6 +299,7 @@ fn energy_is_conserved_without_dampers() {
             100.0 * drift
         );
         assert!(motion > 1.0, "the step must excite the suspension");
+        assert!(gap < b_gap, "{level:?}: loop gap {gap:e} m");
         assert!(
             drift.abs() < bound,
             "{level:?}: energy drift {:.3} %",
@@ -343,20 +360,65 @@ fn two_runs_give_identical_csv() {
     assert!(x == y, "the CSV differs between two runs");
 }
 
+/// Built, the rapier bodies stand where the URDF puts them: each link's frame against the
+/// chain of its joints' `<origin>` (xyz, then roll-pitch-yaw about fixed axes) read here with
+/// urdf-rs alone, relative to the root, for the corners whose static position is the design
+/// one (a wheel rate, no free length). The start is the Newton kinematics at that travel, so
+/// it carries Newton's tolerance: the ball-ended tie rod turns by 2.1e-8 rad.
 #[test]
 fn design_position_is_the_urdf_geometry() {
-    let m = mech("urdf/quarter_car_double_wishbone.urdf");
-    let p = MultibodyPlant::new(Arc::new(m.clone()), Options::default()).unwrap();
-    for (i, l) in m.links.iter().enumerate() {
-        if i == m.root {
-            continue;
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    for file in [
+        "urdf/quarter_car_double_wishbone.urdf",
+        "urdf/seed002_double_wishbone.urdf",
+    ] {
+        let robot = urdf_rs::read_file(root().join(file)).unwrap();
+        let origin = |o: &urdf_rs::Pose| {
+            Isometry3::from_parts(
+                Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
+                UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
+            )
+        };
+        // Each link's pose in its root's frame: the product of the joint origins above it.
+        let mut pose: std::collections::HashMap<String, Isometry3<f64>> = Default::default();
+        let children: std::collections::HashSet<&str> =
+            robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+        for l in &robot.links {
+            if !children.contains(l.name.as_str()) {
+                pose.insert(l.name.clone(), Isometry3::identity());
+            }
         }
-        let (o, _) = p.link_pose(i);
-        assert!(
-            (o - l.frame_origin).norm() < 1e-12,
-            "{} starts at {o:?}",
-            l.name
-        );
+        while pose.len() < robot.links.len() {
+            let before = pose.len();
+            for j in &robot.joints {
+                if let (Some(&up), false) =
+                    (pose.get(&j.parent.link), pose.contains_key(&j.child.link))
+                {
+                    pose.insert(j.child.link.clone(), up * origin(&j.origin));
+                }
+            }
+            assert!(pose.len() > before, "{file}: the joints form a tree");
+        }
+        let m = mech(file);
+        let p = MultibodyPlant::new(Arc::new(m.clone()), Options::default()).unwrap();
+        assert_eq!(p.eq.equilibrium.travel_m, 0.0, "{file} rests at its design");
+        let (o_root, r_root) = p.link_pose(m.root);
+        let mut worst: f64 = 0.0;
+        for (i, l) in m.links.iter().enumerate() {
+            let want = pose[&l.name];
+            let (o, r) = p.link_pose(i);
+            let got_o = r_root.inverse() * (o - o_root);
+            let got_r = r_root.inverse() * r;
+            let d_o = (got_o - want.translation.vector).norm();
+            let d_r = (got_r.matrix() - want.rotation.to_rotation_matrix().matrix()).norm();
+            worst = worst.max(d_o).max(d_r);
+            assert!(
+                d_o < 1e-9 && d_r < 1e-7,
+                "{file}: {} off by {d_o:e} m, {d_r:e} rad",
+                l.name
+            );
+        }
+        eprintln!("{file}: link frames within {worst:.1e} of the URDF's joint chain");
     }
     let _ = Path::new(".");
 }
@@ -482,8 +544,9 @@ fn the_bump_stop_engages_where_the_kinematics_put_its_clearance() {
         1e3 * newton,
         clearance
     );
-    // A step of the post is 10 µm; the tyre adds no lag at 10 mm/s.
-    assert!((rapier - newton).abs() < 1e-4, "{rapier} vs {newton}");
+    // A step of the post is 10 µm and the engagement is seen at the first sample after it
+    // (up to one step late); the tyre adds no lag at 10 mm/s. Measured 8 µm.
+    assert!((rapier - newton).abs() < 2e-5, "{rapier} vs {newton}");
 }
 
 /// Energy is conserved with the dampers off, the stops included: the wheel bounces on the

@@ -303,6 +303,8 @@ fn recording_errors_are_one_line_and_the_other_outputs_are_written() {
     let out = Command::new(env!("CARGO_BIN_EXE_wishbone"))
         .args(["simulate", s, "--spawn"])
         .env("PATH", path)
+        // A display is named, so the version is what refuses (no viewer starts).
+        .env("DISPLAY", ":99")
         .current_dir(dir.path())
         .output()
         .unwrap();
@@ -447,8 +449,52 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
     );
 }
 
-/// The construction lines are logged at every 3D frame, and the roll centre drawn at the
-/// design position (t = 0, the static equilibrium) is the one `wishbone kinematics` reports.
+/// The front-view construction of a double wishbone at its design position, from the URDF's
+/// hardpoints alone (read from the text here): each arm's pivot axis cut at the wheel centre's
+/// x, the lines from there through the ball joints meet at the instant centre, the line from
+/// the contact patch (the spindle less the tyre radius: the spin axis is level at design)
+/// through it meets the centreline y = 0 at the roll centre. Returns (IC, RC) as (y, z).
+fn front_view_centres(urdf: &str) -> ((f64, f64), (f64, f64)) {
+    let text = std::fs::read_to_string(urdf).unwrap();
+    let point = |name: &str| -> [f64; 3] {
+        let key = format!("name=\"{name}\" xyz=\"");
+        let at = text.find(&key).unwrap() + key.len();
+        let xyz: Vec<f64> = text[at..text[at..].find('"').unwrap() + at]
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        [xyz[0], xyz[1], xyz[2]]
+    };
+    let radius: f64 = {
+        let at = text.find("<wb:tire").unwrap();
+        let r = text[at..].find("radius=\"").unwrap() + at + 8;
+        text[r..text[r..].find('"').unwrap() + r].parse().unwrap()
+    };
+    let spindle = point("SPINDLE");
+    let cut = |f: [f64; 3], b: [f64; 3]| {
+        let s = (spindle[0] - f[0]) / (b[0] - f[0]);
+        (f[1] + s * (b[1] - f[1]), f[2] + s * (b[2] - f[2]))
+    };
+    // Where the line through a and b meets the line through c and d (Cramer's rule).
+    let meet = |a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)| {
+        let (r, s) = ((b.0 - a.0, b.1 - a.1), (d.0 - c.0, d.1 - c.1));
+        let t = ((c.0 - a.0) * s.1 - (c.1 - a.1) * s.0) / (r.0 * s.1 - r.1 * s.0);
+        (a.0 + t * r.0, a.1 + t * r.1)
+    };
+    let yz = |p: [f64; 3]| (p[1], p[2]);
+    let ic = meet(
+        cut(point("LCA_F"), point("LCA_B")),
+        yz(point("LCA_U")),
+        cut(point("UCA_F"), point("UCA_B")),
+        yz(point("UCA_U")),
+    );
+    let patch = (spindle[1], spindle[2] - radius);
+    (ic, meet(patch, ic, (0.0, 0.0), (0.0, 1.0)))
+}
+
+/// The construction lines are logged at every 3D frame, and the instant and roll centres
+/// drawn at the design position (t = 0, the static equilibrium) are the closed-form ones of
+/// the URDF's hardpoints.
 #[test]
 fn construction_lines_follow_every_frame_and_match_the_kinematics() {
     let Some(tool) = rerun() else { return };
@@ -460,13 +506,7 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
     );
     assert_eq!(code, 0, "{err}");
     let urdf = root().join("urdf/quarter_car_double_wishbone.urdf");
-    let (code, out, err) = wishbone(
-        &["kinematics", urdf.to_str().unwrap(), "--json"],
-        dir.path(),
-    );
-    assert_eq!(code, 0, "{err}");
-    let kin: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let rc_kin = kin["design"]["roll_centre_z_m"].as_f64().unwrap();
+    let (ic, rc) = front_view_centres(urdf.to_str().unwrap());
     let text = print_rows(tool, &dir.path().join("d.rrd"));
     // 3 s of frames at 100 Hz and t = 0: one row each, per entity and case, sent in batches
     // while the run computed (and one static row of style for the construction entities).
@@ -488,13 +528,20 @@ fn construction_lines_follow_every_frame_and_match_the_kinematics() {
             "the readout of {case}"
         );
     }
+    // The recording holds f32 positions: 1e-7 of their size, and the start is the Newton
+    // pose at the static travel (its tolerance, ~1e-9 m), so 1e-6 m.
     let v = first_at_zero(&text, "/world/passive/construction/roll_centre");
+    let w = first_at_zero(&text, "/world/passive/construction/instant_centre");
     eprintln!(
-        "roll centre at design: drawn {:.6} m, kinematics {rc_kin:.6} m",
-        v[2]
+        "at design: roll centre drawn {:.6} m, closed form {:.6} m; instant centre drawn ({:.6}, {:.6}), closed form ({:.6}, {:.6}) m",
+        v[2], rc.1, w[1], w[2], ic.0, ic.1
     );
-    assert!((v[2] - rc_kin).abs() < 1e-3, "drawn {} vs {rc_kin}", v[2]);
+    assert!((v[2] - rc.1).abs() < 1e-6, "drawn {} vs {}", v[2], rc.1);
     assert!(v[1].abs() < 1e-9, "on the centreline: y = {}", v[1]);
+    assert!(
+        (w[1] - ic.0).abs() < 1e-6 * ic.0.abs() && (w[2] - ic.1).abs() < 1e-6 * ic.0.abs(),
+        "instant centre drawn {w:?} vs {ic:?}"
+    );
 }
 
 /// The layout opens on the corner: four 3D views whose eyes are framed on the wheel centre
@@ -677,5 +724,42 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
             let entity = format!("/world/left_bump/{c}/{e}");
             assert!(chunk_rows(&text, &entity) > 0, "{entity} missing");
         }
+    }
+}
+
+/// Each case keeps one colour in every plot of the viewer, the PNG plots' colour for it
+/// (`output::palette`, case k of the scene in order): the SeriesLines of every signal.
+#[test]
+fn a_case_has_one_colour_in_every_plot() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/default.toml");
+    let (code, _, err) = wishbone(
+        &["simulate", scene.to_str().unwrap(), "--rrd", "d.rrd"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let text = print_rows(tool, &dir.path().join("d.rrd"));
+    for (k, case) in ["passive", "skyhook"].iter().enumerate() {
+        let [r, g, b] = wishbone::output::palette::case(k);
+        let want = (u32::from(r) << 24 | u32::from(g) << 16 | u32::from(b) << 8 | 0xff).to_string();
+        let mut seen = 0;
+        for chunk in text.split("Chunk(").filter(|c| {
+            c.lines()
+                .next()
+                .is_some_and(|l| l.contains(" - /plots/") && l.contains(&format!("/{case} - ")))
+                && c.contains("SeriesLines:colors")
+        }) {
+            let row = chunk.lines().find(|l| l.contains("row_")).unwrap();
+            let colour = row
+                .split('┆')
+                .nth(1)
+                .unwrap()
+                .trim()
+                .trim_matches(['[', ']']);
+            assert_eq!(colour, want, "{case}: {}", chunk.lines().next().unwrap());
+            seen += 1;
+        }
+        assert!(seen >= 10, "{case}: {seen} series");
     }
 }

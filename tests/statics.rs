@@ -85,7 +85,9 @@ fn check_against_potential(m: &Mechanism) -> f64 {
         1e3 * eq.ride_height_change_m,
         eq.spring.force_n
     );
-    assert!((eq.travel_m - s).abs() < 1e-6, "{} vs {s}", eq.travel_m);
+    // The golden-section search finds a flat minimum to about sqrt(2 ε |V| / k) (ε the
+    // rounding of the potential, k the wheel rate): a few 1e-9 m here; measured 2e-9 and 9e-9.
+    assert!((eq.travel_m - s).abs() < 2.5e-8, "{} vs {s}", eq.travel_m);
     eq.travel_m
 }
 

@@ -75,6 +75,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
             for e in &q.elements {
                 say!("    {}: {:.1} N at {:.4} m", e.name, e.force_n, e.length_m);
             }
+            if let Some(f) = q.rack_force_n {
+                say!("    rack: holds {f:.3} N at rest (along its axis)");
+            }
             for n in &eq.notes {
                 say!("  {n}");
             }

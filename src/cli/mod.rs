@@ -20,6 +20,7 @@ pub mod assemble;
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod converge;
 pub mod kinematics;
 pub mod merge;
 pub mod optimize;
@@ -55,6 +56,7 @@ pub enum Cmd {
     Simulate(simulate::Args),
     Test(test::Args),
     Compare(compare::Args),
+    Converge(converge::Args),
     Sweep(sweep::Args),
     Merge(merge::Args),
     Tune(tune::Args),
@@ -71,6 +73,7 @@ impl Cmd {
             Cmd::Simulate(a) => simulate::run(a),
             Cmd::Test(a) => test::run(a),
             Cmd::Compare(a) => compare::run(a),
+            Cmd::Converge(a) => converge::run(a),
             Cmd::Sweep(a) => sweep::run(a),
             Cmd::Merge(a) => merge::run(a),
             Cmd::Tune(a) => tune::run(a),
@@ -122,6 +125,7 @@ pub struct ViewArgs {
 impl OutputArgs {
     /// [`check_outputs`] for these outputs and the recording's (see [`ViewArgs::to_stdout`]).
     pub fn check(&self, view: &ViewArgs) -> Result<()> {
+        view.target()?;
         check_outputs(
             self.csv.iter().chain(&self.plot).chain(view.to_stdout()),
             self.json,
@@ -145,6 +149,7 @@ impl ViewArgs {
         Ok(if let Some(p) = &self.rrd {
             Some(Target::Save(p.clone()))
         } else if self.spawn {
+            wishbone::output::rerun_sink::can_spawn()?;
             Some(Target::Spawn)
         } else {
             self.connect.as_ref().map(|a| Target::Connect(a.clone()))

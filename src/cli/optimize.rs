@@ -84,10 +84,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
     };
     if let Some(p) = &a.plot {
+        // The GA's cost is the objective, raised by the limits' penalty where one is missed.
+        let cost = format!(
+            "best {}",
+            sc.optimize
+                .as_ref()
+                .map_or("cost", |o| o.objective.as_str())
+        );
         let recs: Vec<Record> = res
             .iter()
             .map(|r| {
-                let mut rec = Record::new(&label(r), "ga", vec!["best_cost".into()]);
+                let mut rec = Record::new(&label(r), "ga", vec![cost.clone()]);
                 for (g, c) in r.history.iter().enumerate() {
                     rec.push(g as f64, &[*c]);
                 }
@@ -100,7 +107,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             &format!("{}: GA convergence", sc.name),
             "generation",
             &refs,
-            &["best_cost".to_string()],
+            std::slice::from_ref(&cost),
         )?;
     }
     if a.json {

@@ -21,7 +21,7 @@ use super::{OutputArgs, SetArgs};
 /// study: `--summary` writes mean, standard deviation and 5th/95th percentiles across seeds.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone sweep scenes/seed002_sweep.toml --csv sweep.csv --plot sweep.png\n  wishbone sweep scenes/seed002_sweep.toml --shard 0/4 --csv parts/part-0.csv\n  wishbone merge parts/part-*.csv --csv sweep.csv"
+    after_help = "Examples:\n  wishbone sweep scenes/seed002_sweep.toml --csv sweep.csv --plot sweep.png\n  wishbone sweep scenes/seed002_sweep.toml --shard 0/2 --csv part-0.csv\n  wishbone sweep scenes/seed002_sweep.toml --shard 1/2 --csv part-1.csv\n  wishbone merge part-*.csv --csv merged.csv"
 )]
 pub struct Args {
     /// Scene file (TOML) with a [sweep] table.
@@ -152,7 +152,7 @@ pub fn report(
             let panels: Vec<output::plot::HeatPanel> = groups
                 .iter()
                 .map(|(c, m)| output::plot::HeatPanel {
-                    title: format!("{} — {c}, {m}", spec.metrics[0]),
+                    title: format!("{c}, {m}"),
                     grid: sweep::grid(spec, rows, c, m, 0),
                 })
                 .collect();
@@ -162,11 +162,16 @@ pub fn report(
             };
             output::plot::heatmap(
                 p,
-                &format!("{} sweep", sc.name),
+                &format!(
+                    "{}: {}",
+                    sc.name,
+                    output::plot::axis_of(&spec.metrics[0]).name
+                ),
                 &xs,
                 &ys,
                 &xl,
                 &yl,
+                &spec.metrics[0],
                 &panels,
             )?;
         }
@@ -279,8 +284,9 @@ fn plot_summary(
     output::plot::spread(
         p,
         &format!(
-            "{}: {metric} over {n} road seeds (mean, 5th–95th percentile)",
-            sc.name
+            "{}: {} over {n} road seeds (mean, 5th–95th percentile)",
+            sc.name,
+            output::plot::axis_of(metric).name
         ),
         names.first().map_or("case, model", |s| s.as_str()),
         metric,

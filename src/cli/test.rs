@@ -15,7 +15,7 @@ use super::ViewArgs;
 /// failed, 2 on bad input.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone test scenes\n  wishbone test scenes/seed002_wishbone_bump.toml my_scenes/"
+    after_help = "Examples:\n  wishbone test scenes\n  wishbone test scenes/seed002_wishbone_bump.toml scenes/quarter_car_bump.toml"
 )]
 pub struct Args {
     /// Scene files or folders (default: scenes).

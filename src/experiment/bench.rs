@@ -194,6 +194,7 @@ pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
         rear: corner,
         solver_iterations: None,
         pgs_iterations: None,
+        force_steps: None,
         reduced,
         gravity_mps2: crate::model::params::G,
         patch: None,

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod compare;
 pub mod constraint;
+pub mod converge;
 pub mod expect;
 pub mod kinematics;
 pub mod optimize;

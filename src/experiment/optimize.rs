@@ -151,16 +151,7 @@ pub fn run(
         ))
     })?;
     let chosen: Vec<usize> = match case {
-        Some(n) => vec![scene
-            .cases
-            .iter()
-            .position(|c| c.name == n)
-            .ok_or_else(|| {
-                Error::usage(format!(
-                    "{}: --case {n}: no such case",
-                    scene.path.display()
-                ))
-            })?],
+        Some(n) => vec![scene.case_index(n)?],
         None => (0..scene.cases.len()).collect(),
     };
     let mut out = Vec::new();

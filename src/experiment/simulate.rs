@@ -47,6 +47,7 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
             let opts = plant::multibody::Options {
                 solver_iterations: c.solver_iterations.unwrap_or(base.solver_iterations),
                 pgs_iterations: c.pgs_iterations.unwrap_or(base.pgs_iterations),
+                force_steps: c.force_steps.unwrap_or(base.force_steps),
                 contact: if c.surface {
                     plant::multibody::Contact::Surface
                 } else {
@@ -425,15 +426,26 @@ pub fn validate(sc: &Scene) -> Result<()> {
         road_covers(&c.road.bind(plant.wheel_sites()), c.sim.duration_s)
             .map_err(|m| Error::usage(format!("{file}: case '{}': {m}", c.name)))?;
         for (i, e) in &sc.expects {
-            if e.case.as_deref().is_none_or(|n| n == c.name)
-                && !metrics::is_known(&e.metric, plant.signals())
-            {
-                return Err(Error::usage(format!(
-                    "{}: expect[{i}].metric: unknown metric '{}' for case '{}'",
-                    sc.expect_location(*i),
-                    e.metric,
-                    c.name
-                )));
+            if e.case.as_deref().is_none_or(|n| n == c.name) {
+                metrics::check_name(&e.metric, plant.signals()).map_err(|m| {
+                    Error::usage(format!(
+                        "{}: expect[{i}].metric: case '{}': {m}",
+                        sc.expect_location(*i),
+                        c.name
+                    ))
+                })?;
+            }
+        }
+        let named = |key: &str, m: &str| {
+            metrics::check_name(m, plant.signals())
+                .map_err(|why| Error::usage(format!("{file}: {key}: case '{}': {why}", c.name)))
+        };
+        if let Some(o) = &sc.optimize {
+            named("optimize.objective", &o.objective)?;
+        }
+        if let Some(sw) = &sc.sweep {
+            for m in &sw.metrics {
+                named("sweep.metrics", m)?;
             }
         }
     }

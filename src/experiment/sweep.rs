@@ -105,12 +105,9 @@ pub fn run(
         .collect::<Result<_>>()?;
     let signals = simulate::signal_names(&scenes[0].cases[0])?;
     for m in &spec.metrics {
-        if !metrics::is_known(m, &signals) {
-            return Err(Error::usage(format!(
-                "{}: sweep.metrics: unknown metric '{m}'",
-                scene.path.display()
-            )));
-        }
+        metrics::check_name(m, &signals).map_err(|why| {
+            Error::usage(format!("{}: sweep.metrics: {why}", scene.path.display()))
+        })?;
     }
     let mut jobs = Vec::new();
     for (i, sc) in scenes.iter().enumerate() {

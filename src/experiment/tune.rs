@@ -231,12 +231,7 @@ pub fn run_scene(
         }
     }
     let c = match case {
-        Some(n) => scene.cases.iter().find(|c| c.name == n).ok_or_else(|| {
-            Error::usage(format!(
-                "{}: --case {n}: no such case",
-                scene.path.display()
-            ))
-        })?,
+        Some(n) => &scene.cases[scene.case_index(n)?],
         None => scene
             .cases
             .iter()

@@ -29,7 +29,6 @@ const STATS: [&str; 10] = [
     "rms_dyn", "wk_rms", "vdv", "rms", "peak", "max", "min", "mean", "final", "p2p",
 ];
 
-/// Whether `name` is a metric the record can be asked for (the signal must exist).
 /// The largest |value| of every signal whose name ends with `suffix` (each corner's
 /// `…susp_defl_m` of a half or full car, say); `None` when the record has no such signal.
 pub fn peak_over_corners(rec: &Record, suffix: &str) -> Option<f64> {
@@ -41,15 +40,39 @@ pub fn peak_over_corners(rec: &Record, suffix: &str) -> Option<f64> {
         .reduce(f64::max)
 }
 
+/// Whether `name` is a metric the record can be asked for (the signal must exist).
 pub fn is_known(name: &str, signals: &[String]) -> bool {
-    if [
-        "overshoot_pct",
-        "rise_time_s",
-        "settling_time_s",
-        "steady_state_error_m",
-    ]
-    .contains(&name)
-    {
+    check_name(name, signals).is_ok()
+}
+
+/// `Ok` when `name` is a metric of a record with these signals; otherwise why not, naming
+/// the valid statistics or signals (one line).
+pub fn check_name(name: &str, signals: &[String]) -> std::result::Result<(), String> {
+    if is_known_name(name, signals) {
+        return Ok(());
+    }
+    let step = STEP_METRICS.join(", ");
+    match split_stat(name) {
+        Some((_, sig)) => Err(format!(
+            "unknown metric '{name}': '{sig}' is not a signal here; its signals: {}",
+            signals.join(", ")
+        )),
+        None => Err(format!(
+            "unknown metric '{name}'; a metric is <statistic>_<signal> with a statistic of {}, or one of {step}, mode<k>_freq_hz, mode<k>_damping_ratio",
+            STATS.join(", ")
+        )),
+    }
+}
+
+const STEP_METRICS: [&str; 4] = [
+    "overshoot_pct",
+    "rise_time_s",
+    "settling_time_s",
+    "steady_state_error_m",
+];
+
+fn is_known_name(name: &str, signals: &[String]) -> bool {
+    if STEP_METRICS.contains(&name) {
         return true;
     }
     if let Some(rest) = name.strip_prefix("mode") {

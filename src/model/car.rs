@@ -804,7 +804,12 @@ pub fn statics_under(
         let mut contacts = [[0.0; 3]; 4];
         let mut pads = [[0.0; 3]; 4];
         for (k, c) in corners.iter_mut().enumerate() {
-            let p = c.solver.solve_travel(x[3 + k])?;
+            let p = c.solver.solve_travel(x[3 + k]).map_err(|e| {
+                format!(
+                    "corner {}: the search for the static position left the linkage: {e} (a spring too soft for its load?)",
+                    CORNERS[k]
+                )
+            })?;
             let place = |q: &Vector3<f64>| c.pl.point(q);
             let at = |l: usize, q: &Vector3<f64>| {
                 c.roles.motion(l, &c.g, &p).map_or(*q, |mo| mo.apply(q))
@@ -884,10 +889,28 @@ pub fn statics_under(
             }
         }
         let hess = 0.5 * (&hess + hess.transpose());
+        // The coordinate with the least stiffness names what holds nothing.
+        let soft = (0..n)
+            .min_by(|&a, &b| hess[(a, a)].abs().total_cmp(&hess[(b, b)].abs()))
+            .unwrap_or(0);
+        let what = match soft {
+            0 => "heave".to_string(),
+            1 => "pitch".into(),
+            2 => "roll".into(),
+            3..=6 => format!("corner {}'s wheel travel", CORNERS[soft - 3]),
+            _ => "the rig's hold".into(),
+        };
         let step = hess
+            .clone()
             .lu()
             .solve(&(-nalgebra::DVector::<f64>::from_row_slice(&g0[..n])))
-            .ok_or("the car's static position is singular (a corner with no stiffness?)")?;
+            .filter(|s| s.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| {
+                format!(
+                    "the car's static position is singular: nothing holds {what} (stiffness {:.3e})",
+                    hess[(soft, soft)]
+                )
+            })?;
         for i in 0..n {
             x[i] += step[i];
         }

@@ -39,6 +39,8 @@ pub struct Sink {
     statics: std::sync::Mutex<std::collections::HashSet<String>>,
     /// Each case's recent wheel-centre positions, for its path across live batches.
     paths: std::sync::Mutex<std::collections::HashMap<String, Path3>>,
+    /// Each case's place in its scene, for its colour (`output::palette`, as in the PNGs).
+    case_order: std::sync::Mutex<std::collections::HashMap<String, usize>>,
 }
 
 /// A wheel path: its last points and how many it has seen.
@@ -75,6 +77,19 @@ fn quat_rpy(rot: &nalgebra::Rotation3<f64>) -> rerun::Quaternion {
     rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
 }
 
+/// Whether a spawned viewer can open its window: on Linux it needs DISPLAY or
+/// WAYLAND_DISPLAY (checked before a run, so a long run does not end in this error).
+pub fn can_spawn() -> Result<()> {
+    if cfg!(target_os = "linux")
+        && ["DISPLAY", "WAYLAND_DISPLAY"]
+            .iter()
+            .all(|k| std::env::var_os(k).is_none_or(|v| v.is_empty()))
+    {
+        return Err(err("--spawn: the viewer needs a display and neither DISPLAY nor WAYLAND_DISPLAY is set; write --rrd FILE and open it where there is one, or --connect to a running viewer"));
+    }
+    Ok(())
+}
+
 impl Sink {
     /// Open a recording. A `Spawn` needs the rerun binary; a `Connect` a listening viewer.
     pub fn open(app: &str, target: &Target) -> Result<Sink> {
@@ -106,7 +121,24 @@ impl Sink {
                         return Err(err("--spawn needs the rerun viewer on PATH: pip install \"rerun-sdk==0.36.*\""));
                     }
                 }
-                b.spawn().map_err(err)?
+                can_spawn()?;
+                let rec = b.spawn().map_err(err)?;
+                // The viewer serves on its port once its window is up; one that dies (no GPU, a
+                // display it cannot open) never binds, and the stream would wait for it forever.
+                let addr = std::net::SocketAddr::from(([127, 0, 0, 1], 9876));
+                let deadline = std::time::Instant::now() + std::time::Duration::from_secs(15);
+                while std::net::TcpStream::connect_timeout(
+                    &addr,
+                    std::time::Duration::from_millis(500),
+                )
+                .is_err()
+                {
+                    if std::time::Instant::now() > deadline {
+                        return Err(err(format!("--spawn: the rerun viewer did not start listening on {addr} within 15 s (run `rerun` alone to see why); write --rrd FILE instead")));
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(200));
+                }
+                rec
             }
             Target::Connect(url) => {
                 // Fail fast with a clear line when nothing listens there.
@@ -140,6 +172,7 @@ impl Sink {
             layout_sent: std::sync::atomic::AtomicBool::new(false),
             statics: Default::default(),
             paths: Default::default(),
+            case_order: Default::default(),
         })
     }
 
@@ -900,20 +933,47 @@ impl Sink {
         Ok(())
     }
 
+    /// Remember the order of a scene's cases (named with `prefix`), which sets their colours.
+    fn register_cases(&self, sc: &crate::model::scene::Scene, prefix: &str) {
+        if let Ok(mut m) = self.case_order.lock() {
+            for (k, c) in sc.cases.iter().enumerate() {
+                m.insert(format!("{prefix}{}", c.name), k);
+            }
+        }
+    }
+
+    /// A series' colour and width: its case's colour from the shared palette; a lumped
+    /// model's series (`<case>/quarter_car`, `<case>/full_car`) thinner than the multibody's.
+    fn series_style(&self, series: &str) -> Option<(rerun::Color, f32)> {
+        let m = self.case_order.lock().ok()?;
+        let (case, model) = match m.get(series) {
+            Some(_) => (series, ""),
+            None => series.rsplit_once('/')?,
+        };
+        let [r, g, b] = crate::output::palette::case(*m.get(case)?);
+        let width = if model == "quarter_car" || model == "full_car" {
+            1.0
+        } else {
+            2.0
+        };
+        Some((rerun::Color::from_rgb(r, g, b), width))
+    }
+
     /// Every signal of a record under `plots/<signal>/<series>` on `sim_time`.
     pub fn plots(&self, series: &str, rec: &Record) -> Result<()> {
         let r = &self.rec;
         if rec.time.is_empty() {
             return Ok(());
         }
+        let style = self.series_style(series);
         for (name, col) in rec.names.iter().zip(&rec.columns) {
             let path = format!("plots/{name}/{series}");
             if self.once(&format!("series:{path}")) {
-                r.log_static(
-                    path.as_str(),
-                    &rerun::SeriesLines::new().with_names([series]),
-                )
-                .map_err(err)?;
+                let mut lines = rerun::SeriesLines::new().with_names([series]);
+                if let Some((colour, width)) = style {
+                    lines = lines.with_colors([colour]).with_widths([width]);
+                }
+                r.log_static(path.as_str(), &lines).map_err(err)?;
             }
             let times = rerun::TimeColumn::new_duration_secs("sim_time", rec.time.iter().copied());
             let cols = rerun::Scalars::new(col.iter().copied())
@@ -943,6 +1003,7 @@ impl Sink {
 
     /// What a scene's recording needs before its runs: each case's mechanism, placed.
     pub fn scene_before(&self, sc: &crate::model::scene::Scene, prefix: &str) -> Result<()> {
+        self.register_cases(sc, prefix);
         for (i, c) in sc.cases.iter().enumerate() {
             let name = format!("{prefix}{}", c.name);
             match &c.model {
@@ -1086,6 +1147,7 @@ impl Sink {
         &'a self,
         sc: &crate::model::scene::Scene,
     ) -> Result<(CompareView<'a>, CompareView<'a>)> {
+        self.register_cases(sc, "");
         let mut ghosts = std::collections::HashMap::new();
         for (i, c) in sc.cases.iter().enumerate() {
             if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {

@@ -159,6 +159,13 @@ pub struct CarPlant {
     /// The chassis's pitch and roll rates a step ago, rad/s, and their derivatives.
     prev_rates: [f64; 2],
     ang_acc: [f64; 2],
+    /// Each body's velocity (linear, angular) after the rapier step before the last, and
+    /// the ratio that takes the last step's velocity to the state's time (see
+    /// [`Self::vel_at`]); empty until two steps are made.
+    vel_prev: Vec<(V, V)>,
+    vel_lead: f64,
+    /// The last rapier step, s (0 after a jump or at the start).
+    last_h: Option<f64>,
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
 }
@@ -407,6 +414,9 @@ impl CarPlant {
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
+            vel_prev: Vec::new(),
+            vel_lead: 0.0,
+            last_h: Some(0.0),
             drawings,
         };
         p.start_forces = p
@@ -437,7 +447,7 @@ impl CarPlant {
         }
         let w = &self.wheels[k];
         let p = self.pad_point(k);
-        let v = self.body(w.upright).velocity_at_point(p);
+        let v = self.vel_at(w.upright, p);
         [
             -kp * (p.x - anchor[k][0]) - cp * v.x,
             -kp * (p.y - anchor[k][1]) - cp * v.y,
@@ -465,6 +475,44 @@ impl CarPlant {
         &self.world.bodies[self.bodies[l]]
     }
 
+    /// The velocity of link `l`'s point `p` (world) at the state's time. Rapier's step
+    /// (symplectic Euler) leaves velocities half a step behind the positions; a damper fed
+    /// them lags by h/2, a first-order error. The velocity is carried forward along the
+    /// change over the last step (second order); a step after a jump or at the start uses
+    /// the stored velocity.
+    fn vel_at(&self, l: usize, p: V) -> V {
+        let b = self.body(l);
+        let (lin, ang) = match self.vel_prev.get(l) {
+            Some((v0, w0)) if self.opts.predict_velocity => (
+                b.linvel() + (b.linvel() - *v0) * self.vel_lead,
+                b.angvel() + (b.angvel() - *w0) * self.vel_lead,
+            ),
+            _ => (b.linvel(), b.angvel()),
+        };
+        lin + ang.cross(p - b.center_of_mass())
+    }
+
+    /// Every link's velocity now (linear, angular).
+    fn velocities(&self) -> Vec<(V, V)> {
+        (0..self.bodies.len())
+            .map(|l| (self.body(l).linvel(), self.body(l).angvel()))
+            .collect()
+    }
+
+    /// One rapier step of `h` s. The velocities before it become the base of
+    /// [`Self::vel_at`]: they stand at the middle of the step before (of `last_h` s; 0 at
+    /// the start or after a jump, when they are the state's own).
+    fn rapier_step(&mut self, h: f64) {
+        let before = self.opts.predict_velocity.then(|| self.velocities());
+        self.world.integration_parameters.dt = h;
+        self.world.step();
+        if let (Some(v), Some(hb)) = (before, self.last_h) {
+            self.vel_prev = v;
+            self.vel_lead = h / (h + hb);
+        }
+        self.last_h = Some(h);
+    }
+
     fn point(&self, l: usize, p: V) -> V {
         self.body(l).position().transform_point(p)
     }
@@ -475,8 +523,7 @@ impl CarPlant {
         let d = p1 - p2;
         let len = d.length();
         let u = d / len;
-        let rate =
-            u.dot(self.body(e.l1).velocity_at_point(p1) - self.body(e.l2).velocity_at_point(p2));
+        let rate = u.dot(self.vel_at(e.l1, p1) - self.vel_at(e.l2, p2));
         (len, rate, u, p1, p2)
     }
 
@@ -507,7 +554,7 @@ impl CarPlant {
                 .force(w.stiffness, w.damping, lead)
                 .unwrap_or((V::ZERO, cp, 0.0));
         }
-        let rate = self.road_v[k] - self.body(w.link).velocity_at_point(c).z;
+        let rate = self.road_v[k] - self.vel_at(w.link, c).z;
         let pen = self.road_z[k] - cp.z + rate * lead;
         let f = if pen <= 0.0 {
             0.0
@@ -534,7 +581,7 @@ impl CarPlant {
     fn rise_rate(&self, e: &Ends) -> f64 {
         let p = self.point(e.l1, e.p1);
         let up = self.body(e.l2).rotation() * V::Z;
-        up.dot(self.body(e.l1).velocity_at_point(p) - self.body(e.l2).velocity_at_point(p))
+        up.dot(self.vel_at(e.l1, p) - self.vel_at(e.l2, p))
     }
 
     fn apply_forces(&mut self, h: f64) {
@@ -780,6 +827,8 @@ impl Plant for CarPlant {
         self.ang_acc = [0.0; 2];
         self.accel_now = [0.0; 2];
         self.act_n = [0.0; 4];
+        self.vel_prev.clear();
+        self.last_h = Some(0.0);
         Ok(())
     }
 
@@ -799,25 +848,33 @@ impl Plant for CarPlant {
         for (k, f) in self.act_n.iter_mut().enumerate() {
             *f = actuator_n.get(k).copied().unwrap_or(0.0);
         }
-        road.sample(t, false, &mut self.road_z, &mut self.road_v);
-        let mid = t + 0.5 * h;
-        self.accel_now = [
-            self.accel[0].eval(mid, false).0,
-            self.accel[1].eval(mid, false).0,
-        ];
-        self.apply_forces(h);
-        self.world.integration_parameters.dt = h;
-        self.world.step();
-        road.sample(t + h, true, &mut self.road_z, &mut self.road_v);
-        for k in 0..self.surfaces.len() {
-            let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
-            if let Err(e) = self.surfaces[k].advance(road, t + h, h, c, a) {
-                self.fault = Some(e);
+        // Each rapier step with the forces and the road where the state is at its start.
+        let n = self.opts.force_steps.max(1);
+        let hs = h / n as f64;
+        for i in 0..n {
+            let ts = t + hs * i as f64;
+            road.sample(ts, false, &mut self.road_z, &mut self.road_v);
+            let mid = ts + 0.5 * hs;
+            self.accel_now = [
+                self.accel[0].eval(mid, false).0,
+                self.accel[1].eval(mid, false).0,
+            ];
+            self.apply_forces(hs);
+            self.rapier_step(hs);
+            for k in 0..self.surfaces.len() {
+                let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
+                if let Err(e) = self.surfaces[k].advance(road, ts + hs, hs, c, a) {
+                    self.fault = Some(e);
+                }
             }
         }
+        road.sample(t + h, true, &mut self.road_z, &mut self.road_v);
     }
 
     fn jump(&mut self, wheel: usize, dz: f64) {
+        // The impulse changes the velocities between steps: none to carry forward.
+        self.vel_prev.clear();
+        self.last_h = Some(0.0);
         if !self.surfaces.is_empty() {
             // The surface has the step's edge itself: the tyre rolls over it.
             self.road_z[wheel] += dz;
@@ -1031,6 +1088,9 @@ impl Plant for CarPlant {
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
+            vel_prev: Vec::new(),
+            vel_lead: 0.0,
+            last_h: Some(0.0),
             drawings: self.drawings.clone(),
         };
         if let Ok((w, b, _)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3) {

@@ -60,6 +60,14 @@ pub struct Options {
     pub pgs_iterations: usize,
     /// Fold the wheel into its upright when that is exact: see [`wheel_merge`].
     pub merge_wheel: bool,
+    /// Rapier steps per plant step, the forces (springs, dampers, stops, anti-roll bars,
+    /// tyres) and the road evaluated anew before each: forces follow the state within the
+    /// step instead of being held through rapier's substeps (`solver_iterations` per rapier
+    /// step). 1: one rapier step per plant step.
+    pub force_steps: usize,
+    /// Feed velocity-dependent forces (dampers, tyre damping) the velocities carried from
+    /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time.
+    pub predict_velocity: bool,
 }
 
 /// Whether the wheel can be folded into its upright exactly, and why not when it cannot.
@@ -148,6 +156,8 @@ impl Default for Options {
             contact: Contact::Post,
             pgs_iterations: 1,
             merge_wheel: true,
+            force_steps: 1,
+            predict_velocity: false,
         }
     }
 }

@@ -142,7 +142,8 @@ pub fn undamped(
 pub fn assert_start_loads(start: &[f64; 4], statics: &[f64; 4]) {
     for k in 0..4 {
         assert!(
-            (start[k] - statics[k]).abs() < 1e-3 * statics[k],
+            // The statics and the plant's first step balance the same forces: measured 1e-8 N.
+            (start[k] - statics[k]).abs() < 1e-6,
             "tyre {k}: {} N at the start against {} N",
             start[k],
             statics[k]

@@ -241,6 +241,21 @@ fn typed<T: DeserializeOwned>(src: &Source, at: &[Seg], v: toml::Value) -> Resul
 }
 
 impl Scene {
+    /// The index of the case named `name` (from `--case`), or an error naming the scene's cases.
+    pub fn case_index(&self, name: &str) -> Result<usize> {
+        self.cases
+            .iter()
+            .position(|c| c.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = self.cases.iter().map(|c| c.name.as_str()).collect();
+                Error::usage(format!(
+                    "{}: --case {name}: no such case; the scene has {}",
+                    self.path.display(),
+                    names.join(", ")
+                ))
+            })
+    }
+
     /// Load and validate a scene; `sets` are `KEY=VALUE` overrides for every case.
     pub fn load(path: &Path, sets: &[String]) -> Result<Scene> {
         let (src, mut root) = Source::read(path)?;

@@ -31,6 +31,8 @@ pub struct CarModel {
     /// formulation's own (`plant::car::default_options`, `maximal_options`).
     pub solver_iterations: Option<usize>,
     pub pgs_iterations: Option<usize>,
+    /// Rapier steps per step, the forces evaluated before each; `None` for the formulation's.
+    pub force_steps: Option<usize>,
     pub gravity_mps2: f64,
     /// Contact patches held in x and y with this stiffness, N/m; `None` for free patches.
     pub patch: Option<f64>,
@@ -46,6 +48,7 @@ impl PartialEq for CarModel {
         self.car_path == o.car_path
             && self.solver_iterations == o.solver_iterations
             && self.pgs_iterations == o.pgs_iterations
+            && self.force_steps == o.force_steps
             && self.reduced == o.reduced
             && self.patch == o.patch
             && self.surface == o.surface
@@ -255,6 +258,7 @@ fn resolve_car(
             "car",
             "solver_iterations",
             "pgs_iterations",
+            "force_steps",
             "formulation",
             "gravity_mps2",
             "contact_patch",
@@ -271,7 +275,7 @@ fn resolve_car(
             return Err(src.error(
                 &at(k),
                 format!(
-                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, gravity_mps2, contact_patch, road_contact, patch_stiffness_n_per_m, chassis_mass_kg or front_/rear_wheel_rate_n_per_m, front_/rear_wheel_damping_ns_per_m"
+                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, force_steps, gravity_mps2, contact_patch, road_contact, patch_stiffness_n_per_m, chassis_mass_kg or front_/rear_wheel_rate_n_per_m, front_/rear_wheel_damping_ns_per_m"
                 ),
             ));
         }
@@ -396,6 +400,7 @@ fn resolve_car(
         rear: std::sync::Arc::new(rear),
         solver_iterations: int("solver_iterations")?,
         pgs_iterations: int("pgs_iterations")?,
+        force_steps: int("force_steps")?,
         reduced,
         gravity_mps2,
         patch,
