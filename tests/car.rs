@@ -254,7 +254,7 @@ fn car_plant() -> wishbone::plant::car::CarPlant {
         &spec,
         &front,
         &rear,
-        wishbone::plant::car::default_options(9.81),
+        wishbone::plant::car::tree_options(9.81),
     )
     .expect("the car builds")
 }

@@ -95,7 +95,7 @@ fn peak_hz(x: &[f64], dt: f64, lo: f64, hi: f64) -> f64 {
 #[test]
 fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
     let (spec, front, rear) = undamped_car();
-    let opts = wishbone::plant::car::default_options(9.81);
+    let opts = wishbone::plant::car::tree_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
     let fc = wishbone::plant::full_car::build(
@@ -195,7 +195,7 @@ fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
 fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
     let g = 9.81;
-    let opts = wishbone::plant::car::default_options(9.81);
+    let opts = wishbone::plant::car::tree_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let ay = 0.3 * g;
     car.hold_patches(
@@ -435,7 +435,7 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
         &spec,
         &front,
         &rear,
-        wishbone::plant::car::default_options(9.81),
+        wishbone::plant::car::tree_options(9.81),
     )
     .unwrap();
     let ax = -0.1 * g;
@@ -613,18 +613,18 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
 /// maximal coordinates (−1.45 %).
 #[test]
 fn the_undamped_car_keeps_its_energy() {
-    let drift = undamped_energy_drift(wishbone::plant::car::default_options(9.81), "tree");
+    let drift = undamped_energy_drift(wishbone::plant::car::tree_options(9.81), "tree");
     assert!(drift.abs() < 5e-3, "energy drift {:.3} %", 100.0 * drift);
 }
 
-/// The price of the maximal formulation, held at its README figures: undamped it loses
-/// energy (measured −1.45 % in 10 s; bound 2 %), and a 40 mm bump under both tracks at
-/// 36 km/h rolls it (measured 4.1e-7 rad; bound 1e-6, against 2.5e-2 rad when under one
-/// track) where the tree's roll is 7e-11 rad.
+/// The price of the maximal formulation, held at its README figures: undamped its energy
+/// drifts (measured −0.03 % in 10 s; bound 0.1 %), and a 40 mm bump under both tracks at
+/// 36 km/h rolls it (measured 1.26e-8 rad; bound 3e-8, against 2.5e-2 rad when under one
+/// track) where the tree's roll is 1e-10 rad.
 #[test]
 fn the_maximal_formulation_s_price_is_bounded() {
     let drift = undamped_energy_drift(wishbone::plant::car::maximal_options(9.81), "maximal");
-    assert!(drift.abs() < 0.02, "energy drift {:.3} %", 100.0 * drift);
+    assert!(drift.abs() < 1e-3, "energy drift {:.3} %", 100.0 * drift);
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
     let mut p = wishbone::plant::car::CarPlant::new(
         &spec,
@@ -645,7 +645,7 @@ fn the_maximal_formulation_s_price_is_bounded() {
     let roll = run(&mut p, road, 1500, 1, &["roll_rad"]);
     let worst = roll[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     eprintln!("maximal formulation, bump under both tracks: roll {worst:.2e} rad");
-    assert!(worst < 1e-6, "{worst} rad");
+    assert!(worst < 3e-8, "{worst} rad");
 }
 
 /// The energy drift of the undamped car after a 20 mm step under its left wheels (see above).
@@ -711,9 +711,9 @@ fn the_maximal_formulation_follows_the_reduced_one() {
     };
     let fine = go(wishbone::plant::multibody::Options {
         solver_iterations: 16,
-        ..wishbone::plant::car::default_options(9.81)
+        ..wishbone::plant::car::tree_options(9.81)
     });
-    let tree = go(wishbone::plant::car::default_options(9.81));
+    let tree = go(wishbone::plant::car::tree_options(9.81));
     let maximal = go(wishbone::plant::car::maximal_options(9.81));
     for (i, n) in names.iter().take(3).enumerate() {
         let (e_tree, e_max) = (nrmse(&fine[i], &tree[i]), nrmse(&fine[i], &maximal[i]));
@@ -741,7 +741,7 @@ fn the_maximal_formulation_follows_the_reduced_one() {
 #[test]
 fn each_corner_hops_at_its_single_corner_frequency() {
     let (spec, front, rear) = undamped_car();
-    let opts = wishbone::plant::car::default_options(9.81);
+    let opts = wishbone::plant::car::tree_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
     let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
     let loads = car.statics.tire_load_n;

@@ -22,7 +22,7 @@ fn car_on(contact: Contact, tyre_rate: Option<f64>) -> (CarPlant, Mechanism) {
     }
     let opts = wishbone::plant::multibody::Options {
         contact,
-        ..wishbone::plant::car::default_options(9.81)
+        ..wishbone::plant::car::tree_options(9.81)
     };
     let p = CarPlant::new(&spec, &front, &rear, opts).expect("the car builds");
     (p, car::assemble(&spec, &front, &rear).unwrap())

@@ -16,7 +16,7 @@ use super::SetArgs;
 /// scene's dt is read from this table. Output samples are the scene's own at every level.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  wishbone converge scenes/multibody_bump.toml --halvings 4\n  wishbone converge scenes/car_bump_one_side.toml --halvings 3 --json"
+    after_help = "Examples:\n  wishbone converge scenes/multibody_bump.toml --halvings 4\n  wishbone converge scenes/car_bump_one_side.toml --halvings 3 --json"
 )]
 pub struct Args {
     /// Scene file (TOML).

@@ -178,9 +178,9 @@ pub fn multibody_case(
 const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
 
 /// The whole-car benchmark case: the passenger car (built in, both axles on the built-in
-/// corner) at its scene defaults (reduced coordinates: the multibody tree, 5 substeps of 2 iterations) or in
-/// maximal coordinates (impulse joints, 8 substeps of 4 iterations), 10 s at 1 ms over a
-/// 40 mm bump under the left wheels at 36 km/h.
+/// corner) in reduced coordinates (`reduced`, the default: the multibody tree,
+/// `plant::car::tree_options`) or maximal (`plant::car::maximal_options`), 10 s at 1 ms over
+/// a 40 mm bump under the left wheels at 36 km/h.
 pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
     let path = std::path::PathBuf::from("cars/passenger.toml (built in)");
     let spec: crate::model::car::CarSpec = toml::from_str(CAR_TOML)

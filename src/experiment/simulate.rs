@@ -40,7 +40,7 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
         }
         ModelSpec::Car(c) => {
             let base = if c.reduced {
-                plant::car::default_options(c.gravity_mps2)
+                plant::car::tree_options(c.gravity_mps2)
             } else {
                 plant::car::maximal_options(c.gravity_mps2)
             };

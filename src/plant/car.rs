@@ -74,32 +74,42 @@ struct Wheel {
     patch_local: Vector3<f64>,
 }
 
-/// The car's solver by default: reduced coordinates, the chassis the root of one rapier
-/// multibody tree holding every corner (each wheel folded into its upright), the loops closed
-/// by impulse ball joints; 5 substeps of 2 solver iterations (undamped energy within 0.4 % over
-/// 10 s, loop gaps within 4e-7 m through a bump; at 4 × 1: +0.77 % and 1.3e-6 m). Exactly
-/// symmetric (a symmetric input rolls it by 1e-9 rad at most), but rapier rebuilds the tree's
-/// mass matrix every substep.
-pub fn default_options(gravity: f64) -> Options {
+/// Reduced coordinates, the default (`formulation = "reduced"`): the chassis the root of one
+/// rapier multibody tree holding every corner (each wheel folded into its upright), the loops
+/// closed by impulse ball joints; 5 rapier steps of 2 solver iterations per step, the forces
+/// and the road evaluated before each, the dampers fed the velocity at the state's time, no
+/// position-stabilisation pass (a sweep in the joints' order that breaks the mirror).
+/// Mirror-symmetric to 2e-10 rad, loops closed to 4e-7 m; rapier rebuilds the tree's mass
+/// matrix every step and its multibody step is first order: 0.37 % NRMSE (of the standard
+/// deviation) in heave at dt 1 ms against the converged answer (README: "The whole car").
+pub fn tree_options(gravity: f64) -> Options {
     Options {
         gravity,
         multibody_tree: true,
-        solver_iterations: 5,
+        solver_iterations: 1,
         pgs_iterations: 2,
+        force_steps: 5,
+        predict_velocity: true,
+        stabilization_iterations: Some(0),
         ..Options::default()
     }
 }
 
-/// Maximal coordinates: every link its own rigid body, every joint and loop an impulse
-/// constraint; 8 substeps of 4 solver iterations. About 8× faster than [`default_options`]
-/// at the same loop gaps and as near the tree at 16 substeps, but the constraints are solved
-/// in an order, so a symmetric input rolls it by some 1e-7 rad (README: "The whole car").
+/// Maximal coordinates (`formulation = "maximal"`): every link its own rigid body, every
+/// joint and loop an impulse constraint; 3 rapier steps per step, forces, road and damper
+/// velocities as for the tree, 16 solver iterations, no position-stabilisation pass. Within
+/// 0.02 % (attitude) and 0.11 % (tyre forces) of the converged answer at dt 1 ms, about 8×
+/// the tree's speed; but a symmetric input rolls it by 1.3e-8 rad and its loops open by up to
+/// 2e-6 m, which turns the toe by some 1e-3° (README: "The whole car").
 pub fn maximal_options(gravity: f64) -> Options {
     Options {
         gravity,
         multibody_tree: false,
-        solver_iterations: 8,
-        pgs_iterations: 4,
+        solver_iterations: 1,
+        pgs_iterations: 16,
+        force_steps: 3,
+        predict_velocity: true,
+        stabilization_iterations: Some(0),
         ..Options::default()
     }
 }

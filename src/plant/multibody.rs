@@ -68,6 +68,9 @@ pub struct Options {
     /// Feed velocity-dependent forces (dampers, tyre damping) the velocities carried from
     /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time.
     pub predict_velocity: bool,
+    /// Rapier's position-stabilisation passes per substep (`None`: rapier's default). They
+    /// are sweeps in the joints' order, so they break the mirror symmetry of impulse joints.
+    pub stabilization_iterations: Option<usize>,
 }
 
 /// Whether the wheel can be folded into its upright exactly, and why not when it cannot.
@@ -158,6 +161,7 @@ impl Default for Options {
             merge_wheel: true,
             force_steps: 1,
             predict_velocity: false,
+            stabilization_iterations: None,
         }
     }
 }
@@ -822,6 +826,10 @@ pub(crate) fn rapier_world(
     w.integration_parameters.dt = dt;
     w.integration_parameters.num_solver_iterations = opts.solver_iterations.max(1);
     w.integration_parameters.num_internal_pgs_iterations = opts.pgs_iterations.max(1);
+    if let Some(s) = opts.stabilization_iterations {
+        w.integration_parameters
+            .num_internal_stabilization_iterations = s;
+    }
     // Mass properties of link `k` in the frame of link `i` (a folded wheel loses the
     // inertia about its spin axis: see `wheel_merge`).
     let props = |i: usize, k: usize| {

@@ -28,7 +28,7 @@ pub struct CarModel {
     /// Rapier's multibody tree (reduced coordinates, the default) or impulse joints.
     pub reduced: bool,
     /// Rapier substeps per step and solver iterations per substep; `None` for the
-    /// formulation's own (`plant::car::default_options`, `maximal_options`).
+    /// formulation's own (`plant::car::tree_options`, `maximal_options`).
     pub solver_iterations: Option<usize>,
     pub pgs_iterations: Option<usize>,
     /// Rapier steps per step, the forces evaluated before each; `None` for the formulation's.

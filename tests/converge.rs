@@ -1,0 +1,100 @@
+//! Accuracy against a converged answer, not against the code at other settings of its own
+//! solver: the car and the corner at their shipped dt held against the same scene at dt/16
+//! (output samples the same), with `wishbone converge`'s error (RMS difference over the
+//! converged signal's standard deviation).
+
+mod common;
+use common::*;
+
+use wishbone::experiment::{converge, simulate};
+use wishbone::model::scene::Scene;
+
+fn case(scene: &str, sets: &[&str]) -> wishbone::model::scene::Case {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scene::load(&root().join(scene), &sets).unwrap().cases[0].clone()
+}
+
+/// RMS of x − reference over the reference's standard deviation.
+fn nrmse_std(reference: &[f64], x: &[f64]) -> f64 {
+    assert_eq!(reference.len(), x.len());
+    let n = x.len() as f64;
+    let rms = (reference
+        .iter()
+        .zip(x)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    let mean = reference.iter().sum::<f64>() / n;
+    rms / (reference.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
+}
+
+const ATTITUDE: [&str; 3] = ["heave_m", "pitch_rad", "roll_rad"];
+const TYRES: [&str; 4] = [
+    "fl_tire_force_n",
+    "fr_tire_force_n",
+    "rl_tire_force_n",
+    "rr_tire_force_n",
+];
+
+/// The one-side bump (40 mm under the left wheels at 36 km/h): the car's default (maximal
+/// coordinates) and its tree at dt 1 ms against the tree at dt/16, the converged answer the
+/// issue's outside engine agrees with (its old default read 1.20 % heave and 3.5–6.3 % tyre
+/// force against it, as that engine found: 1.16 % and 3.5–6.4 %). The goal: attitude within
+/// 0.3 %, tyre forces within 1 %. Measured: the default 0.016–0.021 % and 0.05–0.11 %; the
+/// tree 0.29–0.37 % and 0.95–1.74 % (it misses the goal: rapier's multibody step is first
+/// order). Bounds: the default's figures with a margin, the tree's at its own.
+#[test]
+fn the_car_at_1_ms_against_the_converged_answer() {
+    let scene = "scenes/car_bump_one_side.toml";
+    let fine = case(
+        scene,
+        &[
+            "model.formulation=\"reduced\"",
+            "sim.dt_s=0.0000625",
+            "sim.output_dt_s=0.001",
+        ],
+    );
+    let reference = simulate::run_case(&fine).unwrap().record;
+    for (formulation, b_att, b_tyre) in [("maximal", 5e-4, 2e-3), ("reduced", 4.5e-3, 2e-2)] {
+        let c = case(scene, &[&format!("model.formulation=\"{formulation}\"")]);
+        let r = simulate::run_case(&c).unwrap().record;
+        for (names, bound) in [(&ATTITUDE[..], b_att), (&TYRES[..], b_tyre)] {
+            for n in names {
+                let e = nrmse_std(reference.get(n).unwrap(), r.get(n).unwrap());
+                eprintln!(
+                    "{formulation} at 1 ms: {n} {:.3} % of the converged",
+                    100.0 * e
+                );
+                assert!(e < bound, "{formulation}: {n} {e}");
+            }
+        }
+    }
+}
+
+/// `wishbone converge`'s study of the default car (the tree): each halving of dt brings it
+/// nearer the finest level (dt/4 here), and the 1 ms level is where the README puts it:
+/// heave 0.30 %, roll 0.28 %, front-left tyre 1.06 % of the finest (measured once with
+/// 5 force steps; bounds 4e-3, 4e-3, 1.3e-2).
+#[test]
+fn the_study_of_the_default_car_converges() {
+    let c = case("scenes/car_bump_one_side.toml", &[]);
+    let names: Vec<String> = ["heave_m", "roll_rad", "fl_tire_force_n"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let s = converge::run(&c, 2, &names).unwrap();
+    assert_eq!(s.levels.len(), 3);
+    for (j, n) in names.iter().enumerate() {
+        let (a, b) = (s.levels[0].nrmse_std[j], s.levels[1].nrmse_std[j]);
+        eprintln!(
+            "{n}: {:.4} % at 1 ms, {:.4} % at 0.5 ms",
+            100.0 * a,
+            100.0 * b
+        );
+        assert!(b < a, "{n}: {b} after {a}");
+        let bound = if n.ends_with("_n") { 1.3e-2 } else { 4e-3 };
+        assert!(a < bound, "{n}: {a}");
+        assert_eq!(s.levels[2].nrmse[j], 0.0);
+    }
+}
