@@ -63,10 +63,13 @@ pub struct Options {
     /// Rapier steps per plant step, the forces (springs, dampers, stops, anti-roll bars,
     /// tyres) and the road evaluated anew before each: forces follow the state within the
     /// step instead of being held through rapier's substeps (`solver_iterations` per rapier
-    /// step). 1: one rapier step per plant step.
+    /// step). 1: one rapier step per plant step. The car's (`plant::car`); the corner takes
+    /// one step (on the corner neither this nor `predict_velocity` brought it nearer its
+    /// converged answer: measured once, README "The multibody's accuracy").
     pub force_steps: usize,
     /// Feed velocity-dependent forces (dampers, tyre damping) the velocities carried from
-    /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time.
+    /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time
+    /// (the car's).
     pub predict_velocity: bool,
     /// Rapier's position-stabilisation passes per substep (`None`: rapier's default). They
     /// are sweeps in the joints' order, so they break the mirror symmetry of impulse joints.
