@@ -141,7 +141,7 @@ fn the_car_rolls_onto_a_step_on_its_tyres_radius() {
     // force at the edge, within 1 mm (a post would jump the full 20 mm at the edge).
     assert!(worst < 1e-3, "{worst} m from the envelope");
     // The rear left meets the same edge where the front did, the wheelbase later.
-    // Within two samples' travel (0.28 mm each at 1 km/h); measured 0.2 mm.
+    // Within two samples' travel (0.28 mm each at 1 km/h); measured 0.4 mm.
     assert!((xr - xf).abs() < 5.6e-4, "rear at {xr} m, front at {xf} m");
     // The left track's step reaches the right front through the body only: measured 8.3e-5 m.
     assert!(right < 2e-4, "the right front moved {right} m");
