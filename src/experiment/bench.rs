@@ -54,6 +54,42 @@ fn best(reps: usize, mut f: impl FnMut()) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The baseline of the lumped rows: seed 001's 2-DOF written out as a plain loop (the state in
+/// four locals, the road step inline, RK4 at 1 kHz, nothing else per step), what a C loop of
+/// the same model does; seconds for `n` steps, best of `reps`.
+fn plain_quarter_car(reps: usize, n: usize) -> f64 {
+    let q = QuarterCar::seed001();
+    let (ms, mu) = (q.sprung_mass_kg, q.unsprung_mass_kg);
+    let (ks, cs, kt, ct) = (
+        q.spring_n_per_m,
+        q.damper_ns_per_m,
+        q.tire_n_per_m,
+        q.tire_damping_ns_per_m,
+    );
+    let h = 1e-3;
+    let f = |x: [f64; 4], zr: f64| {
+        let fs = ks * (x[1] - x[0]) + cs * (x[3] - x[2]);
+        let ft = kt * (zr - x[1]) - ct * x[3];
+        [x[2], x[3], fs / ms, (ft - fs) / mu]
+    };
+    best(reps, || {
+        let mut x = std::hint::black_box([0.0f64; 4]);
+        for k in 0..n {
+            let t = k as f64 * h;
+            let road = |t: f64| if t >= 1.0 { 0.1 } else { 0.0 };
+            let (r0, rm, r1) = (road(t), road(t + 0.5 * h), road(t + h));
+            let k1 = f(x, r0);
+            let k2 = f(std::array::from_fn(|i| x[i] + 0.5 * h * k1[i]), rm);
+            let k3 = f(std::array::from_fn(|i| x[i] + 0.5 * h * k2[i]), rm);
+            let k4 = f(std::array::from_fn(|i| x[i] + h * k3[i]), r1);
+            for i in 0..4 {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            }
+        }
+        std::hint::black_box(x);
+    })
+}
+
 /// The benchmark cases: name and case.
 pub fn cases() -> Vec<(String, Case)> {
     let step = Road::with_track(
@@ -273,6 +309,7 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
             return Err(e);
         }
         let base = out.first().map_or(run_time, |b: &BenchResult| b.run_10s_s);
+        let first = out.is_empty();
         out.push(BenchResult {
             name,
             steps_per_s: n as f64 / step_time,
@@ -280,6 +317,17 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
             s_per_sim_s: run_time / c.sim.duration_s,
             ratio_to_quarter_car_rk4: run_time / base,
         });
+        if first {
+            // The plain loop of the same model beside it, in this run.
+            let t = plain_quarter_car(reps, n);
+            out.push(BenchResult {
+                name: "plain_loop_quarter_car".into(),
+                steps_per_s: n as f64 / t,
+                run_10s_s: t,
+                s_per_sim_s: t / c.sim.duration_s,
+                ratio_to_quarter_car_rk4: t / run_time,
+            });
+        }
     }
     Ok(out)
 }
