@@ -5,6 +5,7 @@
 use super::simulate::{self, CaseResult};
 use crate::error::{Error, Result};
 use crate::linkage::{self, Equivalent};
+use crate::metrics::nrmse;
 use crate::model::params::QuarterCar;
 use crate::model::scene::{Case, ModelSpec, Scene};
 
@@ -59,19 +60,6 @@ pub fn equivalent_case(case: &Case) -> Result<(Case, Equivalent)> {
     let mut c = case.clone();
     c.model = ModelSpec::QuarterCar(qc);
     Ok((c, eq))
-}
-
-/// RMS of a − b over the peak-to-peak of a; the two series have the same length.
-fn nrmse(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len();
-    let rms =
-        (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n.max(1) as f64).sqrt();
-    let (lo, hi) = a
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    rms / (hi - lo).max(1e-300)
 }
 
 /// Run every case of a multibody scene on both models, each case against the 2-DOF derived

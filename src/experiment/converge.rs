@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use super::simulate;
 use crate::error::{Error, Result};
+use crate::metrics;
 use crate::model::scene::Case;
 use crate::record::Record;
 
@@ -67,32 +68,6 @@ impl Study {
     }
 }
 
-/// The RMS of x − reference over the reference's peak-to-peak and over its standard
-/// deviation.
-fn nrmse(reference: &[f64], x: &[f64]) -> (f64, f64) {
-    let n = reference.len().min(x.len()).max(1) as f64;
-    let rms = (reference
-        .iter()
-        .zip(x)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        / n)
-        .sqrt();
-    let (lo, hi) = reference
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(*v), h.max(*v))
-        });
-    let mean = reference.iter().sum::<f64>() / n;
-    let std = (reference
-        .iter()
-        .map(|v| (v - mean) * (v - mean))
-        .sum::<f64>()
-        / n)
-        .sqrt();
-    (rms / (hi - lo).max(1e-300), rms / std.max(1e-300))
-}
-
 /// Run `case` at its dt halved `halvings` times (output samples at the case's own output
 /// interval for every level) and compare each level with the finest on `signals` (empty:
 /// the preferred signals the record has).
@@ -151,14 +126,15 @@ pub fn run(case: &Case, halvings: usize, signals: &[String]) -> Result<Study> {
                     finest.time.len()
                 )));
             }
-            let errors: Vec<(f64, f64)> = names
-                .iter()
-                .map(|s| nrmse(finest.get(s).unwrap_or(&[]), rec.get(s).unwrap_or(&[])))
-                .collect();
+            let pairs = || {
+                names
+                    .iter()
+                    .map(|s| (finest.get(s).unwrap_or(&[]), rec.get(s).unwrap_or(&[])))
+            };
             Ok(Level {
                 dt_s: *dt,
-                nrmse: errors.iter().map(|e| e.0).collect(),
-                nrmse_std: errors.iter().map(|e| e.1).collect(),
+                nrmse: pairs().map(|(f, x)| metrics::nrmse(f, x)).collect(),
+                nrmse_std: pairs().map(|(f, x)| metrics::nrmse_std(f, x)).collect(),
                 steps_per_s: *sps,
             })
         })

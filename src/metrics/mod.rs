@@ -91,6 +91,40 @@ fn split_stat(name: &str) -> Option<(&'static str, &str)> {
     })
 }
 
+/// RMS of x − reference over the reference's peak-to-peak (NRMSE, a fraction), over the
+/// samples both have.
+pub fn nrmse(reference: &[f64], x: &[f64]) -> f64 {
+    rms_diff(reference, x) / (peak_to_peak(reference)).max(1e-300)
+}
+
+/// RMS of x − reference over the reference's standard deviation: the stricter NRMSE for a
+/// short event in a quiet record (a bump's tyre force).
+pub fn nrmse_std(reference: &[f64], x: &[f64]) -> f64 {
+    let n = reference.len().max(1) as f64;
+    let mean = reference.iter().sum::<f64>() / n;
+    let std = (reference
+        .iter()
+        .map(|v| (v - mean) * (v - mean))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    rms_diff(reference, x) / std.max(1e-300)
+}
+
+fn rms_diff(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len()).max(1) as f64;
+    (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / n).sqrt()
+}
+
+fn peak_to_peak(x: &[f64]) -> f64 {
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    hi - lo
+}
+
 fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
 }

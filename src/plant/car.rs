@@ -169,13 +169,14 @@ pub struct CarPlant {
     /// The chassis's pitch and roll rates a step ago, rad/s, and their derivatives.
     prev_rates: [f64; 2],
     ang_acc: [f64; 2],
-    /// Each body's velocity (linear, angular) after the rapier step before the last, and
-    /// the ratio that takes the last step's velocity to the state's time (see
-    /// [`Self::vel_at`]); empty until two steps are made.
+    /// Each body's velocity (linear, angular) before the last rapier step, and the ratio
+    /// that takes the last step's velocity to the state's time (see [`Self::vel_at`]); empty
+    /// at the start and after a jump. `vel_spare` is the buffer the next step fills.
     vel_prev: Vec<(V, V)>,
+    vel_spare: Vec<(V, V)>,
     vel_lead: f64,
     /// The last rapier step, s (0 after a jump or at the start).
-    last_h: Option<f64>,
+    last_h: f64,
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
 }
@@ -425,8 +426,9 @@ impl CarPlant {
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
             vel_prev: Vec::new(),
+            vel_spare: Vec::new(),
             vel_lead: 0.0,
-            last_h: Some(0.0),
+            last_h: 0.0,
             drawings,
         };
         p.start_forces = p
@@ -502,25 +504,27 @@ impl CarPlant {
         lin + ang.cross(p - b.center_of_mass())
     }
 
-    /// Every link's velocity now (linear, angular).
-    fn velocities(&self) -> Vec<(V, V)> {
-        (0..self.bodies.len())
-            .map(|l| (self.body(l).linvel(), self.body(l).angvel()))
-            .collect()
-    }
-
     /// One rapier step of `h` s. The velocities before it become the base of
     /// [`Self::vel_at`]: they stand at the middle of the step before (of `last_h` s; 0 at
-    /// the start or after a jump, when they are the state's own).
+    /// the start or after a jump, when they are the state's own). No allocation: the two
+    /// buffers trade places.
     fn rapier_step(&mut self, h: f64) {
-        let before = self.opts.predict_velocity.then(|| self.velocities());
+        let mut before = std::mem::take(&mut self.vel_spare);
+        if self.opts.predict_velocity {
+            before.clear();
+            before.extend(
+                (0..self.bodies.len()).map(|l| (self.body(l).linvel(), self.body(l).angvel())),
+            );
+        }
         self.world.integration_parameters.dt = h;
         self.world.step();
-        if let (Some(v), Some(hb)) = (before, self.last_h) {
-            self.vel_prev = v;
-            self.vel_lead = h / (h + hb);
+        if self.opts.predict_velocity {
+            self.vel_spare = std::mem::replace(&mut self.vel_prev, before);
+            self.vel_lead = h / (h + self.last_h);
+        } else {
+            self.vel_spare = before;
         }
-        self.last_h = Some(h);
+        self.last_h = h;
     }
 
     fn point(&self, l: usize, p: V) -> V {
@@ -838,7 +842,7 @@ impl Plant for CarPlant {
         self.accel_now = [0.0; 2];
         self.act_n = [0.0; 4];
         self.vel_prev.clear();
-        self.last_h = Some(0.0);
+        self.last_h = 0.0;
         Ok(())
     }
 
@@ -884,7 +888,7 @@ impl Plant for CarPlant {
     fn jump(&mut self, wheel: usize, dz: f64) {
         // The impulse changes the velocities between steps: none to carry forward.
         self.vel_prev.clear();
-        self.last_h = Some(0.0);
+        self.last_h = 0.0;
         if !self.surfaces.is_empty() {
             // The surface has the step's edge itself: the tyre rolls over it.
             self.road_z[wheel] += dz;
@@ -1099,8 +1103,9 @@ impl Plant for CarPlant {
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
             vel_prev: Vec::new(),
+            vel_spare: Vec::new(),
             vel_lead: 0.0,
-            last_h: Some(0.0),
+            last_h: 0.0,
             drawings: self.drawings.clone(),
         };
         if let Ok((w, b, _)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3) {
