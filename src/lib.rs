@@ -6,20 +6,19 @@
 //! Conventions: SI units, ISO 8855 axes (X forward, Y left, Z up), displacements from static
 //! equilibrium, positive up.
 
-pub mod car_equivalent;
 pub mod control;
 pub mod error;
 pub mod experiment;
 pub mod ga;
 pub mod inputs;
-pub mod linkage;
+pub mod kinematics;
 pub mod metrics;
 pub mod model;
 pub mod output;
 pub mod plant;
 pub mod record;
+pub mod reduce;
 pub mod road;
-pub mod statics;
-pub mod wheel_map;
+pub mod scene;
 
 pub use error::{Error, Result};

@@ -12,7 +12,7 @@ use wishbone::model::car;
 use wishbone::model::mechanism::{JointKind, Mechanism};
 
 fn assembled() -> Mechanism {
-    car::load(&root().join("cars/passenger.toml")).expect("the car assembles")
+    wishbone::kinematics::car::load(&root().join("cars/passenger.toml")).expect("the car assembles")
 }
 
 fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
@@ -222,7 +222,7 @@ fn bad_car_files_are_refused() {
 #[test]
 fn the_static_wheel_loads_balance_the_car() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
-    let st = car::statics(&spec, &front, &rear, 9.81).unwrap();
+    let st = wishbone::kinematics::car::statics(&spec, &front, &rear, 9.81).unwrap();
     let w = st.mass_kg * 9.81;
     let sum: f64 = st.tire_load_n.iter().sum();
     let f = &st.tire_load_n;
@@ -413,7 +413,7 @@ fn the_car_is_recorded() {
 fn the_drawn_arms_follow_the_kinematics() {
     use wishbone::road::{Mode, Road, Shape, Track};
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
-    let mech = car::assemble(&spec, &front, &rear).unwrap();
+    let mech = wishbone::kinematics::car::assemble(&spec, &front, &rear).unwrap();
     let mut p = car_plant();
     let (o_d, r_d) = (mech.links[1].frame_origin, mech.links[1].frame_rot);
     let road = Road::with_track(
@@ -451,10 +451,10 @@ fn the_drawn_arms_follow_the_kinematics() {
                     a
                 }
             };
-            let g = wishbone::linkage::Geometry::from_mechanism(pl.template).unwrap();
+            let g = wishbone::kinematics::linkage::Geometry::from_mechanism(pl.template).unwrap();
             let travel = back(l.spindle).z - g.spindle.z;
             most_travel[c] = most_travel[c].max(travel.abs());
-            let pose = wishbone::linkage::Solver::new(g.clone())
+            let pose = wishbone::kinematics::linkage::Solver::new(g.clone())
                 .solve_travel(travel)
                 .unwrap();
             for (drawn, solved) in [

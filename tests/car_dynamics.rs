@@ -97,7 +97,7 @@ fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
     let (spec, front, rear) = undamped_car();
     let opts = wishbone::plant::car::tree_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
-    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
+    let eq = wishbone::reduce::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
     let fc = wishbone::plant::full_car::build(
         &eq.full_car,
         [Shape::Flat, Shape::Flat],
@@ -178,7 +178,7 @@ fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
 /// On a kinematics-and-compliance rig (the patches held by the tyres' lateral stiffness) a
 /// lateral acceleration ramped to 0.3 g and held rolls the body left side up and loads the
 /// right tyres, to the angle and loads of the car's own statics under the same steady load
-/// (`car::statics_under`: the potential's minimum with the d'Alembert field and the pads, on
+/// (`wishbone::kinematics::car::statics_under`: the potential's minimum with the d'Alembert field and the pads, on
 /// the Newton kinematics, no rapier), and the tyres still carry the weight. Beside it the
 /// textbook closed form (small angles, steady state), whose 2 % goal it misses (+3.8 %): per
 /// axle i the suspension roll rate K_s = ½ k_w t² + K_arb and the tyres' K_t = ½ k_t t² (rates
@@ -231,7 +231,7 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     assert!(settled < 1e-4 * phi.abs(), "not steady: {settled} of {phi}");
 
     // The closed form, from the kinematics and the 7-DOF's rates.
-    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
+    let eq = wishbone::reduce::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
     let f = &eq.full_car;
     let l = f.front_axle_m + f.rear_axle_m;
     let h_s = eq.sprung_cg_m[2] + st.heave_m - eq.sprung_cg_m[0] * st.pitch_rad;
@@ -239,11 +239,11 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     for (i, k) in [(0usize, 0usize), (1, 2)] {
         let pl = car::Placement::of(&spec, &front, &rear, k).unwrap();
         let m = pl.template;
-        let geo = wishbone::linkage::Geometry::from_mechanism(m).unwrap();
-        let pose = wishbone::linkage::Solver::new(geo.clone())
+        let geo = wishbone::kinematics::linkage::Geometry::from_mechanism(m).unwrap();
+        let pose = wishbone::kinematics::linkage::Solver::new(geo.clone())
             .solve_travel(st.travel_m[k])
             .unwrap();
-        let c = wishbone::linkage::Construction::at(&geo, &pose);
+        let c = wishbone::kinematics::linkage::Construction::at(&geo, &pose);
         let rc = c.roll_centre.expect("a roll centre");
         let ground = st.contact_m[k][2];
         let h_rc = rc.z - c.contact.z + ground;
@@ -275,7 +275,7 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
         // the potential. γ = ψ + c (φ − ψ), c the lean per body roll from the kinematics (the
         // body rolled about the centreline, each wheel travelling ∓ t/2 per radian).
         let radius = m.tire.as_ref().unwrap().radius;
-        let mut solver = wishbone::linkage::Solver::new(geo.clone());
+        let mut solver = wishbone::kinematics::linkage::Solver::new(geo.clone());
         let mut lean = |phi: f64| {
             let p = solver.solve_travel(st.travel_m[k] - 0.5 * t * phi).unwrap();
             (nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), phi) * p.spin_axis)
@@ -357,12 +357,12 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     }
     // The car's own statics under the same steady load (the potential's minimum with the
     // d'Alembert field and the pads, no rapier): the rapier car settles there.
-    let loaded = car::statics_under(
+    let loaded = wishbone::kinematics::car::statics_under(
         &spec,
         &front,
         &rear,
         g,
-        Some(car::RigLoad {
+        Some(wishbone::kinematics::car::RigLoad {
             accel_mps2: [0.0, ay],
             pad_stiffness: 2e5,
         }),
@@ -385,12 +385,12 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     }
     // At zero load (the statics at 0.001 g) the car's gradient is the same: the gap is not
     // the load's size.
-    let small = car::statics_under(
+    let small = wishbone::kinematics::car::statics_under(
         &spec,
         &front,
         &rear,
         g,
-        Some(car::RigLoad {
+        Some(wishbone::kinematics::car::RigLoad {
             accel_mps2: [0.0, 0.001 * g],
             pad_stiffness: 2e5,
         }),
@@ -464,12 +464,12 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
         tail(&sig[1]) - st.tire_load_n[0],
         tail(&sig[2]) - st.tire_load_n[2],
     );
-    let loaded = car::statics_under(
+    let loaded = wishbone::kinematics::car::statics_under(
         &spec,
         &front,
         &rear,
         g,
-        Some(car::RigLoad {
+        Some(wishbone::kinematics::car::RigLoad {
             accel_mps2: [ax, 0.0],
             pad_stiffness: 2e5,
         }),
@@ -499,25 +499,27 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
     // F_x = −k_p (X + dx_p/ds Δs), the car's translation X such that Σ F_x = m a_x. The tyres
     // compress by ΔF_z / k_t, the axle's load changes by ±(m a h/L + W h θ/L)/2 per wheel, and
     // θ = (z_rear − z_front)/L with z = −ΔF_z/k_t − Δs at each axle. Solved by fixed point.
-    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
+    let eq = wishbone::reduce::car_equivalent::derive(&spec, &front, &rear, g).unwrap();
     let f = &eq.full_car;
     let kp = 2e5;
     let mut geo = Vec::new();
     for k in [0usize, 2] {
         let pl = car::Placement::of(&spec, &front, &rear, k).unwrap();
         let m = pl.template;
-        let gm = wishbone::linkage::Geometry::from_mechanism(m).unwrap();
-        let roles = wishbone::linkage::Roles::find(m, &gm).unwrap();
+        let gm = wishbone::kinematics::linkage::Geometry::from_mechanism(m).unwrap();
+        let roles = wishbone::kinematics::linkage::Roles::find(m, &gm).unwrap();
         let t = m.tire.as_ref().unwrap();
         let upright = m.parent_joint(t.link).unwrap().parent;
-        let mut solver = wishbone::linkage::Solver::new(gm.clone());
+        let mut solver = wishbone::kinematics::linkage::Solver::new(gm.clone());
         let p0 = solver.solve_travel(0.0).unwrap();
-        let pad = wishbone::linkage::contact_point(&p0.spindle, &p0.spin_axis, t.radius);
+        let pad =
+            wishbone::kinematics::linkage::contact_point(&p0.spindle, &p0.spin_axis, t.radius);
         let hh = 5e-4;
         let mut at = |s: f64| {
             let p = solver.solve_travel(st.travel_m[k] + s).unwrap();
             let q = roles.motion(upright, &gm, &p).unwrap().apply(&pad);
-            let zc = wishbone::linkage::contact_point(&p.spindle, &p.spin_axis, t.radius).z;
+            let zc =
+                wishbone::kinematics::linkage::contact_point(&p.spindle, &p.spin_axis, t.radius).z;
             (q, zc)
         };
         let ((qa, za), (qb, zb)) = (at(hh), at(-hh));
@@ -569,12 +571,12 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
     // statics at 0.001 g. At 0.1 g the car pitches 1 % less than that slope says (the
     // geometry's own nonlinearity), which a comparison at 0.1 g would charge to the form.
     let slope = |a: f64| {
-        let l = car::statics_under(
+        let l = wishbone::kinematics::car::statics_under(
             &spec,
             &front,
             &rear,
             g,
-            Some(car::RigLoad {
+            Some(wishbone::kinematics::car::RigLoad {
                 accel_mps2: [a * g, 0.0],
                 pad_stiffness: kp,
             }),
@@ -743,7 +745,7 @@ fn each_corner_hops_at_its_single_corner_frequency() {
     let (spec, front, rear) = undamped_car();
     let opts = wishbone::plant::car::tree_options(9.81);
     let mut car = wishbone::plant::car::CarPlant::new(&spec, &front, &rear, opts).unwrap();
-    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
+    let eq = wishbone::reduce::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
     let loads = car.statics.tire_load_n;
     let step = Shape::Step {
         height: 0.005,

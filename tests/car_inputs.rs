@@ -77,7 +77,7 @@ fn compare_on_a_car_scene_runs_the_derived_seven_dof() {
     let c = &v["passive"];
     let (spec, front, rear) =
         wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
-    let eq = wishbone::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
+    let eq = wishbone::reduce::car_equivalent::derive(&spec, &front, &rear, 9.81).unwrap();
     let fc = &c["equivalent"]["full_car"];
     assert!(
         (fc["body_mass_kg"].as_f64().unwrap() - eq.full_car.body_mass_kg).abs() < 1e-9,
@@ -128,19 +128,19 @@ fn car_overrides_reach_the_car_and_bad_ones_are_refused() {
         "chassis_mass_kg = 1400.0\nfront_wheel_rate_n_per_m = 30000.0",
         "",
     );
-    let sc = wishbone::model::scene::Scene::load(&p, &[]).unwrap();
-    let wishbone::model::scene::ModelSpec::Car(c) = &sc.cases[0].model else {
+    let sc = wishbone::scene::Scene::load(&p, &[]).unwrap();
+    let wishbone::scene::ModelSpec::Car(c) = &sc.cases[0].model else {
         panic!("not a car")
     };
-    let st = wishbone::model::car::statics(&c.spec, &c.front, &c.rear, 9.81).unwrap();
+    let st = wishbone::kinematics::car::statics(&c.spec, &c.front, &c.rear, 9.81).unwrap();
     let corners = st.mass_kg - 1400.0;
     let (spec, front, rear) =
         wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
-    let base = wishbone::model::car::statics(&spec, &front, &rear, 9.81).unwrap();
+    let base = wishbone::kinematics::car::statics(&spec, &front, &rear, 9.81).unwrap();
     assert!((corners - (base.mass_kg - spec.chassis_mass_kg)).abs() < 1e-9);
     let w: f64 = st.tire_load_n.iter().sum();
     assert!((w - st.mass_kg * 9.81).abs() < 1e-6 * w, "{w}");
-    let eq = wishbone::linkage::equivalent(&c.front, 9.81).unwrap();
+    let eq = wishbone::reduce::equivalent::equivalent(&c.front, 9.81).unwrap();
     assert!(
         (eq.wheel_rate_n_per_m - 30000.0).abs() < 1e-6 * 30000.0,
         "{}",

@@ -25,7 +25,10 @@ fn car_on(contact: Contact, tyre_rate: Option<f64>) -> (CarPlant, Mechanism) {
         ..wishbone::plant::car::tree_options(9.81)
     };
     let p = CarPlant::new(&spec, &front, &rear, opts).expect("the car builds");
-    (p, car::assemble(&spec, &front, &rear).unwrap())
+    (
+        p,
+        wishbone::kinematics::car::assemble(&spec, &front, &rear).unwrap(),
+    )
 }
 
 fn sig(p: &dyn Plant, name: &str) -> f64 {

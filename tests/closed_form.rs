@@ -87,7 +87,7 @@ fn half_car_static_deflection() {
 }
 
 fn energy_drift(integrator: &str) -> f64 {
-    use wishbone::model::scene::Scene;
+    use wishbone::scene::Scene;
     let sets = vec![
         "model.damper_ns_per_m=0".to_string(),
         "model.tire_damping_ns_per_m=0".to_string(),
@@ -234,8 +234,8 @@ fn decimation_keeps_every_nth_sample() {
 
 #[test]
 fn iso8608_track_coherence_sets_the_left_right_correlation() {
-    use wishbone::model::scene::Scene;
     use wishbone::road::{Side, WheelSite};
+    use wishbone::scene::Scene;
     let dir = tempfile::tempdir().unwrap();
     for rho in [0.0, 0.6, 0.9] {
         let text = format!(

@@ -7,9 +7,9 @@ mod common;
 use common::*;
 
 use wishbone::experiment::{converge, simulate};
-use wishbone::model::scene::Scene;
+use wishbone::scene::Scene;
 
-fn case(scene: &str, sets: &[&str]) -> wishbone::model::scene::Case {
+fn case(scene: &str, sets: &[&str]) -> wishbone::scene::Case {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     Scene::load(&root().join(scene), &sets).unwrap().cases[0].clone()
 }

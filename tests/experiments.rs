@@ -209,7 +209,7 @@ fn sweep_results_do_not_depend_on_the_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("sweep.toml");
     std::fs::write(&p, SWEEP).unwrap();
-    let sc = wishbone::model::scene::Scene::load(&p, &[]).unwrap();
+    let sc = wishbone::scene::Scene::load(&p, &[]).unwrap();
     let (_, one) = wishbone::experiment::sweep::run(&sc, &[], Some(1), None, false).unwrap();
     let (_, two) = wishbone::experiment::sweep::run(&sc, &[], Some(2), None, false).unwrap();
     assert_eq!(one.len(), 9 * 2);
@@ -600,7 +600,7 @@ fn a_damper_on_its_own_line_compares_as_well_as_the_coilover() {
 #[test]
 fn stops_and_curves_compare_through_their_own_lines() {
     use wishbone::experiment::{compare, simulate};
-    use wishbone::model::scene::{ModelSpec, Scene};
+    use wishbone::scene::{ModelSpec, Scene};
     let sc = Scene::load(&root().join("scenes/real_corner_stops.toml"), &[]).unwrap();
     for (case, bound) in [("step_up", 0.03), ("pothole", 0.01)] {
         let c = sc.cases.iter().find(|c| c.name == case).unwrap();

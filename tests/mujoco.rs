@@ -28,7 +28,7 @@ fn every_accuracy_level_agrees_with_mujoco_on_the_same_urdf() {
     }
     let urdf = root().join("urdf/quarter_car_double_wishbone.urdf");
     let mech = wishbone::model::urdf::load(&urdf).unwrap();
-    let eq = wishbone::linkage::equivalent(&mech, wishbone::model::params::G).unwrap();
+    let eq = wishbone::reduce::equivalent::equivalent(&mech, wishbone::model::params::G).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let traj = dir.path().join("mujoco.csv");
     let out = Command::new("python3")

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use wishbone::linkage::{self, Geometry, Solver};
+use wishbone::kinematics::linkage::{self, Geometry, Solver};
 use wishbone::model::mechanism::Mechanism;
 use wishbone::model::params::Accuracy;
 use wishbone::model::params::QuarterCar;
@@ -226,7 +226,7 @@ fn peak_hz(x: &[f64], fs: f64, f_lo: f64, f_hi: f64) -> f64 {
 #[test]
 fn small_amplitude_frequencies_match_the_equivalent_two_dof() {
     let m = undamped(mech("urdf/quarter_car_double_wishbone.urdf"));
-    let eq = linkage::equivalent(&m, 9.81).unwrap();
+    let eq = wishbone::reduce::equivalent::equivalent(&m, 9.81).unwrap();
     let mut p = MultibodyPlant::new(Arc::new(m), Options::default()).unwrap();
     let road = Road::with_track(
         Mode::Time,
@@ -517,7 +517,9 @@ fn the_bump_stop_engages_where_the_kinematics_put_its_clearance() {
     }
     // From the static position, where the multibody starts (the corner's spring has a free
     // length: it settles 9 mm into bump).
-    let settled = wishbone::statics::solve(&m, 9.81).unwrap().travel_m;
+    let settled = wishbone::kinematics::statics::solve(&m, 9.81)
+        .unwrap()
+        .travel_m;
     assert!(
         settled > 0.005,
         "the corner settles into bump ({settled} m)"
@@ -607,7 +609,7 @@ fn the_force_travel_curve_is_the_elements_through_their_lines() {
             (*bump, *rebound) = (Curve::Rate(0.0), Curve::Rate(0.0));
         }
     }
-    let eq = wishbone::statics::solve(&m, 9.81).unwrap();
+    let eq = wishbone::kinematics::statics::solve(&m, 9.81).unwrap();
     let g = Geometry::from_mechanism(&m).unwrap();
     let roles = linkage::Roles::find(&m, &g).unwrap();
     let mut solver = Solver::new(g.clone());

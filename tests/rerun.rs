@@ -676,7 +676,7 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
     let text = print_rows(tool, &file);
     let (spec, front, rear) =
         wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
-    let st = wishbone::model::car::statics(&spec, &front, &rear, 9.81).unwrap();
+    let st = wishbone::kinematics::car::statics(&spec, &front, &rear, 9.81).unwrap();
     let body = first_at_zero(&text, "/world/left_bump/ghost_7dof/body");
     let want = [0.0, 0.0, spec.cg_height_m + st.heave_m];
     assert!(

@@ -8,7 +8,7 @@ use common::*;
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use wishbone::linkage::{contact_point, Geometry, Roles, Solver};
+use wishbone::kinematics::linkage::{contact_point, Geometry, Roles, Solver};
 use wishbone::model::mechanism::{Curve, Mechanism, Preload};
 use wishbone::plant::multibody::{MultibodyPlant, Options};
 use wishbone::plant::Plant;
@@ -71,7 +71,7 @@ fn argmin(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
 }
 
 fn check_against_potential(m: &Mechanism) -> f64 {
-    let eq = wishbone::statics::solve(m, G).expect("an equilibrium");
+    let eq = wishbone::kinematics::statics::solve(m, G).expect("an equilibrium");
     let mut solver = Solver::new(Geometry::from_mechanism(m).unwrap());
     let s = argmin(
         |s| potential(m, &mut solver, s, &eq.spring_curve, eq.spring_free_length_m),
@@ -123,7 +123,7 @@ fn a_progressive_spring_settles_where_its_potential_is_least() {
 #[test]
 fn a_preload_and_its_free_length_agree() {
     let m = mech("urdf/corner_separate_damper.urdf");
-    let a = wishbone::statics::solve(&m, G).unwrap();
+    let a = wishbone::kinematics::statics::solve(&m, G).unwrap();
     let mut m2 = m.clone();
     let co = m2.coilover.as_mut().unwrap();
     let l_design = (co.line.point1 - co.line.point2).norm();
@@ -131,7 +131,7 @@ fn a_preload_and_its_free_length_agree() {
         panic!("the shipped corner gives a free length")
     };
     co.preload = Preload::Force(45000.0 * (lf - l_design));
-    let b = wishbone::statics::solve(&m2, G).unwrap();
+    let b = wishbone::kinematics::statics::solve(&m2, G).unwrap();
     assert!((a.travel_m - b.travel_m).abs() < 1e-9);
     assert!((a.spring.force_n - b.spring.force_n).abs() < 1e-6);
 }
@@ -142,7 +142,7 @@ fn a_preload_and_its_free_length_agree() {
 #[test]
 fn the_multibody_starts_still_at_its_ride_height() {
     let m = mech("urdf/corner_separate_damper.urdf");
-    let eq = wishbone::statics::solve(&m, G).unwrap();
+    let eq = wishbone::kinematics::statics::solve(&m, G).unwrap();
     let mut p = MultibodyPlant::new(Arc::new(m), Options::default()).unwrap();
     let road = Road::with_track(Mode::Time, Shape::Flat, Track::Both).bind(p.wheel_sites());
     let dt = 1e-3;
@@ -175,7 +175,7 @@ fn the_multibody_starts_still_at_its_ride_height() {
 fn a_spring_too_soft_is_one_clear_error() {
     let mut m = mech("urdf/corner_separate_damper.urdf");
     m.coilover.as_mut().unwrap().preload = Preload::FreeLength(0.44);
-    let e = wishbone::statics::solve(&m, G).unwrap_err();
+    let e = wishbone::kinematics::statics::solve(&m, G).unwrap_err();
     eprintln!("{e}");
     assert!(
         e.contains("spring 'spring'") && e.contains("stop 'bumpstop' carries"),
@@ -183,7 +183,7 @@ fn a_spring_too_soft_is_one_clear_error() {
     );
     // Without stops the arm would reach its 0.6 rad limit first.
     m.elements.clear();
-    let e = wishbone::statics::solve(&m, G).unwrap_err();
+    let e = wishbone::kinematics::statics::solve(&m, G).unwrap_err();
     eprintln!("{e}");
     assert!(
         e.contains("spring 'spring'") && e.contains("cannot carry the corner"),

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use wishbone::experiment::kinematics::{rack_sweep, solve_steered};
-use wishbone::linkage::{camber_deg, toe_deg, Geometry, Solver};
+use wishbone::kinematics::linkage::{camber_deg, toe_deg, Geometry, Solver};
 use wishbone::model::mechanism::Mechanism;
 use wishbone::plant::multibody::{MultibodyPlant, Options};
 use wishbone::plant::Plant;
@@ -30,7 +30,7 @@ fn idx(p: &dyn Plant, n: &str) -> usize {
 #[test]
 fn rack_travel_gives_the_newton_toe() {
     let m = mech();
-    let eq = wishbone::statics::solve(&m, 9.81).unwrap();
+    let eq = wishbone::kinematics::statics::solve(&m, 9.81).unwrap();
     let g = Geometry::from_mechanism(&m).unwrap();
     let design_gap = g.spindle.z - m.links[m.rig_chassis().unwrap()].frame_origin.z;
     let mut solver = Solver::new(g);
@@ -82,7 +82,7 @@ fn rack_travel_gives_the_newton_toe() {
 #[test]
 fn the_rack_force_at_rest_matches_virtual_work() {
     let m = mech();
-    let eq = wishbone::statics::solve(&m, 9.81).unwrap();
+    let eq = wishbone::kinematics::statics::solve(&m, 9.81).unwrap();
     let want = eq.rack_force_n.expect("the corner has a rack");
     // The signal is the rack spring's actual force, K·(rest − x) − C·v: at rest it is what
     // holds the rack, whatever the plant preset.

@@ -24,8 +24,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     super::check_outputs([&a.urdf], false)?;
     let (spec, front, rear) = car::read(&a.car)?;
     let bad = |e: String| wishbone::Error::input(wishbone::error::Location::file(&a.car), e);
-    let m = car::assemble(&spec, &front, &rear).map_err(bad)?;
-    let st = car::statics(&spec, &front, &rear, wishbone::model::params::G).map_err(bad)?;
+    let m = wishbone::kinematics::car::assemble(&spec, &front, &rear).map_err(bad)?;
+    let st = wishbone::kinematics::car::statics(&spec, &front, &rear, wishbone::model::params::G)
+        .map_err(bad)?;
     let text = car::write_urdf(&m);
     wishbone::output::write_atomic(&a.urdf, |w| w.write_all(text.as_bytes()))?;
     let mass: f64 = m.links.iter().map(|l| l.mass).sum();
@@ -60,14 +61,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
     // The rig's gradients from the statics under a steady 0.1 g (patches held by 200 kN/m).
     let g = wishbone::model::params::G;
     let under = |ax: f64, ay: f64| {
-        car::statics_under(
+        wishbone::kinematics::car::statics_under(
             &spec,
             &front,
             &rear,
             g,
-            Some(car::RigLoad {
+            Some(wishbone::kinematics::car::RigLoad {
                 accel_mps2: [ax * g, ay * g],
-                pad_stiffness: wishbone::model::scene::DEFAULT_PATCH_STIFFNESS,
+                pad_stiffness: wishbone::scene::DEFAULT_PATCH_STIFFNESS,
             }),
         )
         .map_err(bad)

@@ -3,8 +3,8 @@
 use std::process::ExitCode;
 
 use wishbone::experiment::{bench, simulate};
-use wishbone::model::scene::ModelSpec;
 use wishbone::output::rerun_sink::{Sink, Target, VISUAL_DT};
+use wishbone::scene::ModelSpec;
 use wishbone::{Error, Result};
 
 /// Built-in benchmarks of every plant.

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::simulate;
-use wishbone::model::scene::Scene;
+use wishbone::scene::Scene;
 use wishbone::Result;
 
 /// Validate a scene (.toml) or a URDF (.urdf) and print a summary.
@@ -24,7 +24,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         // The static state, where the corner has a tyre and a spring.
         let eq = if m.tire.is_some() && m.coilover.is_some() && m.rig_chassis().is_some() {
             Some(
-                wishbone::linkage::equivalent(&m, wishbone::model::params::G)
+                wishbone::reduce::equivalent::equivalent(&m, wishbone::model::params::G)
                     .map_err(|e| wishbone::Error::usage(format!("{}: {e}", file.display())))?,
             )
         } else {

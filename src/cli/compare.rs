@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::{compare, simulate};
-use wishbone::model::scene::Scene;
 use wishbone::output::{self, rerun_sink::VISUAL_DT};
+use wishbone::scene::Scene;
 use wishbone::Result;
 
 use super::{OutputArgs, SetArgs, ViewArgs};
@@ -50,7 +50,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if sc
         .cases
         .iter()
-        .any(|c| matches!(c.model, wishbone::model::scene::ModelSpec::Car(_)))
+        .any(|c| matches!(c.model, wishbone::scene::ModelSpec::Car(_)))
     {
         let cmp = match &sink {
             Some(s) => {

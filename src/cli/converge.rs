@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::{converge, simulate};
-use wishbone::model::scene::Scene;
+use wishbone::scene::Scene;
 use wishbone::Result;
 
 use super::SetArgs;

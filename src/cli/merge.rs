@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use wishbone::experiment::shard;
+use wishbone::output::shard;
 use wishbone::Result;
 
 use super::sweep::{report, Outputs};

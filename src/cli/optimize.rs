@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::{optimize, simulate};
-use wishbone::model::scene::Scene;
 use wishbone::output;
 use wishbone::record::Record;
+use wishbone::scene::Scene;
 use wishbone::{Error, Result};
 
 use super::SetArgs;

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::simulate;
-use wishbone::model::scene::Scene;
 use wishbone::output::{self, rerun_sink::VISUAL_DT};
+use wishbone::scene::Scene;
 use wishbone::{Error, Result};
 
 use super::{OutputArgs, SetArgs, ViewArgs};

@@ -6,9 +6,10 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use wishbone::experiment::{shard, simulate, sweep};
-use wishbone::model::scene::{Scene, SweepSpec};
+use wishbone::experiment::{simulate, sweep};
+use wishbone::output::shard;
 use wishbone::output::{self, sweep::short};
+use wishbone::scene::{Scene, SweepSpec};
 use wishbone::{Error, Result};
 
 use super::{OutputArgs, SetArgs};

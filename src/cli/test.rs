@@ -34,7 +34,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let files = expect::scene_files(&paths)?;
     let visual_dt = sink.as_ref().map(|_| VISUAL_DT);
     // Each scene's mechanisms first, then its runs stream in as they compute.
-    let live_for = |sc: &wishbone::model::scene::Scene| -> wishbone::Result<_> {
+    let live_for = |sc: &wishbone::scene::Scene| -> wishbone::Result<_> {
         let Some(s) = &sink else { return Ok(None) };
         let prefix = format!("{}/", sc.name);
         s.scene_before(sc, &prefix)?;

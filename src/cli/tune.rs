@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::{simulate, tune};
-use wishbone::model::scene::Scene;
 use wishbone::output;
+use wishbone::scene::Scene;
 use wishbone::Result;
 
 use super::SetArgs;

@@ -6,9 +6,9 @@ use serde::Serialize;
 
 use crate::control::ControllerSpec;
 use crate::model::params::{FullCar, HalfCar, QuarterCar};
-use crate::model::scene::{Case, ModelSpec, SimSpec};
 use crate::plant::Integrator;
 use crate::road::{Mode, Road, Shape, Track};
+use crate::scene::{Case, ModelSpec, SimSpec};
 
 /// One benchmark result.
 #[derive(Debug, Clone, Serialize)]
@@ -189,7 +189,7 @@ pub fn multibody_case(
         road_contact: Default::default(),
         gravity_mps2: crate::model::params::G,
     };
-    let spec = crate::model::scene::MultibodySpec {
+    let spec = crate::scene::MultibodySpec {
         params,
         urdf_path: path,
         mechanism: std::sync::Arc::new(mech),
@@ -223,7 +223,7 @@ pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
         .map_err(|e| crate::Error::usage(format!("{}: {e}", path.display())))?;
     let corner_path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
     let corner = std::sync::Arc::new(crate::model::urdf::parse(&corner_path, CORNER_URDF)?);
-    let model = crate::model::scene::CarModel {
+    let model = crate::scene::CarModel {
         car_path: path,
         spec,
         front: corner.clone(),
@@ -375,8 +375,8 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
     std::fs::write(&script, MUJOCO_SCRIPT).map_err(io)?;
     std::fs::write(&urdf, CORNER_URDF).map_err(io)?;
     let mech = crate::model::urdf::parse(&urdf, CORNER_URDF)?;
-    let eq =
-        crate::linkage::equivalent(&mech, crate::model::params::G).map_err(crate::Error::usage)?;
+    let eq = crate::reduce::equivalent::equivalent(&mech, crate::model::params::G)
+        .map_err(crate::Error::usage)?;
     let steps = 10_000;
     let out = std::process::Command::new("python3")
         .arg(&script)

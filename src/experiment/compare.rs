@@ -1,13 +1,13 @@
 //! Physical against mathematical: each case run on the multibody and on the 2-DOF quarter car
-//! whose parameters are derived from the same URDF ([`crate::linkage::equivalent`]), with the
+//! whose parameters are derived from the same URDF ([`crate::reduce::equivalent::equivalent`]), with the
 //! same road and the same controller code.
 
 use super::simulate::{self, CaseResult};
 use crate::error::{Error, Result};
-use crate::linkage::{self, Equivalent};
 use crate::metrics::nrmse;
 use crate::model::params::QuarterCar;
-use crate::model::scene::{Case, ModelSpec, Scene};
+use crate::reduce::equivalent::{self, Equivalent};
+use crate::scene::{Case, ModelSpec, Scene};
 
 /// The comparison of one case.
 #[derive(Debug, Clone)]
@@ -33,7 +33,7 @@ pub fn equivalent_case(case: &Case) -> Result<(Case, Equivalent)> {
             case.name
         )));
     };
-    let eq = linkage::equivalent(&m.mechanism, m.params.gravity_mps2)
+    let eq = equivalent::equivalent(&m.mechanism, m.params.gravity_mps2)
         .map_err(|e| Error::usage(format!("{}: {e}", m.urdf_path.display())))?;
     let qc = QuarterCar {
         sprung_mass_kg: eq.sprung_mass_kg,
@@ -49,8 +49,8 @@ pub fn equivalent_case(case: &Case) -> Result<(Case, Equivalent)> {
     // Stops, tables and bump/rebound dampers: the nonlinear 2-DOF, each element mapped to
     // the wheel through its own line; its notes replace the linearisation's.
     let mut eq = eq;
-    let qc = if crate::wheel_map::is_nonlinear(&m.mechanism) {
-        let (qc, notes) = crate::wheel_map::nonlinear_quarter_car(&m.mechanism, &eq, qc)
+    let qc = if crate::reduce::wheel_map::is_nonlinear(&m.mechanism) {
+        let (qc, notes) = crate::reduce::wheel_map::nonlinear_quarter_car(&m.mechanism, &eq, qc)
             .map_err(|e| Error::usage(format!("{}: {e}", m.urdf_path.display())))?;
         eq.notes = notes;
         qc
@@ -170,7 +170,7 @@ pub struct SignalGap {
 /// The comparison of one car case.
 #[derive(Debug, Clone)]
 pub struct CarComparison {
-    pub equivalent: crate::car_equivalent::CarEquivalent,
+    pub equivalent: crate::reduce::car_equivalent::CarEquivalent,
     pub multibody: CaseResult,
     pub full_car: CaseResult,
     /// Every signal of [`CAR_SIGNALS`], in that order.
@@ -181,14 +181,14 @@ pub struct CarComparison {
 }
 
 /// Derive the 7-DOF equivalent to a car case.
-pub fn full_car_case(case: &Case) -> Result<(Case, crate::car_equivalent::CarEquivalent)> {
+pub fn full_car_case(case: &Case) -> Result<(Case, crate::reduce::car_equivalent::CarEquivalent)> {
     let ModelSpec::Car(c) = &case.model else {
         return Err(Error::usage(format!(
             "case '{}': a car comparison needs a car model",
             case.name
         )));
     };
-    let eq = crate::car_equivalent::derive(&c.spec, &c.front, &c.rear, c.gravity_mps2)
+    let eq = crate::reduce::car_equivalent::derive(&c.spec, &c.front, &c.rear, c.gravity_mps2)
         .map_err(|e| Error::usage(format!("{}: {e}", c.car_path.display())))?;
     let mut fc = case.clone();
     fc.model = ModelSpec::FullCar(eq.full_car.clone());
@@ -294,7 +294,7 @@ pub fn run_car(
     visual_dt: Option<f64>,
     live: Option<(&dyn simulate::Live, &dyn simulate::Live)>,
 ) -> Result<Vec<CarComparison>> {
-    let pairs: Vec<(Case, Case, crate::car_equivalent::CarEquivalent)> = scene
+    let pairs: Vec<(Case, Case, crate::reduce::car_equivalent::CarEquivalent)> = scene
         .cases
         .iter()
         .map(|c| full_car_case(c).map(|(f, e)| (c.clone(), f, e)))

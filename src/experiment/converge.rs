@@ -8,8 +8,8 @@ use std::time::Instant;
 use super::simulate;
 use crate::error::{Error, Result};
 use crate::metrics;
-use crate::model::scene::Case;
 use crate::record::Record;
+use crate::scene::Case;
 
 /// Signals studied by default, those of them the record has (else every signal).
 const PREFERRED: [&str; 17] = [

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::experiment::simulate::{self, CaseResult};
 use crate::metrics;
-use crate::model::scene::Scene;
+use crate::scene::Scene;
 
 /// The outcome of one expectation on one case.
 #[derive(Debug, Clone)]

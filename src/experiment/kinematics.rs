@@ -1,11 +1,11 @@
 //! The quasi-static wheel-travel sweep of a double-wishbone corner and the usual suspension
-//! characteristics, from the Newton solution of [`crate::linkage`]. Angles are for a left
+//! characteristics, from the Newton solution of [`crate::kinematics::linkage`]. Angles are for a left
 //! wheel (ISO 8855): camber positive top out, toe positive toe-in, caster positive with the
 //! upper ball joint behind the lower, KPI positive with it inboard.
 
 use serde::Serialize;
 
-pub use crate::linkage::{camber_deg, contact_point, toe_deg, Geometry, Pose, Solver};
+pub use crate::kinematics::linkage::{camber_deg, contact_point, toe_deg, Geometry, Pose, Solver};
 use crate::model::mechanism::{Mechanism, Rate};
 
 /// Suspension characteristics at one travel (left wheel; see module docs for signs).
@@ -83,7 +83,7 @@ fn characteristics(s: &Solver, p: &Pose, travel: f64) -> Characteristics {
     let k = p.uca_u - p.lca_u;
     let caster = (-k.x).atan2(k.z).to_degrees();
     let kpi = (-k.y).atan2(k.z).to_degrees();
-    let cons = crate::linkage::Construction::at(g, p);
+    let cons = crate::kinematics::linkage::Construction::at(g, p);
     let kg = cons.kingpin_ground;
     let rc = cons.roll_centre.map_or(f64::NAN, |r| r.z);
     Characteristics {

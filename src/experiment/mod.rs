@@ -7,7 +7,6 @@ pub mod converge;
 pub mod expect;
 pub mod kinematics;
 pub mod optimize;
-pub mod shard;
 pub mod simulate;
 pub mod sweep;
 pub mod tune;

@@ -10,7 +10,7 @@ use super::simulate;
 use crate::error::{Error, Result};
 use crate::ga;
 use crate::metrics;
-use crate::model::scene::{Case, ModelSpec, OptimizeSpec, Scene};
+use crate::scene::{Case, ModelSpec, OptimizeSpec, Scene};
 
 /// The outcome for one case at one speed.
 #[derive(Debug, Clone, Serialize)]

@@ -6,10 +6,10 @@ use std::collections::BTreeMap;
 use crate::control::Controller;
 use crate::error::{Error, Result};
 use crate::metrics::{self, Context};
-use crate::model::scene::{Case, ModelSpec, Scene};
 use crate::plant::{self, Mode, Plant};
 use crate::record::Record;
 use crate::road::WheelRoad;
+use crate::scene::{Case, ModelSpec, Scene};
 
 /// Set (by a Ctrl-C handler) to stop every running simulation at its next step; the run then
 /// returns [`Error::Interrupted`] so that outputs such as a recording are closed properly.

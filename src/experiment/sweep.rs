@@ -4,7 +4,7 @@
 use super::{compare, simulate};
 use crate::error::{Error, Result};
 use crate::metrics;
-use crate::model::scene::{Scene, SweepSpec};
+use crate::scene::{Scene, SweepSpec};
 
 /// One point × case × model.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,7 +10,7 @@ use super::{compare, simulate};
 use crate::control::{AntiWindup, ControllerSpec};
 use crate::error::{Error, Result};
 use crate::metrics;
-use crate::model::scene::{Case, ModelSpec};
+use crate::scene::{Case, ModelSpec};
 
 /// What to tune for.
 #[derive(Debug, Clone)]
@@ -215,11 +215,7 @@ impl Report {
 
 /// Tune case `case` of a scene (None: the first with a controller, else the first), after
 /// checking the goal's limits.
-pub fn run_scene(
-    scene: &crate::model::scene::Scene,
-    case: Option<&str>,
-    goal: &Goal,
-) -> Result<Report> {
+pub fn run_scene(scene: &crate::scene::Scene, case: Option<&str>, goal: &Goal) -> Result<Report> {
     for (k, v) in [
         ("--max-defl", goal.max_defl_m),
         ("--max-force", goal.max_force_n),

@@ -4,6 +4,5 @@
 pub mod car;
 pub mod mechanism;
 pub mod params;
-pub mod scene;
 pub mod source;
 pub mod urdf;

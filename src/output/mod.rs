@@ -10,6 +10,7 @@ pub mod json;
 pub mod palette;
 pub mod plot;
 pub mod rerun_sink;
+pub mod shard;
 pub mod sweep;
 pub mod table;
 

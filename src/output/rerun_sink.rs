@@ -212,7 +212,8 @@ impl Sink {
                 continue;
             }
             let is_wheel = m.tires.iter().any(|t| t.link == i);
-            let drawn_from_hardpoints = crate::linkage::Geometry::from_mechanism(m).is_ok();
+            let drawn_from_hardpoints =
+                crate::kinematics::linkage::Geometry::from_mechanism(m).is_ok();
             if is_wheel {
                 self.tyre(case, m, i)?;
             }
@@ -679,7 +680,7 @@ impl Sink {
         let r = &self.rec;
         let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
         let p3 = |v: &nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
-        let cons: Vec<&crate::linkage::Construction> = frames
+        let cons: Vec<&crate::kinematics::linkage::Construction> = frames
             .iter()
             .filter_map(|f| f.1.construction.as_ref())
             .collect();
@@ -745,12 +746,16 @@ impl Sink {
             (
                 "instant_centre",
                 "IC",
-                (|c: &crate::linkage::Construction| c.instant_centre)
-                    as fn(&crate::linkage::Construction) -> Option<nalgebra::Vector3<f64>>,
+                (|c: &crate::kinematics::linkage::Construction| c.instant_centre)
+                    as fn(
+                        &crate::kinematics::linkage::Construction,
+                    ) -> Option<nalgebra::Vector3<f64>>,
             ),
-            ("roll_centre", "RC", |c: &crate::linkage::Construction| {
-                c.roll_centre
-            }),
+            (
+                "roll_centre",
+                "RC",
+                |c: &crate::kinematics::linkage::Construction| c.roll_centre,
+            ),
         ] {
             // A centre at infinity (parallel arms) is logged at the contact, hidden by radius 0.
             let pts: Vec<[f32; 3]> = cons
@@ -778,7 +783,7 @@ impl Sink {
         }
         // Side view: the pivot axes projected to the wheel's plane, extended to their
         // instant centre (drawn at most 3 m out), and the line from the contact patch to it.
-        let cap = |c: &crate::linkage::Construction, from: &nalgebra::Vector3<f64>| {
+        let cap = |c: &crate::kinematics::linkage::Construction, from: &nalgebra::Vector3<f64>| {
             c.side_instant_centre.map_or(*from, |ic| {
                 let d = ic - from;
                 if d.norm() > 3.0 {
@@ -934,7 +939,7 @@ impl Sink {
     }
 
     /// Remember the order of a scene's cases (named with `prefix`), which sets their colours.
-    fn register_cases(&self, sc: &crate::model::scene::Scene, prefix: &str) {
+    fn register_cases(&self, sc: &crate::scene::Scene, prefix: &str) {
         if let Ok(mut m) = self.case_order.lock() {
             for (k, c) in sc.cases.iter().enumerate() {
                 m.insert(format!("{prefix}{}", c.name), k);
@@ -988,7 +993,7 @@ impl Sink {
     /// drives, and its signals, under `world/{prefix}{case}` and `plots/…`.
     pub fn scene(
         &self,
-        sc: &crate::model::scene::Scene,
+        sc: &crate::scene::Scene,
         prefix: &str,
         results: &[crate::experiment::simulate::CaseResult],
     ) -> Result<()> {
@@ -1002,19 +1007,21 @@ impl Sink {
     }
 
     /// What a scene's recording needs before its runs: each case's mechanism, placed.
-    pub fn scene_before(&self, sc: &crate::model::scene::Scene, prefix: &str) -> Result<()> {
+    pub fn scene_before(&self, sc: &crate::scene::Scene, prefix: &str) -> Result<()> {
         self.register_cases(sc, prefix);
         for (i, c) in sc.cases.iter().enumerate() {
             let name = format!("{prefix}{}", c.name);
             match &c.model {
-                crate::model::scene::ModelSpec::Multibody(m) => {
+                crate::scene::ModelSpec::Multibody(m) => {
                     let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                     self.mechanism(&name, &m.mechanism, dir)?;
                     self.place_case(&name, i, &m.mechanism)?;
                 }
-                crate::model::scene::ModelSpec::Car(car) => {
-                    let mech = crate::model::car::assemble(&car.spec, &car.front, &car.rear)
-                        .map_err(|e| Error::usage(format!("{}: {e}", car.car_path.display())))?;
+                crate::scene::ModelSpec::Car(car) => {
+                    let mech = crate::kinematics::car::assemble(&car.spec, &car.front, &car.rear)
+                        .map_err(|e| {
+                        Error::usage(format!("{}: {e}", car.car_path.display()))
+                    })?;
                     let dir = car.car_path.parent().unwrap_or(Path::new("."));
                     self.mechanism(&name, &mech, dir)?;
                     self.place_case(&name, i, &mech)?;
@@ -1029,7 +1036,7 @@ impl Sink {
     /// drives (its extent follows the frames).
     pub fn scene_after(
         &self,
-        sc: &crate::model::scene::Scene,
+        sc: &crate::scene::Scene,
         prefix: &str,
         results: &[crate::experiment::simulate::CaseResult],
     ) -> Result<()> {
@@ -1043,7 +1050,7 @@ impl Sink {
     /// frame the strip of its own track around the wheel, at the post's static level.
     pub fn road_strips(
         &self,
-        c: &crate::model::scene::Case,
+        c: &crate::scene::Case,
         name: &str,
         frames: &[(f64, Frame3d)],
     ) -> Result<()> {
@@ -1145,12 +1152,12 @@ impl Sink {
     /// frames and plots; the 2-DOF's plots and ghost).
     pub fn comparison_before<'a>(
         &'a self,
-        sc: &crate::model::scene::Scene,
+        sc: &crate::scene::Scene,
     ) -> Result<(CompareView<'a>, CompareView<'a>)> {
         self.register_cases(sc, "");
         let mut ghosts = std::collections::HashMap::new();
         for (i, c) in sc.cases.iter().enumerate() {
-            if let crate::model::scene::ModelSpec::Multibody(m) = &c.model {
+            if let crate::scene::ModelSpec::Multibody(m) = &c.model {
                 let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
                 let mech = &m.mechanism;
                 self.mechanism(&c.name, mech, dir)?;
@@ -1168,16 +1175,20 @@ impl Sink {
                 let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
                 ghosts.insert(c.name.clone(), GhostPlace::Corner(body, wheel, every));
             }
-            if let crate::model::scene::ModelSpec::Car(car) = &c.model {
+            if let crate::scene::ModelSpec::Car(car) = &c.model {
                 let bad = |e: String| Error::usage(format!("{}: {e}", car.car_path.display()));
-                let mech =
-                    crate::model::car::assemble(&car.spec, &car.front, &car.rear).map_err(bad)?;
+                let mech = crate::kinematics::car::assemble(&car.spec, &car.front, &car.rear)
+                    .map_err(bad)?;
                 let dir = car.car_path.parent().unwrap_or(Path::new("."));
                 self.mechanism(&c.name, &mech, dir)?;
                 self.place_case(&c.name, i, &mech)?;
-                let st =
-                    crate::model::car::statics(&car.spec, &car.front, &car.rear, car.gravity_mps2)
-                        .map_err(bad)?;
+                let st = crate::kinematics::car::statics(
+                    &car.spec,
+                    &car.front,
+                    &car.rear,
+                    car.gravity_mps2,
+                )
+                .map_err(bad)?;
                 let cg = [0.0, 0.0, car.spec.cg_height_m + st.heave_m];
                 let mut wheels = [[0.0; 3]; 4];
                 for (k, t) in mech.tires.iter().enumerate().take(4) {
@@ -1314,8 +1325,8 @@ impl Sink {
     pub fn kinematics(
         &self,
         m: &Mechanism,
-        sweep: &[(f64, crate::linkage::Pose)],
-        g: &crate::linkage::Geometry,
+        sweep: &[(f64, crate::kinematics::linkage::Pose)],
+        g: &crate::kinematics::linkage::Geometry,
         values: &[(String, Vec<f64>)],
         timeline: &'static str,
     ) -> Result<()> {
@@ -1335,7 +1346,7 @@ impl Sink {
         for (i, (travel, p)) in sweep.iter().enumerate() {
             r.set_time_sequence(timeline, (travel * 1000.0).round() as i64);
             // The construction lines at this travel, as in a simulation's frames.
-            let c = crate::linkage::Construction::at(g, p);
+            let c = crate::kinematics::linkage::Construction::at(g, p);
             let to_ic = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
                 let mut v = vec![p3(a), p3(b)];
                 v.extend(c.instant_centre.iter().map(p3));

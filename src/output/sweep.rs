@@ -8,7 +8,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::experiment::sweep::{Row, Summary};
-use crate::model::scene::SweepSpec;
+use crate::scene::SweepSpec;
 
 /// The last part of a dotted key, for column and axis names.
 pub fn short(k: &str) -> String {

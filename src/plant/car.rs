@@ -2,7 +2,7 @@
 //! double-wishbone corners with their loops closed, their springs, dampers and stops, the
 //! anti-roll bars, and each tyre on a post that follows its own track of the road (the rear
 //! ones after the wheelbase delay when the car drives). It starts at the car's static
-//! position (`model::car::statics`). Signals: body heave (m, up), pitch (rad, ISO 8855: nose
+//! position (`kinematics::car::statics`). Signals: body heave (m, up), pitch (rad, ISO 8855: nose
 //! down positive) and roll (rad, left side up), their rates, the CG's vertical acceleration,
 //! and per corner (`fl_`, `fr_`, `rl_`, `rr_`) the road, the body's vertical velocity over
 //! the wheel, the actuator's force, tyre force, suspension deflection
@@ -29,8 +29,9 @@ use rapier3d_f64::prelude::*;
 use super::multibody::{rapier_world, Contact, Options};
 use super::road_surface::RoadSurface;
 use super::{Plant, WheelSite};
-use crate::linkage::{camber_deg, toe_deg};
-use crate::model::car::{CarSpec, CarStatics, CORNERS};
+use crate::kinematics::car::CarStatics;
+use crate::kinematics::linkage::{camber_deg, toe_deg};
+use crate::model::car::{CarSpec, CORNERS};
 use crate::model::mechanism::{Element, Mechanism};
 use crate::road::{Shape, Side, WheelRoad};
 
@@ -193,8 +194,8 @@ impl CarPlant {
         rear: &Mechanism,
         opts: Options,
     ) -> Result<Self, String> {
-        let mech = crate::model::car::assemble(spec, front, rear)?;
-        let st = crate::model::car::statics(spec, front, rear, opts.gravity)?;
+        let mech = crate::kinematics::car::assemble(spec, front, rear)?;
+        let st = crate::kinematics::car::statics(spec, front, rear, opts.gravity)?;
         // Every link's frame at the static position: each corner's template solved at its
         // travel, placed and mirrored as assembled, then carried by the chassis's pose.
         let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
@@ -211,8 +212,8 @@ impl CarPlant {
         for (k, prefix) in CORNERS.iter().enumerate() {
             let pl = crate::model::car::Placement::of(spec, front, rear, k)?;
             let m = pl.template;
-            let g = crate::linkage::Geometry::from_mechanism(m)?;
-            let roles = crate::linkage::Roles::find(m, &g)?;
+            let g = crate::kinematics::linkage::Geometry::from_mechanism(m)?;
+            let roles = crate::kinematics::linkage::Roles::find(m, &g)?;
             // The template's links as assembled: its rig chassis is the car's chassis.
             let in_car = |l: usize| -> Result<usize, String> {
                 if Some(l) == m.rig_chassis() {
@@ -241,7 +242,8 @@ impl CarPlant {
                 |q| pl.point(q),
                 in_car,
             )?);
-            let p = crate::linkage::Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
+            let p =
+                crate::kinematics::linkage::Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
             for (i, l) in m.links.iter().enumerate() {
                 let Some(ci) = mech.link(&format!("{prefix}_{}", l.name)) else {
                     continue;

@@ -58,7 +58,7 @@ pub struct Frame3d {
     pub on_surface: bool,
     /// The suspension's construction lines now (instant and roll centres, kingpin axis),
     /// when the mechanism has the hardpoints for them.
-    pub construction: Option<crate::linkage::Construction>,
+    pub construction: Option<crate::kinematics::linkage::Construction>,
     /// Values to show beside the view: a readable name with its unit, and the value.
     pub readout: Vec<(String, f64)>,
     /// A car's corners, each with its own linkage, construction lines, tyre and road (drawn
@@ -117,8 +117,8 @@ impl CornerDrawing {
     /// From a corner's geometry and roles, its points placed by `place` and its links mapped
     /// by `link` (both the identity for the corner on its own).
     pub(crate) fn of(
-        g: &crate::linkage::Geometry,
-        roles: &crate::linkage::Roles,
+        g: &crate::kinematics::linkage::Geometry,
+        roles: &crate::kinematics::linkage::Roles,
         place: impl Fn(&nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64>,
         link: impl Fn(usize) -> Result<usize, String>,
     ) -> Result<Self, String> {
@@ -142,7 +142,7 @@ impl CornerDrawing {
         spindle: &nalgebra::Vector3<f64>,
         axis: &nalgebra::Vector3<f64>,
         radius: f64,
-    ) -> (LinkagePoints, crate::linkage::Construction) {
+    ) -> (LinkagePoints, crate::kinematics::linkage::Construction) {
         let pivots = self.pivots.map(|p| moved(self.chassis, &p));
         let (lca_u, uca_u) = (
             moved(self.upright, &self.lca_u),
@@ -160,8 +160,9 @@ impl CornerDrawing {
             tierod_u: a3(moved(self.tie, &self.tierod[1])),
             spindle: a3(*spindle),
         };
-        let construction =
-            crate::linkage::Construction::of(pivots, &lca_u, &uca_u, spindle, axis, radius);
+        let construction = crate::kinematics::linkage::Construction::of(
+            pivots, &lca_u, &uca_u, spindle, axis, radius,
+        );
         (points, construction)
     }
 }

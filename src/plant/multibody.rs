@@ -4,7 +4,7 @@
 //! the tyre stands on a post that follows the road.
 //!
 //! Static equilibrium is the design position: the coilover preload comes from the principle
-//! of virtual work on the Newton solution of the linkage ([`crate::linkage::equivalent`]), the
+//! of virtual work on the Newton solution of the linkage ([`crate::reduce::equivalent::equivalent`]), the
 //! post starts at the height that loads the tyre with the whole weight. Displacements are
 //! reported from there, positive up; forces are totals, spring and tyre positive in
 //! compression; the actuator pushes its ends apart.
@@ -16,8 +16,9 @@ use rapier3d_f64::prelude::*;
 
 use super::road_surface::RoadSurface;
 use super::{Mode, Plant};
-use crate::linkage::{self, camber_deg, toe_deg, Equivalent};
+use crate::kinematics::linkage::{self, camber_deg, toe_deg};
 use crate::model::mechanism::{JointKind, Mechanism};
+use crate::reduce::equivalent::{self, Equivalent};
 use crate::road::{Side, WheelRoad, WheelSite};
 
 type V = rapier3d_f64::math::Vector;
@@ -288,7 +289,7 @@ pub const LOOP_GAP_LIMIT_M: f64 = 1e-3;
 impl MultibodyPlant {
     /// Build the plant from a validated mechanism (a double wishbone with its hardpoints).
     pub fn new(mech: Arc<Mechanism>, opts: Options) -> Result<Self, String> {
-        let eq = linkage::equivalent(&mech, opts.gravity)?;
+        let eq = equivalent::equivalent(&mech, opts.gravity)?;
         let co = mech
             .coilover
             .clone()
@@ -965,7 +966,10 @@ type Frame = (Vector3<f64>, Rotation3<f64>);
 
 /// Every link's frame at the static position: the linkage solved at the equilibrium's travel,
 /// the whole corner lowered by the ride-height change.
-fn start_pose(m: &Mechanism, e: &crate::statics::Equilibrium) -> Result<Vec<Frame>, String> {
+fn start_pose(
+    m: &Mechanism,
+    e: &crate::kinematics::statics::Equilibrium,
+) -> Result<Vec<Frame>, String> {
     let g = linkage::Geometry::from_mechanism(m)?;
     let roles = linkage::Roles::find(m, &g)?;
     let pose = e.pose.as_ref().ok_or("no static pose")?;

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use wishbone::experiment::simulate;
-use wishbone::model::scene::Scene;
 use wishbone::record::Record;
+use wishbone::scene::Scene;
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -10,10 +10,10 @@ use std::path::{Path, PathBuf};
 use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
-use super::params::{FullCar, HalfCar, QuarterCar};
-use super::source::{parse_path, render, Seg, Source};
 use crate::control::ControllerSpec;
 use crate::error::{Error, Result};
+use crate::model::params::{FullCar, HalfCar, QuarterCar};
+use crate::model::source::{parse_path, render, Seg, Source};
 use crate::plant::Integrator;
 use crate::road::{self, Mode, Road, Shape, Track};
 
@@ -371,7 +371,7 @@ impl Scene {
             let (road, step) = resolve_road(&src, &scene, &sim, &model, "road")?;
             let surface = match &model {
                 ModelSpec::Multibody(m) => {
-                    m.params.road_contact == super::params::RoadContact::Surface
+                    m.params.road_contact == crate::model::params::RoadContact::Surface
                 }
                 ModelSpec::Car(c) => c.surface,
                 _ => false,

@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::sweep::{points, Row, Shard};
 use crate::error::{Error, Result};
-use crate::model::scene::{ModelSpec, Scene, SweepSpec};
+use crate::experiment::sweep::{points, Row, Shard};
+use crate::scene::{ModelSpec, Scene, SweepSpec};
 
 /// What a part says of itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,7 +81,7 @@ pub fn write_part(
 ) -> Result<Manifest> {
     let total = points(spec).len();
     let mut bytes = Vec::new();
-    crate::output::sweep::write_to(&mut bytes, spec, rows).map_err(|e| Error::output(csv, e))?;
+    super::sweep::write_to(&mut bytes, spec, rows).map_err(|e| Error::output(csv, e))?;
     let m = Manifest {
         version: env!("CARGO_PKG_VERSION").into(),
         scene: scene.path.clone(),
@@ -93,10 +93,10 @@ pub fn write_part(
         rows: rows.len(),
         rows_sha256: hex(Sha256::digest(&bytes)),
     };
-    crate::output::write_atomic(csv, |w| w.write_all(&bytes))?;
+    super::write_atomic(csv, |w| w.write_all(&bytes))?;
     let path = manifest_path(csv);
     let text = serde_json::to_string_pretty(&m).map_err(|e| Error::usage(e.to_string()))?;
-    crate::output::write_atomic(&path, |w| writeln!(w, "{text}"))?;
+    super::write_atomic(&path, |w| writeln!(w, "{text}"))?;
     Ok(m)
 }
 
@@ -247,7 +247,7 @@ pub fn merge(parts: &[PathBuf]) -> Result<Merged> {
             .map_err(|e| Error::usage(format!("{}: cannot read: {e}", p.display())))?;
         let text = String::from_utf8(bytes)
             .map_err(|_| Error::usage(format!("{}: not a UTF-8 text file", p.display())))?;
-        let r = crate::output::sweep::parse(p, &text, &spec)?;
+        let r = super::sweep::parse(p, &text, &spec)?;
         let ok = r.len() == m.rows
             && r.iter().all(|row| m.shard.holds(row.point))
             && m.points.iter().all(|q| r.iter().any(|row| row.point == *q));

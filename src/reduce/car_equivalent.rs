@@ -1,8 +1,8 @@
 //! The 7-DOF full car derived from a multibody car, for holding the two against each other.
 //!
 //! Each corner is linearised where it sits in the car (its travel and tyre load from
-//! [`crate::model::car::statics`], its spring keeping the free length of its rig), by the
-//! corner's own derivation ([`crate::linkage::equivalent_at`]): unsprung mass from the kinetic
+//! [`crate::kinematics::car::statics`], its spring keeping the free length of its rig), by the
+//! corner's own derivation ([`crate::reduce::equivalent::equivalent_at`]): unsprung mass from the kinetic
 //! energy per unit wheel-centre velocity, the effective wheel rate with the preload and
 //! gravity terms, the damping through the motion ratio, the tyre with its load term. The
 //! sprung body is what is left: its mass the car's less the four unsprung masses, its centre
@@ -13,10 +13,11 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::linkage::{Equivalent, Geometry, Roles, Solver};
+use crate::kinematics::linkage::{Geometry, Roles, Solver};
 use crate::model::car::{CarSpec, Placement, CORNERS};
 use crate::model::mechanism::Mechanism;
 use crate::model::params::FullCar;
+use crate::reduce::equivalent::Equivalent;
 
 /// A 7-DOF full car derived from a multibody car, with what it rests on.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -47,8 +48,8 @@ pub fn derive(
     rear: &Mechanism,
     gravity: f64,
 ) -> Result<CarEquivalent, String> {
-    let st = crate::model::car::statics(spec, front, rear, gravity)?;
-    let car = crate::model::car::assemble(spec, front, rear)?;
+    let st = crate::kinematics::car::statics(spec, front, rear, gravity)?;
+    let car = crate::kinematics::car::assemble(spec, front, rear)?;
     let mut corners = Vec::new();
     let mut arb_mr = [0.0; 4];
     // Each corner's roll centre above the ground at the static position, m.
@@ -57,14 +58,20 @@ pub fn derive(
     for (k, name) in CORNERS.iter().enumerate() {
         let pl = Placement::of(spec, front, rear, k)?;
         let m = pl.template;
-        let rig = crate::statics::solve(m, gravity)?;
-        let here = crate::statics::at_travel(m, gravity, &rig, st.travel_m[k], st.tire_load_n[k])?;
-        let eq =
-            crate::linkage::equivalent_at(m, gravity, here).map_err(|e| format!("{name}: {e}"))?;
+        let rig = crate::kinematics::statics::solve(m, gravity)?;
+        let here = crate::kinematics::statics::at_travel(
+            m,
+            gravity,
+            &rig,
+            st.travel_m[k],
+            st.tire_load_n[k],
+        )?;
+        let eq = crate::reduce::equivalent::equivalent_at(m, gravity, here)
+            .map_err(|e| format!("{name}: {e}"))?;
         {
             let g = Geometry::from_mechanism(m)?;
             let p = Solver::new(g.clone()).solve_travel(st.travel_m[k])?;
-            let c = crate::linkage::Construction::at(&g, &p);
+            let c = crate::kinematics::linkage::Construction::at(&g, &p);
             if let Some(rc) = c.roll_centre {
                 roll_centre[k] = rc.z - c.contact.z + st.contact_m[k][2];
             }
@@ -208,7 +215,7 @@ pub fn derive(
     );
     if [front, rear]
         .iter()
-        .any(|m| crate::wheel_map::is_nonlinear(m))
+        .any(|m| crate::reduce::wheel_map::is_nonlinear(m))
     {
         notes.push(
             "stops, tables and bump/rebound dampers linearised at the static position".into(),

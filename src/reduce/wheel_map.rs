@@ -3,9 +3,10 @@
 //! position. Springs and stops are exact force–travel tables (the motion ratio's change with
 //! travel included); dampers are mapped through their motion ratio at the static position.
 
-use crate::linkage::{Equivalent, Geometry, Pose, Roles, Solver};
+use crate::kinematics::linkage::{Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Curve, ElementKind, LineElement, Mechanism};
 use crate::model::params::{QuarterCar, StopAtWheel};
+use crate::reduce::equivalent::Equivalent;
 
 /// Travel sampled for the spring table either side of the static position, m, and its step.
 const SPRING_SPAN_M: f64 = 0.12;

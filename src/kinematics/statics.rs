@@ -8,7 +8,7 @@
 //! centres of mass, all with the chassis held. When the main spring takes its preload from
 //! equilibrium (no free length, no preload) s = 0 and the equation gives the preload.
 
-use crate::linkage::{contact_point, Geometry, Pose, Roles, Solver};
+use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Curve, LineElement, Mechanism, Preload, Rate};
 
 /// Step of the central differences along the travel, m.

@@ -368,7 +368,7 @@ fn resolve_car(
         if k.is_none() && c.is_none() {
             continue;
         }
-        let mr = crate::statics::solve(m, gravity_mps2)
+        let mr = crate::kinematics::statics::solve(m, gravity_mps2)
             .map_err(|e| src.error(&at(&rate_key), format!("{}: {e}", car_path.display())))?
             .design_motion_ratio;
         let Some(co) = m.coilover.as_mut() else {
@@ -392,7 +392,7 @@ fn resolve_car(
     }
     let reduced = !second("formulation", ["reduced", "maximal"])?;
     // The static position must exist.
-    crate::model::car::statics(&spec, &front, &rear, gravity_mps2)
+    crate::kinematics::car::statics(&spec, &front, &rear, gravity_mps2)
         .map_err(|e| crate::error::Error::input(crate::error::Location::file(&car_path), e))?;
     Ok(ModelSpec::Car(Box::new(CarModel {
         car_path,
@@ -483,7 +483,7 @@ pub(super) fn resolve_multibody(
     }
     // The static position must exist (a spring's free length may leave none).
     if mech.tire.is_some() && mech.coilover.is_some() {
-        crate::statics::solve(&mech, p.gravity_mps2)
+        crate::kinematics::statics::solve(&mech, p.gravity_mps2)
             .map_err(|e| crate::error::Error::input(crate::error::Location::file(&urdf_path), e))?;
     }
     Ok(ModelSpec::Multibody(Box::new(MultibodySpec {

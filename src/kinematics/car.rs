@@ -1,0 +1,313 @@
+//! The car's static position (a minimum of its potential over chassis heave, pitch, roll and
+//! the four travels, each corner on its own Newton kinematics) and its assembly from corners
+//! at their own static positions.
+
+use nalgebra::Vector3;
+
+use nalgebra::Rotation3;
+
+use crate::kinematics::linkage::{contact_point, Geometry, Roles, Solver};
+use crate::kinematics::statics;
+use crate::model::car::{CarSpec, CornerAtRest, Placement, CORNERS};
+use crate::model::mechanism::*;
+
+/// Read a car file and the corners it names, and assemble the car.
+pub fn load(path: &std::path::Path) -> Result<Mechanism, crate::error::Error> {
+    use crate::error::{Error, Location};
+    let (spec, front, rear) = crate::model::car::read(path)?;
+    assemble(&spec, &front, &rear).map_err(|m| Error::input(Location::file(path), m))
+}
+
+/// Assemble a car from its front and rear left corners, each corner's main spring given the
+/// free length that puts it at its own static position on its rig (standard gravity).
+pub fn assemble(spec: &CarSpec, front: &Mechanism, rear: &Mechanism) -> Result<Mechanism, String> {
+    let rest = |m: &Mechanism| -> Result<CornerAtRest, String> {
+        let name = || m.name.clone();
+        let at =
+            statics::solve(m, crate::model::params::G).map_err(|e| format!("{}: {e}", name()))?;
+        let co = m
+            .coilover
+            .as_ref()
+            .ok_or_else(|| format!("{}: the corner has no spring", name()))?;
+        let g = Geometry::from_mechanism(m).map_err(|e| format!("{}: {e}", name()))?;
+        let roles = Roles::find(m, &g).map_err(|e| format!("{}: {e}", name()))?;
+        Ok(CornerAtRest {
+            damper_ns_per_m: match co.rate {
+                Rate::AtSpring { damping, .. } => damping,
+                Rate::AtWheel { damping, .. } => damping / at.design_motion_ratio.powi(2),
+            },
+            spring_curve: at.spring_curve,
+            spring_free_length_m: at.spring_free_length_m,
+            lower_arm: roles.lower,
+        })
+    };
+    crate::model::car::assemble(spec, front, rear, &[rest(front)?, rest(rear)?])
+}
+
+/// The car's static position on level ground: chassis heave, pitch and roll, and each
+/// corner's travel and tyre load.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CarStatics {
+    /// Chassis heave of the CG from design (m, up), pitch (rad, ISO 8855: positive nose down)
+    /// and roll (rad, positive left side up).
+    pub heave_m: f64,
+    pub pitch_rad: f64,
+    pub roll_rad: f64,
+    /// Per corner (fl, fr, rl, rr): wheel travel from design relative to the chassis (m,
+    /// bump positive), tyre load (N) and contact point (world, m).
+    pub travel_m: [f64; 4],
+    pub tire_load_n: [f64; 4],
+    pub contact_m: [[f64; 3]; 4],
+    /// Per corner, the point of the upright at the contact patch (the one a pad holds when
+    /// the brakes are locked; world, m): the design contact point carried by the upright.
+    pub pad_points_m: [[f64; 3]; 4],
+    /// Total mass, kg, and its centre of gravity at the static position (world, m).
+    pub mass_kg: f64,
+    pub cg_m: [f64; 3],
+}
+
+/// One corner of the car for the statics: its template (a left corner) and where it goes.
+struct Placed<'a> {
+    pl: Placement<'a>,
+    g: Geometry,
+    roles: Roles,
+    solver: Solver,
+    chassis: usize,
+    spring: (LineElement, Curve, f64),
+    tire: Tire,
+    arb_point: Option<Vector3<f64>>,
+    /// The wheel's upright and the template's design contact point (fixed on it).
+    upright: usize,
+    pad_point: Vector3<f64>,
+}
+
+/// Static equilibrium of the car on level ground, by a minimum of its potential (springs,
+/// stops, tyres, anti-roll bars, gravity) over chassis heave, pitch and roll and the four
+/// travels, each corner on its own Newton kinematics (the right ones mirrored). Newton's
+/// method on the potential's gradient, both by central differences.
+pub fn statics(
+    spec: &CarSpec,
+    front: &Mechanism,
+    rear: &Mechanism,
+    gravity: f64,
+) -> Result<CarStatics, String> {
+    statics_under(spec, front, rear, gravity, None)
+}
+
+/// A steady load on a kinematics-and-compliance rig: a longitudinal and a lateral
+/// acceleration (m/s², ISO 8855) as d'Alembert forces −m·a on every mass, the contact patches
+/// held in x and y by pads of `pad_stiffness` N/m where they stood unloaded.
+#[derive(Debug, Clone, Copy)]
+pub struct RigLoad {
+    pub accel_mps2: [f64; 2],
+    pub pad_stiffness: f64,
+}
+
+/// [`statics`] under a steady rig load: the chassis also free to move in x, y and yaw
+/// against the pads, which hold a point of each upright at its patch: a longitudinal force
+/// reaches the upright there (brakes locked, the rapier car's a_x < 0); the rapier car's
+/// drive case (a_x > 0, the moment through the chassis) is not this.
+pub fn statics_under(
+    spec: &CarSpec,
+    front: &Mechanism,
+    rear: &Mechanism,
+    gravity: f64,
+    load: Option<RigLoad>,
+) -> Result<CarStatics, String> {
+    // The pads hold the patches' material points (on the uprights: the brakes are locked)
+    // where they stood unloaded.
+    let anchors = match load {
+        Some(_) => Some(statics_under(spec, front, rear, gravity, None)?.pad_points_m),
+        None => None,
+    };
+    let mut corners = Vec::new();
+    for k in 0..4 {
+        let pl = Placement::of(spec, front, rear, k)?;
+        let m = pl.template;
+        let tire = m.tire.clone().ok_or("a corner has no tyre")?;
+        let eq = statics::solve(m, gravity)?;
+        let co = m.coilover.as_ref().ok_or("a corner has no spring")?;
+        let g = Geometry::from_mechanism(m)?;
+        let roles = Roles::find(m, &g)?;
+        let arb_point = pl.antiroll_hardpoint().and_then(|at| m.hardpoint(at));
+        corners.push(Placed {
+            solver: Solver::new(g.clone()),
+            g,
+            roles,
+            chassis: m.rig_chassis().ok_or("a corner has no rig chassis")?,
+            spring: (
+                co.line.clone(),
+                eq.spring_curve.clone(),
+                eq.spring_free_length_m,
+            ),
+            tire,
+            arb_point,
+            upright: m
+                .parent_joint(m.tire.as_ref().ok_or("a corner has no tyre")?.link)
+                .ok_or("a corner's wheel has no joint")?
+                .parent,
+            pad_point: {
+                let t = m.tire.as_ref().ok_or("a corner has no tyre")?;
+                let p0 = Solver::new(Geometry::from_mechanism(m)?).solve_travel(0.0)?;
+                contact_point(&p0.spindle, &p0.spin_axis, t.radius)
+            },
+            pl,
+        });
+    }
+    let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
+    let mass: f64 = spec.chassis_mass_kg
+        + corners
+            .iter()
+            .map(|c| {
+                c.pl.template
+                    .links
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != c.pl.template.root && *i != c.chassis)
+                    .map(|(_, l)| l.mass)
+                    .sum::<f64>()
+            })
+            .sum::<f64>();
+    // Potential (J) at x = [heave, pitch, roll, s_fl, s_fr, s_rl, s_rr] and, under a rig
+    // load, [x, y, yaw]; also the loads and contacts. The d'Alembert forces −m·a have the
+    // potential m·a·r.
+    type Out = ([f64; 4], [[f64; 3]; 4], Vector3<f64>, [[f64; 3]; 4]);
+    let n = if load.is_some() { 10 } else { 7 };
+    let field = load.map_or(Vector3::new(0.0, 0.0, gravity), |l| {
+        Vector3::new(l.accel_mps2[0], l.accel_mps2[1], gravity)
+    });
+    let mut eval = |x: &[f64; 10], out: Option<&mut Out>| -> Result<f64, String> {
+        let rot = Rotation3::from_euler_angles(x[2], x[1], x[9]);
+        let to_world = |p: &Vector3<f64>| c0 + Vector3::new(x[7], x[8], x[0]) + rot * (p - c0);
+        let mut v = spec.chassis_mass_kg * field.dot(&to_world(&c0));
+        let mut moment = spec.chassis_mass_kg * to_world(&c0);
+        let mut rise = [0.0; 4];
+        let mut loads = [0.0; 4];
+        let mut contacts = [[0.0; 3]; 4];
+        let mut pads = [[0.0; 3]; 4];
+        for (k, c) in corners.iter_mut().enumerate() {
+            let p = c.solver.solve_travel(x[3 + k]).map_err(|e| {
+                format!(
+                    "corner {}: the search for the static position left the linkage: {e} (a spring too soft for its load?)",
+                    CORNERS[k]
+                )
+            })?;
+            let place = |q: &Vector3<f64>| c.pl.point(q);
+            let at = |l: usize, q: &Vector3<f64>| {
+                c.roles.motion(l, &c.g, &p).map_or(*q, |mo| mo.apply(q))
+            };
+            for (i, l) in c.pl.template.links.iter().enumerate() {
+                if i == c.pl.template.root || i == c.chassis {
+                    continue;
+                }
+                let r = to_world(&place(&at(i, &l.com)));
+                v += l.mass * field.dot(&r);
+                moment += l.mass * r;
+            }
+            let (line, curve, free) = &c.spring;
+            let len = c.roles.line_length(&c.g, &p, line);
+            v += curve.energy((free - len).max(0.0));
+            for e in &c.pl.template.elements {
+                let l0 = (e.line.point1 - e.line.point2).norm();
+                v += e.energy(l0 - c.roles.line_length(&c.g, &p, &e.line));
+            }
+            let axis = rot * c.pl.vector(&p.spin_axis);
+            let cp = contact_point(&to_world(&place(&p.spindle)), &axis, c.tire.radius);
+            let depth = (-cp.z).max(0.0);
+            v += 0.5 * c.tire.stiffness * depth * depth;
+            let pad = to_world(&place(&at(c.upright, &c.pad_point)));
+            pads[k] = [pad.x, pad.y, pad.z];
+            if let (Some(l), Some(a)) = (load, anchors) {
+                let (dx, dy) = (pad.x - a[k][0], pad.y - a[k][1]);
+                v += 0.5 * l.pad_stiffness * (dx * dx + dy * dy);
+            }
+            loads[k] = c.tire.stiffness * depth;
+            contacts[k] = [cp.x, cp.y, cp.z];
+            if let Some(q) = c.arb_point {
+                rise[k] = at(c.roles.lower, &q).z - q.z;
+            }
+        }
+        for (l, r, arb) in [(0, 1, &spec.front_antiroll), (2, 3, &spec.rear_antiroll)] {
+            if let Some(a) = arb {
+                let k = a.rate_nm_per_rad / (a.lever_m * a.lever_m);
+                v += 0.5 * k * (rise[l] - rise[r]).powi(2);
+            }
+        }
+        if let Some(o) = out {
+            *o = (loads, contacts, moment, pads);
+        }
+        Ok(v)
+    };
+    let grad = |x: &[f64; 10],
+                eval: &mut dyn FnMut(&[f64; 10]) -> Result<f64, String>|
+     -> Result<[f64; 10], String> {
+        let mut gr = [0.0; 10];
+        for i in 0..n {
+            let h = 1e-6;
+            let (mut a, mut b) = (*x, *x);
+            a[i] += h;
+            b[i] -= h;
+            gr[i] = (eval(&a)? - eval(&b)?) / (2.0 * h);
+        }
+        Ok(gr)
+    };
+    let mut x = [0.0; 10];
+    let mut f = |x: &[f64; 10]| eval(x, None);
+    for _ in 0..30 {
+        let g0 = grad(&x, &mut f)?;
+        if g0.iter().all(|v| v.abs() < 1e-7) {
+            break;
+        }
+        let mut hess = nalgebra::DMatrix::<f64>::zeros(n, n);
+        for j in 0..n {
+            let h = 1e-5;
+            let (mut a, mut b) = (x, x);
+            a[j] += h;
+            b[j] -= h;
+            let (ga, gb) = (grad(&a, &mut f)?, grad(&b, &mut f)?);
+            for i in 0..n {
+                hess[(i, j)] = (ga[i] - gb[i]) / (2.0 * h);
+            }
+        }
+        let hess = 0.5 * (&hess + hess.transpose());
+        // The coordinate with the least stiffness names what holds nothing.
+        let soft = (0..n)
+            .min_by(|&a, &b| hess[(a, a)].abs().total_cmp(&hess[(b, b)].abs()))
+            .unwrap_or(0);
+        let what = match soft {
+            0 => "heave".to_string(),
+            1 => "pitch".into(),
+            2 => "roll".into(),
+            3..=6 => format!("corner {}'s wheel travel", CORNERS[soft - 3]),
+            _ => "the rig's hold".into(),
+        };
+        let step = hess
+            .clone()
+            .lu()
+            .solve(&(-nalgebra::DVector::<f64>::from_row_slice(&g0[..n])))
+            .filter(|s| s.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| {
+                format!(
+                    "the car's static position is singular: nothing holds {what} (stiffness {:.3e})",
+                    hess[(soft, soft)]
+                )
+            })?;
+        for i in 0..n {
+            x[i] += step[i];
+        }
+    }
+    let mut lc = ([0.0; 4], [[0.0; 3]; 4], Vector3::zeros(), [[0.0; 3]; 4]);
+    eval(&x, Some(&mut lc))?;
+    let cg = lc.2 / mass;
+    Ok(CarStatics {
+        heave_m: x[0],
+        pitch_rad: x[1],
+        roll_rad: x[2],
+        travel_m: [x[3], x[4], x[5], x[6]],
+        tire_load_n: lc.0,
+        contact_m: lc.1,
+        pad_points_m: lc.3,
+        mass_kg: mass,
+        cg_m: [cg.x, cg.y, cg.z],
+    })
+}

@@ -1,0 +1,202 @@
+//! The equivalent 2-DOF of a double-wishbone corner: masses from the linkage's kinetic energy,
+//! rates at the wheel through the motion ratios, the preload and gravity terms of the
+//! linearised stiffness, the tyre at the wheel centre — all about a static position.
+
+use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
+use crate::model::mechanism::{Mechanism, Rate};
+
+/// What the multibody needs to start in static equilibrium at the design position, and the
+/// 2-DOF quarter car with equivalent parameters.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Equivalent {
+    /// Total moving mass, kg.
+    pub total_mass_kg: f64,
+    /// Unsprung mass from the kinetic energy of the moving links per unit wheel-centre
+    /// velocity (chassis held), kg.
+    pub unsprung_mass_kg: f64,
+    /// Σ m_i dz_i/dz_wheel, kg. The linkage's kinetic energy is ½M ż_b² + m_c ż_b q̇ + ½m_u q̇²
+    /// (q the wheel's travel); a 2-DOF has m_c = m_u, so the difference is what it cannot hold.
+    pub coupling_mass_kg: f64,
+    /// The rest of the moving mass, M − m_u, kg.
+    pub sprung_mass_kg: f64,
+    /// Spring motion ratio −dL/dz_wheel at design.
+    pub motion_ratio: f64,
+    /// Spring rate and damping at the coilover, N/m and N·s/m.
+    pub spring_rate_n_per_m: f64,
+    pub damper_ns_per_m: f64,
+    /// At the wheel: k·MR², c·MR².
+    pub wheel_rate_n_per_m: f64,
+    pub wheel_damping_ns_per_m: f64,
+    /// The suspension's linearised stiffness at the wheel with the chassis held: k·MR² plus
+    /// the preload and gravity terms F_s·dMR/dz + Σ m_i g d²z_i/dz², N/m. This, not k·MR²,
+    /// is what the small-amplitude dynamics see.
+    pub effective_wheel_rate_n_per_m: f64,
+    /// Tyre stiffness and damping at the wheel centre: k_t·(dz_contact/dz_wheel)² less the
+    /// load term F_t·d²z_contact/dz².
+    pub tire_n_per_m: f64,
+    pub tire_damping_ns_per_m: f64,
+    /// Coilover force at design for static equilibrium (compression), N.
+    pub spring_preload_n: f64,
+    /// Static tyre load, N.
+    pub tire_load_n: f64,
+    /// The static position and every element's force there.
+    pub equilibrium: crate::kinematics::statics::Equilibrium,
+    /// What the 2-DOF holds only approximately or not at all (separate dampers linearised,
+    /// stops left out), in words.
+    pub notes: Vec<String>,
+}
+
+/// Derive the equivalent parameters of a double-wishbone mechanism by central differences
+/// (±0.5 mm of wheel travel) of the Newton solution and the principle of virtual work:
+/// F_spring·dL/dz + F_tyre·dz_c/dz − Σ m_i g dz_i/dz = 0 with F_tyre the whole weight.
+pub fn equivalent(m: &Mechanism, gravity: f64) -> Result<Equivalent, String> {
+    equivalent_at(m, gravity, crate::kinematics::statics::solve(m, gravity)?)
+}
+
+/// [`equivalent`] about a given state of the corner (its travel, spring force and tyre load),
+/// e.g. a corner of a car at the car's static position ([`crate::kinematics::statics::at_travel`]).
+pub fn equivalent_at(
+    m: &Mechanism,
+    gravity: f64,
+    eqm: crate::kinematics::statics::Equilibrium,
+) -> Result<Equivalent, String> {
+    use crate::model::mechanism::ElementKind;
+    let g = Geometry::from_mechanism(m)?;
+    let roles = Roles::find(m, &g)?;
+    let co = m.coilover.as_ref().ok_or("the URDF has no <wb:coilover>")?;
+    let tire = m.tire.as_ref().ok_or("the URDF has no <wb:tire>")?;
+    let mut s = Solver::new(g.clone());
+    let h = 5e-4;
+    let s0 = eqm.travel_m;
+    let p_up = s.solve_travel(s0 + h)?;
+    let p_dn = s.solve_travel(s0 - h)?;
+    let p0 = s.solve_travel(s0)?;
+    let total: f64 = m
+        .links
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != m.root)
+        .map(|(_, l)| l.mass)
+        .sum();
+    let (mut mu, mut mc, mut grav2) = (0.0, 0.0, 0.0);
+    for (i, l) in m.links.iter().enumerate() {
+        let (Some(a), Some(b), Some(c)) = (
+            roles.motion(i, &g, &p_up),
+            roles.motion(i, &g, &p_dn),
+            roles.motion(i, &g, &p0),
+        ) else {
+            continue;
+        };
+        let v = (a.apply(&l.com) - b.apply(&l.com)) / (2.0 * h);
+        let dr = a.rot * b.rot.inverse();
+        let w = dr.scaled_axis() / (2.0 * h);
+        mu += l.mass * v.norm_squared() + w.dot(&(l.inertia * w));
+        mc += l.mass * v.z;
+        let z2 = (a.apply(&l.com).z - 2.0 * c.apply(&l.com).z + b.apply(&l.com).z) / (h * h);
+        grav2 += l.mass * gravity * z2;
+    }
+    let line_len = |e: &crate::model::mechanism::LineElement, p: &Pose| roles.line_length(&g, p, e);
+    // Length, dL/ds and d²L/ds² of a line at equilibrium.
+    let derivs = |e: &crate::model::mechanism::LineElement| {
+        let (u, c, d) = (line_len(e, &p_up), line_len(e, &p0), line_len(e, &p_dn));
+        (c, (u - d) / (2.0 * h), (u - 2.0 * c + d) / (h * h))
+    };
+    let (_, dl, d2l) = derivs(&co.line);
+    let mr = -dl;
+    let cz = |p: &Pose| contact_point(&p.spindle, &p.spin_axis, g.tire_radius).z;
+    let dzc = (cz(&p_up) - cz(&p_dn)) / (2.0 * h);
+    let d2zc = (cz(&p_up) - 2.0 * cz(&p0) + cz(&p_dn)) / (h * h);
+    let ft = eqm.tire_load_n;
+    let preload = eqm.spring.force_n;
+    let deflection = eqm.spring_free_length_m - eqm.spring.length_m;
+    let k = if deflection > 0.0 {
+        eqm.spring_curve.slope(deflection)
+    } else {
+        0.0
+    };
+    let c = match co.rate {
+        Rate::AtSpring { damping, .. } => damping,
+        Rate::AtWheel { damping, .. } => damping / eqm.design_motion_ratio.powi(2),
+    };
+    // Second derivatives of the potential with the chassis held: spring, gravity Σ m g z_i,
+    // tyre ½k_t(post − z_c)², and every further spring or engaged stop.
+    let mut k_eff = k * dl * dl - preload * d2l + grav2;
+    let kt_eff = tire.stiffness * dzc * dzc - ft * d2zc;
+    let (mut c_extra, mut k_extra, mut notes) = (0.0, 0.0, Vec::new());
+    for e in &m.elements {
+        let (len, dl_e, d2l_e) = derivs(&e.line);
+        let mr_e = -dl_e;
+        let l0 = (e.line.point1 - e.line.point2).norm();
+        let comp = l0 - len;
+        let (f_e, engaged) = e.force(comp, 0.0);
+        let dfdc = (e.force(comp + 1e-7, 0.0).0 - e.force(comp - 1e-7, 0.0).0) / 2e-7;
+        k_eff += dfdc * dl_e * dl_e - f_e * d2l_e;
+        let name = &e.line.name;
+        match &e.kind {
+            ElementKind::Damper { bump, rebound } => {
+                let (cb, cr) = (bump.slope(0.0), rebound.slope(0.0));
+                c_extra += 0.5 * (cb + cr) * mr_e * mr_e;
+                if bump != rebound || !matches!(bump, crate::model::mechanism::Curve::Rate(_)) {
+                    notes.push(format!(
+                        "damper '{name}' linearised at low speed: (bump {cb:.0} + rebound {cr:.0})/2 N·s/m × MR {mr_e:.3}²"
+                    ));
+                }
+            }
+            ElementKind::Spring { curve, .. } => {
+                k_extra += dfdc * mr_e * mr_e;
+                if matches!(curve, crate::model::mechanism::Curve::Table(_)) {
+                    notes.push(format!(
+                        "spring '{name}' linearised at the static position: {dfdc:.0} N/m × MR {mr_e:.3}²"
+                    ));
+                }
+            }
+            ElementKind::BumpStop { clearance, .. }
+            | ElementKind::ReboundStop { clearance, .. } => {
+                let what = if matches!(e.kind, ElementKind::BumpStop { .. }) {
+                    ("bump", "bump")
+                } else {
+                    ("rebound", "rebound")
+                };
+                let gap = if what.0 == "bump" {
+                    clearance - comp
+                } else {
+                    clearance + comp
+                };
+                notes.push(if engaged {
+                    format!("{} stop '{name}' engaged at the static position ({f_e:.0} N): in the 2-DOF by its slope only", what.0)
+                } else {
+                    format!(
+                        "{} stop '{name}' not in the 2-DOF (engages after about {:.1} mm of {}, MR {mr_e:.3})",
+                        what.0,
+                        1e3 * gap / mr_e.abs().max(1e-9),
+                        what.1
+                    )
+                });
+            }
+        }
+    }
+    if matches!(co.table, Some(crate::model::mechanism::Curve::Table(_))) {
+        notes.push(format!(
+            "spring '{}' linearised at the static position: {k:.0} N/m at the spring",
+            eqm.spring.name
+        ));
+    }
+    Ok(Equivalent {
+        total_mass_kg: total,
+        unsprung_mass_kg: mu,
+        coupling_mass_kg: mc,
+        sprung_mass_kg: total - mu,
+        motion_ratio: mr,
+        spring_rate_n_per_m: k,
+        damper_ns_per_m: c,
+        wheel_rate_n_per_m: k * mr * mr + k_extra,
+        wheel_damping_ns_per_m: c * mr * mr + c_extra,
+        effective_wheel_rate_n_per_m: k_eff,
+        tire_n_per_m: kt_eff,
+        tire_damping_ns_per_m: tire.damping * dzc * dzc,
+        spring_preload_n: preload,
+        tire_load_n: ft,
+        notes,
+        equilibrium: eqm,
+    })
+}
