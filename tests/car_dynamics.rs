@@ -190,7 +190,7 @@ fn heave_pitch_and_roll_frequencies_match_the_derived_seven_dof() {
 ///   K_t ψ_i = K_s (φ − ψ_i) + F_s,i h_rc,i + 2 m_u a_y r_i + (W_s,i h_rc,i + 2 m_u g r_i) ψ_i,
 ///   Σ K_s (φ − ψ_i) = m_s H (a_y + g φ).
 /// What it leaves out, in part: the thin-disc tyres' rocking (−F_z r γ²/2 each), printed as a
-/// second form: −1.24 % with it, but a stiffening term is still missing (README).
+/// second form: −1.24 % with it, but a stiffening term is still missing (the manual).
 #[test]
 fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight() {
     let (spec, front, rear) = car::read(&root().join("cars/passenger.toml")).unwrap();
@@ -413,7 +413,7 @@ fn a_lateral_acceleration_rolls_the_car_on_its_rig_and_the_tyres_keep_the_weight
     );
     // The goal is 2 % against the closed form; measured +3.8 % without the discs'
     // rocking, −1.2 % with it, but −5.6 % with it on the car without its anti-roll bars: the
-    // form still misses a stiffening term (README). Reported, not asserted.
+    // form still misses a stiffening term (the manual). Reported, not asserted.
     eprintln!(
         "roll gradient gap to the closed form {:+.2} % (goal 2 %)",
         100.0 * gap
@@ -619,7 +619,7 @@ fn the_undamped_car_keeps_its_energy() {
     assert!(drift.abs() < 5e-3, "energy drift {:.3} %", 100.0 * drift);
 }
 
-/// The price of the maximal formulation, held at its README figures: undamped its energy
+/// The price of the maximal formulation, held at its manual's figures: undamped its energy
 /// drifts (measured −0.03 % in 10 s; bound 0.1 %), and a 40 mm bump under both tracks at
 /// 36 km/h rolls it (measured 1.26e-8 rad; bound 3e-8, against 2.5e-2 rad when under one
 /// track) where the tree's roll is 1e-10 rad.

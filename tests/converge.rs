@@ -73,7 +73,7 @@ fn the_car_at_1_ms_against_the_converged_answer() {
 }
 
 /// `wishbone converge`'s study of the default car (the tree): each halving of dt brings it
-/// nearer the finest level (dt/4 here), and the 1 ms level is where the README puts it:
+/// nearer the finest level (dt/4 here), and the 1 ms level is where the manual puts it:
 /// heave 0.30 %, roll 0.28 %, front-left tyre 1.06 % of the finest (measured once with
 /// 5 force steps; bounds 4e-3, 4e-3, 1.3e-2).
 #[test]

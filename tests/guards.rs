@@ -320,7 +320,7 @@ fn compare_gives_each_case_its_own_equivalent() {
 }
 
 /// `bench` runs from an installed binary in any folder (it read the source tree's URDF), and
-/// gives the rows the README's table names (the table read from the README here), each
+/// gives the rows the manual's table names (read from its Performance chapter here), each
 /// with its time ratio to the first row of the same run.
 #[test]
 fn bench_runs_from_an_installed_binary() {
@@ -335,21 +335,21 @@ fn bench_runs_from_an_installed_binary() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let table: Vec<&str> = readme
+    let manual = std::fs::read_to_string(root().join("docs/src/performance.md")).unwrap();
+    let table: Vec<&str> = manual
         .lines()
         .skip_while(|l| !l.starts_with("| plant | steps/s"))
         .skip(2)
         .take_while(|l| l.starts_with("| "))
         .map(|l| l[2..].split([' ', '|']).next().unwrap())
         .collect();
-    assert!(table.len() >= 10, "the README's bench table: {table:?}");
+    assert!(table.len() >= 10, "the manual's bench table: {table:?}");
     let mut rows: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
     rows.retain(|r| *r != "multibody_recorded_rrd" && *r != "ratio_to_mujoco");
     let mut named = table.clone();
     named.sort();
     rows.sort();
-    assert_eq!(rows, named, "bench rows against the README's table");
+    assert_eq!(rows, named, "bench rows against the manual's table");
     let base = v["quarter_car"]["run_10s_s"].as_f64().unwrap();
     for row in &table {
         let r = &v[*row];

@@ -53,7 +53,7 @@ fn every_accuracy_level_agrees_with_mujoco_on_the_same_urdf() {
     };
     let (mz, mw) = (col("body_z_m"), col("wheel_z_m"));
     // (level, bound on body motion NRMSE, on wheel motion NRMSE): measured 0.039/0.143 %,
-    // 0.034/0.194 % and 0.045/0.295 %; the README's 0.05 % body and 0.2–0.35 % wheel (the
+    // 0.034/0.194 % and 0.045/0.295 %; the manual's 0.05 % body and 0.2–0.35 % wheel (the
     // two engines' step errors differ, so the margin is what a MuJoCo release may move).
     for (level, bb, bw) in [
         (Accuracy::Reference, 5e-4, 2e-3),

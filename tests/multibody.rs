@@ -77,12 +77,12 @@ fn still_road_stays_still() {
 
 /// The faster levels against the reference on two shipped scenes: NRMSE of body acceleration
 /// and wheel motion (RMS difference over the reference's peak-to-peak), and every level's loop
-/// gaps (the README's table).
+/// gaps (the manual's table).
 #[test]
 fn accuracy_levels_agree_with_the_reference() {
     let largest = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     // The reference level's loop gaps on the two scenes: measured 2.6e-7 and 1.2e-6 m (the
-    // 20 mm step opens its loops past the 1e-6 m goal; the README says so).
+    // 20 mm step opens its loops past the 1e-6 m goal; the manual says so).
     let scenes = [
         ("scenes/seed002_wishbone_bump.toml", "passive", 3.5e-7),
         ("scenes/multibody_bump.toml", "passive", 1.4e-6),
@@ -98,7 +98,7 @@ fn accuracy_levels_agree_with_the_reference() {
         })
         .collect();
     // (level, bound on body acceleration NRMSE, on wheel motion NRMSE, on the loop gap of each
-    // scene): the README's figures (loop gaps measured 4.2e-7/1.3e-6 and 4.7e-7/2.1e-6 m).
+    // scene): the manual's figures (loop gaps measured 4.2e-7/1.3e-6 and 4.7e-7/2.1e-6 m).
     for (level, b_az, b_wz, b_gap) in [
         (Accuracy::Fast, 0.005, 0.005, [5.5e-7, 1.6e-6]),
         (Accuracy::Draft, 0.01, 0.005, [6e-7, 2.5e-6]),
@@ -268,7 +268,7 @@ fn energy_is_conserved_without_dampers() {
     // A 10 mm road step (no tyre damper, so no impulse) sets the undamped corner ringing.
     // Drift: the change of the mean energy between the first and the last second after the
     // step, relative to the energy of the motion (symplectic schemes oscillate about it).
-    // Bounds per level: the README's figures (0.27 %, 1.23 %, 1.10 %) with a margin, and
+    // Bounds per level: the manual's figures (0.27 %, 1.23 %, 1.10 %) with a margin, and
     // its loop gaps (8.1e-7, 1.05e-6, 1.8e-6 m).
     for (level, bound, b_gap) in [
         (Accuracy::Reference, 0.005, 1e-6),

@@ -77,7 +77,7 @@ fn ga_finds_the_damping_that_minimises_body_acceleration_variance() {
         out.best[0], out.cost
     );
     assert!(c_best > 60.0 && c_best < 4990.0, "an interior optimum");
-    // The README claims 0.1 %.
+    // The manual claims 0.1 %.
     assert!(
         (out.best[0] / c_best - 1.0).abs() < 1e-3,
         "GA {} vs grid {c_best}",

@@ -1,4 +1,4 @@
-//! The README's quick tour and every example of `wishbone --help` and its commands' help run
+//! The manual's quick tour (the README's ten lines are a part of it) and every example of `wishbone --help` and its commands' help run
 //! as written, in order, from a scratch folder holding copies of `scenes/`, `urdf/` and
 //! `cars/`: each exits 0 (the one that opens a viewer refuses cleanly where there is no
 //! display), what the tour says a command prints is in its output, and the tour writes
@@ -11,12 +11,14 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-/// The commands of the README's quick tour (its first `sh` block), continuation lines
+/// The commands of a tour (the first `sh` block under `heading` in `file`), continuation lines
 /// joined, comments kept apart: (command, comment).
-fn tour() -> Vec<(String, String)> {
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let at = readme.find("## Quick tour").expect("a quick tour");
-    let block = &readme[at..];
+fn tour_in(file: &str, heading: &str) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(root().join(file)).unwrap();
+    let at = text
+        .find(heading)
+        .unwrap_or_else(|| panic!("{file}: no {heading}"));
+    let block = &text[at..];
     let start = block.find("```sh\n").unwrap() + 6;
     let end = start + block[start..].find("```").unwrap();
     let mut out: Vec<(String, String)> = Vec::new();
@@ -38,6 +40,26 @@ fn tour() -> Vec<(String, String)> {
         ));
     }
     out
+}
+
+/// The manual's quick tour.
+fn tour() -> Vec<(String, String)> {
+    tour_in("docs/src/getting-started.md", "## Quick tour")
+}
+
+/// The README's tour is the manual's in short: each of its commands is one of the manual's,
+/// so running the manual's runs it.
+#[test]
+fn the_readme_tour_is_part_of_the_manual_s() {
+    let short = tour_in("README.md", "## A ten-line tour");
+    let long: Vec<String> = tour().into_iter().map(|(c, _)| c).collect();
+    assert!(short.len() >= 8, "{short:?}");
+    for (c, _) in &short {
+        assert!(
+            long.contains(c),
+            "README's `{c}` is not in the manual's tour"
+        );
+    }
 }
 
 /// The examples under "Example:" / "Examples:" in the help of wishbone and each command.

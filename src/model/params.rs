@@ -486,7 +486,7 @@ fn yes() -> bool {
 
 /// How accurately the multibody is stepped: rapier substeps per step and internal
 /// Gauss–Seidel iterations per substep. The measured bounds of each level (loop gap, drift,
-/// energy, agreement with the reference) are in the README and held by tests/multibody.rs.
+/// energy, agreement with the reference) are in the manual (Performance) and held by tests/multibody.rs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Accuracy {

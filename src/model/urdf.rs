@@ -12,24 +12,100 @@ use roxmltree::{Document, Node, ParsingOptions};
 use super::mechanism::*;
 use crate::error::{Error, Location};
 
+/// The `wb` extension's elements and the attributes each accepts, as the loader checks them
+/// (the manual's URDF reference lists the same; `tests/manual.rs` holds the two together).
+pub const EXTENSION: &[(&str, &[&str])] = &[
+    ("ball", &["joint"]),
+    ("rack", &["joint"]),
+    ("loop", &["name", "link1", "link2", "xyz", "xyz1", "xyz2"]),
+    (
+        "coilover",
+        &[
+            "name",
+            "link1",
+            "link2",
+            "xyz1",
+            "xyz2",
+            "stiffness",
+            "damping",
+            "wheel_rate",
+            "wheel_damping",
+            "free_length",
+            "preload",
+        ],
+    ),
+    (
+        "spring",
+        &[
+            "name",
+            "link1",
+            "link2",
+            "xyz1",
+            "xyz2",
+            "stiffness",
+            "wheel_rate",
+            "table",
+            "free_length",
+            "preload",
+        ],
+    ),
+    (
+        "damper",
+        &[
+            "name",
+            "link1",
+            "link2",
+            "xyz1",
+            "xyz2",
+            "damping",
+            "bump",
+            "rebound",
+            "knee",
+            "bump_high",
+            "rebound_high",
+            "bump_table",
+            "rebound_table",
+        ],
+    ),
+    (
+        "bumpstop",
+        &[
+            "name",
+            "link1",
+            "link2",
+            "xyz1",
+            "xyz2",
+            "clearance",
+            "stiffness",
+            "table",
+        ],
+    ),
+    (
+        "reboundstop",
+        &[
+            "name",
+            "link1",
+            "link2",
+            "xyz1",
+            "xyz2",
+            "clearance",
+            "stiffness",
+            "table",
+        ],
+    ),
+    (
+        "antirollbar",
+        &[
+            "name", "chassis", "link1", "link2", "xyz1", "xyz2", "rate", "lever",
+        ],
+    ),
+    ("actuator", &["name", "link1", "link2", "xyz1", "xyz2"]),
+    ("tire", &["link", "radius", "stiffness", "damping"]),
+    ("hardpoint", &["name", "xyz"]),
+];
+
 /// The XML namespace of wishbone's URDF extension.
 pub const WB_NS: &str = "https://wishbone.dev/urdf/1";
-
-/// The extension's element names.
-const EXTENSION_ELEMENTS: [&str; 12] = [
-    "ball",
-    "rack",
-    "loop",
-    "coilover",
-    "spring",
-    "damper",
-    "bumpstop",
-    "reboundstop",
-    "antirollbar",
-    "actuator",
-    "tire",
-    "hardpoint",
-];
 
 /// Distance within which two points coincide, m.
 const COINCIDE_M: f64 = 1e-6;
@@ -181,7 +257,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
     if let Some(n) = root.descendants().find(|n| {
         n.is_element()
             && n.tag_name().namespace().is_some_and(|ns| ns != WB_NS)
-            && EXTENSION_ELEMENTS.contains(&n.tag_name().name())
+            && EXTENSION.iter().any(|(e, _)| *e == n.tag_name().name())
     }) {
         return Err(cx.err(
             Some(n),
@@ -478,18 +554,14 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
     let mut springs: Vec<(Node, LineElement, Rate, Option<Curve>, Preload)> = Vec::new();
     for node in &wb {
         let el = describe(*node);
-        let allowed: &[&str] = match node.tag_name().name() {
-            "ball" | "rack" => &["joint"],
-            "loop" => &["name", "link1", "link2", "xyz", "xyz1", "xyz2"],
-            "coilover" => &["name", "link1", "link2", "xyz1", "xyz2", "stiffness", "damping", "wheel_rate", "wheel_damping", "free_length", "preload"],
-            "spring" => &["name", "link1", "link2", "xyz1", "xyz2", "stiffness", "wheel_rate", "table", "free_length", "preload"],
-            "actuator" => &["name", "link1", "link2", "xyz1", "xyz2"],
-            "tire" => &["link", "radius", "stiffness", "damping"],
-            "antirollbar" => &["name", "chassis", "link1", "link2", "xyz1", "xyz2", "rate", "lever"],
-            "hardpoint" => &["name", "xyz"],
-            "damper" => &["name", "link1", "link2", "xyz1", "xyz2", "damping", "bump", "rebound", "knee", "bump_high", "rebound_high", "bump_table", "rebound_table"],
-            "bumpstop" | "reboundstop" => &["name", "link1", "link2", "xyz1", "xyz2", "clearance", "stiffness", "table"],
-            other => return Err(cx.err(Some(*node), &el, format!("unknown extension element wb:{other} (ball, rack, loop, coilover, spring, damper, bumpstop, reboundstop, antirollbar, actuator, tire, hardpoint)"))),
+        let tag = node.tag_name().name();
+        let Some((_, allowed)) = EXTENSION.iter().find(|(name, _)| *name == tag) else {
+            let names: Vec<&str> = EXTENSION.iter().map(|(n, _)| *n).collect();
+            return Err(cx.err(
+                Some(*node),
+                &el,
+                format!("unknown extension element wb:{tag} ({})", names.join(", ")),
+            ));
         };
         for a in node.attributes() {
             if !allowed.contains(&a.name()) {

@@ -82,7 +82,7 @@ struct Wheel {
 /// position-stabilisation pass (a sweep in the joints' order that breaks the mirror).
 /// Mirror-symmetric to 2e-10 rad, loops closed to 4e-7 m; rapier rebuilds the tree's mass
 /// matrix every step and its multibody step is first order: 0.37 % NRMSE (of the standard
-/// deviation) in heave at dt 1 ms against the converged answer (README: "The whole car").
+/// deviation) in heave at dt 1 ms against the converged answer (manual: "The whole car").
 pub fn tree_options(gravity: f64) -> Options {
     Options {
         gravity,
@@ -101,7 +101,7 @@ pub fn tree_options(gravity: f64) -> Options {
 /// velocities as for the tree, 16 solver iterations, no position-stabilisation pass. Within
 /// 0.02 % (attitude) and 0.11 % (tyre forces) of the converged answer at dt 1 ms, about 8×
 /// the tree's speed; but a symmetric input rolls it by 1.3e-8 rad and its loops open by up to
-/// 2e-6 m, which turns the toe by some 1e-3° (README: "The whole car").
+/// 2e-6 m, which turns the toe by some 1e-3° (manual: "The whole car").
 pub fn maximal_options(gravity: f64) -> Options {
     Options {
         gravity,

@@ -66,7 +66,7 @@ pub struct Options {
     /// step instead of being held through rapier's substeps (`solver_iterations` per rapier
     /// step). 1: one rapier step per plant step. The car's (`plant::car`); the corner takes
     /// one step (on the corner neither this nor `predict_velocity` brought it nearer its
-    /// converged answer: measured once, README "The multibody's accuracy").
+    /// converged answer: measured once, manual: Performance).
     pub force_steps: usize,
     /// Feed velocity-dependent forces (dampers, tyre damping) the velocities carried from
     /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time

@@ -23,11 +23,12 @@ mod study;
 
 use model::resolve_model;
 pub use model::{
-    CarModel, ModelSpec, MultibodySpec, Preset, DEFAULT_PATCH_STIFFNESS, MODEL_TYPES, PRESETS,
+    CarModel, ModelSpec, MultibodySpec, Preset, CAR_KEYS, DEFAULT_PATCH_STIFFNESS, MODEL_TYPES,
+    PRESETS,
 };
 use road_spec::{resolve_road, shape, RoadSpec};
 use study::{parse_optimize, parse_sweep};
-pub use study::{OptimizeSpec, SweepAxis, SweepSpec, SEED_KEY};
+pub use study::{OptimizeSpec, SweepAxis, SweepSpec, OPTIMIZE_KEYS, SEED_KEY, SWEEP_KEYS};
 
 fn rk4() -> Integrator {
     Integrator::Rk4
@@ -129,7 +130,8 @@ pub struct Scene {
     pub optimize: Option<OptimizeSpec>,
 }
 
-const TOP_KEYS: [&str; 13] = [
+/// The keys of a scene's top level.
+pub const TOP_KEYS: [&str; 13] = [
     "optimize",
     "lateral",
     "steering",

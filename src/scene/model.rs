@@ -247,6 +247,24 @@ pub(super) fn resolve_model(
 /// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig), and
 /// `road_contact`: `"post"` (default) or `"surface"` (each tyre a ball on its track of the road
 /// as a surface, driven at the road's speed; the drive holds each patch along the road).
+/// The keys of a car's `[model]` (besides `type`).
+pub const CAR_KEYS: [&str; 14] = [
+    "car",
+    "formulation",
+    "force_steps",
+    "solver_iterations",
+    "pgs_iterations",
+    "gravity_mps2",
+    "contact_patch",
+    "patch_stiffness_n_per_m",
+    "road_contact",
+    "chassis_mass_kg",
+    "front_wheel_rate_n_per_m",
+    "rear_wheel_rate_n_per_m",
+    "front_wheel_damping_ns_per_m",
+    "rear_wheel_damping_ns_per_m",
+];
+
 fn resolve_car(
     src: &Source,
     table: &toml::Table,
@@ -254,29 +272,12 @@ fn resolve_car(
 ) -> Result<ModelSpec> {
     let at = |k: &str| locate(vec![key("model"), key(k)]);
     for k in table.keys() {
-        if ![
-            "type",
-            "car",
-            "solver_iterations",
-            "pgs_iterations",
-            "force_steps",
-            "formulation",
-            "gravity_mps2",
-            "contact_patch",
-            "road_contact",
-            "patch_stiffness_n_per_m",
-            "chassis_mass_kg",
-            "front_wheel_rate_n_per_m",
-            "rear_wheel_rate_n_per_m",
-            "front_wheel_damping_ns_per_m",
-            "rear_wheel_damping_ns_per_m",
-        ]
-        .contains(&k.as_str())
-        {
+        if k != "type" && !CAR_KEYS.contains(&k.as_str()) {
             return Err(src.error(
                 &at(k),
                 format!(
-                    "unknown key '{k}' for a car; expected car, formulation, solver_iterations, pgs_iterations, force_steps, gravity_mps2, contact_patch, road_contact, patch_stiffness_n_per_m, chassis_mass_kg or front_/rear_wheel_rate_n_per_m, front_/rear_wheel_damping_ns_per_m"
+                    "unknown key '{k}' for a car; expected one of {}",
+                    CAR_KEYS.join(", ")
                 ),
             ));
         }

@@ -57,19 +57,26 @@ fn unit_step() -> f64 {
 /// The sweep key that draws a new road realisation per value: a Monte-Carlo axis.
 pub const SEED_KEY: &str = "road.seed";
 
+/// The keys of `[optimize]`.
+pub const OPTIMIZE_KEYS: [&str; 5] = [
+    "speeds_kmh",
+    "objective",
+    "max_susp_defl_m",
+    "max_dyn_tire_ratio",
+    "bounds",
+];
+
+/// The keys of `[sweep]` that are not axes (an axis is `"section.key" = [values…]`).
+pub const SWEEP_KEYS: [&str; 2] = ["metrics", "models"];
+
 pub(super) fn parse_optimize(src: &Source, t: &toml::Table) -> Result<OptimizeSpec> {
     let at = |k: &str| vec![key("optimize"), key(k)];
     for k in t.keys() {
-        if ![
-            "speeds_kmh",
-            "objective",
-            "max_susp_defl_m",
-            "max_dyn_tire_ratio",
-            "bounds",
-        ]
-        .contains(&k.as_str())
-        {
-            return Err(src.error(&at(k), "unknown key; expected speeds_kmh, objective, max_susp_defl_m, max_dyn_tire_ratio, bounds"));
+        if !OPTIMIZE_KEYS.contains(&k.as_str()) {
+            return Err(src.error(
+                &at(k),
+                format!("unknown key; expected one of {}", OPTIMIZE_KEYS.join(", ")),
+            ));
         }
     }
     let num = |v: &toml::Value| {
@@ -214,12 +221,12 @@ pub(super) fn parse_sweep(
     }
     let mut axes = Vec::new();
     for (k, v) in t {
-        if k == "metrics" || k == "models" {
+        if SWEEP_KEYS.contains(&k.as_str()) {
             continue;
         }
         let top = k.split('.').next().unwrap_or_default();
         if !["model", "sim", "road", "longitudinal", "steering"].contains(&top) {
-            return Err(src.error(&at(k), "a swept key must be a model, sim, road, longitudinal or steering key, e.g. \"model.spring_n_per_m\""));
+            return Err(src.error(&at(k), format!("a swept key must be a model, sim, road, longitudinal or steering key, e.g. \"model.spring_n_per_m\" (or one of {})", SWEEP_KEYS.join(", "))));
         }
         let values = match v {
             toml::Value::Array(a) => a

@@ -231,3 +231,25 @@ pub fn step_envelope(h: f64, r: f64, d: f64) -> f64 {
         (h + (r * r - d * d).max(0.0).sqrt() - r).max(0.0)
     }
 }
+
+/// mdBook, installed by scripts/test (on PATH, or in the tools cache beside the build
+/// directory); under CI its absence is a failure.
+pub fn mdbook() -> Option<PathBuf> {
+    let cached = PathBuf::from("/var/cache/wishbone/mdbook/bin/mdbook");
+    for c in [PathBuf::from("mdbook"), cached] {
+        if std::process::Command::new(&c)
+            .arg("--version")
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+        {
+            return Some(c);
+        }
+    }
+    assert!(
+        std::env::var("CI").is_err(),
+        "mdbook is missing under CI: scripts/test installs it (cargo install mdbook)"
+    );
+    eprintln!("mdbook not installed: skipped outside CI (run scripts/test to install it)");
+    None
+}
