@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let args = cli::Cli::parse();
+    cli::set_quiet(args.quiet);
     // Ctrl-C stops the simulation at its next step; the error path then closes every output
     // (a rerun recording gets its footer) before the process exits.
     let _ = ctrlc::set_handler(|| {

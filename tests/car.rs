@@ -263,7 +263,7 @@ fn run_car(
     p: &mut wishbone::plant::car::CarPlant,
     road: wishbone::road::Road,
     steps: usize,
-    mut f: impl FnMut(&dyn wishbone::plant::Plant),
+    mut f: impl FnMut(&wishbone::plant::car::CarPlant),
 ) {
     use wishbone::plant::Plant;
     let wr = road.bind(p.wheel_sites());
@@ -431,7 +431,7 @@ fn the_drawn_arms_follow_the_kinematics() {
         if k % 25 != 0 {
             return;
         }
-        let f = p.frame3d().unwrap();
+        let f = wishbone::plant::Draw3d::frame3d(p);
         let ch = f.links.iter().find(|l| l.0 == mech.links[1].name).unwrap();
         let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
             ch.2[3], ch.2[0], ch.2[1], ch.2[2],

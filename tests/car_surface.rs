@@ -10,7 +10,7 @@ use wishbone::model::car;
 use wishbone::model::mechanism::Mechanism;
 use wishbone::plant::car::CarPlant;
 use wishbone::plant::multibody::Contact;
-use wishbone::plant::Plant;
+use wishbone::plant::{Draw3d, Plant};
 use wishbone::road::{Mode, Road, Shape, Track};
 
 fn car_on(contact: Contact, tyre_rate: Option<f64>) -> (CarPlant, Mechanism) {
@@ -37,13 +37,13 @@ fn sig(p: &dyn Plant, name: &str) -> f64 {
 }
 
 /// World position of a link's frame now, from the 3D frame.
-fn link_at(p: &dyn Plant, name: &str) -> [f64; 3] {
-    let f = p.frame3d().unwrap();
+fn link_at(p: &CarPlant, name: &str) -> [f64; 3] {
+    let f = p.frame3d();
     f.links.iter().find(|l| l.0 == name).unwrap().1
 }
 
 /// Run at `dt` for `steps`, calling `f` after each step with its index.
-fn run(p: &mut CarPlant, road: Road, dt: f64, steps: usize, mut f: impl FnMut(usize, &dyn Plant)) {
+fn run(p: &mut CarPlant, road: Road, dt: f64, steps: usize, mut f: impl FnMut(usize, &CarPlant)) {
     let wr = road.bind(p.wheel_sites());
     let mut k = 0;
     wishbone::experiment::simulate::step_loop(p, &wr, dt, steps, &mut [], |_, _, p, _| {

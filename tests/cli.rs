@@ -381,3 +381,252 @@ fn quarter_car_characteristic_errors() {
         &["integrates by RK4"],
     );
 }
+
+/// The options every command shares: `--quiet` silences the report but not the outputs asked
+/// for; `check` reads car files and speaks JSON; `assemble` prints the statics without writing
+/// a URDF; `test --junit` writes a report CI systems read, one test case per PASS/FAIL line.
+#[test]
+fn the_command_line_behaves_the_same_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let r = |p: &str| root().join(p).to_string_lossy().into_owned();
+    // --quiet: nothing on stdout, the CSV still written.
+    let csv = d.join("q.csv");
+    let (code, out, err) = wishbone(
+        &[
+            "simulate",
+            &r("scenes/seed001_quarter_step.toml"),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--quiet",
+        ],
+        d,
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.is_empty() && err.is_empty(),
+        "--quiet printed: {out}{err}"
+    );
+    assert!(std::fs::read_to_string(&csv)
+        .unwrap()
+        .starts_with("case,time_s,"));
+    let (_, loud, _) = wishbone(&["simulate", &r("scenes/seed001_quarter_step.toml")], d);
+    assert!(loud.contains("metric"), "{loud}");
+
+    // check: a car file (its statics), as text and JSON, against the library's statics.
+    let (code, out, err) = wishbone(&["check", &r("cars/passenger.toml")], d);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("static on level ground") && out.contains("roll gradient"),
+        "{out}"
+    );
+    let (code, out, err) = wishbone(&["check", &r("cars/passenger.toml"), "--json"], d);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(v["kind"], "car");
+    let (spec, front, rear) =
+        wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
+    let st = wishbone::kinematics::car::statics(&spec, &front, &rear, wishbone::model::params::G)
+        .unwrap();
+    for k in 0..4 {
+        let got = v["statics"]["tire_load_n"][k].as_f64().unwrap();
+        assert!(
+            (got - st.tire_load_n[k]).abs() < 1e-9,
+            "{got} vs {}",
+            st.tire_load_n[k]
+        );
+    }
+    // check --json of a URDF and of a scene.
+    let (code, out, err) = wishbone(
+        &[
+            "check",
+            &r("urdf/quarter_car_double_wishbone.urdf"),
+            "--json",
+        ],
+        d,
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(v["kind"], "corner_urdf");
+    assert_eq!(v["loops"], 2);
+    let eq = wishbone::reduce::equivalent::equivalent(
+        &wishbone::model::urdf::load(&root().join("urdf/quarter_car_double_wishbone.urdf"))
+            .unwrap(),
+        wishbone::model::params::G,
+    )
+    .unwrap();
+    assert_eq!(
+        v["equivalent"]["tire_load_n"].as_f64().unwrap(),
+        eq.tire_load_n
+    );
+    let (code, out, err) = wishbone(&["check", &r("scenes/default.toml"), "--json"], d);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(v["kind"], "scene");
+    assert_eq!(v["cases"], serde_json::json!(["passive", "skyhook"]));
+
+    // assemble without --urdf prints the statics and writes nothing.
+    let (code, out, err) = wishbone(&["assemble", &r("cars/passenger.toml")], d);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("static on level ground") && !out.contains("written to"),
+        "{out}"
+    );
+    // … and --urdf - writes the URDF to stdout, the report to stderr.
+    let (code, out, err) = wishbone(&["assemble", &r("cars/passenger.toml"), "--urdf", "-"], d);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.starts_with("<?xml") && err.contains("static on level ground"),
+        "{err}"
+    );
+
+    // test --junit: one test case per outcome line, a failure for each FAIL.
+    let scene_path = d.join("fails.toml");
+    std::fs::write(
+        &scene_path,
+        read_scene_with_expect(
+            "[[expect]]\ncase = \"passive\"\nmetric = \"rms_body_az_mps2\"\nmax = 1e-9\n",
+        ),
+    )
+    .unwrap();
+    let xml = d.join("report.xml");
+    let (code, out, err) = wishbone(
+        &[
+            "test",
+            &r("scenes/quarter_car_bump.toml"),
+            scene_path.to_str().unwrap(),
+            "--junit",
+            xml.to_str().unwrap(),
+        ],
+        d,
+    );
+    assert_eq!(code, 1, "one expectation fails: {out}{err}");
+    let text = std::fs::read_to_string(&xml).unwrap();
+    let doc = roxmltree::Document::parse(&text).expect("the JUnit report is XML");
+    let cases: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("testcase"))
+        .collect();
+    let failures = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("failure"))
+        .count();
+    let (pass, fail) = (
+        out.lines().filter(|l| l.starts_with("PASS")).count(),
+        out.lines().filter(|l| l.starts_with("FAIL")).count(),
+    );
+    assert_eq!(
+        (cases.len(), failures),
+        (pass + fail, fail),
+        "{out}\n{text}"
+    );
+    assert_eq!(fail, 1, "{out}");
+    let suites = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("testsuite"))
+        .count();
+    assert_eq!(suites, 2, "{text}");
+}
+
+/// The quarter-car bump scene with `expect` appended (its paths need no rewriting).
+fn read_scene_with_expect(expect: &str) -> String {
+    let text = std::fs::read_to_string(root().join("scenes/quarter_car_bump.toml")).unwrap();
+    let text = text.replacen("name = \"", "name = \"failing_", 1);
+    format!("{text}\n{expect}")
+}
+
+/// tune, optimize and converge write CSV too: tune the case's runs passive, before and
+/// tuned; optimize a row per case and speed with the best parameters; converge a row per
+/// level and signal.
+#[test]
+fn studies_write_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let r = |p: &str| root().join(p).to_string_lossy().into_owned();
+    let csv = d.join("ga.csv");
+    let (code, _, err) = wishbone(
+        &[
+            "optimize",
+            &r("scenes/seed000_optimize.toml"),
+            "--population",
+            "6",
+            "--generations",
+            "2",
+            "--csv",
+            csv.to_str().unwrap(),
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(code == 0 || code == 1, "{err}");
+    let (head, rows) = read_plain_csv(&csv);
+    assert_eq!(
+        &head[..4],
+        ["case", "speed_kmh", "baseline_objective", "best_objective"]
+    );
+    assert!(head.iter().any(|h| h.starts_with("model.")), "{head:?}");
+    assert!(!rows.is_empty());
+    let conv = d.join("conv.csv");
+    let (code, _, err) = wishbone(
+        &[
+            "converge",
+            &r("scenes/seed001_quarter_step.toml"),
+            "--halvings",
+            "2",
+            "--csv",
+            conv.to_str().unwrap(),
+        ],
+        d,
+    );
+    assert_eq!(code, 0, "{err}");
+    let (head, rows) = read_plain_csv(&conv);
+    assert_eq!(
+        head,
+        [
+            "dt_s",
+            "signal",
+            "nrmse",
+            "nrmse_std",
+            "order",
+            "steps_per_s"
+        ]
+    );
+    // The finest level's error against itself is zero.
+    let finest: Vec<&Vec<String>> = rows.iter().filter(|r| r[0] == "0.00025").collect();
+    assert!(!finest.is_empty(), "{rows:?}");
+    assert!(finest.iter().all(|r| r[2].parse::<f64>().unwrap() == 0.0));
+    let tune = d.join("tune.csv");
+    let (code, _, err) = wishbone(
+        &[
+            "tune",
+            &r("scenes/seed002_wishbone_bump.toml"),
+            "--case",
+            "active",
+            "--on-equivalent",
+            "--iterations",
+            "10",
+            "--csv",
+            tune.to_str().unwrap(),
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(code == 0 || code == 1, "{err}");
+    let text = std::fs::read_to_string(&tune).unwrap();
+    for case in ["passive", "before", "tuned"] {
+        assert!(
+            text.lines().any(|l| l.starts_with(&format!("{case},"))),
+            "no {case} rows"
+        );
+    }
+}
+
+fn read_plain_csv(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (head, rows)
+}

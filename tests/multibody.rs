@@ -28,12 +28,12 @@ fn sig(p: &dyn Plant, name: &str) -> f64 {
 
 /// Step a plant through a road for `n` steps of `dt` with the library's one stepping loop
 /// (jumps at their instant, divergence guards), calling `f` after each step.
-fn run(
-    p: &mut dyn Plant,
+fn run<P: Plant + ?Sized>(
+    p: &mut P,
     road: &WheelRoad,
     dt: f64,
     n: usize,
-    mut f: impl FnMut(usize, &dyn Plant),
+    mut f: impl FnMut(usize, &P),
 ) {
     use wishbone::experiment::simulate::{step_loop, At};
     step_loop(p, road, dt, n, &mut [], |at, _, p, _| {
@@ -161,8 +161,7 @@ fn kinematics_match_the_newton_solver() {
         if k % 50 != 0 {
             return;
         }
-        let mp = p.as_any().downcast_ref::<MultibodyPlant>().unwrap();
-        let (wc, _) = mp.link_pose(roles.wheel);
+        let (wc, _) = p.link_pose(roles.wheel);
         let travel = wc.z - g.spindle.z;
         lo = lo.min(travel);
         hi = hi.max(travel);
@@ -171,7 +170,7 @@ fn kinematics_match_the_newton_solver() {
         worst_cam =
             worst_cam.max((sig(p, "camber_deg") - linkage::camber_deg(&pose.spin_axis)).abs());
         worst_toe = worst_toe.max((sig(p, "toe_deg") - linkage::toe_deg(&pose.spin_axis)).abs());
-        let (_, ur) = mp.link_pose(roles.upright);
+        let (_, ur) = p.link_pose(roles.upright);
         let caster = |kp: Vector3<f64>| (-kp.x).atan2(kp.z).to_degrees();
         worst_cas = worst_cas.max((caster(ur * design_k) - caster(pose.rot * design_k)).abs());
     });
@@ -460,8 +459,7 @@ fn surface_contact_envelops_a_step_by_the_tyre_radius() {
     run(&mut p, &road, dt, 14_000, |k, p| {
         let r = *r_loaded.get_or_insert_with(|| r - sig(p, "tire_force_n") / kt);
         // The wheel centre's own fore-aft motion (recession) counts too.
-        let mp = p.as_any().downcast_ref::<MultibodyPlant>().unwrap();
-        let x = mp.link_pose(wheel).0.x - x0;
+        let x = p.link_pose(wheel).0.x - x0;
         let xi = (k + 1) as f64 * dt * v + x;
         let d = edge - xi;
         if !(-0.05..r).contains(&d) {

@@ -205,6 +205,7 @@ fn the_quick_tour_runs_as_written() {
 #[test]
 fn every_help_example_runs() {
     let dir = scratch();
+    std::fs::create_dir_all(dir.path().join("out")).unwrap();
     let lines = help_examples();
     assert!(lines.len() >= 15, "{lines:?}");
     for line in &lines {

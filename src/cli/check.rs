@@ -1,101 +1,174 @@
-//! `wishbone check`: validate a scene or a URDF and print a summary.
+//! `wishbone check`: validate a scene, a car file or a URDF and print a summary.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use serde_json::json;
 
 use wishbone::experiment::simulate;
 use wishbone::scene::Scene;
-use wishbone::Result;
+use wishbone::{Error, Result};
 
-/// Validate a scene (.toml) or a URDF (.urdf) and print a summary.
+/// Validate a scene (.toml), a car file (.toml with front and rear corners) or a URDF (.urdf)
+/// and print a summary: a URDF's links, loops and static position, a car's static position,
+/// a scene's cases.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone check urdf/quarter_car_double_wishbone.urdf"
+    after_help = "Examples:\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone check urdf/quarter_car_double_wishbone.urdf\n  wishbone check cars/passenger.toml --json"
 )]
 pub struct Args {
-    /// Scene (TOML) or URDF file.
+    /// Scene or car file (TOML), or URDF file.
     file: PathBuf,
+    /// Print the summary as JSON instead.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Whether a TOML file is a car file (it names front and rear corners and has no [model]).
+fn is_car_file(path: &Path) -> bool {
+    let Ok(text) = wishbone::inputs::read_to_string(path) else {
+        return false;
+    };
+    let Ok(t) = text.parse::<toml::Table>() else {
+        return false;
+    };
+    t.contains_key("front") && t.contains_key("rear") && !t.contains_key("model")
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
     let file = a.file;
-    if file.extension().is_some_and(|e| e == "urdf") {
-        let m = wishbone::model::urdf::load(&file)?;
-        // The static state, where the corner has a tyre and a spring.
-        let eq = if m.tire.is_some() && m.coilover.is_some() && m.rig_chassis().is_some() {
-            Some(
-                wishbone::reduce::equivalent::equivalent(&m, wishbone::model::params::G)
-                    .map_err(|e| wishbone::Error::usage(format!("{}: {e}", file.display())))?,
-            )
-        } else {
-            None
-        };
-        let names: Vec<&str> = m.links.iter().map(|l| l.name.as_str()).collect();
-        say!(
-            "{}: ok: robot '{}', {} links ({}), {} joints, {} loop closures, {} DoF ({} in the tree)",
-            file.display(),
-            m.name,
-            m.links.len(),
-            names.join(", "),
-            m.joints.len(),
-            m.loops.len(),
-            m.dof(),
-            m.tree_dof()
-        );
-        if m.free_chassis().is_some() {
-            let mass: f64 = m.links.iter().map(|l| l.mass).sum();
-            say!(
-                "  a car: free chassis, {} tyres, {} anti-roll bars, {} force elements, {mass:.1} kg (simulate it from its car file: [model] type = \"car\")",
-                m.tires.len(),
-                m.antiroll_bars.len(),
-                m.elements.len()
-            );
-        }
-        if let Some(eq) = eq {
-            say!(
-                "  static: tyre load {:.1} N, spring force {:.1} N, motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",
-                eq.tire_load_n,
-                eq.spring_preload_n,
-                eq.motion_ratio,
-                eq.wheel_rate_n_per_m,
-                eq.effective_wheel_rate_n_per_m,
-                eq.wheel_damping_ns_per_m
-            );
-            let q = &eq.equilibrium;
-            say!(
-                "  static position: {} wheel travel {:+.2} mm, ride height {:+.2} mm from design; spring '{}' free length {:.4} m, {:.1} N at {:.4} m",
-                if q.at_design { "the design (preload solved):" } else { "solved from the free length:" },
-                1e3 * q.travel_m,
-                1e3 * q.ride_height_change_m,
-                q.spring.name,
-                q.spring_free_length_m,
-                q.spring.force_n,
-                q.spring.length_m
-            );
-            for e in &q.elements {
-                say!("    {}: {:.1} N at {:.4} m", e.name, e.force_n, e.length_m);
-            }
-            if let Some(f) = q.rack_force_n {
-                say!("    rack: holds {f:.3} N at rest (along its axis)");
-            }
-            for n in &eq.notes {
-                say!("  {n}");
-            }
-        }
-        return Ok(ExitCode::SUCCESS);
+    let v = if file.extension().is_some_and(|e| e == "urdf") {
+        urdf(&file, a.json)?
+    } else if is_car_file(&file) {
+        car(&file, a.json)?
+    } else {
+        scene(&file, a.json)?
+    };
+    if a.json {
+        super::print_json(&v);
     }
-    let sc = Scene::load(&file, &[])?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
+    let m = wishbone::model::urdf::load(file)?;
+    // The static state, where the corner has a tyre and a spring.
+    let eq = if m.tire.is_some() && m.coilover.is_some() && m.rig_chassis().is_some() {
+        Some(
+            wishbone::reduce::equivalent::equivalent(&m, wishbone::model::params::G)
+                .map_err(|e| Error::usage(format!("{}: {e}", file.display())))?,
+        )
+    } else {
+        None
+    };
+    let names: Vec<&str> = m.links.iter().map(|l| l.name.as_str()).collect();
+    let v = json!({
+        "file": file,
+        "kind": if m.free_chassis().is_some() { "car_urdf" } else { "corner_urdf" },
+        "robot": m.name,
+        "links": names,
+        "joints": m.joints.len(),
+        "loops": m.loops.len(),
+        "dof": m.dof(),
+        "tree_dof": m.tree_dof(),
+        "tires": m.tires.len().max(usize::from(m.tire.is_some())),
+        "antiroll_bars": m.antiroll_bars.len(),
+        "elements": m.elements.len(),
+        "mass_kg": m.links.iter().map(|l| l.mass).sum::<f64>(),
+        "equivalent": eq,
+    });
+    if json {
+        return Ok(v);
+    }
+    say!(
+        "{}: ok: robot '{}', {} links ({}), {} joints, {} loop closures, {} DoF ({} in the tree)",
+        file.display(),
+        m.name,
+        m.links.len(),
+        names.join(", "),
+        m.joints.len(),
+        m.loops.len(),
+        m.dof(),
+        m.tree_dof()
+    );
+    if m.free_chassis().is_some() {
+        let mass: f64 = m.links.iter().map(|l| l.mass).sum();
+        say!(
+            "  a car: free chassis, {} tyres, {} anti-roll bars, {} force elements, {mass:.1} kg (simulate it from its car file: [model] type = \"car\")",
+            m.tires.len(),
+            m.antiroll_bars.len(),
+            m.elements.len()
+        );
+    }
+    if let Some(eq) = eq {
+        say!(
+            "  static: tyre load {:.1} N, spring force {:.1} N, motion ratio {:.4}, wheel rate {:.1} N/m (effective {:.1}), wheel damping {:.1} N·s/m",
+            eq.tire_load_n,
+            eq.spring_preload_n,
+            eq.motion_ratio,
+            eq.wheel_rate_n_per_m,
+            eq.effective_wheel_rate_n_per_m,
+            eq.wheel_damping_ns_per_m
+        );
+        let q = &eq.equilibrium;
+        say!(
+            "  static position: {} wheel travel {:+.2} mm, ride height {:+.2} mm from design; spring '{}' free length {:.4} m, {:.1} N at {:.4} m",
+            if q.at_design { "the design (preload solved):" } else { "solved from the free length:" },
+            1e3 * q.travel_m,
+            1e3 * q.ride_height_change_m,
+            q.spring.name,
+            q.spring_free_length_m,
+            q.spring.force_n,
+            q.spring.length_m
+        );
+        for e in &q.elements {
+            say!("    {}: {:.1} N at {:.4} m", e.name, e.force_n, e.length_m);
+        }
+        if let Some(f) = q.rack_force_n {
+            say!("    rack: holds {f:.3} N at rest (along its axis)");
+        }
+        for n in &eq.notes {
+            say!("  {n}");
+        }
+    }
+    Ok(v)
+}
+
+fn car(file: &Path, json: bool) -> Result<serde_json::Value> {
+    let r = super::assemble::Report::of(file)?;
+    if !json {
+        r.say(None);
+    }
+    Ok(r.json(file))
+}
+
+fn scene(file: &Path, json: bool) -> Result<serde_json::Value> {
+    let sc = Scene::load(file, &[])?;
     simulate::validate(&sc)?;
     let c0 = &sc.cases[0];
-    say!(
-        "{}: ok: scene '{}', model {}, {} case(s), {} s at dt {} s, {} expectation(s)",
-        file.display(),
-        sc.name,
-        c0.model.type_name(),
-        sc.cases.len(),
-        c0.sim.duration_s,
-        c0.sim.dt_s,
-        sc.expects.len()
-    );
-    Ok(ExitCode::SUCCESS)
+    let cases: Vec<&str> = sc.cases.iter().map(|c| c.name.as_str()).collect();
+    if !json {
+        say!(
+            "{}: ok: scene '{}', model {}, {} case(s), {} s at dt {} s, {} expectation(s)",
+            file.display(),
+            sc.name,
+            c0.model.type_name(),
+            sc.cases.len(),
+            c0.sim.duration_s,
+            c0.sim.dt_s,
+            sc.expects.len()
+        );
+    }
+    Ok(json!({
+        "file": file,
+        "kind": "scene",
+        "name": sc.name,
+        "model": c0.model.type_name(),
+        "cases": cases,
+        "duration_s": c0.sim.duration_s,
+        "dt_s": c0.sim.dt_s,
+        "expectations": sc.expects.len(),
+        "sweep": sc.sweep.is_some(),
+        "optimize": sc.optimize.is_some(),
+    }))
 }

@@ -16,7 +16,7 @@ use super::SetArgs;
 /// scene's dt is read from this table. Output samples are the scene's own at every level.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone converge scenes/multibody_bump.toml --halvings 4\n  wishbone converge scenes/car_bump_one_side.toml --halvings 3 --json"
+    after_help = "Examples:\n  wishbone converge scenes/multibody_bump.toml --halvings 4\n  wishbone converge scenes/car_bump_one_side.toml --halvings 3 --json\n  wishbone converge scenes/multibody_bump.toml --halvings 2 --csv out/converge.csv"
 )]
 pub struct Args {
     /// Scene file (TOML).
@@ -33,6 +33,10 @@ pub struct Args {
     /// Print the study as JSON.
     #[arg(long)]
     json: bool,
+    /// Write the study as a CSV table: one row per level and signal (dt_s, signal, nrmse,
+    /// nrmse_std, order, steps_per_s).
+    #[arg(long)]
+    csv: Option<PathBuf>,
     #[command(flatten)]
     set: SetArgs,
 }
@@ -44,7 +48,34 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Some(n) => sc.case_index(n)?,
         None => 0,
     };
+    super::check_outputs(a.csv.iter(), a.json)?;
     let s = converge::run(&sc.cases[k], a.halvings, &a.signals)?;
+    if let Some(p) = &a.csv {
+        let header: Vec<String> = [
+            "dt_s",
+            "signal",
+            "nrmse",
+            "nrmse_std",
+            "order",
+            "steps_per_s",
+        ]
+        .map(String::from)
+        .to_vec();
+        let mut rows = Vec::new();
+        for (i, l) in s.levels.iter().enumerate() {
+            for (j, name) in s.signals.iter().enumerate() {
+                rows.push(vec![
+                    l.dt_s.to_string(),
+                    name.clone(),
+                    l.nrmse[j].to_string(),
+                    l.nrmse_std[j].to_string(),
+                    s.order(i, j).map_or(String::new(), |o| o.to_string()),
+                    l.steps_per_s.to_string(),
+                ]);
+            }
+        }
+        wishbone::output::csv::write_table(p, &header, &rows)?;
+    }
     if a.json {
         super::print_json(&serde_json::to_value(&s).unwrap_or_default());
         return Ok(ExitCode::SUCCESS);

@@ -5,14 +5,21 @@
 /// A line of a report (table, summary): to stdout, or to stderr when an output went to `-`.
 macro_rules! say {
     ($($t:tt)*) => {
-        if $crate::cli::stdout_is_data() { eprintln!($($t)*) } else { println!($($t)*) }
+        if $crate::cli::quiet() {} else if $crate::cli::stdout_is_data() { eprintln!($($t)*) } else { println!($($t)*) }
+    };
+}
+
+/// A progress note to stderr, silenced by `--quiet`.
+macro_rules! note {
+    ($($t:tt)*) => {
+        if !$crate::cli::quiet() { eprintln!($($t)*) }
     };
 }
 
 /// [`say!`] without the newline.
 macro_rules! say_part {
     ($($t:tt)*) => {
-        if $crate::cli::stdout_is_data() { eprint!($($t)*) } else { print!($($t)*) }
+        if $crate::cli::quiet() {} else if $crate::cli::stdout_is_data() { eprint!($($t)*) } else { print!($($t)*) }
     };
 }
 
@@ -47,6 +54,10 @@ use wishbone::{Error, Result};
     after_help = "Examples:\n  wishbone simulate scenes/default.toml --plot out.png\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --json\n  wishbone simulate scenes/seed003_halfcar_weights.toml --set sim.dt_s=0.0005\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone bench --json"
 )]
 pub struct Cli {
+    /// Print no report (tables, summaries, progress): only errors and the outputs asked for
+    /// (--csv, --json, --plot …).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
     #[command(subcommand)]
     pub cmd: Cmd,
 }
@@ -174,6 +185,25 @@ pub fn finish(sink_err: Option<Error>) -> Result<ExitCode> {
         Some(e) => Err(e),
         None => Ok(ExitCode::SUCCESS),
     }
+}
+
+/// Whether reports are silenced (`--quiet`).
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether `--quiet` was given: no reports, no progress bars.
+pub fn quiet() -> bool {
+    QUIET.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Silence the reports (`--quiet`).
+pub fn set_quiet(q: bool) {
+    QUIET.store(q, std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Whether a progress bar should show: stderr is a terminal and not `--quiet`.
+pub fn progress() -> bool {
+    use std::io::IsTerminal;
+    !quiet() && std::io::stderr().is_terminal()
 }
 
 /// Whether stdout carries an output's data (a `-` path), so reports go to stderr.

@@ -1,6 +1,5 @@
 //! `wishbone optimize`: the GA over a scene's passive parameters at each speed.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -10,7 +9,7 @@ use wishbone::record::Record;
 use wishbone::scene::Scene;
 use wishbone::{Error, Result};
 
-use super::SetArgs;
+use super::{OutputArgs, SetArgs};
 
 /// Optimise passive parameters with a genetic algorithm at each speed of [optimize].
 ///
@@ -20,7 +19,7 @@ use super::SetArgs;
 /// error.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  wishbone optimize scenes/seed000_optimize.toml --population 50 --generations 100 --plot ga.png"
+    after_help = "Examples:\n  wishbone optimize scenes/seed000_optimize.toml --population 50 --generations 100 --plot ga.png\n  wishbone optimize scenes/seed000_optimize.toml --population 20 --generations 10 --csv out/ga.csv"
 )]
 pub struct Args {
     /// Scene file (TOML) with an [optimize] table.
@@ -28,9 +27,6 @@ pub struct Args {
     /// Optimise only this case (default: every case of the scene).
     #[arg(long)]
     case: Option<String>,
-    /// Print the results as JSON.
-    #[arg(long)]
-    json: bool,
     /// Individuals per generation.
     #[arg(long, default_value_t = 50)]
     population: usize,
@@ -40,9 +36,8 @@ pub struct Args {
     /// Random seed (results are identical for a seed, whatever the thread count).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Convergence plot (best cost per generation, per case and speed).
-    #[arg(long)]
-    plot: Option<PathBuf>,
+    #[command(flatten)]
+    out: OutputArgs,
     #[command(flatten)]
     set: SetArgs,
 }
@@ -59,7 +54,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
-    super::check_outputs(a.plot.iter(), a.json)?;
+    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()), a.out.json)?;
     let params = wishbone::ga::Params {
         population: a.population,
         generations: a.generations,
@@ -72,7 +67,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &a.set.sets,
         a.case.as_deref(),
         &params,
-        std::io::stderr().is_terminal(),
+        super::progress(),
     )?;
     let wall = t0.elapsed().as_secs_f64();
     let several = res.iter().any(|r| r.case != res[0].case);
@@ -83,7 +78,44 @@ pub fn run(a: Args) -> Result<ExitCode> {
             format!("{} km/h", r.speed_kmh)
         }
     };
-    if let Some(p) = &a.plot {
+    if let Some(p) = &a.out.csv {
+        // One row per case and speed: the objective before and after, the limits' values at
+        // the best point and the best parameters.
+        let mut header: Vec<String> = [
+            "case",
+            "speed_kmh",
+            "baseline_objective",
+            "best_objective",
+            "best_peak_susp_defl_m",
+            "best_dyn_tire_ratio",
+            "evaluations",
+            "failed_evaluations",
+        ]
+        .map(String::from)
+        .to_vec();
+        for (k, _) in res.first().map(|r| r.best.as_slice()).unwrap_or(&[]) {
+            header.push(k.clone());
+        }
+        let rows: Vec<Vec<String>> = res
+            .iter()
+            .map(|r| {
+                let mut row = vec![
+                    r.case.clone(),
+                    r.speed_kmh.to_string(),
+                    r.baseline_objective.to_string(),
+                    r.best_objective.to_string(),
+                    r.best_peak_susp_defl_m.to_string(),
+                    r.best_dyn_tire_ratio.to_string(),
+                    r.evaluations.to_string(),
+                    r.failed_evaluations.to_string(),
+                ];
+                row.extend(r.best.iter().map(|(_, v)| v.to_string()));
+                row
+            })
+            .collect();
+        output::csv::write_table(p, &header, &rows)?;
+    }
+    if let Some(p) = &a.out.plot {
         // The GA's cost is the objective, raised by the limits' penalty where one is missed.
         let cost = format!(
             "best {}",
@@ -110,7 +142,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             std::slice::from_ref(&cost),
         )?;
     }
-    if a.json {
+    if a.out.json {
         super::print_json(&json(&res, several));
         return verdict(&res);
     }

@@ -2,7 +2,6 @@
 //! map, JSON, and for a `road.seed` axis the Monte-Carlo summary. `report` is shared with
 //! `wishbone merge`, so a merged run prints and writes exactly what the unsharded one does.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -72,7 +71,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let part = a.shard.as_deref().map(sweep::Shard::parse).transpose()?;
     let o = &a.out;
     o.check()?;
-    let progress = std::io::stderr().is_terminal();
+    let progress = super::progress();
     let Some(part) = part else {
         let t0 = std::time::Instant::now();
         let (spec, rows) = sweep::run(&sc, &a.set.sets, a.threads, None, progress)?;
@@ -95,7 +94,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ))
     })?;
     let pts = part.points(sweep::points(&spec).len());
-    eprintln!(
+    note!(
         "{} shard {}/{}: points {} ({} of {})",
         sc.name,
         part.index,
@@ -110,7 +109,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
     let (spec, rows) = sweep::run(&sc, &a.set.sets, a.threads, Some(part), progress)?;
     let m = shard::write_part(csv, &sc, &a.set.sets, &spec, part, &rows)?;
-    eprintln!(
+    note!(
         "{} shard {}/{}: {} rows in {:.2} s; wrote {} and {}",
         sc.name,
         part.index,

@@ -12,19 +12,23 @@ use super::ViewArgs;
 /// Run the expectations of scenes (files or folders of .toml).
 ///
 /// One PASS/FAIL line per expectation and case, then `N passed, M failed`; exit 1 if any
-/// failed, 2 on bad input.
+/// failed, 2 on bad input. `--junit FILE` also writes the outcomes as JUnit XML for CI systems.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone test scenes\n  wishbone test scenes/seed002_wishbone_bump.toml scenes/quarter_car_bump.toml"
+    after_help = "Examples:\n  wishbone test scenes\n  wishbone test scenes/seed002_wishbone_bump.toml scenes/quarter_car_bump.toml\n  wishbone test scenes --junit out/wishbone-junit.xml"
 )]
 pub struct Args {
     /// Scene files or folders (default: scenes).
     paths: Vec<PathBuf>,
+    /// Write the outcomes as a JUnit XML report (`-` for stdout).
+    #[arg(long, value_name = "FILE.xml")]
+    junit: Option<PathBuf>,
     #[command(flatten)]
     view: ViewArgs,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
+    super::check_outputs(a.junit.iter(), false)?;
     let (sink, sink_err) = a.view.open()?;
     let paths = if a.paths.is_empty() {
         vec![PathBuf::from("scenes")]
@@ -51,6 +55,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         Ok(())
     })?;
+    if let Some(path) = &a.junit {
+        wishbone::output::junit::write(path, &outcomes)?;
+    }
     let passed = outcomes.iter().filter(|o| o.passed).count();
     let failed = outcomes.len() - passed;
     say!("{passed} passed, {failed} failed");

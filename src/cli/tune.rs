@@ -8,15 +8,16 @@ use wishbone::output;
 use wishbone::scene::Scene;
 use wishbone::Result;
 
-use super::SetArgs;
+use super::{OutputArgs, SetArgs};
 
 /// Tune a case's PID gains to minimise body acceleration within limits; print before and after.
+/// `--csv` and `--plot` hold the case's runs passive, at the starting gains and tuned.
 ///
 /// The deflection limit holds at every corner of a half or full car; a model that reports no
 /// suspension deflection is refused.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  wishbone tune scenes/seed002_wishbone_bump.toml --case active --max-force 500 --max-defl 0.1"
+    after_help = "Example:\n  wishbone tune scenes/seed002_wishbone_bump.toml --case active --max-force 500 --max-defl 0.1\n  wishbone tune scenes/seed002_wishbone_bump.toml --case active --on-equivalent --csv out/tune.csv --plot out/tune.png"
 )]
 pub struct Args {
     /// Scene file (TOML).
@@ -39,9 +40,8 @@ pub struct Args {
     /// Tune a multibody case on its equivalent 2-DOF (fast), then verify on the multibody.
     #[arg(long)]
     on_equivalent: bool,
-    /// Print passive, before and after as JSON.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    out: OutputArgs,
     #[command(flatten)]
     set: SetArgs,
 }
@@ -49,6 +49,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
+    super::check_outputs(a.out.csv.iter().chain(a.out.plot.iter()), a.out.json)?;
     let goal = tune::Goal {
         objective: a.objective,
         max_defl_m: a.max_defl,
@@ -57,7 +58,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
         on_equivalent: a.on_equivalent,
     };
     let r = tune::run_scene(&sc, a.case.as_deref(), &goal)?;
-    if a.json {
+    if a.out.csv.is_some() || a.out.plot.is_some() {
+        let runs = tune::runs(&sc, &r, &goal)?;
+        let recs: Vec<&wishbone::record::Record> = runs.iter().map(|c| &c.record).collect();
+        if let Some(p) = &a.out.csv {
+            output::csv::write(p, &recs)?;
+        }
+        if let Some(p) = &a.out.plot {
+            let sigs = output::plot::choose_signals(&recs, &[]);
+            output::plot::time_series(
+                p,
+                &format!("{}: tuned '{}'", sc.name, r.case),
+                &recs,
+                &sigs,
+            )?;
+        }
+    }
+    if a.out.json {
         super::print_json(&serde_json::to_value(&r).unwrap_or_default());
         return verdict(&r);
     }

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use crate::control::Controller;
 use crate::error::{Error, Result};
 use crate::metrics::{self, Context};
-use crate::plant::{self, Mode, Plant};
+use crate::plant::{self, DrawnPlant, Mode, Plant};
 use crate::record::Record;
 use crate::road::WheelRoad;
 use crate::scene::{Case, ModelSpec, Scene};
@@ -30,14 +30,29 @@ pub struct CaseResult {
 
 /// Build the plant of a case.
 pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
+    build(case).map(Built::into_plant)
+}
+
+/// Build the plant of a case, keeping what it can draw.
+pub fn build(case: &Case) -> std::result::Result<Built, String> {
     let integ = case.sim.integrator;
+    let plain = |p: std::result::Result<Box<dyn Plant>, String>| p.map(Built::Plain);
     match &case.model {
-        ModelSpec::QuarterCar(p) => plant::quarter_car::build(p, integ),
-        ModelSpec::HalfCar(p) => plant::half_car::build(p, false, case.accel_x.clone(), integ),
-        ModelSpec::HalfCar4(p) => plant::half_car::build(p, true, case.accel_x.clone(), integ),
-        ModelSpec::FullCar(p) => {
-            plant::full_car::build(p, [case.accel_x.clone(), case.accel_y.clone()], integ)
+        ModelSpec::QuarterCar(p) => plain(plant::quarter_car::build(p, integ)),
+        ModelSpec::HalfCar(p) => plain(plant::half_car::build(
+            p,
+            false,
+            case.accel_x.clone(),
+            integ,
+        )),
+        ModelSpec::HalfCar4(p) => {
+            plain(plant::half_car::build(p, true, case.accel_x.clone(), integ))
         }
+        ModelSpec::FullCar(p) => plain(plant::full_car::build(
+            p,
+            [case.accel_x.clone(), case.accel_y.clone()],
+            integ,
+        )),
         ModelSpec::Car(c) => {
             let base = if c.reduced {
                 plant::car::tree_options(c.gravity_mps2)
@@ -59,7 +74,7 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
             if let Some(k) = c.patch {
                 p.hold_patches(k, [case.accel_x.clone(), case.accel_y.clone()]);
             }
-            Ok(Box::new(p))
+            Ok(Built::Drawn(Box::new(p)))
         }
         ModelSpec::Multibody(m) => {
             let opts = plant::multibody::Options {
@@ -79,15 +94,15 @@ pub fn build_plant(case: &Case) -> std::result::Result<Box<dyn Plant>, String> {
             if m.mechanism.rack.is_some() {
                 p.set_steering(case.steer.clone())?;
             }
-            Ok(Box::new(p))
+            Ok(Built::Drawn(Box::new(p)))
         }
     }
 }
 
 /// A controller per actuator and the index of the signal each measures.
-pub fn bind_controllers(
+pub fn bind_controllers<P: Plant + ?Sized>(
     case: &Case,
-    plant: &dyn Plant,
+    plant: &P,
 ) -> std::result::Result<Vec<(Controller, Option<usize>)>, String> {
     let acts = plant.actuators();
     let (acc, vel) = if acts.len() == 1 {
@@ -160,13 +175,13 @@ fn road_covers(road: &WheelRoad, t_end: f64) -> std::result::Result<(), String> 
 /// divergence guards after every step. `after(at, t, plant, controllers)` sees the state at
 /// t = 0 ([`At::Start`]) and after each step. Refuses a road whose sampled profile ends
 /// before the run does.
-pub fn step_loop(
-    plant: &mut dyn Plant,
+pub fn step_loop<P: Plant + ?Sized>(
+    plant: &mut P,
     road: &WheelRoad,
     dt: f64,
     n: usize,
     ctrls: &mut [(Controller, Option<usize>)],
-    mut after: impl FnMut(At, f64, &dyn Plant, &[(Controller, Option<usize>)]) -> Result<()>,
+    mut after: impl FnMut(At, f64, &P, &[(Controller, Option<usize>)]) -> Result<()>,
 ) -> std::result::Result<(), Halt> {
     road_covers(road, n as f64 * dt).map_err(Halt::Setup)?;
     plant.reset(road, dt).map_err(Halt::Setup)?;
@@ -226,26 +241,60 @@ const LIVE_BATCH: usize = 250;
 
 /// Run one case on `plant`; the record holds every output sample.
 pub fn run(case: &Case, plant: &mut dyn Plant) -> Result<Record> {
-    run_with_frames(case, plant, None).map(|r| r.0)
+    run_observed(case, plant, None, |_| None, None).map(|r| r.0)
 }
 
-/// Run one case, also capturing 3D frames every `visual_dt` s (when the plant has geometry).
+/// Run one case on a plant with geometry, also capturing its 3D frames every `visual_dt` s.
 pub fn run_with_frames(
     case: &Case,
-    plant: &mut dyn Plant,
+    plant: &mut dyn DrawnPlant,
     visual_dt: Option<f64>,
-) -> Result<(Record, Vec<(f64, crate::plant::Frame3d)>)> {
-    run_live(case, plant, visual_dt, None)
+) -> Result<(Record, Frames)> {
+    run_observed(case, plant, visual_dt, |p| Some(p.frame3d()), None)
 }
 
-/// [`run_with_frames`], handing every batch of results to `live` as it is computed (and what
-/// was computed before an interruption or a divergence, before the error returns).
+/// 3D frames: (time s, frame).
+pub type Frames = Vec<(f64, crate::plant::Frame3d)>;
+
+/// A case's plant as built: one that only steps, or one that can also be drawn.
+pub enum Built {
+    Plain(Box<dyn Plant>),
+    Drawn(Box<dyn DrawnPlant>),
+}
+
+impl Built {
+    /// The plant, whichever it is.
+    pub fn into_plant(self) -> Box<dyn Plant> {
+        match self {
+            Built::Plain(p) => p,
+            Built::Drawn(p) => p,
+        }
+    }
+}
+
+/// Run one case on `plant`, handing every batch of results to `live` as it is computed (and
+/// what was computed before an interruption or a divergence, before the error returns), with
+/// its 3D frames every `visual_dt` s when the plant can be drawn.
 pub fn run_live(
     case: &Case,
-    plant: &mut dyn Plant,
+    plant: &mut Built,
     visual_dt: Option<f64>,
     live: Option<&dyn Live>,
-) -> Result<(Record, Vec<(f64, crate::plant::Frame3d)>)> {
+) -> Result<(Record, Frames)> {
+    match plant {
+        Built::Plain(p) => run_observed(case, p.as_mut(), None, |_| None, live),
+        Built::Drawn(p) => run_observed(case, p.as_mut(), visual_dt, |p| Some(p.frame3d()), live),
+    }
+}
+
+/// The recording loop over any plant: `frame` draws it (or not) every `visual_dt` s.
+fn run_observed<P: Plant + ?Sized>(
+    case: &Case,
+    plant: &mut P,
+    visual_dt: Option<f64>,
+    frame: fn(&P) -> Option<crate::plant::Frame3d>,
+    live: Option<&dyn Live>,
+) -> Result<(Record, Frames)> {
     let dt = case.sim.dt_s;
     plant
         .check_dt(dt)
@@ -267,7 +316,7 @@ pub fn run_live(
     let mut frames = Vec::new();
     // Live batches: samples and frames sent so far.
     let (mut sent, mut sent_frames) = (0usize, 0usize);
-    let flush = |plant: &dyn Plant,
+    let flush = |plant: &P,
                  snaps: &[f64],
                  times: &[f64],
                  terms: &[Vec<f64>; 3],
@@ -303,7 +352,7 @@ pub fn run_live(
                     terms.iter_mut().for_each(|t| t.push(0.0));
                 }
                 if every.is_some() {
-                    if let Some(f) = plant.frame3d() {
+                    if let Some(f) = frame(plant) {
                         frames.push((0.0, f));
                     }
                 }
@@ -324,7 +373,7 @@ pub fn run_live(
         }
         if let Some(e) = every {
             if (k + 1) % e == 0 {
-                if let Some(f) = plant.frame3d() {
+                if let Some(f) = frame(plant) {
                     frames.push((t1, f));
                 }
             }
@@ -355,19 +404,14 @@ pub fn run_live(
     match halt {
         Ok(()) => {}
         Err(Halt::Setup(m)) => return Err(Error::usage(format!("case '{}': {m}", case.name))),
-        Err(Halt::Diverged { time_s, what }) => return Err(diverged(case, time_s, what, plant)),
+        Err(Halt::Diverged { time_s, what }) => return Err(diverged(case, time_s, what)),
         Err(Halt::Interrupted { time_s }) => return Err(Error::Interrupted { time_s }),
         Err(Halt::Observer(e)) => return Err(e),
     }
     let columns = plant.signals_from_snapshots(&snaps);
     for (name, col) in names.iter().zip(&columns) {
         if let Some(i) = col.iter().position(|v| !v.is_finite()) {
-            return Err(diverged(
-                case,
-                times[i],
-                format!("{name} is not finite"),
-                plant,
-            ));
+            return Err(diverged(case, times[i], format!("{name} is not finite")));
         }
     }
     let mut rec = Record {
@@ -386,7 +430,7 @@ pub fn run_live(
     Ok((rec, frames))
 }
 
-fn diverged(case: &Case, t: f64, what: String, _plant: &dyn Plant) -> Error {
+fn diverged(case: &Case, t: f64, what: String) -> Error {
     // A guard that knows its cause says it.
     if what.contains("likely cause") {
         return Error::Diverged {
@@ -468,9 +512,10 @@ pub fn run_case_live(
     visual_dt: Option<f64>,
     live: Option<&dyn Live>,
 ) -> Result<CaseResult> {
-    let mut plant =
-        build_plant(case).map_err(|m| Error::usage(format!("case '{}': model: {m}", case.name)))?;
-    let (record, frames) = run_live(case, plant.as_mut(), visual_dt, live)?;
+    let mut built =
+        build(case).map_err(|m| Error::usage(format!("case '{}': model: {m}", case.name)))?;
+    let (record, frames) = run_live(case, &mut built, visual_dt, live)?;
+    let plant = built.into_plant();
     let ctx = Context {
         step: case.step,
         modes: plant.modes(),

@@ -269,3 +269,34 @@ pub fn run_scene(scene: &crate::scene::Scene, case: Option<&str>, goal: &Goal) -
         constraints,
     })
 }
+
+/// The tuned case's runs for a report's CSV and plot: passive (no actuator force), at the
+/// starting gains and at the tuned ones, as cases `passive`, `before` and `tuned`.
+pub fn runs(
+    scene: &crate::scene::Scene,
+    report: &Report,
+    goal: &Goal,
+) -> Result<Vec<simulate::CaseResult>> {
+    let i = scene.case_index(&report.case)?;
+    let case = &scene.cases[i];
+    let mut passive = case.clone();
+    passive.controller = ControllerSpec::Passive;
+    let gains = |o: &Outcome| [o.kp, o.ki, o.kd];
+    [
+        ("passive", passive),
+        (
+            "before",
+            with_gains(case, gains(&report.before), goal.max_force_n),
+        ),
+        (
+            "tuned",
+            with_gains(case, gains(&report.after), goal.max_force_n),
+        ),
+    ]
+    .into_iter()
+    .map(|(name, mut c)| {
+        c.name = name.into();
+        simulate::run_case(&c)
+    })
+    .collect()
+}

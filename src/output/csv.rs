@@ -71,3 +71,15 @@ pub fn write_to(w: &mut dyn Write, records: &[&Record]) -> std::io::Result<()> {
 pub fn write(path: &Path, records: &[&Record]) -> Result<()> {
     super::write_atomic(path, |w| write_to(w, records))
 }
+
+/// Write a plain table (a header and rows of cells) as a CSV file atomically.
+pub fn write_table(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
+    super::write_atomic(path, |w| {
+        let mut c = ::csv::Writer::from_writer(w);
+        c.write_record(header).map_err(std::io::Error::other)?;
+        for r in rows {
+            c.write_record(r).map_err(std::io::Error::other)?;
+        }
+        c.flush()
+    })
+}

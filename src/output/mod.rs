@@ -7,6 +7,7 @@ pub mod blueprint;
 pub mod csv;
 pub mod drawing;
 pub mod json;
+pub mod junit;
 pub mod palette;
 pub mod plot;
 pub mod rerun_sink;

@@ -1127,8 +1127,10 @@ impl Plant for CarPlant {
         }
         s
     }
+}
 
-    fn frame3d(&self) -> Option<super::Frame3d> {
+impl super::Draw3d for CarPlant {
+    fn frame3d(&self) -> super::Frame3d {
         let mut f = super::Frame3d::default();
         for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
             let pose = self.link_pose(i);
@@ -1160,10 +1162,6 @@ impl Plant for CarPlant {
             ("pitch (deg)".into(), self.attitude().1.to_degrees()),
             ("roll (deg)".into(), self.attitude().2.to_degrees()),
         ];
-        Some(f)
-    }
-
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
+        f
     }
 }

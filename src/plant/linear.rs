@@ -487,10 +487,6 @@ impl<const N: usize> Plant for LinearPlant<N> {
         Box::new(self.clone())
     }
 
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-
     fn state(&self) -> Vec<f64> {
         self.x.to_vec()
     }

@@ -1234,7 +1234,19 @@ impl Plant for MultibodyPlant {
         Box::new(p)
     }
 
-    fn frame3d(&self) -> Option<super::Frame3d> {
+    fn state(&self) -> Vec<f64> {
+        let mut s = Vec::new();
+        for h in self.carriers().map(|i| self.bodies[i]) {
+            let b = &self.world.bodies[h];
+            let (p, vel) = (b.translation(), b.linvel());
+            s.extend_from_slice(&[p.x, p.y, p.z, vel.x, vel.y, vel.z]);
+        }
+        s
+    }
+}
+
+impl super::Draw3d for MultibodyPlant {
+    fn frame3d(&self) -> super::Frame3d {
         let mut f = super::Frame3d::default();
         for i in (0..self.bodies.len()).filter(|&i| i != self.mech.root) {
             let pose = *self.body(i).position() * self.offset[i];
@@ -1345,20 +1357,6 @@ impl Plant for MultibodyPlant {
             f.readout
                 .push(("rack (mm)".into(), 1e3 * self.rack_state(r).0));
         }
-        Some(f)
-    }
-
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-
-    fn state(&self) -> Vec<f64> {
-        let mut s = Vec::new();
-        for h in self.carriers().map(|i| self.bodies[i]) {
-            let b = &self.world.bodies[h];
-            let (p, vel) = (b.translation(), b.linvel());
-            s.extend_from_slice(&[p.x, p.y, p.z, vel.x, vel.y, vel.z]);
-        }
-        s
+        f
     }
 }

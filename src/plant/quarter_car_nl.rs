@@ -308,8 +308,4 @@ impl Plant for NonlinearQuarterCar {
     fn state(&self) -> Vec<f64> {
         self.x.to_vec()
     }
-
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
 }

@@ -1,0 +1,42 @@
+//! A test suite's outcomes as a JUnit XML report, the format CI systems read (one test suite
+//! per scene, one test case per expectation and case, a failure carrying the value and its
+//! bounds).
+
+use std::path::Path;
+
+use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+
+use crate::error::{Error, Result};
+use crate::experiment::expect::Outcome;
+
+/// The report of `outcomes`, in their order, scenes as suites.
+pub fn report(outcomes: &[Outcome]) -> Report {
+    let mut report = Report::new("wishbone test");
+    let mut suites: Vec<TestSuite> = Vec::new();
+    for o in outcomes {
+        if suites.last().map(|s| s.name.as_str()) != Some(o.scene.as_str()) {
+            suites.push(TestSuite::new(o.scene.clone()));
+        }
+        let status = if o.passed {
+            TestCaseStatus::success()
+        } else {
+            let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+            s.set_message(o.line());
+            s.set_type("expectation");
+            s
+        };
+        let mut tc = TestCase::new(format!("{} {}", o.case, o.metric), status);
+        tc.set_classname(o.scene.clone());
+        suites.last_mut().expect("a suite").add_test_case(tc);
+    }
+    report.add_test_suites(suites);
+    report
+}
+
+/// Write the JUnit report of `outcomes` to `path` (atomically; `-` is stdout).
+pub fn write(path: &Path, outcomes: &[Outcome]) -> Result<()> {
+    let text = report(outcomes)
+        .to_string()
+        .map_err(|e| Error::output(path, e))?;
+    super::write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
