@@ -184,6 +184,7 @@ impl Table {
 impl Shape {
     /// Height and slope dz/dξ at ξ. `left` asks for the left limit (just before ξ), which
     /// differs from the value only at a jump.
+    #[inline]
     pub fn eval(&self, x: f64, left: bool) -> (f64, f64) {
         match *self {
             Shape::Flat => (0.0, 0.0),
@@ -442,6 +443,7 @@ impl WheelRoad {
 
     /// Road height and vertical velocity under every wheel at time `t`; `left` gives the
     /// values just before `t` (they differ only at a jump).
+    #[inline]
     pub fn sample(&self, t: f64, left: bool, z: &mut [f64], vz: &mut [f64]) {
         for (w, site) in self.sites.iter().enumerate() {
             let shape = match site.side {

@@ -211,8 +211,7 @@ pub fn step_loop<P: Plant + ?Sized>(
         if t1 > ta {
             plant.step(ta, t1 - ta, road, &u);
         }
-        plant.end_step(dt);
-        if let Some(what) = plant.divergence() {
+        if let Some(what) = plant.close_step(dt) {
             return Err(Halt::Diverged { time_s: t1, what });
         }
         if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {

@@ -153,7 +153,7 @@ impl<const N: usize> Fixed<N> {
         y
     }
 
-    /// A x + bu.
+    /// A x + bu, over fixed sizes the compiler unrolls (slices, not a skipped iterator).
     #[inline]
     fn ax(&self, x: &[f64; N], bu: &[f64; N]) -> [f64; N] {
         let mut y = *bu;
@@ -166,8 +166,12 @@ impl<const N: usize> Fixed<N> {
         } else {
             0
         };
-        for (yi, row) in y.iter_mut().zip(&self.a).skip(start) {
-            *yi += row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+        for (yi, row) in y[start..].iter_mut().zip(&self.a[start..]) {
+            let mut acc = 0.0;
+            for (a, xj) in row.iter().zip(x) {
+                acc += a * xj;
+            }
+            *yi += acc;
         }
         y
     }
@@ -214,8 +218,6 @@ pub struct LinearPlant<const N: usize> {
     t_u: f64,
     nw: usize,
     na: usize,
-    scratch_z: Vec<f64>,
-    scratch_v: Vec<f64>,
 }
 
 impl<const N: usize> LinearPlant<N> {
@@ -259,8 +261,6 @@ impl<const N: usize> LinearPlant<N> {
             t_u: f64::NAN,
             nw,
             na,
-            scratch_z: vec![0.0; nw],
-            scratch_v: vec![0.0; nw],
         }
     }
 
@@ -278,13 +278,14 @@ impl<const N: usize> LinearPlant<N> {
     }
 
     /// Fill the road and extra parts of `u` at time t (actuator part left as is).
-    fn inputs_at(&mut self, t: f64, left: bool, road: &WheelRoad, u: &mut [f64]) {
-        road.sample(t, left, &mut self.scratch_z, &mut self.scratch_v);
-        u[..self.nw].copy_from_slice(&self.scratch_z);
-        u[self.nw..2 * self.nw].copy_from_slice(&self.scratch_v);
+    #[inline(always)]
+    fn inputs_at(&self, t: f64, left: bool, road: &WheelRoad, u: &mut [f64]) {
+        let (z, rest) = u.split_at_mut(self.nw);
+        road.sample(t, left, z, &mut rest[..self.nw]);
         self.extras_at(t, left, u);
     }
 
+    #[inline(always)]
     fn extras_at(&self, t: f64, left: bool, u: &mut [f64]) {
         for (k, (shape, gain)) in self.desc.extras.iter().enumerate() {
             u[2 * self.nw + self.na + k] = gain * shape.eval(t, left).0;
@@ -293,6 +294,7 @@ impl<const N: usize> LinearPlant<N> {
 
     /// Inputs at the start of a step at `t` (right limit): reuse the end of the last step
     /// when it ended at `t` (continuous roads; jumps were added by `jump`).
+    #[inline(always)]
     fn inputs_start(&mut self, t: f64, road: &WheelRoad, u: &mut [f64]) {
         if (t - self.t_u).abs() <= 1e-12 * t.abs().max(1.0) {
             self.extras_at(t, false, u);
@@ -466,7 +468,19 @@ impl<const N: usize> Plant for LinearPlant<N> {
             .map(|f| f(&self.x, &self.u[..self.nw]))
     }
 
+    #[inline]
+    fn close_step(&mut self, _dt: f64) -> Option<String> {
+        // One pass in the common case (a NaN fails the comparison too).
+        if self.x.iter().all(|v| v.abs() <= 1e3) {
+            return None;
+        }
+        self.divergence()
+    }
+
     fn divergence(&self) -> Option<String> {
+        if self.x.iter().all(|v| v.abs() <= 1e3) {
+            return None;
+        }
         if self.x.iter().any(|v| !v.is_finite()) {
             return Some("the state is no longer finite".into());
         }

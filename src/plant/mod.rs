@@ -67,6 +67,12 @@ pub trait Plant: Send {
     fn end_step(&mut self, dt: f64) {
         let _ = dt;
     }
+    /// [`Plant::end_step`] then [`Plant::divergence`], as the stepping loop calls them after
+    /// every output step (one call where a plant can do both at once).
+    fn close_step(&mut self, dt: f64) -> Option<String> {
+        self.end_step(dt);
+        self.divergence()
+    }
     /// Apply an exact road jump of `dz` m under `wheel` at the current time.
     fn jump(&mut self, wheel: usize, dz: f64);
     /// All signals now, in the order of [`Plant::signals`].
