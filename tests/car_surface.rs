@@ -31,11 +31,6 @@ fn car_on(contact: Contact, tyre_rate: Option<f64>) -> (CarPlant, Mechanism) {
     )
 }
 
-fn sig(p: &dyn Plant, name: &str) -> f64 {
-    let i = p.signals().iter().position(|s| s == name).unwrap();
-    p.signal(i)
-}
-
 /// World position of a link's frame now, from the 3D frame.
 fn link_at(p: &CarPlant, name: &str) -> [f64; 3] {
     let f = p.frame3d();

@@ -21,11 +21,6 @@ fn mech(file: &str) -> Mechanism {
     wishbone::model::urdf::load(&root().join(file)).expect("URDF loads")
 }
 
-fn sig(p: &dyn Plant, name: &str) -> f64 {
-    let i = p.signals().iter().position(|s| s == name).unwrap();
-    p.signal(i)
-}
-
 /// Step a plant through a road for `n` steps of `dt` with the library's one stepping loop
 /// (jumps at their instant, divergence guards), calling `f` after each step.
 fn run<P: Plant + ?Sized>(

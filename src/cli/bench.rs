@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use wishbone::experiment::{bench, simulate};
-use wishbone::output::rerun_sink::{Sink, Target, VISUAL_DT};
+use wishbone::output::rerun::{Sink, Target, VISUAL_DT};
 use wishbone::scene::ModelSpec;
 use wishbone::{Error, Result};
 

@@ -41,7 +41,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use wishbone::output::rerun_sink::{Sink, Target};
+use wishbone::output::rerun::{Sink, Target};
 use wishbone::{Error, Result};
 
 #[derive(Parser)]
@@ -160,7 +160,7 @@ impl ViewArgs {
         Ok(if let Some(p) = &self.rrd {
             Some(Target::Save(p.clone()))
         } else if self.spawn {
-            wishbone::output::rerun_sink::can_spawn()?;
+            wishbone::output::rerun::can_spawn()?;
             Some(Target::Spawn)
         } else {
             self.connect.as_ref().map(|a| Target::Connect(a.clone()))

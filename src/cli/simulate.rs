@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::simulate;
-use wishbone::output::{self, rerun_sink::VISUAL_DT};
+use wishbone::output::{self, rerun::VISUAL_DT};
 use wishbone::scene::Scene;
 use wishbone::{Error, Result};
 

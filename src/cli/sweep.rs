@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::{simulate, sweep};
+use wishbone::output;
 use wishbone::output::shard;
-use wishbone::output::{self, sweep::short};
 use wishbone::scene::{Scene, SweepSpec};
 use wishbone::{Error, Result};
 
@@ -143,174 +143,24 @@ pub fn report(
     if let Some(p) = &o.summary {
         output::sweep::write_summary(p, spec, &summary)?;
     }
-    let groups = sweep::groups(rows);
-    let (xs, ys) = sweep::grid_axes(spec);
     if let Some(p) = &o.out.plot {
-        if spec.seed_axis().is_some() {
-            plot_summary(p, sc, spec, &summary)?;
-        } else {
-            let panels: Vec<output::plot::HeatPanel> = groups
-                .iter()
-                .map(|(c, m)| output::plot::HeatPanel {
-                    title: format!("{c}, {m}"),
-                    grid: sweep::grid(spec, rows, c, m, 0),
-                })
-                .collect();
-            let (xl, yl) = match spec.axes.len() {
-                1 => (short(&spec.axes[0].key), String::new()),
-                _ => (short(&spec.axes[1].key), short(&spec.axes[0].key)),
-            };
-            output::plot::heatmap(
-                p,
-                &format!(
-                    "{}: {}",
-                    sc.name,
-                    output::plot::axis_of(&spec.metrics[0]).name
-                ),
-                &xs,
-                &ys,
-                &xl,
-                &yl,
-                &spec.metrics[0],
-                &panels,
-            )?;
-        }
+        output::sweep::plot(p, &sc.name, spec, rows, &summary)?;
     }
     if o.out.json {
-        super::print_json(&json(spec, rows));
+        super::print_json(&output::sweep::json(spec, rows));
         return Ok(ExitCode::SUCCESS);
     }
     say!(
         "{}: {} points × {} runs each, {:.2} s wall",
         sc.name,
         rows.iter().map(|r| r.point).max().map_or(0, |m| m + 1),
-        groups.len(),
+        sweep::groups(rows).len(),
         wall
     );
     if spec.seed_axis().is_some() {
-        print_summary(spec, &summary);
-        return Ok(ExitCode::SUCCESS);
-    }
-    for (m, metric) in spec.metrics.iter().enumerate() {
-        for (c, model) in &groups {
-            say!("\n{metric} — case {c}, {model}");
-            let heads: Vec<String> = xs.iter().map(|x| output::fmt_num(*x, 4)).collect();
-            let label = |j: usize| {
-                if spec.axes.len() == 1 {
-                    short(&spec.axes[0].key)
-                } else {
-                    format!("{}={}", short(&spec.axes[0].key), output::fmt_num(ys[j], 4))
-                }
-            };
-            let table: Vec<(String, Vec<Option<f64>>)> = sweep::grid(spec, rows, c, model, m)
-                .into_iter()
-                .enumerate()
-                .map(|(j, row)| (label(j), row))
-                .collect();
-            say_part!("{}", output::table::render(&heads, &table));
-        }
+        say_part!("{}", output::sweep::summary_tables(spec, &summary));
+    } else {
+        say_part!("{}", output::sweep::tables(spec, rows));
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The keys other than the seed, for summary labels.
-fn other_axes(spec: &SweepSpec) -> Vec<String> {
-    let seed = spec.seed_axis();
-    spec.axes
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| Some(*i) != seed)
-        .map(|(_, a)| short(&a.key))
-        .collect()
-}
-
-fn print_summary(spec: &SweepSpec, summary: &[sweep::Summary]) {
-    let names = other_axes(spec);
-    for metric in &spec.metrics {
-        say!("\n{metric} across road seeds");
-        let rows: Vec<(String, Vec<Option<f64>>)> = summary
-            .iter()
-            .filter(|s| &s.metric == metric)
-            .map(|s| {
-                let mut label: Vec<String> = names
-                    .iter()
-                    .zip(&s.values)
-                    .map(|(k, v)| format!("{k}={}", output::fmt_num(*v, 4)))
-                    .collect();
-                label.extend([s.case.clone(), s.model.clone()]);
-                (
-                    label.join(" "),
-                    vec![
-                        Some(s.n as f64),
-                        Some(s.mean),
-                        Some(s.std),
-                        Some(s.p5),
-                        Some(s.p95),
-                    ],
-                )
-            })
-            .collect();
-        let heads: Vec<String> = ["seeds", "mean", "std", "p5", "p95"]
-            .map(String::from)
-            .to_vec();
-        say_part!("{}", output::table::render(&heads, &rows));
-    }
-}
-
-/// Mean and the 5th–95th percentile band of the first metric across seeds, against the first
-/// other axis (or one point per case and model when the seed is the only axis).
-fn plot_summary(
-    p: &std::path::Path,
-    sc: &Scene,
-    spec: &SweepSpec,
-    summary: &[sweep::Summary],
-) -> Result<()> {
-    let metric = &spec.metrics[0];
-    let names = other_axes(spec);
-    let rows: Vec<&sweep::Summary> = summary.iter().filter(|s| &s.metric == metric).collect();
-    let mut series: Vec<output::plot::Spread> = Vec::new();
-    for s in &rows {
-        let label = format!("{}, {}", s.case, s.model);
-        let x = s.values.first().copied().unwrap_or(0.0);
-        match series.iter_mut().find(|g| g.label == label) {
-            Some(g) => g.points.push((x, s.mean, s.p5, s.p95)),
-            None => series.push(output::plot::Spread {
-                label,
-                points: vec![(x, s.mean, s.p5, s.p95)],
-            }),
-        }
-    }
-    let n = rows.first().map_or(0, |s| s.n);
-    output::plot::spread(
-        p,
-        &format!(
-            "{}: {} over {n} road seeds (mean, 5th–95th percentile)",
-            sc.name,
-            output::plot::axis_of(metric).name
-        ),
-        names.first().map_or("case, model", |s| s.as_str()),
-        metric,
-        &series,
-        names.is_empty(),
-    )
-}
-
-fn json(spec: &SweepSpec, rows: &[sweep::Row]) -> serde_json::Value {
-    use serde_json::{json, Map, Value};
-    rows.iter()
-        .map(|r| {
-            let mut o = Map::new();
-            o.insert("point".into(), json!(r.point));
-            for (a, v) in spec.axes.iter().zip(&r.values) {
-                o.insert(a.key.clone(), json!(v));
-            }
-            o.insert("case".into(), json!(r.case));
-            o.insert("model".into(), json!(r.model));
-            for (m, v) in spec.metrics.iter().zip(&r.metrics) {
-                o.insert(m.clone(), v.map_or(Value::Null, |x| json!(x)));
-            }
-            Value::Object(o)
-        })
-        .collect::<Vec<_>>()
-        .into()
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::expect;
-use wishbone::output::rerun_sink::VISUAL_DT;
+use wishbone::output::rerun::VISUAL_DT;
 use wishbone::Result;
 
 use super::ViewArgs;

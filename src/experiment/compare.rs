@@ -227,13 +227,13 @@ fn causes(mb: &CaseResult, gaps: &[SignalGap], held: bool) -> Vec<String> {
             .fold(0.0, f64::max)
     };
     let mm = |s: &str| {
-        1e3 * CORNERS_OF
+        1e3 * crate::model::car::CORNERS
             .iter()
             .map(|c| peak(mb, &format!("{c}_{s}")))
             .fold(0.0, f64::max)
     };
     let deg = |s: &str| {
-        CORNERS_OF
+        crate::model::car::CORNERS
             .iter()
             .map(|c| peak(mb, &format!("{c}_{s}")))
             .fold(0.0, f64::max)
@@ -285,8 +285,6 @@ fn causes(mb: &CaseResult, gaps: &[SignalGap], held: bool) -> Vec<String> {
         })
         .collect()
 }
-
-const CORNERS_OF: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
 /// Run every case of a car scene on the multibody car and on the 7-DOF derived from it.
 pub fn run_car(

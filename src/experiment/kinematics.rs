@@ -114,7 +114,7 @@ fn spring_length(s: &Solver, p: &Pose) -> Option<f64> {
 /// Motion ratio dL/dz (spring compression per unit wheel travel) at a travel, by central
 /// differences of ±0.5 mm.
 pub fn motion_ratio(s: &mut Solver, travel: f64) -> Result<f64, String> {
-    let h = 5e-4;
+    let h = crate::kinematics::linkage::TRAVEL_STEP_M;
     let lp = s.solve_travel(travel + h)?;
     let lm = s.solve_travel(travel - h)?;
     match (spring_length(s, &lp), spring_length(s, &lm)) {

@@ -14,6 +14,11 @@ use nalgebra::{Matrix3, Matrix4, Rotation3, Unit, Vector3, Vector4};
 
 use crate::model::mechanism::{Mechanism, Rate};
 
+/// The wheel-travel step of every central difference along the linkage (motion ratios, the
+/// kinetic energy's unsprung mass, the potential's gradient), m: one step everywhere, so the
+/// statics, the equivalent 2-DOF and the kinematics report agree with each other.
+pub const TRAVEL_STEP_M: f64 = 5e-4;
+
 /// The hardpoints the solver needs, world frame at design, m.
 #[derive(Debug, Clone)]
 pub struct Geometry {

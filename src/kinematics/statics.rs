@@ -12,7 +12,7 @@ use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Curve, LineElement, Mechanism, Preload, Rate};
 
 /// Step of the central differences along the travel, m.
-const H: f64 = 5e-4;
+const H: f64 = super::linkage::TRAVEL_STEP_M;
 /// Largest wheel travel searched for an equilibrium, m.
 const SEARCH_M: f64 = 0.3;
 
@@ -155,13 +155,7 @@ pub fn solve(m: &Mechanism, gravity: f64) -> Result<Equilibrium, String> {
         .coilover
         .as_ref()
         .ok_or("the URDF has no <wb:coilover> or <wb:spring>")?;
-    let total: f64 = m
-        .links
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| *i != m.root)
-        .map(|(_, l)| l.mass)
-        .sum();
+    let total = m.moving_mass();
     let w = total * gravity;
     let mut probe = Probe {
         m,

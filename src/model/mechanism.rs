@@ -367,6 +367,16 @@ impl Mechanism {
             .find(|h| h.name == name)
             .map(|h| h.point)
     }
+    /// The mass of every link but the fixed root, kg.
+    pub fn moving_mass(&self) -> f64 {
+        self.links
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != self.root)
+            .map(|(_, l)| l.mass)
+            .sum()
+    }
+
     /// The chassis, known by its place in the structure: the link on a prismatic joint to the
     /// fixed root (the rig's heave slide).
     pub fn rig_chassis(&self) -> Option<usize> {

@@ -4,13 +4,14 @@
 //! never replaced (see [`Dest`]).
 
 pub mod blueprint;
+pub mod compare;
 pub mod csv;
 pub mod drawing;
 pub mod json;
 pub mod junit;
 pub mod palette;
 pub mod plot;
-pub mod rerun_sink;
+pub mod rerun;
 pub mod shard;
 pub mod sweep;
 pub mod table;

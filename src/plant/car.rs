@@ -31,7 +31,7 @@ use super::road_surface::RoadSurface;
 use super::{Plant, WheelSite};
 use crate::kinematics::car::CarStatics;
 use crate::kinematics::linkage::{camber_deg, toe_deg};
-use crate::model::car::{CarSpec, CORNERS};
+use crate::model::car::{mirror, CarSpec, CORNERS};
 use crate::model::mechanism::{Element, Mechanism};
 use crate::road::{Shape, Side, WheelRoad};
 
@@ -180,10 +180,6 @@ pub struct CarPlant {
     last_h: f64,
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
-}
-
-fn mirror(p: &Vector3<f64>) -> Vector3<f64> {
-    Vector3::new(p.x, -p.y, p.z)
 }
 
 impl CarPlant {

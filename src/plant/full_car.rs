@@ -20,7 +20,7 @@ use crate::model::params::FullCar;
 use crate::road::{Shape, Side, WheelSite};
 
 /// Corner names in the order of the wheels.
-pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+pub use crate::model::car::CORNERS;
 
 /// Build the 7-DOF; `accel` is the longitudinal and the lateral acceleration in time.
 pub fn build(

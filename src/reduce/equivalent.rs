@@ -66,18 +66,12 @@ pub fn equivalent_at(
     let co = m.coilover.as_ref().ok_or("the URDF has no <wb:coilover>")?;
     let tire = m.tire.as_ref().ok_or("the URDF has no <wb:tire>")?;
     let mut s = Solver::new(g.clone());
-    let h = 5e-4;
+    let h = crate::kinematics::linkage::TRAVEL_STEP_M;
     let s0 = eqm.travel_m;
     let p_up = s.solve_travel(s0 + h)?;
     let p_dn = s.solve_travel(s0 - h)?;
     let p0 = s.solve_travel(s0)?;
-    let total: f64 = m
-        .links
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| *i != m.root)
-        .map(|(_, l)| l.mass)
-        .sum();
+    let total = m.moving_mass();
     let (mut mu, mut mc, mut grav2) = (0.0, 0.0, 0.0);
     for (i, l) in m.links.iter().enumerate() {
         let (Some(a), Some(b), Some(c)) = (

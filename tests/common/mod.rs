@@ -253,3 +253,13 @@ pub fn mdbook() -> Option<PathBuf> {
     eprintln!("mdbook not installed: skipped outside CI (run scripts/test to install it)");
     None
 }
+
+/// A plant's signal now, by name.
+pub fn sig<P: wishbone::plant::Plant + ?Sized>(p: &P, name: &str) -> f64 {
+    let i = p
+        .signals()
+        .iter()
+        .position(|s| s == name)
+        .unwrap_or_else(|| panic!("no signal {name}"));
+    p.signal(i)
+}

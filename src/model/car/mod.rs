@@ -172,7 +172,7 @@ pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
 }
 
 /// Mirror a point or vector across the car's centre plane (y → −y).
-pub(crate) fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
+pub fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(v.x, -v.y, v.z)
 }
 

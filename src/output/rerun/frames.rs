@@ -1,0 +1,574 @@
+//! The per-frame drawing of a moving corner or car: links, force lines, arms, construction
+//! lines, tyre contact and road, each entity one columnar chunk on `sim_time`.
+
+use super::*;
+
+impl Sink {
+    /// The moving corner: link transforms, force lines, tyre contact and post on `sim_time`,
+    /// each entity sent as one columnar chunk.
+    pub fn frames(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let r = &self.rec;
+        let Some((_, first)) = frames.first() else {
+            return Ok(());
+        };
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        for (li, (name, ..)) in first.links.iter().enumerate() {
+            let tr: Vec<[f32; 3]> = frames.iter().map(|f| f3(f.1.links[li].1)).collect();
+            let q: Vec<rerun::Quaternion> = frames
+                .iter()
+                .map(|f| {
+                    let q = f.1.links[li].2;
+                    rerun::Quaternion::from_xyzw([
+                        q[0] as f32,
+                        q[1] as f32,
+                        q[2] as f32,
+                        q[3] as f32,
+                    ])
+                })
+                .collect();
+            let cols = rerun::Transform3D::update_fields()
+                .with_many_translation(tr)
+                .with_many_quaternion(q)
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(format!("world/{case}/{name}"), [times()], cols)
+                .map_err(err)?;
+        }
+        for (k, (name, ..)) in first.lines.iter().enumerate() {
+            let kind = first.line_kinds.get(k).copied().unwrap_or_default();
+            self.force_line(case, name, k, kind, frames)?;
+        }
+        if first.linkage.is_some() {
+            self.arms(case, frames)?;
+        }
+        if first.patch.is_some() {
+            let centres: Vec<[f32; 3]> = frames
+                .iter()
+                .map(|f| f.1.patch.map_or([0.0; 3], |p| f3(p.0)))
+                .collect();
+            let halves: Vec<[f32; 3]> = frames
+                .iter()
+                .map(|f| {
+                    f.1.patch
+                        .map_or([0.0; 3], |p| [0.5 * p.1 as f32, 0.5 * p.2 as f32, 0.003])
+                })
+                .collect();
+            let n = centres.len();
+            let cols = rerun::Boxes3D::from_centers_and_half_sizes(centres, halves)
+                .with_colors(vec![rerun::Color::from_rgb(200, 60, 60); n])
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(format!("world/{case}/tire/patch"), [times()], cols)
+                .map_err(err)?;
+        }
+        if first.contact.is_some() {
+            let pts: Vec<[f32; 3]> = frames
+                .iter()
+                .map(|f| f.1.contact.map_or([0.0; 3], |c| f3(c.0)))
+                .collect();
+            let vecs: Vec<[f32; 3]> = frames
+                .iter()
+                .map(|f| {
+                    f.1.contact.map_or([0.0; 3], |c| {
+                        f3([c.1[0] * 2e-5, c.1[1] * 2e-5, c.1[2] * 2e-5])
+                    })
+                })
+                .collect();
+            let cols = rerun::Points3D::new(pts.clone())
+                .with_radii(vec![0.01f32; frames.len()])
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(format!("world/{case}/tire/contact"), [times()], cols)
+                .map_err(err)?;
+            let red = vec![rerun::Color::from_rgb(230, 60, 60); frames.len()];
+            let cols = rerun::Arrows3D::from_vectors(vecs)
+                .with_origins(pts)
+                .with_colors(red)
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(format!("world/{case}/tire/force"), [times()], cols)
+                .map_err(err)?;
+        }
+        if first.construction.is_some() {
+            self.construction(case, frames)?;
+        }
+        if !first.readout.is_empty() {
+            let texts: Vec<String> = frames
+                .iter()
+                .map(|f| {
+                    let lines: Vec<String> =
+                        f.1.readout
+                            .iter()
+                            .map(|(k, v)| format!("- {k}: {}", crate::output::fmt_num(*v, 4)))
+                            .collect();
+                    format!("**{case}** at t = {:.2} s\n\n{}", f.0, lines.join("\n"))
+                })
+                .collect();
+            let cols = rerun::TextDocument::update_fields()
+                .with_many_text(texts)
+                .with_many_media_type(vec![rerun::MediaType::markdown(); frames.len()])
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(format!("readout/{case}"), [times()], cols)
+                .map_err(err)?;
+        }
+        if first.road.is_some() && !first.on_surface {
+            let centres: Vec<[f32; 3]> = frames
+                .iter()
+                .map(|f| {
+                    f.1.road.map_or([0.0; 3], |(z, xy)| {
+                        [xy[0] as f32, xy[1] as f32, z as f32 - 0.025]
+                    })
+                })
+                .collect();
+            let n = centres.len();
+            let cols = rerun::Boxes3D::from_centers_and_half_sizes(
+                centres,
+                vec![[0.25f32, 0.15, 0.025]; n],
+            )
+            .with_colors(vec![rerun::Color::from_rgb(90, 90, 90); n])
+            .columns_of_unit_batches()
+            .map_err(err)?;
+            r.send_columns(format!("world/{case}/road/post"), [times()], cols)
+                .map_err(err)?;
+        }
+        // A car's corners, each under its own name.
+        for (j, (name, _)) in first.corners.iter().enumerate() {
+            let sub: Vec<(f64, Frame3d)> = frames
+                .iter()
+                .filter_map(|f| f.1.corners.get(j).map(|c| (f.0, c.1.clone())))
+                .collect();
+            self.frames(&format!("{case}/{name}"), &sub)?;
+        }
+        Ok(())
+    }
+
+    /// One force line of the frames as what it is: a spring as a coil coloured by its force
+    /// against the static one, a damper as body and rod, a coilover as both, a stop as a
+    /// bumper that turns red when engaged, anything else as a plain line.
+    pub(super) fn force_line(
+        &self,
+        case: &str,
+        name: &str,
+        k: usize,
+        kind: crate::plant::LineKind,
+        frames: &[(f64, Frame3d)],
+    ) -> Result<()> {
+        use crate::output::drawing;
+        use crate::plant::LineKind;
+        let r = &self.rec;
+        let n = frames.len();
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let ends = |f: &Frame3d| (f.lines[k].2, f.lines[k].1, f.lines[k].3);
+        let rgb = |c: [u8; 3]| rerun::Color::from_rgb(c[0], c[1], c[2]);
+        let path = format!("world/{case}/lines/{name}");
+        let send = |path: String,
+                    strips: Vec<Vec<[f32; 3]>>,
+                    colours: Vec<rerun::Color>,
+                    radii: Vec<f32>,
+                    per_frame: usize|
+         -> Result<()> {
+            let cols = rerun::LineStrips3D::update_fields()
+                .with_strips(strips)
+                .with_colors(colours)
+                .with_radii(radii)
+                .columns(vec![per_frame; n])
+                .map_err(err)?;
+            r.send_columns(path, [times()], cols).map_err(err)
+        };
+        let coil = |static_n: f64| -> Result<()> {
+            let strips = frames
+                .iter()
+                .map(|f| {
+                    let (b, t, _) = ends(&f.1);
+                    drawing::helix(b, t, 0.045, 6.5, 14)
+                })
+                .collect();
+            let colours = frames
+                .iter()
+                .map(|f| rgb(drawing::spring_colour(ends(&f.1).2, static_n)))
+                .collect();
+            send(format!("{path}/coil"), strips, colours, vec![0.006; n], 1)
+        };
+        let damper = |design_m: f64, colour_by_force: bool| -> Result<()> {
+            let (mut strips, mut colours, mut radii) = (Vec::new(), Vec::new(), Vec::new());
+            for f in frames {
+                let (b, t, force) = ends(&f.1);
+                let (body, rod) = drawing::damper(b, t, design_m);
+                strips.push(body.to_vec());
+                strips.push(rod.to_vec());
+                colours.push(if colour_by_force {
+                    rgb(drawing::damper_colour(force))
+                } else {
+                    rerun::Color::from_rgb(110, 110, 110)
+                });
+                colours.push(rerun::Color::from_rgb(210, 210, 215));
+                radii.extend([0.022f32, 0.008]);
+            }
+            send(format!("{path}/damper"), strips, colours, radii, 2)
+        };
+        match kind {
+            LineKind::Spring { static_n } => coil(static_n),
+            LineKind::Coilover { static_n, design_m } => {
+                coil(static_n)?;
+                damper(design_m, false)
+            }
+            LineKind::Damper { design_m } => damper(design_m, true),
+            LineKind::Stop { bump, .. } => {
+                // A bumper at the mount (bump stop) or at the damper body's top (rebound).
+                let (mut strips, mut colours) = (Vec::new(), Vec::new());
+                for f in frames {
+                    let (b, t, _) = ends(&f.1);
+                    let engaged = matches!(
+                        f.1.line_kinds.get(k),
+                        Some(LineKind::Stop { engaged: true, .. })
+                    );
+                    let len = ((0..3).map(|i| (t[i] - b[i]).powi(2)).sum::<f64>()).sqrt();
+                    let u: [f64; 3] = std::array::from_fn(|i| (t[i] - b[i]) / len.max(1e-9));
+                    let (a, c) = if bump {
+                        (t, std::array::from_fn(|i| t[i] - u[i] * 0.05))
+                    } else {
+                        let top = 0.55 * len;
+                        (
+                            std::array::from_fn(|i| b[i] + u[i] * top),
+                            std::array::from_fn(|i| b[i] + u[i] * (top - 0.03)),
+                        )
+                    };
+                    strips.push(vec![f3(a), f3(c)]);
+                    colours.push(if engaged {
+                        rerun::Color::from_rgb(235, 40, 40)
+                    } else {
+                        rerun::Color::from_rgb(60, 60, 60)
+                    });
+                }
+                send(format!("{path}/bumper"), strips, colours, vec![0.03; n], 1)
+            }
+            LineKind::Plain => {
+                let strips = frames
+                    .iter()
+                    .map(|f| {
+                        let (b, t, _) = ends(&f.1);
+                        vec![f3(b), f3(t)]
+                    })
+                    .collect();
+                send(
+                    path,
+                    strips,
+                    vec![rerun::Color::from_rgb(200, 200, 60); n],
+                    vec![0.006; n],
+                    1,
+                )
+            }
+        }
+    }
+
+    /// The A-arms as triangles between their pivots and ball joint (with thick edges), the
+    /// tie rod between its balls, and the wheel centre's path (its last 400 points, drawn
+    /// every tenth frame and carried across live batches).
+    pub(super) fn arms(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let r = &self.rec;
+        let n = frames.len();
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let pts: Vec<crate::plant::LinkagePoints> =
+            frames.iter().filter_map(|f| f.1.linkage).collect();
+        if pts.len() != n {
+            return Ok(());
+        }
+        let path = |p: &str| format!("world/{case}/linkage/{p}");
+        let verts: Vec<[f32; 3]> = pts
+            .iter()
+            .flat_map(|p| [p.lca_f, p.lca_u, p.lca_b, p.uca_f, p.uca_u, p.uca_b].map(f3))
+            .collect();
+        let cols = rerun::Mesh3D::update_fields()
+            .with_vertex_positions(verts)
+            .columns(vec![6; n])
+            .map_err(err)?;
+        r.send_columns(path("arms"), [times()], cols).map_err(err)?;
+        let edges: Vec<Vec<[f32; 3]>> = pts
+            .iter()
+            .flat_map(|p| {
+                [
+                    vec![f3(p.lca_f), f3(p.lca_u), f3(p.lca_b)],
+                    vec![f3(p.uca_f), f3(p.uca_u), f3(p.uca_b)],
+                    vec![f3(p.tierod_c), f3(p.tierod_u)],
+                ]
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(edges)
+            .columns(vec![3; n])
+            .map_err(err)?;
+        r.send_columns(path("edges"), [times()], cols)
+            .map_err(err)?;
+        if self.once(&format!("arms:{case}")) {
+            r.log_static(
+                path("arms"),
+                &rerun::Mesh3D::update_fields()
+                    .with_triangle_indices([[0u32, 1, 2], [3, 4, 5]])
+                    .with_albedo_factor(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
+                        90, 140, 210, 150,
+                    )),
+            )
+            .map_err(err)?;
+            r.log_static(
+                path("edges"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(60, 100, 170)])
+                    .with_radii([0.008]),
+            )
+            .map_err(err)?;
+            r.log_static(
+                path("wheel_path"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(250, 250, 250)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+        }
+        // The wheel centre's path, carried across batches.
+        let mut history = self.paths.lock().map_err(|_| err("path lock"))?;
+        let h = history.entry(case.to_string()).or_default();
+        let (mut strips, mut at) = (Vec::new(), Vec::new());
+        for (f, p) in frames.iter().zip(&pts) {
+            h.push_back(f3(p.spindle));
+            if h.len() > 400 {
+                h.pop_front();
+            }
+            h.count_seen += 1;
+            if h.count_seen % 10 == 1 {
+                strips.push(h.iter().copied().collect::<Vec<_>>());
+                at.push(f.0);
+            }
+        }
+        if !strips.is_empty() {
+            let m = strips.len();
+            let cols = rerun::LineStrips3D::update_fields()
+                .with_strips(strips)
+                .columns(vec![1; m])
+                .map_err(err)?;
+            r.send_columns(
+                path("wheel_path"),
+                [rerun::TimeColumn::new_duration_secs("sim_time", at)],
+                cols,
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// The construction lines at every frame under `world/<case>/construction/`: the arm lines
+    /// extended to the instant centre (front view), the line from the contact patch through it
+    /// to the roll centre, the two centres labelled, and the kingpin axis extended to the
+    /// ground.
+    pub(super) fn construction(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let r = &self.rec;
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let p3 = |v: &nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
+        let cons: Vec<&crate::kinematics::linkage::Construction> = frames
+            .iter()
+            .filter_map(|f| f.1.construction.as_ref())
+            .collect();
+        if cons.len() != frames.len() {
+            return Ok(());
+        }
+        let n = frames.len();
+        let path = |p: &str| format!("world/{case}/construction/{p}");
+        let first_time = self.once(&format!("construction:{case}"));
+        // Arm lines: pivot axis → ball joint → instant centre (or just the arm when parallel).
+        let arms: Vec<Vec<Vec<[f32; 3]>>> = cons
+            .iter()
+            .map(|c| {
+                let end = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+                    let mut s = vec![p3(a), p3(b)];
+                    if let Some(ic) = &c.instant_centre {
+                        s.push(p3(ic));
+                    }
+                    s
+                };
+                vec![end(&c.lower_axis, &c.lca_u), end(&c.upper_axis, &c.uca_u)]
+            })
+            .collect();
+        let orange = rerun::Color::from_rgb(255, 150, 40);
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(arms.into_iter().flatten().collect::<Vec<_>>())
+            .columns(vec![2; n])
+            .map_err(err)?;
+        r.send_columns(path("arm_lines"), [times()], cols)
+            .map_err(err)?;
+        if first_time {
+            r.log_static(
+                path("arm_lines"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([orange])
+                    .with_radii([0.004]),
+            )
+            .map_err(err)?;
+        }
+        let rc_lines: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .map(|c| match &c.roll_centre {
+                Some(rc) => vec![p3(&c.contact), p3(rc)],
+                None => vec![p3(&c.contact), p3(&c.contact)],
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(rc_lines)
+            .columns(vec![1; n])
+            .map_err(err)?;
+        r.send_columns(path("roll_centre_line"), [times()], cols)
+            .map_err(err)?;
+        if first_time {
+            r.log_static(
+                path("roll_centre_line"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(230, 80, 200)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+        }
+        for (name, label, get) in [
+            (
+                "instant_centre",
+                "IC",
+                (|c: &crate::kinematics::linkage::Construction| c.instant_centre)
+                    as fn(
+                        &crate::kinematics::linkage::Construction,
+                    ) -> Option<nalgebra::Vector3<f64>>,
+            ),
+            (
+                "roll_centre",
+                "RC",
+                |c: &crate::kinematics::linkage::Construction| c.roll_centre,
+            ),
+        ] {
+            // A centre at infinity (parallel arms) is logged at the contact, hidden by radius 0.
+            let pts: Vec<[f32; 3]> = cons
+                .iter()
+                .map(|c| get(c).map_or(p3(&c.contact), |v| p3(&v)))
+                .collect();
+            let radii: Vec<f32> = cons
+                .iter()
+                .map(|c| if get(c).is_some() { 0.012 } else { 0.0 })
+                .collect();
+            let cols = rerun::Points3D::new(pts)
+                .with_radii(radii)
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(path(name), [times()], cols).map_err(err)?;
+            if first_time {
+                r.log_static(
+                    path(name),
+                    &rerun::Points3D::update_fields()
+                        .with_labels([label])
+                        .with_colors([rerun::Color::from_rgb(230, 80, 200)]),
+                )
+                .map_err(err)?;
+            }
+        }
+        // Side view: the pivot axes projected to the wheel's plane, extended to their
+        // instant centre (drawn at most 3 m out), and the line from the contact patch to it.
+        let cap = |c: &crate::kinematics::linkage::Construction, from: &nalgebra::Vector3<f64>| {
+            c.side_instant_centre.map_or(*from, |ic| {
+                let d = ic - from;
+                if d.norm() > 3.0 {
+                    from + d * (3.0 / d.norm())
+                } else {
+                    ic
+                }
+            })
+        };
+        let side: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .flat_map(|c| {
+                let s = &c.side_pivots;
+                [
+                    vec![p3(&s[0]), p3(&s[1]), p3(&cap(c, &s[1]))],
+                    vec![p3(&s[2]), p3(&s[3]), p3(&cap(c, &s[3]))],
+                    vec![p3(&c.contact), p3(&cap(c, &c.contact))],
+                ]
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(side)
+            .columns(vec![3; n])
+            .map_err(err)?;
+        r.send_columns(path("side_view"), [times()], cols)
+            .map_err(err)?;
+        let svic: Vec<[f32; 3]> = cons.iter().map(|c| p3(&cap(c, &c.contact))).collect();
+        let cols = rerun::Points3D::new(svic)
+            .with_radii(vec![0.01f32; n])
+            .columns_of_unit_batches()
+            .map_err(err)?;
+        r.send_columns(path("side_instant_centre"), [times()], cols)
+            .map_err(err)?;
+        // Scrub radius (across) and caster trail (along) on the ground, from the contact
+        // patch to where the kingpin axis meets the ground.
+        let ground: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .map(|c| {
+                let k = c.kingpin_ground;
+                let corner = nalgebra::Vector3::new(c.contact.x, k.y, c.contact.z);
+                vec![p3(&c.contact), p3(&corner), p3(&k)]
+            })
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(ground)
+            .columns(vec![1; n])
+            .map_err(err)?;
+        r.send_columns(path("scrub_trail"), [times()], cols)
+            .map_err(err)?;
+        let marks: Vec<[f32; 3]> = cons.iter().map(|c| p3(&c.kingpin_ground)).collect();
+        let cols = rerun::Points3D::new(marks)
+            .with_radii(vec![0.006f32; n])
+            .columns_of_unit_batches()
+            .map_err(err)?;
+        r.send_columns(path("kingpin_ground"), [times()], cols)
+            .map_err(err)?;
+        if first_time {
+            let cyan = rerun::Color::from_rgb(60, 200, 230);
+            for (e, radius) in [("side_view", 0.003f32), ("scrub_trail", 0.004)] {
+                r.log_static(
+                    path(e),
+                    &rerun::LineStrips3D::update_fields()
+                        .with_colors([cyan])
+                        .with_radii([radius]),
+                )
+                .map_err(err)?;
+            }
+            // Labels on hover (the values are in the readout).
+            for (e, label) in [
+                ("side_instant_centre", "SVIC"),
+                ("kingpin_ground", "kingpin at ground"),
+            ] {
+                r.log_static(
+                    path(e),
+                    &rerun::Points3D::update_fields()
+                        .with_colors([cyan])
+                        .with_labels([label])
+                        .with_show_labels(false),
+                )
+                .map_err(err)?;
+            }
+        }
+        let kp: Vec<Vec<[f32; 3]>> = cons
+            .iter()
+            .map(|c| vec![p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)])
+            .collect();
+        let cols = rerun::LineStrips3D::update_fields()
+            .with_strips(kp)
+            .columns(vec![1; n])
+            .map_err(err)?;
+        r.send_columns(path("kingpin_axis"), [times()], cols)
+            .map_err(err)?;
+        if first_time {
+            r.log_static(
+                path("kingpin_axis"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(60, 200, 120)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+}

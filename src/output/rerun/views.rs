@@ -1,0 +1,586 @@
+//! What each command logs: a scene's cases (placed, coloured, plotted), live batches, the
+//! comparison's ghosts, the kinematics sweep.
+
+use super::*;
+
+impl Sink {
+    /// Remember the order of a scene's cases (named with `prefix`), which sets their colours.
+    pub(super) fn register_cases(&self, sc: &crate::scene::Scene, prefix: &str) {
+        if let Ok(mut m) = self.case_order.lock() {
+            for (k, c) in sc.cases.iter().enumerate() {
+                m.insert(format!("{prefix}{}", c.name), k);
+            }
+        }
+    }
+
+    /// A series' colour and width: its case's colour from the shared palette; a lumped
+    /// model's series (`<case>/quarter_car`, `<case>/full_car`) thinner than the multibody's.
+    pub(super) fn series_style(&self, series: &str) -> Option<(rerun::Color, f32)> {
+        let m = self.case_order.lock().ok()?;
+        let (case, model) = match m.get(series) {
+            Some(_) => (series, ""),
+            None => series.rsplit_once('/')?,
+        };
+        let [r, g, b] = crate::output::palette::case(*m.get(case)?);
+        let width = if model == "quarter_car" || model == "full_car" {
+            1.0
+        } else {
+            2.0
+        };
+        Some((rerun::Color::from_rgb(r, g, b), width))
+    }
+
+    /// Every signal of a record under `plots/<signal>/<series>` on `sim_time`.
+    pub fn plots(&self, series: &str, rec: &Record) -> Result<()> {
+        let r = &self.rec;
+        if rec.time.is_empty() {
+            return Ok(());
+        }
+        let style = self.series_style(series);
+        for (name, col) in rec.names.iter().zip(&rec.columns) {
+            let path = format!("plots/{name}/{series}");
+            if self.once(&format!("series:{path}")) {
+                let mut lines = rerun::SeriesLines::new().with_names([series]);
+                if let Some((colour, width)) = style {
+                    lines = lines.with_colors([colour]).with_widths([width]);
+                }
+                r.log_static(path.as_str(), &lines).map_err(err)?;
+            }
+            let times = rerun::TimeColumn::new_duration_secs("sim_time", rec.time.iter().copied());
+            let cols = rerun::Scalars::new(col.iter().copied())
+                .columns_of_unit_batches()
+                .map_err(err)?;
+            r.send_columns(path.as_str(), [times], cols).map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// A scene's results: each case's mechanism, frames, the road surface under a wheel that
+    /// drives, and its signals, under `world/{prefix}{case}` and `plots/…`.
+    pub fn scene(
+        &self,
+        sc: &crate::scene::Scene,
+        prefix: &str,
+        results: &[crate::experiment::simulate::CaseResult],
+    ) -> Result<()> {
+        self.scene_before(sc, prefix)?;
+        for (c, r) in sc.cases.iter().zip(results) {
+            let name = format!("{prefix}{}", c.name);
+            self.frames(&name, &r.frames)?;
+            self.plots(&name, &r.record)?;
+        }
+        self.scene_after(sc, prefix, results)
+    }
+
+    /// What a scene's recording needs before its runs: each case's mechanism, placed.
+    pub fn scene_before(&self, sc: &crate::scene::Scene, prefix: &str) -> Result<()> {
+        self.register_cases(sc, prefix);
+        for (i, c) in sc.cases.iter().enumerate() {
+            let name = format!("{prefix}{}", c.name);
+            match &c.model {
+                crate::scene::ModelSpec::Multibody(m) => {
+                    let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
+                    self.mechanism(&name, &m.mechanism, dir)?;
+                    self.place_case(&name, i, &m.mechanism)?;
+                }
+                crate::scene::ModelSpec::Car(car) => {
+                    let mech = crate::kinematics::car::assemble(&car.spec, &car.front, &car.rear)
+                        .map_err(|e| {
+                        Error::usage(format!("{}: {e}", car.car_path.display()))
+                    })?;
+                    let dir = car.car_path.parent().unwrap_or(Path::new("."));
+                    self.mechanism(&name, &mech, dir)?;
+                    self.place_case(&name, i, &mech)?;
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// What a scene's recording needs after its runs: the road surface under a wheel that
+    /// drives (its extent follows the frames).
+    pub fn scene_after(
+        &self,
+        sc: &crate::scene::Scene,
+        prefix: &str,
+        results: &[crate::experiment::simulate::CaseResult],
+    ) -> Result<()> {
+        for (c, r) in sc.cases.iter().zip(results) {
+            self.road_strips(c, &format!("{prefix}{}", c.name), &r.frames)?;
+        }
+        Ok(())
+    }
+
+    /// The road under each wheel of case `c`, recorded as `name`, when it drives: at every
+    /// frame the strip of its own track around the wheel, at the post's static level.
+    pub fn road_strips(
+        &self,
+        c: &crate::scene::Case,
+        name: &str,
+        frames: &[(f64, Frame3d)],
+    ) -> Result<()> {
+        use crate::road::{Mode, Side, WheelSite};
+        let (Mode::Distance { speed_mps }, Some((_, f0))) = (c.road.mode, frames.first()) else {
+            return Ok(());
+        };
+        let times: Vec<f64> = frames.iter().map(|f| f.0).collect();
+        let len = speed_mps * c.sim.duration_s + 4.0;
+        // One wheel's track of the road (wheel `j` of `sites`), as (world x, z).
+        let track = |sites: &[WheelSite], j: usize, z_post: f64, x: f64| {
+            let wr = c.road.bind(sites);
+            let (mut z, mut v) = (vec![0.0; sites.len()], vec![0.0; sites.len()]);
+            wr.sample(0.0, false, &mut z, &mut v);
+            let base = z_post - z[j];
+            (0..=((len / 0.02) as usize))
+                .map(|i| {
+                    let xi = -2.0 + i as f64 * 0.02;
+                    wr.sample(xi / speed_mps, false, &mut z, &mut v);
+                    (x + xi, base + z[j])
+                })
+                .collect::<Vec<(f64, f64)>>()
+        };
+        if let Some((z_post, xy)) = f0.road {
+            let site = [WheelSite {
+                x_m: 0.0,
+                side: Side::Centre,
+            }];
+            let profile = track(&site, 0, z_post, xy[0]);
+            self.road_surface(name, &profile, xy[1], speed_mps, &times, xy[0])?;
+        }
+        // A car: each corner's track, the rear after the wheelbase, left and right apart.
+        let wheels: Vec<(f64, [f64; 2])> = f0.corners.iter().filter_map(|c| c.1.road).collect();
+        if wheels.len() == f0.corners.len() && !wheels.is_empty() {
+            let front = wheels
+                .iter()
+                .map(|w| w.1[0])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let sites: Vec<WheelSite> = wheels
+                .iter()
+                .map(|(_, xy)| WheelSite {
+                    x_m: xy[0] - front,
+                    side: if xy[1] >= 0.0 {
+                        Side::Left
+                    } else {
+                        Side::Right
+                    },
+                })
+                .collect();
+            for (j, (cn, _)) in f0.corners.iter().enumerate() {
+                let (z_post, xy) = wheels[j];
+                let profile = track(&sites, j, z_post, xy[0]);
+                let at = format!("{name}/{cn}");
+                self.road_surface(&at, &profile, xy[1], speed_mps, &times, xy[0])?;
+            }
+        }
+        Ok(())
+    }
+
+    /// This sink as a live consumer of runs: batches go to `world/{prefix}{case}` and
+    /// `plots/…/{prefix}{case}` as they are computed.
+    pub fn live<'a>(&'a self, prefix: &str) -> LiveView<'a> {
+        LiveView {
+            sink: self,
+            prefix: prefix.to_string(),
+        }
+    }
+
+    /// Set case `i` of a scene apart from the others (1.5 m back along X per case, so the cases
+    /// stand in a row behind the first, which the cameras frame) and name it above its chassis.
+    pub(super) fn place_case(&self, case: &str, i: usize, m: &Mechanism) -> Result<()> {
+        let r = &self.rec;
+        // Cars stand a car's length apart, corners a corner's.
+        let spacing = if m.free_chassis().is_some() {
+            6.0
+        } else {
+            CASE_SPACING_M
+        };
+        r.log_static(
+            format!("world/{case}"),
+            &rerun::Transform3D::from_translation([-spacing * i as f32, 0.0, 0.0]),
+        )
+        .map_err(err)?;
+        if let Some(ch) = m.rig_chassis().or(m.free_chassis()) {
+            let o = m.links[ch].frame_origin;
+            r.log_static(
+                format!("world/{case}/name"),
+                &rerun::Points3D::new([[o.x as f32, o.y as f32, o.z as f32 + 0.45]])
+                    .with_labels([case])
+                    .with_radii([0.0]),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// What a comparison's recording needs before its runs stream in: each case's
+    /// mechanism, placed apart, and the views that take each model's batches (the multibody's
+    /// frames and plots; the 2-DOF's plots and ghost).
+    pub fn comparison_before<'a>(
+        &'a self,
+        sc: &crate::scene::Scene,
+    ) -> Result<(CompareView<'a>, CompareView<'a>)> {
+        self.register_cases(sc, "");
+        let mut ghosts = std::collections::HashMap::new();
+        for (i, c) in sc.cases.iter().enumerate() {
+            if let crate::scene::ModelSpec::Multibody(m) = &c.model {
+                let dir = m.urdf_path.parent().unwrap_or(Path::new("."));
+                let mech = &m.mechanism;
+                self.mechanism(&c.name, mech, dir)?;
+                self.place_case(&c.name, i, mech)?;
+                let origin = |l: Option<usize>, what: &str| -> Result<[f64; 3]> {
+                    l.map(|l| mech.links[l].frame_origin.into()).ok_or_else(|| {
+                        Error::usage(format!(
+                            "{}: the mechanism has no {what} for the 2-DOF ghost",
+                            m.urdf_path.display()
+                        ))
+                    })
+                };
+                let body = origin(mech.rig_chassis(), "chassis on a rig")?;
+                let wheel = origin(mech.tire.as_ref().map(|t| t.link), "tyre")?;
+                let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
+                ghosts.insert(c.name.clone(), GhostPlace::Corner(body, wheel, every));
+            }
+            if let crate::scene::ModelSpec::Car(car) = &c.model {
+                let bad = |e: String| Error::usage(format!("{}: {e}", car.car_path.display()));
+                let mech = crate::kinematics::car::assemble(&car.spec, &car.front, &car.rear)
+                    .map_err(bad)?;
+                let dir = car.car_path.parent().unwrap_or(Path::new("."));
+                self.mechanism(&c.name, &mech, dir)?;
+                self.place_case(&c.name, i, &mech)?;
+                let st = crate::kinematics::car::statics(
+                    &car.spec,
+                    &car.front,
+                    &car.rear,
+                    car.gravity_mps2,
+                )
+                .map_err(bad)?;
+                let cg = [0.0, 0.0, car.spec.cg_height_m + st.heave_m];
+                let mut wheels = [[0.0; 3]; 4];
+                for (k, t) in mech.tires.iter().enumerate().take(4) {
+                    let p = st.contact_m[k];
+                    wheels[k] = [p[0], p[1], p[2] + t.radius];
+                }
+                let half = [0.5 * (car.spec.wheelbase_m + 0.8), 0.6, 0.2];
+                let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
+                ghosts.insert(
+                    c.name.clone(),
+                    GhostPlace::Car {
+                        cg,
+                        half,
+                        wheels,
+                        every,
+                    },
+                );
+            }
+        }
+        Ok((
+            CompareView {
+                sink: self,
+                ghosts: None,
+            },
+            CompareView {
+                sink: self,
+                ghosts: Some(ghosts),
+            },
+        ))
+    }
+
+    /// The 2-DOF's masses as ghost boxes beside the multibody (body over the chassis, wheel
+    /// beside the wheel, 0.6 m outboard), following its body_z_m and wheel_z_m.
+    pub fn ghost(
+        &self,
+        case: &str,
+        rec: &Record,
+        body: [f64; 3],
+        wheel: [f64; 3],
+        every: usize,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let (Some(zb), Some(zw)) = (rec.get("body_z_m"), rec.get("wheel_z_m")) else {
+            return Ok(());
+        };
+        let ghost = rerun::Color::from_unmultiplied_rgba(120, 200, 255, 110);
+        for (k, t) in rec.time.iter().enumerate().step_by(every.max(1)) {
+            r.set_duration_secs("sim_time", *t);
+            r.log(
+                format!("world/{case}/ghost_2dof/body"),
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [[
+                        body[0] as f32,
+                        body[1] as f32 + 0.6,
+                        (body[2] + zb[k]) as f32,
+                    ]],
+                    [[0.3, 0.15, 0.1]],
+                )
+                .with_colors([ghost]),
+            )
+            .map_err(err)?;
+            r.log(
+                format!("world/{case}/ghost_2dof/wheel"),
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [[
+                        wheel[0] as f32,
+                        wheel[1] as f32 + 0.6,
+                        (wheel[2] + zw[k]) as f32,
+                    ]],
+                    [[0.15, 0.1, 0.15]],
+                )
+                .with_colors([ghost]),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// The 7-DOF's body (a translucent box over the car's chassis, turned by its pitch and
+    /// roll) and its four wheels (boxes at the wheel centres), following its `body_z_m`,
+    /// `pitch_rad`, `roll_rad` and `<corner>_wheel_z_m`.
+    pub fn car_ghost(
+        &self,
+        case: &str,
+        rec: &Record,
+        cg: [f64; 3],
+        half: [f64; 3],
+        wheels: &[[f64; 3]; 4],
+        every: usize,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let (Some(z), Some(th), Some(ph)) = (
+            rec.get("body_z_m"),
+            rec.get("pitch_rad"),
+            rec.get("roll_rad"),
+        ) else {
+            return Ok(());
+        };
+        let wz: Vec<&[f64]> = crate::model::car::CORNERS
+            .iter()
+            .filter_map(|c| rec.get(&format!("{c}_wheel_z_m")))
+            .collect();
+        let ghost = rerun::Color::from_unmultiplied_rgba(120, 200, 255, 90);
+        for (k, t) in rec.time.iter().enumerate().step_by(every.max(1)) {
+            r.set_duration_secs("sim_time", *t);
+            let rot = nalgebra::Rotation3::from_euler_angles(ph[k], th[k], 0.0);
+            r.log(
+                format!("world/{case}/ghost_7dof/body"),
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [f3([cg[0], cg[1], cg[2] + z[k]])],
+                    [f3(half)],
+                )
+                .with_quaternions([quat_rpy(&rot)])
+                .with_colors([ghost]),
+            )
+            .map_err(err)?;
+            if wz.len() == 4 {
+                let centres: Vec<[f32; 3]> = (0..4)
+                    .map(|i| f3([wheels[i][0], wheels[i][1], wheels[i][2] + wz[i][k]]))
+                    .collect();
+                r.log(
+                    format!("world/{case}/ghost_7dof/wheels"),
+                    &rerun::Boxes3D::from_centers_and_half_sizes(centres, [[0.3, 0.1, 0.3]; 4])
+                        .with_colors([ghost]),
+                )
+                .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A kinematics sweep: the linkage's points and lines, and each characteristic, on the
+    /// `timeline` (`travel_mm` for a wheel-travel sweep, `rack_mm` for a rack sweep).
+    pub fn kinematics(
+        &self,
+        m: &Mechanism,
+        sweep: &[(f64, crate::kinematics::linkage::Pose)],
+        g: &crate::kinematics::linkage::Geometry,
+        values: &[(String, Vec<f64>)],
+        timeline: &'static str,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let _ = m;
+        let what = if timeline.starts_with("rack") {
+            "rack travel"
+        } else {
+            "travel"
+        };
+        self.layout(Some(&crate::output::blueprint::Framing {
+            wheel: g.spindle.into(),
+            case: "kinematics".into(),
+            car: None,
+        }))?;
+        let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
+        for (i, (travel, p)) in sweep.iter().enumerate() {
+            r.set_time_sequence(timeline, (travel * 1000.0).round() as i64);
+            // The construction lines at this travel, as in a simulation's frames.
+            let c = crate::kinematics::linkage::Construction::at(g, p);
+            let to_ic = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+                let mut v = vec![p3(a), p3(b)];
+                v.extend(c.instant_centre.iter().map(p3));
+                v
+            };
+            r.log(
+                "world/kinematics/construction/arm_lines",
+                &rerun::LineStrips3D::new([
+                    to_ic(&c.lower_axis, &c.lca_u),
+                    to_ic(&c.upper_axis, &c.uca_u),
+                ])
+                .with_colors([rerun::Color::from_rgb(255, 150, 40)])
+                .with_radii([0.004]),
+            )
+            .map_err(err)?;
+            if let Some(rc) = &c.roll_centre {
+                r.log(
+                    "world/kinematics/construction/roll_centre_line",
+                    &rerun::LineStrips3D::new([[p3(&c.contact), p3(rc)]])
+                        .with_colors([rerun::Color::from_rgb(230, 80, 200)])
+                        .with_radii([0.002]),
+                )
+                .map_err(err)?;
+                r.log(
+                    "world/kinematics/construction/roll_centre",
+                    &rerun::Points3D::new([p3(rc)])
+                        .with_labels(["RC"])
+                        .with_radii([0.012]),
+                )
+                .map_err(err)?;
+            }
+            r.log(
+                "world/kinematics/construction/kingpin_axis",
+                &rerun::LineStrips3D::new([[p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)]])
+                    .with_colors([rerun::Color::from_rgb(60, 200, 120)])
+                    .with_radii([0.002]),
+            )
+            .map_err(err)?;
+            let lines: Vec<String> = values
+                .iter()
+                .filter(|(k, _)| {
+                    [
+                        "camber_deg",
+                        "toe_deg",
+                        "steer_deg",
+                        "roll_centre_z_m",
+                        "scrub_radius_m",
+                        "rack_ratio_mm_per_deg",
+                    ]
+                    .contains(&k.as_str())
+                })
+                .map(|(k, v)| format!("- {k}: {}", crate::output::fmt_num(v[i], 4)))
+                .collect();
+            r.log(
+                "readout/kinematics",
+                &rerun::TextDocument::new(format!(
+                    "**kinematics** at {:+.1} mm of {what}\n\n{}",
+                    travel * 1e3,
+                    lines.join("\n")
+                ))
+                .with_media_type(rerun::MediaType::markdown()),
+            )
+            .map_err(err)?;
+            let pts = [p.lca_u, p.uca_u, p.tierod_u, p.spindle];
+            r.log(
+                "world/kinematics/points",
+                &rerun::Points3D::new(pts.iter().map(|v| f3((*v).into())))
+                    .with_labels(["LCA_U", "UCA_U", "TIEROD_U", "SPINDLE"])
+                    .with_radii([0.01]),
+            )
+            .map_err(err)?;
+            let arms = [
+                [f3(g.lca_f.into()), f3(p.lca_u.into()), f3(g.lca_b.into())],
+                [f3(g.uca_f.into()), f3(p.uca_u.into()), f3(g.uca_b.into())],
+                [
+                    f3(p.lca_u.into()),
+                    f3(p.uca_u.into()),
+                    f3(p.tierod_u.into()),
+                ],
+            ];
+            r.log(
+                "world/kinematics/arms",
+                &rerun::LineStrips3D::new(arms).with_radii([0.006]),
+            )
+            .map_err(err)?;
+            r.log(
+                "world/kinematics/tie_rod",
+                &rerun::LineStrips3D::new([[
+                    f3((g.tierod_c + g.rack_axis.unwrap_or_default() * p.rack).into()),
+                    f3(p.tierod_u.into()),
+                ]])
+                .with_radii([0.005]),
+            )
+            .map_err(err)?;
+            for (name, vals) in values {
+                r.log(
+                    format!("plots/kinematics/{name}"),
+                    &rerun::Scalars::single(vals[i]),
+                )
+                .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A [`Sink`] receiving runs while they compute (see [`Sink::live`]).
+pub struct LiveView<'a> {
+    sink: &'a Sink,
+    prefix: String,
+}
+
+impl crate::experiment::simulate::Live for LiveView<'_> {
+    fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let name = format!("{}{case}", self.prefix);
+        self.sink.frames(&name, frames)?;
+        self.sink.plots(&name, part)
+    }
+}
+
+/// A [`Sink`] receiving one model's batches of a comparison: the multibody's (frames and
+/// plots under `<case>/multibody`) or, with the ghosts' places, the 2-DOF's (plots under
+/// `<case>/quarter_car` and its ghost).
+pub struct CompareView<'a> {
+    sink: &'a Sink,
+    /// Per case: the ghost's body and wheel origins and its frame decimation.
+    ghosts: Option<std::collections::HashMap<String, GhostPlace>>,
+}
+
+/// Where a lumped model's ghost stands (m), and the frames it skips.
+#[derive(Debug, Clone, Copy)]
+enum GhostPlace {
+    /// A 2-DOF beside its corner: its body's and wheel's origins.
+    Corner([f64; 3], [f64; 3], usize),
+    /// A 7-DOF over its car: the body's centre of gravity and half sizes, the wheel centres
+    /// (fl, fr, rl, rr) at the static position.
+    Car {
+        cg: [f64; 3],
+        half: [f64; 3],
+        wheels: [[f64; 3]; 4],
+        every: usize,
+    },
+}
+
+impl crate::experiment::simulate::Live for CompareView<'_> {
+    fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {
+        match &self.ghosts {
+            None => {
+                self.sink.frames(case, frames)?;
+                self.sink.plots(&format!("{case}/multibody"), part)
+            }
+            Some(g) => match g.get(case) {
+                Some(GhostPlace::Corner(body, wheel, every)) => {
+                    self.sink.ghost(case, part, *body, *wheel, *every)?;
+                    self.sink.plots(&format!("{case}/quarter_car"), part)
+                }
+                Some(GhostPlace::Car {
+                    cg,
+                    half,
+                    wheels,
+                    every,
+                }) => {
+                    self.sink
+                        .car_ghost(case, part, *cg, *half, wheels, *every)?;
+                    self.sink.plots(&format!("{case}/full_car"), part)
+                }
+                None => self.sink.plots(&format!("{case}/quarter_car"), part),
+            },
+        }
+    }
+}
