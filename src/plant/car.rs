@@ -26,7 +26,10 @@ use std::sync::Arc;
 use nalgebra::{Rotation3, Vector3};
 use rapier3d_f64::prelude::*;
 
-use super::multibody::{rapier_world, Contact, Options};
+use super::rapier::{
+    bodies_energy, carriers, element_drawing, n, post_tire_force, quat, rapier_world, v,
+    wheel_geometry, Contact, Ends, Options, V,
+};
 use super::road_surface::RoadSurface;
 use super::{Plant, WheelSite};
 use crate::kinematics::car::CarStatics;
@@ -34,24 +37,6 @@ use crate::kinematics::linkage::{camber_deg, toe_deg};
 use crate::model::car::{mirror, CarSpec, CORNERS};
 use crate::model::mechanism::{Element, Mechanism};
 use crate::road::{Shape, Side, WheelRoad};
-
-type V = rapier3d_f64::math::Vector;
-
-fn v(p: &Vector3<f64>) -> V {
-    V::new(p.x, p.y, p.z)
-}
-fn n(p: V) -> Vector3<f64> {
-    Vector3::new(p.x, p.y, p.z)
-}
-
-/// A force line's ends in its bodies' frames.
-#[derive(Debug, Clone, Copy)]
-struct Ends {
-    l1: usize,
-    l2: usize,
-    p1: V,
-    p2: V,
-}
 
 #[derive(Debug, Clone)]
 struct Wheel {
@@ -256,7 +241,7 @@ impl CarPlant {
         let mut host: Vec<usize> = (0..mech.links.len()).collect();
         if opts.merge_wheel {
             for t in &mech.tires {
-                if let Ok((w, up)) = super::multibody::wheel_merge_link(&mech, t.link) {
+                if let Ok((w, up)) = super::rapier::wheel_merge_link(&mech, t.link) {
                     host[w] = up;
                 }
             }
@@ -540,19 +525,12 @@ impl CarPlant {
     }
 
     fn push(&mut self, link: usize, f: V, p: V) {
-        let b = &mut self.world.bodies[self.bodies[link]];
-        let com = b.center_of_mass();
-        b.add_force(f, false);
-        b.add_torque((p - com).cross(f), false);
+        super::rapier::push(&mut self.world.bodies[self.bodies[link]], f, p);
     }
 
     /// A wheel's centre, axis and lowest rim point, world.
     fn wheel_geometry(&self, w: &Wheel) -> (V, V, V) {
-        let b = self.body(w.link);
-        let c = b.position().transform_point(w.centre);
-        let a = b.rotation() * w.axis;
-        let down = V::Z - a * a.z;
-        (c, a, c - down.normalize() * w.radius)
+        wheel_geometry(self.body(w.link), w.centre, w.axis, w.radius)
     }
 
     /// A tyre's force on its wheel `lead` s ahead: the vector (N; up on a post, along the
@@ -568,11 +546,7 @@ impl CarPlant {
         }
         let rate = self.road_v[k] - self.vel_at(w.link, c).z;
         let pen = self.road_z[k] - cp.z + rate * lead;
-        let f = if pen <= 0.0 {
-            0.0
-        } else {
-            (w.stiffness * pen + w.damping * rate).max(0.0)
-        };
+        let f = post_tire_force(w.stiffness, w.damping, pen, rate);
         (V::new(0.0, 0.0, f), cp, f)
     }
 
@@ -708,7 +682,7 @@ impl CarPlant {
 
     /// The links that carry a rapier body (every moving link, less a folded wheel).
     fn carriers(&self) -> impl Iterator<Item = usize> + '_ {
-        super::multibody::carriers(&self.mech, &self.host)
+        carriers(&self.mech, &self.host)
     }
 
     /// World pose of link `i`'s frame (a folded link rides on its host at its design offset).
@@ -716,7 +690,7 @@ impl CarPlant {
         let (h, k) = (&self.mech.links[self.host[i]], &self.mech.links[i]);
         let offset = rapier3d_f64::math::Pose::from_parts(
             v(&(h.frame_rot.inverse() * (k.frame_origin - h.frame_origin))),
-            super::multibody::quat(&(h.frame_rot.inverse() * k.frame_rot)),
+            quat(&(h.frame_rot.inverse() * k.frame_rot)),
         );
         *self.body(i).position() * offset
     }
@@ -741,7 +715,7 @@ impl CarPlant {
             None => fz / w.stiffness,
         }
         .clamp(0.0, w.radius);
-        let width = super::multibody::tyre_width(&self.mech, w.link);
+        let width = super::rapier::tyre_width(&self.mech, w.link);
         f.patch = Some((
             [point.x, point.y, point.z],
             2.0 * (2.0 * w.radius * depth - depth * depth).sqrt(),
@@ -985,7 +959,7 @@ impl Plant for CarPlant {
     fn energy(&self) -> Option<f64> {
         let g = self.opts.gravity;
         let mut e = 0.0;
-        e += super::multibody::bodies_energy(&self.world, &self.bodies, self.carriers(), g);
+        e += bodies_energy(&self.world, &self.bodies, self.carriers(), g);
         for (ends, el, l0) in &self.elements {
             e += el.energy(l0 - self.line(ends).0);
         }
@@ -1035,7 +1009,7 @@ impl Plant for CarPlant {
             }
         }
         let gap = self.loop_error();
-        if gap > super::multibody::LOOP_GAP_LIMIT_M {
+        if gap > super::rapier::LOOP_GAP_LIMIT_M {
             return Some(format!("a loop closure opened by {gap:.2e} m"));
         }
         if let Some(e) = &self.fault {
@@ -1142,14 +1116,7 @@ impl super::Draw3d for CarPlant {
         }
         for (k, (ends, el, l0)) in self.elements.iter().enumerate() {
             let (len, rate, _, p1, p2) = self.line(ends);
-            let (line, kind) = super::multibody::element_drawing(
-                el,
-                *l0,
-                len,
-                rate,
-                (p1, p2),
-                self.start_forces[k],
-            );
+            let (line, kind) = element_drawing(el, *l0, len, rate, (p1, p2), self.start_forces[k]);
             f.lines.push(line);
             f.line_kinds.push(kind);
         }

@@ -11,6 +11,7 @@ pub mod lumped;
 pub mod multibody;
 pub mod quarter_car;
 pub mod quarter_car_nl;
+pub mod rapier;
 pub mod road_surface;
 
 pub(crate) use frame::CornerDrawing;
