@@ -395,3 +395,33 @@ fn spring_and_rack_errors_name_the_element() {
         rejects(&bad, &needles);
     }
 }
+
+/// One list of hardpoints: every name round-trips, the shipped corner gives each one the
+/// linkage solves for, and the linkage's geometry reads and moves them by id.
+#[test]
+fn hardpoints_have_one_name_each() {
+    use wishbone::model::mechanism::HardpointId;
+    let names: Vec<&str> = HardpointId::ALL.iter().map(|h| h.name()).collect();
+    let mut unique = names.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), names.len(), "{names:?}");
+    for h in HardpointId::ALL {
+        assert_eq!(HardpointId::from_name(h.name()), Some(h));
+    }
+    assert_eq!(HardpointId::from_name("LCA_X"), None);
+    let m =
+        wishbone::model::urdf::load(&common::root().join("urdf/quarter_car_double_wishbone.urdf"))
+            .unwrap();
+    let mut g = wishbone::kinematics::linkage::Geometry::from_mechanism(&m).unwrap();
+    for h in HardpointId::ALL {
+        if let Some(p) = g.point(h) {
+            assert_eq!(Some(p), m.hardpoint_at(h), "{h}");
+        }
+    }
+    *g.point_mut(HardpointId::TierodC).unwrap() += nalgebra::Vector3::new(0.0, 0.0, 1e-3);
+    assert!(
+        (g.tierod_c.z - (m.hardpoint_at(HardpointId::TierodC).unwrap().z + 1e-3)).abs() < 1e-15
+    );
+    assert!(g.point(HardpointId::SpringC).is_none());
+}

@@ -12,7 +12,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Rotation3, Unit, Vector3, Vector4};
 
-use crate::model::mechanism::{Mechanism, Rate};
+use crate::model::mechanism::{HardpointId, Mechanism, Rate};
 
 /// The wheel-travel step of every central difference along the linkage (motion ratios, the
 /// kinetic energy's unsprung mass, the potential's gradient), m: one step everywhere, so the
@@ -45,9 +45,9 @@ pub struct Geometry {
 impl Geometry {
     /// Read the geometry from a mechanism's hardpoints; the error names the missing one.
     pub fn from_mechanism(m: &Mechanism) -> Result<Geometry, String> {
-        let hp = |n: &str| {
-            m.hardpoint(n)
-                .ok_or_else(|| format!("the URDF has no hardpoint {n} (needed for kinematics)"))
+        let hp = |h: HardpointId| {
+            m.hardpoint_at(h)
+                .ok_or_else(|| format!("the URDF has no hardpoint {h} (needed for kinematics)"))
         };
         let tire = m.tire.as_ref().ok_or("the URDF has no <wb:tire>")?;
         let spin = m
@@ -56,20 +56,63 @@ impl Geometry {
             .ok_or("the tyre's link has no joint")?;
         let spin = if spin.y < 0.0 { -spin } else { spin };
         Ok(Geometry {
-            lca_f: hp("LCA_F")?,
-            lca_b: hp("LCA_B")?,
-            lca_u: hp("LCA_U")?,
-            uca_f: hp("UCA_F")?,
-            uca_b: hp("UCA_B")?,
-            uca_u: hp("UCA_U")?,
-            tierod_c: hp("TIEROD_C")?,
-            tierod_u: hp("TIEROD_U")?,
-            spindle: hp("SPINDLE")?,
+            lca_f: hp(HardpointId::LcaF)?,
+            lca_b: hp(HardpointId::LcaB)?,
+            lca_u: hp(HardpointId::LcaU)?,
+            uca_f: hp(HardpointId::UcaF)?,
+            uca_b: hp(HardpointId::UcaB)?,
+            uca_u: hp(HardpointId::UcaU)?,
+            tierod_c: hp(HardpointId::TierodC)?,
+            tierod_u: hp(HardpointId::TierodU)?,
+            spindle: hp(HardpointId::Spindle)?,
             spin_axis: spin.normalize(),
             tire_radius: tire.radius,
             spring: m.coilover.as_ref().map(|c| (c.line.point1, c.line.point2)),
             spring_rate: m.coilover.as_ref().map(|c| c.rate),
             rack_axis: m.rack.map(|j| m.joints[j].axis.normalize()),
+        })
+    }
+
+    /// A hardpoint the solver uses, by id (`None` for the spring's and shock's ends, which
+    /// are lines here, not points the linkage is solved for).
+    pub fn point(&self, h: HardpointId) -> Option<Vector3<f64>> {
+        self.point_ref(h).copied()
+    }
+
+    /// The same, to move it (a design study changes the geometry through this).
+    pub fn point_mut(&mut self, h: HardpointId) -> Option<&mut Vector3<f64>> {
+        Some(match h {
+            HardpointId::LcaF => &mut self.lca_f,
+            HardpointId::LcaB => &mut self.lca_b,
+            HardpointId::LcaU => &mut self.lca_u,
+            HardpointId::UcaF => &mut self.uca_f,
+            HardpointId::UcaB => &mut self.uca_b,
+            HardpointId::UcaU => &mut self.uca_u,
+            HardpointId::TierodC => &mut self.tierod_c,
+            HardpointId::TierodU => &mut self.tierod_u,
+            HardpointId::Spindle => &mut self.spindle,
+            HardpointId::SpringC
+            | HardpointId::SpringA
+            | HardpointId::ShockC
+            | HardpointId::ShockA => return None,
+        })
+    }
+
+    fn point_ref(&self, h: HardpointId) -> Option<&Vector3<f64>> {
+        Some(match h {
+            HardpointId::LcaF => &self.lca_f,
+            HardpointId::LcaB => &self.lca_b,
+            HardpointId::LcaU => &self.lca_u,
+            HardpointId::UcaF => &self.uca_f,
+            HardpointId::UcaB => &self.uca_b,
+            HardpointId::UcaU => &self.uca_u,
+            HardpointId::TierodC => &self.tierod_c,
+            HardpointId::TierodU => &self.tierod_u,
+            HardpointId::Spindle => &self.spindle,
+            HardpointId::SpringC
+            | HardpointId::SpringA
+            | HardpointId::ShockC
+            | HardpointId::ShockA => return None,
         })
     }
 }

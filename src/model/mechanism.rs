@@ -333,6 +333,81 @@ pub struct Hardpoint {
     pub point: Vector3<f64>,
 }
 
+/// The double wishbone's hardpoints by their vehicle-dynamics names (Chrono::Vehicle's
+/// templates use the same): the one list the URDF reader, the linkage, the plants and the
+/// drawing name them from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum HardpointId {
+    /// Lower arm's front and back chassis pivots, its outer ball joint.
+    LcaF,
+    LcaB,
+    LcaU,
+    /// Upper arm's front and back chassis pivots, its outer ball joint.
+    UcaF,
+    UcaB,
+    UcaU,
+    /// Tie rod's inner (chassis or rack) and outer (upright) ball joints.
+    TierodC,
+    TierodU,
+    /// Main spring's chassis and arm ends.
+    SpringC,
+    SpringA,
+    /// Damper's chassis and arm ends (the coilover's, unless a separate damper).
+    ShockC,
+    ShockA,
+    /// Wheel centre.
+    Spindle,
+}
+
+impl HardpointId {
+    /// Every hardpoint, in this order.
+    pub const ALL: [HardpointId; 13] = [
+        HardpointId::LcaF,
+        HardpointId::LcaB,
+        HardpointId::LcaU,
+        HardpointId::UcaF,
+        HardpointId::UcaB,
+        HardpointId::UcaU,
+        HardpointId::TierodC,
+        HardpointId::TierodU,
+        HardpointId::SpringC,
+        HardpointId::SpringA,
+        HardpointId::ShockC,
+        HardpointId::ShockA,
+        HardpointId::Spindle,
+    ];
+
+    /// The name written in a URDF (`<wb:hardpoint name="LCA_F">`).
+    pub fn name(self) -> &'static str {
+        match self {
+            HardpointId::LcaF => "LCA_F",
+            HardpointId::LcaB => "LCA_B",
+            HardpointId::LcaU => "LCA_U",
+            HardpointId::UcaF => "UCA_F",
+            HardpointId::UcaB => "UCA_B",
+            HardpointId::UcaU => "UCA_U",
+            HardpointId::TierodC => "TIEROD_C",
+            HardpointId::TierodU => "TIEROD_U",
+            HardpointId::SpringC => "SPRING_C",
+            HardpointId::SpringA => "SPRING_A",
+            HardpointId::ShockC => "SHOCK_C",
+            HardpointId::ShockA => "SHOCK_A",
+            HardpointId::Spindle => "SPINDLE",
+        }
+    }
+
+    /// The hardpoint a URDF name means, if it is one of ours.
+    pub fn from_name(name: &str) -> Option<HardpointId> {
+        HardpointId::ALL.into_iter().find(|h| h.name() == name)
+    }
+}
+
+impl std::fmt::Display for HardpointId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The whole mechanism.
 #[derive(Debug, Clone)]
 pub struct Mechanism {
@@ -360,6 +435,10 @@ pub struct Mechanism {
 impl Mechanism {
     pub fn link(&self, name: &str) -> Option<usize> {
         self.links.iter().position(|l| l.name == name)
+    }
+    /// A hardpoint of ours by its id, when the mechanism gives it.
+    pub fn hardpoint_at(&self, id: HardpointId) -> Option<Vector3<f64>> {
+        self.hardpoint(id.name())
     }
     pub fn hardpoint(&self, name: &str) -> Option<Vector3<f64>> {
         self.hardpoints

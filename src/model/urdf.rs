@@ -1048,11 +1048,14 @@ fn check_hardpoints(cx: &Ctx, m: &Mechanism, wb: &[Node]) -> Result<(), Error> {
                 format!("{what} at the design position"),
             )
         };
-        match h.name.as_str() {
-            "LCA_U" | "UCA_U" | "TIEROD_C" | "TIEROD_U" | "SPINDLE" if !at_point(&h.point) => {
+        use HardpointId as H;
+        match HardpointId::from_name(&h.name) {
+            Some(H::LcaU | H::UcaU | H::TierodC | H::TierodU | H::Spindle)
+                if !at_point(&h.point) =>
+            {
                 return Err(bad("is not at any joint or loop closure"));
             }
-            "LCA_F" | "LCA_B" | "UCA_F" | "UCA_B" => {
+            Some(H::LcaF | H::LcaB | H::UcaF | H::UcaB) => {
                 let on_axis = m
                     .joints
                     .iter()
@@ -1062,7 +1065,7 @@ fn check_hardpoints(cx: &Ctx, m: &Mechanism, wb: &[Node]) -> Result<(), Error> {
                     return Err(bad("is not on any revolute joint's axis (within 0.1 mm)"));
                 }
             }
-            "SPRING_C" | "SPRING_A" | "SHOCK_C" | "SHOCK_A" => {
+            Some(H::SpringC | H::SpringA | H::ShockC | H::ShockA) => {
                 // A shock's points belong to the first separate damper when there is one,
                 // else to the coilover, which is spring and shock on one line.
                 let damper = m

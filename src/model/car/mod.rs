@@ -242,7 +242,8 @@ impl<'a> Placement<'a> {
     /// The template's hardpoint where the anti-roll bar's drop link meets the lower arm
     /// (SPRING_A unless the bar names another), when the axle has a bar.
     pub fn antiroll_hardpoint(&self) -> Option<&'a str> {
-        self.antiroll.map(|a| a.at.as_deref().unwrap_or("SPRING_A"))
+        self.antiroll
+            .map(|a| a.at.as_deref().unwrap_or(HardpointId::SpringA.name()))
     }
 }
 

@@ -480,7 +480,10 @@ impl Sink {
             r.log(
                 "world/kinematics/points",
                 &rerun::Points3D::new(pts.iter().map(|v| f3((*v).into())))
-                    .with_labels(["LCA_U", "UCA_U", "TIEROD_U", "SPINDLE"])
+                    .with_labels({
+                        use crate::model::mechanism::HardpointId as H;
+                        [H::LcaU, H::UcaU, H::TierodU, H::Spindle].map(H::name)
+                    })
                     .with_radii([0.01]),
             )
             .map_err(err)?;
