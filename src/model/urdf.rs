@@ -250,7 +250,6 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             .copied()
             .find(|n| n.attribute("name") == Some(name))
     };
-    let link_idx = |name: &str| robot.links.iter().position(|l| l.name == name);
 
     // An extension element in another namespace (a mistyped xmlns:wb) would be dropped
     // silently, and the mechanism read without it.
@@ -302,6 +301,88 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         }
     }
 
+    // The tree: joints, one root, no cycle, the design poses.
+    let Tree {
+        root: root_idx,
+        origin,
+        rot,
+        joints,
+    } = read_tree(&cx, &robot, lnode, jnode, &balls)?;
+
+    // Links: mass and inertia.
+    let links = read_links(&cx, &robot, lnode, root_idx, &origin, &rot)?;
+
+    // Extension elements.
+    let mut mech = Mechanism {
+        name: robot.name.clone(),
+        links,
+        joints,
+        loops: Vec::new(),
+        coilover: None,
+        actuator: None,
+        tire: None,
+        elements: Vec::new(),
+        hardpoints: Vec::new(),
+        tires: Vec::new(),
+        antiroll_bars: Vec::new(),
+        rack: None,
+        root: root_idx,
+    };
+    extension(&cx, &mut mech, &wb)?;
+    // A slider from the chassis that carries the tie rod's inner ball is a steering rack; one
+    // that no <wb:rack> drives would slide freely and steer the wheel at will.
+    for (k, jt) in mech.joints.iter().enumerate() {
+        let from_chassis = mech
+            .parent_joint(jt.parent)
+            .is_some_and(|p| p.parent == mech.root && p.kind == JointKind::Prismatic);
+        let carries_ball = mech
+            .joints
+            .iter()
+            .any(|b| b.parent == jt.child && b.kind == JointKind::Ball);
+        if jt.kind == JointKind::Prismatic && from_chassis && carries_ball && mech.rack != Some(k) {
+            return Err(cx.err(
+                jnode(&jt.name),
+                format!("<joint name=\"{}\">", jt.name),
+                format!(
+                    "a slider from the chassis carrying the tie rod that no <wb:rack> drives would steer freely: add <wb:rack joint=\"{}\"/>",
+                    jt.name
+                ),
+            ));
+        }
+    }
+    check_hardpoints(&cx, &mech, &wb)?;
+    if mech.dof() < 1 {
+        return Err(cx.err(
+            None,
+            "<robot>",
+            format!(
+                "the mechanism has {} degrees of freedom: it cannot move",
+                mech.dof()
+            ),
+        ));
+    }
+    Ok(mech)
+}
+
+/// The checked tree: the root link, each link's frame at the design position and the joints.
+struct Tree {
+    root: usize,
+    origin: Vec<Vector3<f64>>,
+    rot: Vec<Rotation3<f64>>,
+    joints: Vec<Joint>,
+}
+
+/// The tree of the URDF's joints: each joint checked (links that exist, one parent per link,
+/// its type, a non-zero axis, `balls` the floating joints marked as ball joints), one root,
+/// no cycle, and every link's frame at the design position walked from the root.
+fn read_tree<'a, 'i: 'a>(
+    cx: &Ctx,
+    robot: &urdf_rs::Robot,
+    lnode: impl Fn(&str) -> Option<Node<'a, 'i>>,
+    jnode: impl Fn(&str) -> Option<Node<'a, 'i>>,
+    balls: &[String],
+) -> Result<Tree, Error> {
+    let link_idx = |name: &str| robot.links.iter().position(|l| l.name == name);
     // Tree structure.
     let mut parent_of: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut tree = Vec::new();
@@ -443,8 +524,25 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             break;
         }
     }
+    Ok(Tree {
+        root: root_idx,
+        origin,
+        rot,
+        joints,
+    })
+}
 
-    // Links: mass and inertia.
+/// The links at the design position: mass, inertia (world frame, about the centre of mass)
+/// and visuals, each checked (finite, a massless fixed root, positive definite inertia within
+/// the triangle inequality); `origin` and `rot` are the link frames from the tree's poses.
+fn read_links<'a, 'i: 'a>(
+    cx: &Ctx,
+    robot: &urdf_rs::Robot,
+    lnode: impl Fn(&str) -> Option<Node<'a, 'i>>,
+    root_idx: usize,
+    origin: &[Vector3<f64>],
+    rot: &[Rotation3<f64>],
+) -> Result<Vec<Link>, Error> {
     let mut links = Vec::new();
     for (i, l) in robot.links.iter().enumerate() {
         let node = lnode(&l.name);
@@ -532,27 +630,17 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             visuals,
         });
     }
+    Ok(links)
+}
 
-    // Extension elements.
-    let mut mech = Mechanism {
-        name: robot.name.clone(),
-        links,
-        joints,
-        loops: Vec::new(),
-        coilover: None,
-        actuator: None,
-        tire: None,
-        elements: Vec::new(),
-        hardpoints: Vec::new(),
-        tires: Vec::new(),
-        antiroll_bars: Vec::new(),
-        rack: None,
-        root: root_idx,
-    };
+/// The `wb` extension's elements into `mech`: each element checked against the table of its
+/// attributes ([`EXTENSION`]) and the links it names, the loops, springs, dampers, stops,
+/// anti-roll bars, actuator, tyres, rack and hardpoints added.
+fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
     // Springs given as wb:spring: the first is the corner's main spring when there is no
     // coilover, the rest are elements (they need their own free length or preload).
     let mut springs: Vec<(Node, LineElement, Rate, Option<Curve>, Preload)> = Vec::new();
-    for node in &wb {
+    for node in wb {
         let el = describe(*node);
         let tag = node.tag_name().name();
         let Some((_, allowed)) = EXTENSION.iter().find(|(name, _)| *name == tag) else {
@@ -991,39 +1079,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
             ));
         }
     }
-    // A slider from the chassis that carries the tie rod's inner ball is a steering rack; one
-    // that no <wb:rack> drives would slide freely and steer the wheel at will.
-    for (k, jt) in mech.joints.iter().enumerate() {
-        let from_chassis = mech
-            .parent_joint(jt.parent)
-            .is_some_and(|p| p.parent == mech.root && p.kind == JointKind::Prismatic);
-        let carries_ball = mech
-            .joints
-            .iter()
-            .any(|b| b.parent == jt.child && b.kind == JointKind::Ball);
-        if jt.kind == JointKind::Prismatic && from_chassis && carries_ball && mech.rack != Some(k) {
-            return Err(cx.err(
-                jnode(&jt.name),
-                format!("<joint name=\"{}\">", jt.name),
-                format!(
-                    "a slider from the chassis carrying the tie rod that no <wb:rack> drives would steer freely: add <wb:rack joint=\"{}\"/>",
-                    jt.name
-                ),
-            ));
-        }
-    }
-    check_hardpoints(&cx, &mech, &wb)?;
-    if mech.dof() < 1 {
-        return Err(cx.err(
-            None,
-            "<robot>",
-            format!(
-                "the mechanism has {} degrees of freedom: it cannot move",
-                mech.dof()
-            ),
-        ));
-    }
-    Ok(mech)
+    Ok(())
 }
 
 /// Hardpoints with GUIDE names must agree with the joints, loops and force elements.
