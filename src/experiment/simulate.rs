@@ -243,15 +243,6 @@ pub fn run(case: &Case, plant: &mut dyn Plant) -> Result<Record> {
     run_observed(case, plant, None, |_| None, None).map(|r| r.0)
 }
 
-/// Run one case on a plant with geometry, also capturing its 3D frames every `visual_dt` s.
-pub fn run_with_frames(
-    case: &Case,
-    plant: &mut dyn DrawnPlant,
-    visual_dt: Option<f64>,
-) -> Result<(Record, Frames)> {
-    run_observed(case, plant, visual_dt, |p| Some(p.frame3d()), None)
-}
-
 /// 3D frames: (time s, frame).
 pub type Frames = Vec<(f64, crate::plant::Frame3d)>;
 

@@ -468,16 +468,15 @@ impl<const N: usize> Plant for LinearPlant<N> {
             .map(|f| f(&self.x, &self.u[..self.nw]))
     }
 
+    /// No end-of-step work: the guard alone, in the same call.
     #[inline]
     fn close_step(&mut self, _dt: f64) -> Option<String> {
-        // One pass in the common case (a NaN fails the comparison too).
-        if self.x.iter().all(|v| v.abs() <= 1e3) {
-            return None;
-        }
         self.divergence()
     }
 
+    #[inline]
     fn divergence(&self) -> Option<String> {
+        // One pass in the common case (a NaN fails the comparison too).
         if self.x.iter().all(|v| v.abs() <= 1e3) {
             return None;
         }
