@@ -17,9 +17,21 @@ pub struct Args {
     /// Repetitions per benchmark (best is kept).
     #[arg(long, default_value_t = 5)]
     reps: usize,
+    /// Only the design benchmarks (sensitivity table, a hardpoint study), not the plants.
+    #[arg(long)]
+    design_only: bool,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
+    let design = bench::design(a.reps.max(1))?;
+    if a.design_only {
+        if a.json {
+            super::print_json(&serde_json::json!({ "design": design }));
+        } else {
+            print_design(&design);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let mut res = bench::run(a.reps.max(1))?;
     // Recording overhead: 100 Hz frames of the multibody logged to an .rrd.
     let dir = tempfile::tempdir().map_err(|e| Error::usage(e.to_string()))?;
@@ -56,6 +68,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .map(|(k, v)| (k.clone(), serde_json::json!(v)))
             .collect();
         m.insert("ratio_to_mujoco".into(), r.into());
+        m.insert(
+            "design".into(),
+            serde_json::to_value(&design).unwrap_or_default(),
+        );
         super::print_json(&m.into());
         return Ok(ExitCode::SUCCESS);
     }
@@ -80,5 +96,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for (name, ratio) in &ratios {
         say!("{name} / mujoco_corner steps per second: {ratio:.3}");
     }
+    print_design(&design);
     Ok(ExitCode::SUCCESS)
+}
+
+fn print_design(d: &[bench::DesignBench]) {
+    say!("{:<28} {:>12} {:>10}  what", "design", "seconds", "ratio");
+    for r in d {
+        say!(
+            "{:<28} {:>12.4} {:>10.2}  {}",
+            r.name,
+            r.seconds,
+            r.ratio_to_kinematics_sweep,
+            r.detail
+        );
+    }
 }

@@ -28,6 +28,7 @@ pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod converge;
+pub mod design;
 pub mod kinematics;
 pub mod merge;
 pub mod optimize;
@@ -74,6 +75,7 @@ pub enum Cmd {
     Optimize(optimize::Args),
     Check(check::Args),
     Kinematics(kinematics::Args),
+    Design(design::Args),
     Bench(bench::Args),
     Assemble(assemble::Args),
 }
@@ -91,6 +93,7 @@ impl Cmd {
             Cmd::Optimize(a) => optimize::run(a),
             Cmd::Check(a) => check::run(a),
             Cmd::Kinematics(a) => kinematics::run(a),
+            Cmd::Design(a) => design::run(a),
             Cmd::Bench(a) => bench::run(a),
             Cmd::Assemble(a) => assemble::run(a),
         }

@@ -420,3 +420,148 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
         ratio_to_quarter_car_rk4: f64::NAN,
     }))
 }
+
+/// One design benchmark: wall seconds (best of the repetitions) and the ratio to the
+/// baseline measured in the same run, a 41-point kinematics sweep of the same corner.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignBench {
+    pub name: String,
+    pub seconds: f64,
+    pub ratio_to_kinematics_sweep: f64,
+    /// What the run did (iterations, evaluations, whether it converged).
+    pub detail: String,
+}
+
+/// The design benchmarks on the built-in corner: the kinematics sweep (baseline), the
+/// sensitivity table of every hardpoint coordinate for four curves over ±60 mm (41 points),
+/// and a study of eight free coordinates recovering the corner's camber, toe, caster and
+/// roll-centre curves (41 points) after six of its hardpoints were moved 3–6 mm.
+pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
+    use crate::experiment::design::{self as d, Free, Goal, Limits, Problem, Study, Target};
+    use crate::kinematics::curves::CurveId;
+    use crate::kinematics::linkage::Geometry;
+    use crate::kinematics::sensitivity::{curves_at, Coord};
+    use crate::model::mechanism::HardpointId as H;
+    let path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
+    let mech = crate::model::urdf::parse(&path, CORNER_URDF)?;
+    let e = |e: String| crate::Error::usage(format!("bench design: {e}"));
+    let g0 = Geometry::from_mechanism(&mech).map_err(e)?;
+    let base = best(reps, || {
+        std::hint::black_box(crate::experiment::kinematics::sweep(&mech, -0.06, 0.06, 41).ok());
+    });
+    let curves = [
+        CurveId::Camber,
+        CurveId::Toe,
+        CurveId::Caster,
+        CurveId::RollCentreZ,
+    ];
+    let table = best(reps, || {
+        std::hint::black_box(d::sensitivity_table(&g0, &curves, (-0.06, 0.06), 41, 0.0).ok());
+    });
+    let mut g = g0.clone();
+    for (h, dv) in [
+        (H::LcaB, [0.0, 0.0, -0.004]),
+        (H::LcaU, [0.0, 0.0, 0.005]),
+        (H::UcaF, [0.0, 0.0, 0.004]),
+        (H::UcaU, [0.0, 0.005, -0.003]),
+        (H::TierodC, [0.0, 0.0, 0.006]),
+        (H::TierodU, [0.0, 0.0, -0.004]),
+    ] {
+        if let Some(p) = g.point_mut(h) {
+            *p += nalgebra::Vector3::from(dv);
+        }
+    }
+    let grid: Vec<f64> = (0..41).map(|i| -0.06 + 0.12 * i as f64 / 40.0).collect();
+    let want = curves_at(&g0, &grid, 0.0).map_err(e)?;
+    let coord = |s: &str| Coord::from_name(s).ok_or_else(|| e(format!("no coordinate {s}")));
+    let free = [
+        "LCA_B.z",
+        "LCA_U.z",
+        "UCA_F.z",
+        "UCA_U.y",
+        "UCA_U.z",
+        "TIEROD_C.z",
+        "TIEROD_U.z",
+        "TIEROD_U.y",
+    ]
+    .iter()
+    .map(|c| {
+        Ok(Free {
+            coords: vec![coord(c)?],
+            scale: vec![1.0],
+            lo_mm: -15.0,
+            hi_mm: 15.0,
+        })
+    })
+    .collect::<crate::Result<Vec<_>>>()?;
+    let targets = curves
+        .iter()
+        .map(|&c| {
+            let i = CurveId::ALL.iter().position(|x| *x == c).unwrap_or(0);
+            Target {
+                curve: c,
+                goal: Goal::Table(
+                    grid.iter()
+                        .zip(&want)
+                        .map(|(t, v)| (t * 1e3, v[i]))
+                        .collect(),
+                ),
+                range_mm: (-60.0, 60.0),
+                at_mm: None,
+                weight: 1.0,
+                tolerance: if c.is_angle() { 1e-5 } else { 1e-7 },
+                label: c.name().into(),
+            }
+        })
+        .collect();
+    let study = Study {
+        path: "bench".into(),
+        urdf: path.clone(),
+        travel_m: (-0.06, 0.06),
+        points: 41,
+        rack_m: 0.0,
+        free,
+        targets,
+        limits: Limits {
+            travel_margin_m: 0.01,
+            ball_cone_deg: None,
+            lengths: [None; 3],
+            boxes: vec![],
+        },
+        starts: 8,
+        seed: 0,
+    };
+    let problem = Problem::new(&study, g).map_err(e)?;
+    let mut detail = String::new();
+    let solve = best(reps, || match d::solve(&problem) {
+        Ok(o) => {
+            detail = format!(
+                "{} start(s), {} iterations, {} evaluations, targets {}",
+                o.starts_run,
+                o.iterations,
+                o.evaluations,
+                if o.feasible { "met" } else { "MISSED" }
+            )
+        }
+        Err(x) => detail = format!("failed: {x}"),
+    });
+    let row = |name: &str, s: f64, detail: String| DesignBench {
+        name: name.into(),
+        seconds: s,
+        ratio_to_kinematics_sweep: s / base,
+        detail,
+    };
+    Ok(vec![
+        row(
+            "kinematics_sweep_41",
+            base,
+            "the baseline: 41 travels, motion ratios".into(),
+        ),
+        row(
+            "design_sensitivity_27x4x41",
+            table,
+            "every hardpoint coordinate, 4 curves, 41 travels".into(),
+        ),
+        row("design_study_8x4x41", solve, detail),
+    ])
+}

@@ -75,34 +75,26 @@ impl Characteristics {
     }
 }
 
-/// Where the chassis-side pivot axis a–b crosses the plane x = x0, projected to (y, z).
 /// Characteristics of a pose (without the motion ratios, which need neighbours).
 fn characteristics(s: &Solver, p: &Pose, travel: f64) -> Characteristics {
-    let g = &s.g;
-    let c = contact_point(&p.spindle, &p.spin_axis, g.tire_radius);
-    let k = p.uca_u - p.lca_u;
-    let caster = (-k.x).atan2(k.z).to_degrees();
-    let kpi = (-k.y).atan2(k.z).to_degrees();
-    let cons = crate::kinematics::linkage::Construction::at(g, p);
-    let kg = cons.kingpin_ground;
-    let rc = cons.roll_centre.map_or(f64::NAN, |r| r.z);
+    let v = crate::kinematics::curves::values(&s.g, p);
     Characteristics {
         travel_m: travel,
         wheel_x_m: p.spindle.x,
         wheel_y_m: p.spindle.y,
         wheel_z_m: p.spindle.z,
-        camber_deg: camber_deg(&p.spin_axis),
-        toe_deg: toe_deg(&p.spin_axis),
-        caster_deg: caster,
-        kpi_deg: kpi,
-        scrub_radius_m: c.y - kg.y,
-        caster_trail_m: kg.x - c.x,
-        recession_m: -(p.spindle.x - g.spindle.x),
-        track_change_m: p.spindle.y - g.spindle.y,
+        camber_deg: v[0],
+        toe_deg: v[1],
+        caster_deg: v[2],
+        kpi_deg: v[3],
+        scrub_radius_m: v[4],
+        caster_trail_m: v[5],
+        roll_centre_z_m: v[6],
+        track_change_m: v[7],
+        recession_m: v[8],
         spring_motion_ratio: f64::NAN,
         damper_motion_ratio: f64::NAN,
         wheel_rate_n_per_m: f64::NAN,
-        roll_centre_z_m: rc,
     }
 }
 

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod compare;
 pub mod constraint;
 pub mod converge;
+pub mod design;
 pub mod expect;
 pub mod kinematics;
 pub mod optimize;

@@ -356,18 +356,36 @@ impl Solver {
             return Err(format!("the loop closures do not close at θ_L = {theta_lower:.4} rad (residual {:.2e} m): out of travel", r.amax()));
         }
         self.guess = x;
+        Ok(self.pose_at(&[theta_lower, x[0], x[1], x[2], x[3]]))
+    }
+
+    /// The linkage's state at a pose: [θ_L, θ_U (rad), tie-rod end T (m, world)].
+    pub fn state(p: &Pose) -> [f64; 5] {
+        [
+            p.theta_lower,
+            p.theta_upper,
+            p.tierod_u.x,
+            p.tierod_u.y,
+            p.tierod_u.z,
+        ]
+    }
+
+    /// The pose a state describes, closed or not (no solving): the upright placed by the
+    /// three points LCA_U, UCA_U and T.
+    pub fn pose_at(&self, x: &[f64; 5]) -> Pose {
         let g = &self.g;
-        let u = rotate_about(&g.uca_u, &g.uca_f, &g.uca_b, x[0]);
-        let t = Vector3::new(x[1], x[2], x[3]);
+        let l = rotate_about(&g.lca_u, &g.lca_f, &g.lca_b, x[0]);
+        let u = rotate_about(&g.uca_u, &g.uca_f, &g.uca_b, x[1]);
+        let t = Vector3::new(x[2], x[3], x[4]);
         let now = frame(&l, &u, &t);
         let rot = Rotation3::from_matrix_unchecked(now * self.design_frame.transpose());
         let spindle = l + rot * (g.spindle - g.lca_u);
         let spring_a = g
             .spring
-            .map(|(_, a)| rotate_about(&a, &g.lca_f, &g.lca_b, theta_lower));
-        Ok(Pose {
-            theta_lower,
-            theta_upper: x[0],
+            .map(|(_, a)| rotate_about(&a, &g.lca_f, &g.lca_b, x[0]));
+        Pose {
+            theta_lower: x[0],
+            theta_upper: x[1],
             lca_u: l,
             uca_u: u,
             tierod_u: t,
@@ -376,7 +394,18 @@ impl Solver {
             spin_axis: rot * g.spin_axis,
             spring_a,
             rack: self.rack,
-        })
+        }
+    }
+
+    /// The equations a pose at wheel travel `travel` (m) satisfies, all zero when it is
+    /// solved: the four loop closures (m) and the wheel centre's height above design less
+    /// the travel (m). For derivatives by the implicit-function theorem.
+    pub fn closure(&self, x: &[f64; 5], travel: f64) -> [f64; 5] {
+        let g = &self.g;
+        let l = rotate_about(&g.lca_u, &g.lca_f, &g.lca_b, x[0]);
+        let r = self.residual(&l, &Vector4::new(x[1], x[2], x[3], x[4]));
+        let spindle_z = self.pose_at(x).spindle.z;
+        [r[0], r[1], r[2], r[3], spindle_z - g.spindle.z - travel]
     }
 
     /// Solve at a wheel-centre travel (m, positive up from design) by a secant iteration on θ_L.

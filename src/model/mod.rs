@@ -6,3 +6,4 @@ pub mod mechanism;
 pub mod params;
 pub mod source;
 pub mod urdf;
+pub mod urdf_edit;

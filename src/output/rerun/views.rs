@@ -386,6 +386,41 @@ impl Sink {
         Ok(())
     }
 
+    /// A design study's original linkage beside the designed one (drawn by
+    /// [`Sink::kinematics`]): its arms, kingpin and tie rod in grey at each travel, on the
+    /// same timeline, under `world/kinematics/before`.
+    pub fn design_ghost(
+        &self,
+        sweep: &[(f64, crate::kinematics::linkage::Pose)],
+        g: &crate::kinematics::linkage::Geometry,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let grey = rerun::Color::from_rgb(150, 150, 150);
+        for (travel, p) in sweep {
+            r.set_time_sequence("travel_mm", (travel * 1000.0).round() as i64);
+            let c = g.tierod_c + g.rack_axis.unwrap_or_default() * p.rack;
+            let lines = [
+                vec![f3(g.lca_f.into()), f3(p.lca_u.into()), f3(g.lca_b.into())],
+                vec![f3(g.uca_f.into()), f3(p.uca_u.into()), f3(g.uca_b.into())],
+                vec![
+                    f3(p.lca_u.into()),
+                    f3(p.uca_u.into()),
+                    f3(p.tierod_u.into()),
+                ],
+                vec![f3(c.into()), f3(p.tierod_u.into())],
+            ];
+            r.log(
+                "world/kinematics/before",
+                &rerun::LineStrips3D::new(lines)
+                    .with_colors([grey])
+                    .with_radii([0.003])
+                    .with_labels(["before", "", "", ""]),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+
     /// A kinematics sweep: the linkage's points and lines, and each characteristic, on the
     /// `timeline` (`travel_mm` for a wheel-travel sweep, `rack_mm` for a rack sweep).
     pub fn kinematics(

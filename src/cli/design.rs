@@ -1,0 +1,145 @@
+//! `wishbone design`: move a corner's hardpoints to meet target kinematic curves, or print
+//! how each curve moves with each hardpoint.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use wishbone::experiment::design::{self, Problem, Study};
+use wishbone::kinematics::curves::CurveId;
+use wishbone::kinematics::linkage::Geometry;
+use wishbone::output;
+use wishbone::{Error, Result};
+
+use super::{OutputArgs, ViewArgs};
+
+/// Move hardpoints within bounds so that kinematic curves meet targets.
+///
+/// The study file names the corner's URDF, the free coordinates and their bounds (mm), the
+/// targets (values, slopes, bands, tables or another corner's curve over a travel range) and
+/// the limits (reach beyond the range, ball-joint swing, link lengths, packaging boxes).
+/// Exit 1 when the targets cannot all be met.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  wishbone design studies/bump_steer.toml --urdf designed.urdf --plot curves.png\n  wishbone design studies/bump_steer.toml --sensitivity"
+)]
+pub struct Args {
+    /// Design study file (TOML).
+    study: PathBuf,
+    /// Print the sensitivity table instead (every hardpoint coordinate against the study's
+    /// target curves over its travel range), and do not solve.
+    #[arg(long)]
+    sensitivity: bool,
+    /// Write the corner's URDF with the moved hardpoints (nothing else changed).
+    #[arg(long, value_name = "FILE.urdf")]
+    urdf: Option<PathBuf>,
+    /// CSV: the curves before and after; plot: the target curves before and after; JSON:
+    /// the outcome (or the sensitivity table).
+    #[command(flatten)]
+    out: OutputArgs,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let study = Study::load(&a.study)?;
+    let urdf_err = |e: String| Error::usage(format!("{}: {e}", study.urdf.display()));
+    let m = wishbone::model::urdf::load(&study.urdf)?;
+    let g = Geometry::from_mechanism(&m).map_err(urdf_err)?;
+    let mut curves: Vec<CurveId> = Vec::new();
+    for t in &study.targets {
+        if !curves.contains(&t.curve) {
+            curves.push(t.curve);
+        }
+    }
+    if a.sensitivity {
+        super::check_outputs(std::iter::empty(), a.out.json)?;
+        let t = design::sensitivity_table(&g, &curves, study.travel_m, study.points, study.rack_m)
+            .map_err(urdf_err)?;
+        if a.out.json {
+            super::print_json(&serde_json::to_value(&t).unwrap_or_default());
+        } else {
+            for l in output::design::sensitivity(&t) {
+                say!("{l}");
+            }
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    a.out.check(&a.view)?;
+    if let Some(p) = &a.urdf {
+        output::check_writable(p)?;
+    }
+    let study_err = |e: String| Error::usage(format!("{}: {e}", a.study.display()));
+    let p = Problem::new(&study, g).map_err(study_err)?;
+    let o = design::solve(&p).map_err(study_err)?;
+    if let Some(path) = &a.urdf {
+        let text = wishbone::inputs::read_to_string(&study.urdf)
+            .map_err(|e| Error::usage(format!("{}: cannot read: {e}", study.urdf.display())))?;
+        let new = wishbone::model::urdf_edit::move_hardpoints(&text, &m, &design::moves(&o))
+            .map_err(urdf_err)?;
+        output::write_atomic(path, |w| w.write_all(new.as_bytes()))?;
+    }
+    if let Some(path) = &a.out.csv {
+        let (h, rows) = output::design::table(&o);
+        output::csv::write_table(path, &h, &rows)?;
+    }
+    if let Some(path) = &a.out.plot {
+        let (before, after) = output::design::records(&o);
+        let sigs: Vec<String> = curves.iter().map(|c| c.name().to_string()).collect();
+        output::plot::series(
+            path,
+            &format!("{}: design study {}", m.name, a.study.display()),
+            "travel_m",
+            &[&before, &after],
+            &sigs,
+        )?;
+    }
+    let (sink, sink_err) = a.view.open()?;
+    if let Some(s) = &sink {
+        let rows: Vec<f64> = o.travel_m.clone();
+        let poses = |g: &Geometry| -> Result<Vec<(f64, wishbone::kinematics::linkage::Pose)>> {
+            let mut sv = wishbone::kinematics::linkage::Solver::new(g.clone());
+            sv.set_rack(study.rack_m).map_err(urdf_err)?;
+            rows.iter()
+                .map(|&t| sv.solve_travel(t).map(|p| (t, p)).map_err(urdf_err))
+                .collect()
+        };
+        let after = poses(&o.geometry)?;
+        let values: Vec<(String, Vec<f64>)> = CurveId::ALL
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name().to_string(), o.after.iter().map(|v| v[i]).collect()))
+            .collect();
+        s.kinematics(&m, &after, &o.geometry, &values, "travel_mm")?;
+        let before = poses(&p.base)?;
+        s.design_ghost(&before, &p.base)?;
+    }
+    drop(sink);
+    if a.out.json {
+        super::print_json(&serde_json::to_value(&o).unwrap_or_default());
+    } else {
+        for l in output::design::report(&o, &study.urdf.display().to_string()) {
+            say!("{l}");
+        }
+    }
+    if let Some(e) = sink_err {
+        return Err(e);
+    }
+    if !o.feasible {
+        let missed: Vec<&str> = o
+            .targets
+            .iter()
+            .filter(|t| !t.met)
+            .map(|t| t.target.as_str())
+            .collect();
+        return Err(Error::Expectation(format!(
+            "{}: infeasible: {}",
+            a.study.display(),
+            if missed.is_empty() {
+                "a limit is violated".to_string()
+            } else {
+                format!("{} missed", missed.join(", "))
+            }
+        )));
+    }
+    Ok(ExitCode::SUCCESS)
+}
