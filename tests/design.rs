@@ -43,7 +43,7 @@ fn moved(rel: &str, by: &[(H, [f64; 3])], dir: &Path, name: &str) -> PathBuf {
 }
 
 /// Every curve's derivative by the implicit-function theorem equals a central difference of
-/// re-solved linkages (±10 µm) at five travels, for all 27 coordinates, to 1e-5 relative
+/// re-solved linkages (±10 µm) at five travels, for all 27 coordinates, to 1e-6 relative
 /// (of 1 + |derivative|, per metre), on two corners.
 #[test]
 fn implicit_derivatives_match_resolved_differences() {
@@ -71,7 +71,7 @@ fn implicit_derivatives_match_resolved_differences() {
                     }
                     let e = (si.d[j][k] - fd).abs() / (1.0 + fd.abs());
                     assert!(
-                        e < 1e-5,
+                        e < 1e-6,
                         "{rel}: d{}/d{} at {} m: implicit {} vs re-solved {fd}",
                         CurveId::ALL[k].name(),
                         c.name(),
@@ -208,9 +208,11 @@ fn study_file(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
-/// The shipped corner with eight coordinates moved 3–6 mm, given its original's camber,
+/// The shipped corner with six hardpoints (seven coordinates) moved 3–6 mm and eight
+/// coordinates free, given its original's camber,
 /// toe, caster and roll-centre curves over ±60 mm (41 points) as targets, finds the original
-/// again: curves to 1e-4° (1e-6 m for the roll centre), points to 0.1 mm; the Jacobian's
+/// again: curves to 1e-9° (1e-11 m for the roll centre), points to 1e-6 mm (measured
+/// 6e-14° and 2e-10 mm; the issue asks 1e-4° and 0.1 mm); the Jacobian's
 /// singular values find no ill-posed direction among these eight.
 #[test]
 fn perturbed_corner_recovers_its_curves() {
@@ -235,7 +237,7 @@ fn perturbed_corner_recovers_its_curves() {
     let want = sensitivity::curves_at(&g0, &o.travel_m, 0.0).unwrap();
     for (a, b) in o.after.iter().zip(&want) {
         for (k, c) in CurveId::ALL.iter().enumerate() {
-            let tol = if c.is_angle() { 1e-4 } else { 1e-6 };
+            let tol = if c.is_angle() { 1e-9 } else { 1e-11 };
             if [
                 CurveId::Camber,
                 CurveId::Toe,
@@ -254,6 +256,19 @@ fn perturbed_corner_recovers_its_curves() {
             }
         }
     }
+    let (mut worst_angle, mut worst_point) = (0.0f64, 0.0f64);
+    for (a, b) in o.after.iter().zip(&want) {
+        for k in [0, 1, 2] {
+            worst_angle = worst_angle.max((a[k] - b[k]).abs());
+        }
+    }
+    for h in sensitivity::LINKAGE_POINTS {
+        worst_point = worst_point.max((o.geometry.point(h).unwrap() - g0.point(h).unwrap()).norm());
+    }
+    eprintln!(
+        "recovered: curves within {worst_angle:.2e} deg, points within {:.2e} mm",
+        worst_point * 1e3
+    );
     for h in sensitivity::LINKAGE_POINTS {
         let (a, b) = (o.geometry.point(h).unwrap(), g0.point(h).unwrap());
         assert!(
@@ -364,7 +379,8 @@ fn ill_posed_direction_is_reported() {
 /// design is a rotation about the front-view instant centre, so bump steer vanishes when the
 /// tie rod's inner ball lies on the front-view line from its outer ball through that centre
 /// (the classic construction): the study that zeroes the toe slope at design by TIEROD_C.z
-/// alone lands there to 0.01 mm.
+/// alone lands there to 1e-4 mm (measured 1.7e-5 mm: the slope at design is a central
+/// difference over ±0.5 mm).
 #[test]
 fn bump_steer_zeroed_at_the_closed_form_tie_rod_height() {
     let dir = tempfile::tempdir().unwrap();
@@ -406,8 +422,13 @@ fn bump_steer_zeroed_at_the_closed_form_tie_rod_height() {
     let cy = g.tierod_c.y;
     let cz = tz + (cy - ty) * (ic.1 - tz) / (ic.0 - ty);
     let got = o.geometry.tierod_c.z;
+    eprintln!(
+        "TIEROD_C.z {:.6} mm, closed form {:.6} mm",
+        got * 1e3,
+        cz * 1e3
+    );
     assert!(
-        (got - cz).abs() < 1e-5,
+        (got - cz).abs() < 1e-7,
         "TIEROD_C.z {:.4} mm, closed form {:.4} mm",
         got * 1e3,
         cz * 1e3
@@ -737,4 +758,117 @@ fn foreign_corner_reachable_and_unreachable() {
         stdout.contains("binding: target[1] (roll_centre_z_m value) is held by LCA_F.z+LCA_B.z at its upper bound"),
         "{stdout}"
     );
+}
+
+/// A rack-travel target: a slower steering ratio (toe +0.35°/mm of rack over ±30 mm, the
+/// corner gives about +0.42: rack travel to the left toes this left wheel in) by the steering arm (TIEROD_U.x) alone; `wishbone kinematics
+/// --rack` on the written corner gives that least-squares slope to 1e-4°/mm.
+#[test]
+fn a_rack_target_sets_the_steering_ratio() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = study_file(
+        dir.path(),
+        "ratio.toml",
+        &format!(
+            "urdf = \"{{ROOT}}/{RACK_CORNER}\"\ntravel_mm = [-50, 50]\n\
+             [[free]]\ncoords = [\"TIEROD_U.x\"]\nbounds_mm = [-60, 60]\n\
+             [[target]]\ncurve = \"toe_deg\"\nslope = 0.35\nrack_mm = [-30, 30]\n"
+        ),
+    );
+    let out = dir.path().join("ratio.urdf");
+    let (code, stdout, stderr) = wishbone(
+        &[
+            "design",
+            study.to_str().unwrap(),
+            "--urdf",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains("toe_deg slope over rack"), "{stdout}");
+    let (code, k, err) = wishbone(
+        &[
+            "kinematics",
+            out.to_str().unwrap(),
+            "--rack=-0.03:0.03",
+            "--points",
+            "41",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let k: serde_json::Value = serde_json::from_str(&k).unwrap();
+    let rows = k["rack_sweep"].as_array().unwrap();
+    let xs: Vec<f64> = rows
+        .iter()
+        .map(|r| r["rack_m"].as_f64().unwrap() * 1e3)
+        .collect();
+    let ys: Vec<f64> = rows
+        .iter()
+        .map(|r| r["toe_deg"].as_f64().unwrap())
+        .collect();
+    let (mx, my) = (
+        xs.iter().sum::<f64>() / xs.len() as f64,
+        ys.iter().sum::<f64>() / ys.len() as f64,
+    );
+    let slope = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
+        / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+    assert!((slope - 0.35).abs() < 1e-4, "toe {slope}°/mm of rack");
+}
+
+/// The GA fallback: it does not run when least squares meets the targets (the shipped
+/// bump-steer study with `[ga]`), and on a study no point of the box can meet (toe flat over
+/// ±50 mm by moving TIEROD_C in plan view only) it runs, is counted, and leaves an answer no
+/// worse than least squares alone.
+#[test]
+fn the_ga_fallback_runs_only_when_needed() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = read_text(&root().join("studies/bump_steer.toml")).replace(
+        "\"../urdf/",
+        &format!("\"{}/", root().join("urdf").display()),
+    );
+    let with_ga = study_file(
+        dir.path(),
+        "ga.toml",
+        &format!("{shipped}\n[ga]\npopulation = 20\ngenerations = 5\n"),
+    );
+    let (code, out, err) = wishbone(&["design", with_ga.to_str().unwrap(), "--json"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["ga_evaluations"], 0);
+    let plan = "urdf = \"{ROOT}/urdf/quarter_car_double_wishbone.urdf\"\ntravel_mm = [-50, 50]\n\
+        [[free]]\ncoords = [\"TIEROD_C.y\"]\nbounds_mm = [-100, 100]\n\
+        [[free]]\ncoords = [\"TIEROD_C.x\"]\nbounds_mm = [-100, 100]\n\
+        [[target]]\ncurve = \"toe_deg\"\nvalue = 0\ntolerance = 0.05\n";
+    let cost = |text: &str, name: &str| {
+        let p = study_file(dir.path(), name, text);
+        let (code, out, err) = wishbone(&["design", p.to_str().unwrap(), "--json"], dir.path());
+        assert_eq!(code, 1, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        (
+            v["cost"].as_f64().unwrap(),
+            v["ga_evaluations"].as_u64().unwrap(),
+        )
+    };
+    let (alone, none) = cost(plan, "plan.toml");
+    let (ga, evals) = cost(
+        &format!("{plan}[ga]\npopulation = 20\ngenerations = 10\n"),
+        "plan_ga.toml",
+    );
+    assert_eq!(none, 0);
+    assert_eq!(evals, 20 * 11);
+    assert!(
+        ga <= alone * (1.0 + 1e-9),
+        "GA {ga} against least squares {alone}"
+    );
+}
+
+fn read_text(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap()
 }

@@ -345,7 +345,7 @@ fn bench_runs_from_an_installed_binary() {
         .collect();
     assert!(table.len() >= 10, "the manual's bench table: {table:?}");
     let mut rows: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-    rows.retain(|r| *r != "multibody_recorded_rrd" && *r != "ratio_to_mujoco");
+    rows.retain(|r| !["multibody_recorded_rrd", "ratio_to_mujoco", "design"].contains(r));
     let mut named = table.clone();
     named.sort();
     rows.sort();
@@ -368,6 +368,34 @@ fn bench_runs_from_an_installed_binary() {
             "{row}"
         );
     }
+    // The design rows: the manual's second table, each ratio to its baseline in this run, and
+    // the study converged.
+    let design_table: Vec<&str> = manual
+        .lines()
+        .skip_while(|l| !l.starts_with("| benchmark | seconds"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| "))
+        .map(|l| l[2..].split([' ', '|']).next().unwrap())
+        .collect();
+    let d = v["design"].as_array().unwrap();
+    let names: Vec<&str> = d.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names, design_table,
+        "design bench rows against the manual's table"
+    );
+    let base = d[0]["seconds"].as_f64().unwrap();
+    for r in d {
+        let ratio = r["ratio_to_kinematics_sweep"].as_f64().unwrap();
+        assert!(
+            (ratio * base / r["seconds"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+            "{r}"
+        );
+    }
+    assert!(
+        d[2]["detail"].as_str().unwrap().ends_with("targets met"),
+        "{}",
+        d[2]
+    );
 }
 
 /// A small deterministic generator for the mutations below (no test randomness).

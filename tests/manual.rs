@@ -335,3 +335,51 @@ fn the_manual_builds() {
     assert!(out.path().join("reference/scene.html").exists());
     assert!(out.path().join("your-corner.html").exists());
 }
+
+/// The study reference lists exactly the keys the study parser accepts, section by section
+/// (asked of it with an unknown key in each).
+#[test]
+fn the_study_reference_lists_every_key_the_parser_accepts() {
+    let page = read(&docs().join("reference/design.md"));
+    let dir = tempfile::tempdir().unwrap();
+    let base = format!(
+        "urdf = \"{}\"\ntravel_mm = [-50, 50]\n",
+        root()
+            .join("urdf/quarter_car_double_wishbone.urdf")
+            .display()
+    );
+    let free = "[[free]]\ncoords = [\"TIEROD_C.z\"]\nbounds_mm = [-10, 10]\n";
+    let target = "[[target]]\ncurve = \"toe_deg\"\nvalue = 0\n";
+    let probe = "zzz_probe = 1\n";
+    let box_ = "[[limits.box]]\npoint = \"UCA_F\"\nmin_mm = [0, 0, 0]\nmax_mm = [1, 1, 1]\n";
+    let cases = [
+        ("Top level", format!("{base}{probe}{free}{target}")),
+        ("[[free]]", format!("{base}{free}{probe}{target}")),
+        ("[[target]]", format!("{base}{free}{target}{probe}")),
+        ("[limits]", format!("{base}{free}{target}[limits]\n{probe}")),
+        (
+            "[[limits.box]]",
+            format!("{base}{free}{target}[limits]\n{box_}{probe}"),
+        ),
+    ];
+    let mut gaps = Vec::new();
+    for (heading, text) in cases {
+        let p = dir.path().join("probe.toml");
+        std::fs::write(&p, text).unwrap();
+        let e = wishbone::experiment::design::Study::load(&p)
+            .err()
+            .unwrap_or_else(|| panic!("{heading}: an unknown key was accepted"))
+            .to_string();
+        assert!(e.contains("zzz_probe"), "{heading}: {e}");
+        let accepted = listed(&e);
+        let doc = documented(&page, heading);
+        if accepted != doc {
+            gaps.push(format!("{heading}: parser {accepted:?}, page {doc:?}"));
+        }
+    }
+    assert!(
+        gaps.is_empty(),
+        "reference/design.md:\n  {}",
+        gaps.join("\n  ")
+    );
+}

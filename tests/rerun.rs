@@ -763,3 +763,27 @@ fn a_case_has_one_colour_in_every_plot() {
         assert!(seen >= 10, "{case}: {seen} series");
     }
 }
+
+/// A design study's recording: the designed linkage in the kinematics layout and the original
+/// one beside it in grey, one row per travel point of the study's grid each.
+#[test]
+fn design_recording_draws_both_linkages() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let study = root().join("studies/roll_centre.toml");
+    let (code, _, err) = wishbone(
+        &["design", study.to_str().unwrap(), "--rrd", "d.rrd", "-q"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let file = dir.path().join("d.rrd");
+    verify(tool, &file);
+    let text = print_rows(tool, &file);
+    for e in [
+        "/world/kinematics/arms",
+        "/world/kinematics/before",
+        "/plots/kinematics/roll_centre_z_m",
+    ] {
+        assert_eq!(chunk_rows(&text, e), 41, "{e}");
+    }
+}

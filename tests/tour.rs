@@ -51,7 +51,7 @@ fn tour() -> Vec<(String, String)> {
 /// so running the manual's runs it.
 #[test]
 fn the_readme_tour_is_part_of_the_manual_s() {
-    let short = tour_in("README.md", "## A ten-line tour");
+    let short = tour_in("README.md", "## A short tour");
     let long: Vec<String> = tour().into_iter().map(|(c, _)| c).collect();
     assert!(short.len() >= 8, "{short:?}");
     for (c, _) in &short {
@@ -113,7 +113,7 @@ fn scratch() -> tempfile::TempDir {
             }
         }
     }
-    for d in ["scenes", "urdf", "cars"] {
+    for d in ["scenes", "urdf", "cars", "studies"] {
         copy(&root().join(d), &dir.path().join(d));
     }
     dir
@@ -195,7 +195,7 @@ fn the_quick_tour_runs_as_written() {
     let mut stray: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| !["scenes", "urdf", "cars", "out"].contains(&n.as_str()))
+        .filter(|n| !["scenes", "urdf", "cars", "studies", "out"].contains(&n.as_str()))
         .collect();
     stray.sort();
     assert!(stray.is_empty(), "the tour left {stray:?} outside out/");

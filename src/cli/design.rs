@@ -20,7 +20,7 @@ use super::{OutputArgs, ViewArgs};
 /// Exit 1 when the targets cannot all be met.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone design studies/bump_steer.toml --urdf designed.urdf --plot curves.png\n  wishbone design studies/bump_steer.toml --sensitivity"
+    after_help = "Examples:\n  wishbone design studies/bump_steer.toml --urdf out/designed.urdf --plot out/curves.png\n  wishbone design studies/roll_centre.toml --sensitivity --json"
 )]
 pub struct Args {
     /// Design study file (TOML).

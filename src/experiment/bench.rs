@@ -508,6 +508,7 @@ pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
                 ),
                 range_mm: (-60.0, 60.0),
                 at_mm: None,
+                rack_mm: None,
                 weight: 1.0,
                 tolerance: if c.is_angle() { 1e-5 } else { 1e-7 },
                 label: c.name().into(),
@@ -530,6 +531,7 @@ pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
         },
         starts: 8,
         seed: 0,
+        ga: None,
     };
     let problem = Problem::new(&study, g).map_err(e)?;
     let mut detail = String::new();

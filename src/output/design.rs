@@ -9,13 +9,18 @@ use crate::record::Record;
 /// The report's lines.
 pub fn report(o: &Outcome, urdf: &str) -> Vec<String> {
     let mut out = vec![format!(
-        "{urdf}: {} ({} start(s), {} iterations, {} evaluations; cost {:.3e} → {:.3e})",
+        "{urdf}: {} ({} start(s){}, {} iterations, {} evaluations; cost {:.3e} → {:.3e})",
         if o.feasible {
             "every target met within its tolerance"
         } else {
             "INFEASIBLE: the targets cannot all be met within the bounds and limits"
         },
         o.starts_run,
+        if o.ga_evaluations > 0 {
+            format!(" and the GA's {} evaluations", o.ga_evaluations)
+        } else {
+            String::new()
+        },
         o.iterations,
         o.evaluations,
         o.cost_before,
@@ -125,15 +130,19 @@ pub fn sensitivity(t: &SensitivityTable) -> Vec<String> {
             format!("at {:+.0} mm", t.travel_mm[2]),
             "slope"
         ));
+        // Below 1e-9 per mm is the differences' rounding (a curve the design fixes, such as
+        // toe at design travel): printed as 0.
+        let clean = |x: f64| if x.abs() < 1e-9 { 0.0 } else { x };
         for (name, per) in &t.rows {
-            let v = per[ci];
+            let v = per[ci].map(clean);
+            let f = |x: f64| super::fmt_num(x * scale, 4);
             out.push(format!(
-                "  {:<11} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e}",
+                "  {:<11} {:>12} {:>12} {:>12} {:>12}",
                 name,
-                v[0] * scale,
-                v[1] * scale,
-                v[2] * scale,
-                v[3] * scale
+                f(v[0]),
+                f(v[1]),
+                f(v[2]),
+                f(v[3])
             ));
         }
     }

@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use serde::Serialize;
 
 use crate::kinematics::curves::{self, CurveId, BALL_JOINTS};
-use crate::kinematics::linkage::{Geometry, Pose, Solver, TRAVEL_STEP_M};
+use crate::kinematics::linkage::{Geometry, Pose, TRAVEL_STEP_M};
 use crate::kinematics::sensitivity::{self, Coord};
 use crate::model::mechanism::HardpointId;
 pub use study::{Free, Goal, Limits, PointBox, Study, Target};
@@ -36,9 +36,9 @@ struct Quantity {
 pub struct Problem<'a> {
     pub study: &'a Study,
     pub base: Geometry,
-    /// Every travel evaluated, m: the grid, then targets' single points, then the margin's
-    /// two ends (last).
-    travels: Vec<f64>,
+    /// Every (wheel travel, rack travel) evaluated, m: the grid, then targets' own points,
+    /// then the margin's two ends (last).
+    travels: Vec<(f64, f64)>,
     coords: Vec<(Coord, usize, f64)>,
     quantities: Vec<(usize, Quantity)>,
     pub lo: Vec<f64>,
@@ -67,25 +67,45 @@ impl Eval {
 impl<'a> Problem<'a> {
     pub fn new(study: &'a Study, base: Geometry) -> Result<Problem<'a>, String> {
         let grid = study.grid();
-        let mut travels = grid.clone();
+        let rack0 = study.rack_m;
+        let mut travels: Vec<(f64, f64)> = grid.iter().map(|&t| (t, rack0)).collect();
         let mut quantities = Vec::new();
         let h = TRAVEL_STEP_M;
         for (ti, t) in study.targets.iter().enumerate() {
-            let (a, b) = (t.range_mm.0 * 1e-3 - 1e-12, t.range_mm.1 * 1e-3 + 1e-12);
-            let inside: Vec<usize> = (0..grid.len())
-                .filter(|&i| grid[i] >= a && grid[i] <= b)
-                .collect();
-            if t.at_mm.is_none() && inside.len() < 2 {
+            // The target's points (indices into `travels`) and their abscissae (m): grid
+            // travels in its range, or its own rack travels with the wheel held.
+            let (inside, xs): (Vec<usize>, Vec<f64>) = match t.rack_mm {
+                Some((a, b)) => {
+                    let n = study.points;
+                    let wheel = t.at_mm.unwrap_or(0.0) * 1e-3;
+                    (0..n)
+                        .map(|i| {
+                            let r = (a + (b - a) * i as f64 / (n - 1) as f64) * 1e-3;
+                            travels.push((wheel, r));
+                            (travels.len() - 1, r)
+                        })
+                        .unzip()
+                }
+                None => {
+                    let (a, b) = (t.range_mm.0 * 1e-3 - 1e-12, t.range_mm.1 * 1e-3 + 1e-12);
+                    (0..grid.len())
+                        .filter(|&i| grid[i] >= a && grid[i] <= b)
+                        .map(|i| (i, grid[i]))
+                        .unzip()
+                }
+            };
+            let at = if t.rack_mm.is_some() { None } else { t.at_mm };
+            if at.is_none() && inside.len() < 2 {
                 return Err(format!(
                     "{}: fewer than two grid points in its travel range",
                     t.label
                 ));
             }
             let mut add = |x: f64| {
-                travels.push(x);
+                travels.push((x, rack0));
                 travels.len() - 1
             };
-            let qs: Vec<Quantity> = match (&t.goal, t.at_mm) {
+            let qs: Vec<Quantity> = match (&t.goal, at) {
                 (Goal::Value(v), Some(at)) => {
                     vec![Quantity {
                         terms: vec![(add(at * 1e-3), 1.0)],
@@ -102,7 +122,7 @@ impl<'a> Problem<'a> {
                 }
                 (Goal::Slope(s), None) => {
                     // Least-squares slope per mm: Σ (x − x̄) c / Σ (x − x̄)².
-                    let xs: Vec<f64> = inside.iter().map(|&i| grid[i] * 1e3).collect();
+                    let xs: Vec<f64> = xs.iter().map(|x| x * 1e3).collect();
                     let mean = xs.iter().sum::<f64>() / xs.len() as f64;
                     let sxx: f64 = xs.iter().map(|x| (x - mean).powi(2)).sum();
                     let terms = inside
@@ -131,8 +151,9 @@ impl<'a> Problem<'a> {
                     .collect(),
                 (Goal::Table(tab), _) => inside
                     .iter()
-                    .map(|&i| {
-                        let v = interpolate(tab, grid[i] * 1e3);
+                    .zip(&xs)
+                    .map(|(&i, x)| {
+                        let v = interpolate(tab, x * 1e3);
                         Quantity {
                             terms: vec![(i, 1.0)],
                             goal: (v, v),
@@ -143,8 +164,8 @@ impl<'a> Problem<'a> {
             quantities.extend(qs.into_iter().map(|q| (ti, q)));
         }
         let margin = study.limits.travel_margin_m;
-        travels.push(study.travel_m.0 - margin);
-        travels.push(study.travel_m.1 + margin);
+        travels.push((study.travel_m.0 - margin, rack0));
+        travels.push((study.travel_m.1 + margin, rack0));
         let coords = study
             .free
             .iter()
@@ -222,9 +243,9 @@ impl<'a> Problem<'a> {
         let g = self.geometry(v);
         let coords: Vec<Coord> = self.coords.iter().map(|c| c.0).collect();
         let sens = if jacobian {
-            sensitivity::sweep(&g, &self.travels, self.study.rack_m, &coords)?
+            sweep_points(&g, &self.travels, &coords)?
         } else {
-            sensitivity::sweep(&g, &self.travels, self.study.rack_m, &[])?
+            sweep_points(&g, &self.travels, &[])?
         };
         let k = self.dim();
         let nt = self.study.targets.len();
@@ -268,7 +289,8 @@ impl<'a> Problem<'a> {
                     let mut vp = v.to_vec();
                     vp[grp] += dv;
                     let gp = self.geometry(&vp);
-                    let poses = poses(&gp, &self.travels, self.study.rack_m);
+                    let poses = sweep_points(&gp, &self.travels, &[])
+                        .map(|s| s.into_iter().map(|s| s.pose).collect::<Vec<_>>());
                     if let Ok(p) = poses {
                         let lp = self.limit_values(&gp, &p.iter().collect::<Vec<_>>());
                         for (i, (a, b)) in limits.iter().zip(&lp).enumerate() {
@@ -316,11 +338,25 @@ impl<'a> Problem<'a> {
     }
 }
 
-/// The solved poses at each travel (m).
-fn poses(g: &Geometry, travels: &[f64], rack: f64) -> Result<Vec<Pose>, String> {
-    let mut s = Solver::new(g.clone());
-    s.set_rack(rack)?;
-    travels.iter().map(|&t| s.solve_travel(t)).collect()
+/// [`sensitivity::sweep`] at (wheel travel, rack travel) points (m), one sweep per rack
+/// travel, in the points' order.
+fn sweep_points(
+    g: &Geometry,
+    points: &[(f64, f64)],
+    coords: &[Coord],
+) -> Result<Vec<sensitivity::Sensitivity>, String> {
+    let mut out: Vec<Option<sensitivity::Sensitivity>> = vec![None; points.len()];
+    let mut racks: Vec<f64> = points.iter().map(|p| p.1).collect();
+    racks.sort_by(f64::total_cmp);
+    racks.dedup();
+    for r in racks {
+        let idx: Vec<usize> = (0..points.len()).filter(|&i| points[i].1 == r).collect();
+        let ts: Vec<f64> = idx.iter().map(|&i| points[i].0).collect();
+        for (i, s) in idx.into_iter().zip(sensitivity::sweep(g, &ts, r, coords)?) {
+            out[i] = Some(s);
+        }
+    }
+    Ok(out.into_iter().flatten().collect())
 }
 
 fn interpolate(tab: &[(f64, f64)], x: f64) -> f64 {
@@ -467,6 +503,8 @@ pub struct Outcome {
     pub starts_run: usize,
     pub iterations: usize,
     pub evaluations: usize,
+    /// Evaluations the genetic algorithm spent (0 when it did not run).
+    pub ga_evaluations: usize,
     pub travel_m: Vec<f64>,
     /// Curves on the grid ([`CurveId::ALL`] order), before and after.
     #[serde(skip)]
@@ -518,6 +556,29 @@ pub fn solve(p: &Problem) -> Result<Outcome, String> {
         }
         if met {
             break;
+        }
+    }
+    // The GA as a fallback, its best polished by least squares.
+    let mut ga_evaluations = 0;
+    if let Some((population, generations)) = p.study.ga {
+        if !best.as_ref().is_some_and(|b| met(p, &b.1)) {
+            let bounds: Vec<(f64, f64)> = (0..k).map(|i| (p.lo[i], p.hi[i])).collect();
+            let params = crate::ga::Params {
+                population,
+                generations,
+                seed: p.study.seed,
+                ..Default::default()
+            };
+            let cost = |v: &[f64]| p.eval(v, false).map_or(f64::INFINITY, |e| e.cost());
+            let o = crate::ga::minimize(cost, &bounds, &params, |_, _| {});
+            ga_evaluations = population * (generations + 1);
+            if let Ok((v, e, it, ev)) = least_squares(p, &o.best) {
+                iterations += it;
+                evaluations += ev;
+                if best.as_ref().is_none_or(|b| e.cost() < b.1.cost()) {
+                    best = Some((v, e));
+                }
+            }
         }
     }
     let (v, e) = best.ok_or("no start closed the linkage over the travel")?;
@@ -594,6 +655,7 @@ pub fn solve(p: &Problem) -> Result<Outcome, String> {
         starts_run: run,
         iterations,
         evaluations,
+        ga_evaluations,
         travel_m: p.study.grid(),
         before: p.grid_curves(&zero)?,
         after: p.grid_curves(&v)?,

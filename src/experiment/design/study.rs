@@ -64,6 +64,10 @@ pub struct Target {
     /// Where: a travel range (mm), or one travel (`at_mm`).
     pub range_mm: (f64, f64),
     pub at_mm: Option<f64>,
+    /// A rack-travel range instead (mm along the rack's axis), the wheel held at `at_mm`
+    /// (default the design): the target's curve against rack travel, its slope per mm of
+    /// rack, its table over rack mm.
+    pub rack_mm: Option<(f64, f64)>,
     pub weight: f64,
     /// What counts as met, curve units (per mm for a slope).
     pub tolerance: f64,
@@ -107,6 +111,10 @@ pub struct Study {
     /// Starts besides the design for the least-squares search.
     pub starts: usize,
     pub seed: u64,
+    /// The genetic algorithm's population and generations, when the study asks for it as a
+    /// fallback: it runs when the least-squares starts leave a target missed, and its best
+    /// is polished by least squares.
+    pub ga: Option<(usize, usize)>,
 }
 
 pub const LENGTH_KEYS: [&str; 3] = ["lower_arm_mm", "upper_arm_mm", "tie_rod_mm"];
@@ -130,6 +138,23 @@ struct Raw {
     target: Vec<RawTarget>,
     #[serde(default)]
     limits: Option<RawLimits>,
+    ga: Option<RawGa>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGa {
+    #[serde(default = "default_population")]
+    population: usize,
+    #[serde(default = "default_generations")]
+    generations: usize,
+}
+
+fn default_population() -> usize {
+    40
+}
+fn default_generations() -> usize {
+    40
 }
 
 fn default_points() -> usize {
@@ -161,6 +186,7 @@ struct RawTarget {
     match_urdf: Option<String>,
     travel_mm: Option<[f64; 2]>,
     at_mm: Option<f64>,
+    rack_mm: Option<[f64; 2]>,
     #[serde(default = "one")]
     weight: f64,
     tolerance: Option<f64>,
@@ -350,6 +376,30 @@ impl Study {
                     ));
                 }
             }
+            let rack = match t.rack_mm {
+                None => None,
+                Some([a, b]) => {
+                    if !(a.is_finite() && b.is_finite() && a < b && a >= -200.0 && b <= 200.0) {
+                        return Err(at(
+                            &key("rack_mm"),
+                            "expected [MIN, MAX] mm of rack travel, MIN < MAX, within ±200".into(),
+                        ));
+                    }
+                    if t.travel_mm.is_some() {
+                        return Err(at(
+                            &key("rack_mm"),
+                            "a rack target holds the wheel at at_mm: drop travel_mm".into(),
+                        ));
+                    }
+                    Some((a, b))
+                }
+            };
+            // A rack target's grid: `points` rack travels (mm), the wheel at at_mm.
+            let rack_grid: Vec<f64> = rack.map_or_else(Vec::new, |(a, b)| {
+                (0..n)
+                    .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+                    .collect()
+            });
             let finite = |x: f64, k: &str| {
                 if x.is_finite() {
                     Ok(x)
@@ -385,14 +435,23 @@ impl Study {
                 )
             } else {
                 let other = dir.join(t.match_urdf.as_deref().unwrap_or_default());
-                let vals = reference(&other, curve, &grid, raw.rack_mm * 1e-3)
+                let points: Vec<(f64, f64)> = if rack.is_some() {
+                    let wheel = t.at_mm.unwrap_or(0.0) * 1e-3;
+                    rack_grid.iter().map(|r| (wheel, r * 1e-3)).collect()
+                } else {
+                    grid.iter()
+                        .map(|x| (x * 1e-3, raw.rack_mm * 1e-3))
+                        .collect()
+                };
+                let vals = reference(&other, curve, &points)
                     .map_err(|e| at(&key("match"), format!("{}: {e}", other.display())))?;
-                (
-                    Goal::Table(grid.iter().copied().zip(vals).collect()),
-                    "match",
-                )
+                let xs = if rack.is_some() { &rack_grid } else { &grid };
+                (Goal::Table(xs.iter().copied().zip(vals).collect()), "match")
             };
-            if t.at_mm.is_some() && matches!(goal, Goal::Band(..) | Goal::Table(_)) {
+            if rack.is_none()
+                && t.at_mm.is_some()
+                && matches!(goal, Goal::Band(..) | Goal::Table(_))
+            {
                 return Err(at(
                     &key("at_mm"),
                     "at_mm goes with a value or a slope".into(),
@@ -413,9 +472,14 @@ impl Study {
                 goal,
                 range_mm: (range[0], range[1]),
                 at_mm: t.at_mm,
+                rack_mm: rack,
                 weight: t.weight,
                 tolerance,
-                label: format!("target[{i}] ({} {what})", curve.name()),
+                label: format!(
+                    "target[{i}] ({} {what}{})",
+                    curve.name(),
+                    if rack.is_some() { " over rack" } else { "" }
+                ),
             });
         }
         let limits = match &raw.limits {
@@ -497,7 +561,20 @@ impl Study {
                 }
             }
         };
+        let ga = match &raw.ga {
+            None => None,
+            Some(g) => {
+                if !(4..=1000).contains(&g.population) {
+                    return Err(at("ga.population", "between 4 and 1000".into()));
+                }
+                if !(1..=1000).contains(&g.generations) {
+                    return Err(at("ga.generations", "between 1 and 1000".into()));
+                }
+                Some((g.population, g.generations))
+            }
+        };
         Ok(Study {
+            ga,
             path: path.to_path_buf(),
             urdf,
             travel_m: (lo * 1e-3, hi * 1e-3),
@@ -521,19 +598,21 @@ impl Study {
     }
 }
 
-/// Another corner's curve at travels (mm), the rack at `rack` (m).
+/// Another corner's curve at (wheel travel, rack travel) points, m.
 fn reference(
     urdf: &Path,
     curve: CurveId,
-    travel_mm: &[f64],
-    rack: f64,
+    points: &[(f64, f64)],
 ) -> std::result::Result<Vec<f64>, String> {
     let m = crate::model::urdf::load(urdf).map_err(|e| e.to_string())?;
     let g = crate::kinematics::linkage::Geometry::from_mechanism(&m)?;
-    let t: Vec<f64> = travel_mm.iter().map(|x| x * 1e-3).collect();
     let i = CurveId::ALL.iter().position(|c| *c == curve).unwrap_or(0);
-    Ok(crate::kinematics::sensitivity::curves_at(&g, &t, rack)?
+    let mut s = crate::kinematics::linkage::Solver::new(g.clone());
+    points
         .iter()
-        .map(|v| v[i])
-        .collect())
+        .map(|&(t, r)| {
+            s.set_rack(r)?;
+            Ok(crate::kinematics::curves::values(&g, &s.solve_travel(t)?)[i])
+        })
+        .collect()
 }
