@@ -787,3 +787,90 @@ fn design_recording_draws_both_linkages() {
         assert_eq!(chunk_rows(&text, e), 41, "{e}");
     }
 }
+
+/// The layout's plots show what the recording holds: every time-series view's origin is an
+/// entity the recording logged, for a simulation, a kinematics sweep (its curves against
+/// travel: camber, toe, caster, roll centre, motion ratio), a rack sweep and a design study;
+/// the kinematics readout names its curves in words and rounds them (no `_` for markdown to
+/// turn into italics, no 1e-15).
+#[test]
+fn every_plot_of_the_layout_has_data() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let corner = root().join("urdf/quarter_car_double_wishbone.urdf");
+    let rack = root().join("urdf/corner_separate_damper.urdf");
+    let default = root().join("scenes/default.toml");
+    let study = root().join("studies/bump_steer.toml");
+    let runs: [(&str, Vec<&str>, &[&str]); 4] = [
+        (
+            "s.rrd",
+            vec!["simulate", default.to_str().unwrap()],
+            &["body_az_mps2"],
+        ),
+        (
+            "k.rrd",
+            vec!["kinematics", corner.to_str().unwrap()],
+            &[
+                "kinematics/camber_deg",
+                "kinematics/toe_deg",
+                "kinematics/roll_centre_z_m",
+            ],
+        ),
+        (
+            "r.rrd",
+            vec!["kinematics", rack.to_str().unwrap(), "--rack=-0.03:0.03"],
+            &["kinematics/steer_deg", "kinematics/rack_ratio_mm_per_deg"],
+        ),
+        (
+            "d.rrd",
+            vec!["design", study.to_str().unwrap()],
+            &["kinematics/toe_deg"],
+        ),
+    ];
+    for (file, args, must) in runs {
+        let mut a = args.clone();
+        a.extend(["--rrd", file, "-q"]);
+        let (code, _, err) = wishbone(&a, dir.path());
+        assert_eq!(code, 0, "{a:?}: {err}");
+        let path = dir.path().join(file);
+        verify(tool, &path);
+        let text = print_rows(tool, &path);
+        let st = stats(tool, &path);
+        let origins: Vec<String> = text
+            .lines()
+            .filter(|l| l.contains("[TimeSeries]"))
+            .filter_map(|l| {
+                let last = l.rfind('[')?;
+                Some(l[last + 1..l[last..].find(']')? + last].to_string())
+            })
+            .collect();
+        assert!(origins.len() >= 4, "{file}: {origins:?}");
+        for o in &origins {
+            assert!(
+                st.contains(&format!("/{o}")),
+                "{file}: a plot of {o}, which is not logged"
+            );
+        }
+        for m in must {
+            assert!(
+                origins.iter().any(|o| o == &format!("plots/{m}")),
+                "{file}: no plot of {m}"
+            );
+        }
+        if file != "s.rrd" {
+            // The first readout's lines (the print shows a cell's first lines).
+            let at = text
+                .find("**kinematics** at")
+                .unwrap_or_else(|| panic!("{file}: no readout"));
+            let doc: String = text[at..].lines().take(6).collect::<Vec<_>>().join("\n");
+            assert!(
+                doc.contains("- camber: ") || doc.contains("- steer: "),
+                "{doc}"
+            );
+            assert!(
+                !doc.contains("_deg") && !doc.contains("_m:") && !doc.contains("e-1"),
+                "{doc}"
+            );
+        }
+    }
+}

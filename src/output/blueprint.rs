@@ -5,7 +5,8 @@
 //! - left: the corner from the front three-quarter, over a row of front, side and top views
 //!   framed on the first case's wheel (orbital eyes: the user can still orbit), and the
 //!   readout following the timeline;
-//! - right: body acceleration, suspension deflection, tyre force and camber;
+//! - right: body acceleration, suspension deflection, tyre force and camber (a kinematics
+//!   sweep's own curves against travel instead);
 //!
 //! for a whole car the views stand back to frame all of it, and the plots are its vertical
 //! acceleration, pitch, roll and the front-left corner's deflection and tyre force (a 7-DOF's
@@ -29,6 +30,9 @@ pub struct Framing {
     pub wheel: [f64; 3],
     pub case: String,
     pub car: Option<[f64; 3]>,
+    /// The plots on the right as (title, entity under `plots/`), when not a simulation's
+    /// (a kinematics sweep plots its curves against travel).
+    pub plots: Vec<(String, String)>,
 }
 
 /// The four cameras framed on a car whose chassis's centre of gravity is at `c`: front
@@ -224,7 +228,12 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         w.view("TimeSeries", name, "plots", &contents.join("\n"), None)
     };
     let car = framing.and_then(|f| f.car);
-    let plots = if car.is_some() {
+    let own = framing.map(|f| f.plots.as_slice()).unwrap_or_default();
+    let plots = if !own.is_empty() {
+        own.iter()
+            .map(|(title, sig)| plot(title, sig))
+            .collect::<Result<Vec<_>>>()?
+    } else if car.is_some() {
         // The car's signals beside the 7-DOF's of the same quantity.
         vec![
             plot_of(

@@ -438,10 +438,38 @@ impl Sink {
         } else {
             "travel"
         };
+        // The curves against travel on the right (those the sweep has, in this order).
+        let wanted: &[(&str, &str)] = if timeline.starts_with("rack") {
+            &[
+                ("steer_deg", "steer (deg, + left)"),
+                ("toe_deg", "toe (deg, + in)"),
+                ("camber_deg", "camber (deg, + top out)"),
+                ("rack_ratio_mm_per_deg", "rack ratio (mm/deg)"),
+            ]
+        } else {
+            &[
+                ("camber_deg", "camber (deg, + top out)"),
+                ("toe_deg", "toe (deg, + in): bump steer"),
+                ("caster_deg", "caster (deg)"),
+                ("roll_centre_z_m", "roll-centre height (m)"),
+                ("spring_motion_ratio", "spring motion ratio"),
+            ]
+        };
+        let plots = wanted
+            .iter()
+            .filter(|(k, _)| values.iter().any(|(n, _)| n == k))
+            .map(|(k, title)| {
+                (
+                    format!("{title} against {what} (mm)"),
+                    format!("kinematics/{k}"),
+                )
+            })
+            .collect();
         self.layout(Some(&crate::output::blueprint::Framing {
             wheel: g.spindle.into(),
             case: "kinematics".into(),
             car: None,
+            plots,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         for (i, (travel, p)) in sweep.iter().enumerate() {
@@ -493,13 +521,16 @@ impl Sink {
                         "camber_deg",
                         "toe_deg",
                         "steer_deg",
+                        "caster_deg",
+                        "kpi_deg",
                         "roll_centre_z_m",
                         "scrub_radius_m",
+                        "spring_motion_ratio",
                         "rack_ratio_mm_per_deg",
                     ]
                     .contains(&k.as_str())
                 })
-                .map(|(k, v)| format!("- {k}: {}", crate::output::fmt_num(v[i], 4)))
+                .map(|(k, v)| readout_line(k, v[i]))
                 .collect();
             r.log(
                 "readout/kinematics",
@@ -621,4 +652,26 @@ impl crate::experiment::simulate::Live for CompareView<'_> {
             },
         }
     }
+}
+
+/// One readout line for a curve's value: its name in words, the value rounded in its unit
+/// (lengths in mm), no markdown in the name.
+fn readout_line(name: &str, v: f64) -> String {
+    let (label, scale, unit) = match name {
+        "camber_deg" => ("camber", 1.0, "°"),
+        "toe_deg" => ("toe", 1.0, "°"),
+        "steer_deg" => ("steer", 1.0, "°"),
+        "caster_deg" => ("caster", 1.0, "°"),
+        "kpi_deg" => ("kingpin inclination", 1.0, "°"),
+        "roll_centre_z_m" => ("roll-centre height", 1e3, " mm"),
+        "scrub_radius_m" => ("scrub radius", 1e3, " mm"),
+        "spring_motion_ratio" => ("spring motion ratio", 1.0, ""),
+        "rack_ratio_mm_per_deg" => ("rack ratio", 1.0, " mm/deg"),
+        other => (other, 1.0, ""),
+    };
+    let x = v * scale;
+    // Rounded to 0.001 of its unit: a curve the design fixes reads 0, not 1.6e-15.
+    let x = (x * 1e3).round() / 1e3;
+    let x = if x == 0.0 { 0.0 } else { x };
+    format!("- {label}: {x:.3}{unit}")
 }

@@ -13,6 +13,7 @@ impl Sink {
                 wheel: [c.x, c.y, c.z],
                 case: case.to_string(),
                 car: m.free_chassis().map(|ch| m.links[ch].com.into()),
+                plots: Vec::new(),
             }))?;
         }
         for (i, l) in m.links.iter().enumerate() {
