@@ -135,9 +135,9 @@ fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
 }
 
 fn car(file: &Path, json: bool) -> Result<serde_json::Value> {
-    let r = super::assemble::Report::of(file)?;
+    let r = wishbone::experiment::assemble::Report::of(file)?;
     if !json {
-        r.say(None);
+        super::assemble::say(&r, None);
     }
     Ok(r.json(file))
 }

@@ -162,8 +162,9 @@ pub fn cases() -> Vec<(String, Case)> {
     ]
 }
 
-/// The shipped passenger-car corner, built into the binary so that `bench` runs anywhere.
-const CORNER_URDF: &str = include_str!("../../urdf/quarter_car_double_wishbone.urdf");
+/// The shipped passenger-car corner's URDF, built into the binary so that `bench` (and a
+/// front end without the source tree) runs anywhere.
+pub const CORNER_URDF: &str = include_str!("../../urdf/quarter_car_double_wishbone.urdf");
 
 /// The multibody benchmark case: the passenger-car corner (built in) at an accuracy level,
 /// optionally with `substeps` instead of the level's and the wheel's spin DoF kept; 10 s at
@@ -211,7 +212,7 @@ pub fn multibody_case(
 }
 
 /// The shipped car, built in with its corner.
-const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
+pub const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
 
 /// The whole-car benchmark case: the passenger car (built in, both axles on the built-in
 /// corner) in reduced coordinates (`reduced`, the default: the multibody tree,

@@ -1,5 +1,6 @@
 //! Experiments: what to run on a plant. Each works on any [`crate::plant::Plant`].
 
+pub mod assemble;
 pub mod bench;
 pub mod compare;
 pub mod constraint;

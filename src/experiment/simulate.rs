@@ -191,35 +191,212 @@ pub fn step_loop<P: Plant + ?Sized>(
     let jumps = road.jumps().to_vec();
     let mut next_jump = 0;
     for k in 0..n {
-        let t = k as f64 * dt;
-        let t1 = (k + 1) as f64 * dt;
         for (ui, (c, idx)) in u.iter_mut().zip(ctrls.iter_mut()) {
             if let Some(i) = idx {
                 *ui = c.update(plant.signal(*i), dt);
             }
         }
-        let mut ta = t;
-        while next_jump < jumps.len() && jumps[next_jump].time_s <= t1 {
-            let j = jumps[next_jump];
-            if j.time_s > ta {
-                plant.step(ta, j.time_s - ta, road, &u);
-                ta = j.time_s;
-            }
-            plant.jump(j.wheel, j.dz_m);
-            next_jump += 1;
-        }
-        if t1 > ta {
-            plant.step(ta, t1 - ta, road, &u);
-        }
-        if let Some(what) = plant.close_step(dt) {
-            return Err(Halt::Diverged { time_s: t1, what });
-        }
-        if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
-            return Err(Halt::Interrupted { time_s: t1 });
-        }
+        let t1 = advance(plant, road, &jumps, &mut next_jump, k, dt, &u)?;
         after(At::Step(k), t1, plant, ctrls).map_err(Halt::Observer)?;
     }
     Ok(())
+}
+
+/// Output step `k` (from k·dt to (k + 1)·dt) of `plant` with the actuator forces `u` held:
+/// split at the road's exact jumps (applied at their instant; `next_jump` the first not yet
+/// applied), then closed and checked by the divergence guards and for Ctrl-C. Returns the
+/// step's end time, s.
+fn advance<P: Plant + ?Sized>(
+    plant: &mut P,
+    road: &WheelRoad,
+    jumps: &[crate::road::Jump],
+    next_jump: &mut usize,
+    k: usize,
+    dt: f64,
+    u: &[f64],
+) -> std::result::Result<f64, Halt> {
+    let t = k as f64 * dt;
+    let t1 = (k + 1) as f64 * dt;
+    let mut ta = t;
+    while *next_jump < jumps.len() && jumps[*next_jump].time_s <= t1 {
+        let j = jumps[*next_jump];
+        if j.time_s > ta {
+            plant.step(ta, j.time_s - ta, road, u);
+            ta = j.time_s;
+        }
+        plant.jump(j.wheel, j.dz_m);
+        *next_jump += 1;
+    }
+    if t1 > ta {
+        plant.step(ta, t1 - ta, road, u);
+    }
+    if let Some(what) = plant.close_step(dt) {
+        return Err(Halt::Diverged { time_s: t1, what });
+    }
+    if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(Halt::Interrupted { time_s: t1 });
+    }
+    Ok(t1)
+}
+
+/// A case stepped by its caller one output step at a time — the loop of [`step_loop`] (road
+/// jumps, guards), with the actuator forces from the case's controllers or from the caller
+/// (a controller of its own: LQR, MPC, a learned policy). For front ends that close the loop
+/// outside the library (Python).
+pub struct Stepper {
+    plant: Box<dyn Plant>,
+    road: WheelRoad,
+    jumps: Vec<crate::road::Jump>,
+    next_jump: usize,
+    ctrls: Vec<(Controller, Option<usize>)>,
+    u: Vec<f64>,
+    k: usize,
+    dt: f64,
+    /// The case's duration, s: stepping past it is refused when the road is a sampled
+    /// profile that ends there.
+    duration_s: f64,
+    out: Vec<f64>,
+}
+
+impl Stepper {
+    /// Build the case's plant, road and controllers and reset to static equilibrium at t = 0.
+    pub fn new(case: &Case) -> Result<Stepper> {
+        let plant = build_plant(case).map_err(Error::usage)?;
+        let road = case.road.bind(plant.wheel_sites());
+        let ctrls = bind_controllers(case, plant.as_ref()).map_err(Error::usage)?;
+        let n = plant.signals().len();
+        let mut s = Stepper {
+            jumps: road.jumps().to_vec(),
+            road,
+            next_jump: 0,
+            u: vec![0.0; plant.actuators().len()],
+            ctrls,
+            k: 0,
+            dt: case.sim.dt_s,
+            duration_s: case.sim.duration_s,
+            out: vec![0.0; n],
+            plant,
+        };
+        s.reset(&case.name)?;
+        Ok(s)
+    }
+
+    /// Back to static equilibrium at t = 0, the controllers reset.
+    pub fn reset(&mut self, case: &str) -> Result<()> {
+        let setup = |e: String| Error::usage(format!("case '{case}': {e}"));
+        self.plant.check_dt(self.dt).map_err(setup)?;
+        self.plant.reset(&self.road, self.dt).map_err(setup)?;
+        self.ctrls.iter_mut().for_each(|c| c.0.reset());
+        self.next_jump = 0;
+        self.k = 0;
+        self.u.iter_mut().for_each(|u| *u = 0.0);
+        self.plant.outputs(&mut self.out);
+        Ok(())
+    }
+
+    /// One output step: with `forces` (N, one per actuator, positive extends) when given,
+    /// else the case's controllers. A diverged state stops with the time and the cause.
+    pub fn step(&mut self, case: &str, forces: Option<&[f64]>) -> Result<()> {
+        let t_end = (self.k + 1) as f64 * self.dt;
+        if let Some(until) = self.road.defined_until_s() {
+            if t_end > until + 1e-9 {
+                return Err(Error::usage(format!(
+                    "case '{case}': the road's profile ends at t = {until:.3} s"
+                )));
+            }
+        }
+        match forces {
+            Some(f) => {
+                if f.len() != self.u.len() {
+                    return Err(Error::usage(format!(
+                        "{} actuator force(s) given; the plant has {} ({})",
+                        f.len(),
+                        self.u.len(),
+                        self.plant.actuators().join(", ")
+                    )));
+                }
+                if let Some(x) = f.iter().find(|x| !x.is_finite()) {
+                    return Err(Error::usage(format!("actuator force {x}: not finite")));
+                }
+                self.u.copy_from_slice(f);
+            }
+            None => {
+                for (ui, (c, idx)) in self.u.iter_mut().zip(self.ctrls.iter_mut()) {
+                    if let Some(i) = idx {
+                        *ui = c.update(self.plant.signal(*i), self.dt);
+                    }
+                }
+            }
+        }
+        let r = advance(
+            self.plant.as_mut(),
+            &self.road,
+            &self.jumps,
+            &mut self.next_jump,
+            self.k,
+            self.dt,
+            &self.u,
+        );
+        match r {
+            Ok(_) => {
+                self.k += 1;
+                self.plant.outputs(&mut self.out);
+                Ok(())
+            }
+            Err(Halt::Diverged { time_s, what }) => Err(Error::Diverged {
+                case: case.to_string(),
+                time_s,
+                cause: what,
+            }),
+            Err(Halt::Interrupted { time_s }) => Err(Error::Interrupted { time_s }),
+            Err(Halt::Setup(e)) => Err(Error::usage(e)),
+            Err(Halt::Observer(e)) => Err(e),
+        }
+    }
+
+    /// Time now, s.
+    pub fn time_s(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    /// The output step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt
+    }
+
+    /// The case's duration, s.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Signal names (with units), in the order of [`Stepper::values`].
+    pub fn names(&self) -> &[String] {
+        self.plant.signals()
+    }
+
+    /// Every signal now.
+    pub fn values(&self) -> &[f64] {
+        &self.out
+    }
+
+    /// The actuators' names.
+    pub fn actuators(&self) -> &[String] {
+        self.plant.actuators()
+    }
+
+    /// The forces applied in the last step, N.
+    pub fn forces(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// The road height under each wheel (m) `ahead_s` seconds from now (a preview).
+    pub fn road_ahead(&self, ahead_s: f64) -> Vec<f64> {
+        let n = self.road.wheel_count();
+        let (mut z, mut vz) = (vec![0.0; n], vec![0.0; n]);
+        self.road
+            .sample(self.time_s() + ahead_s, false, &mut z, &mut vz);
+        z
+    }
 }
 
 /// Receives a run's results while it is computed, in batches (a live viewer, or a recording
