@@ -1,0 +1,554 @@
+//! `wishbone._wishbone`: the Python front end over the Wishbone library, beside the CLI. Thin:
+//! each function loads what the CLI loads, calls the same experiment and hands back plain
+//! lists and dicts (the `wishbone` Python package turns them into numpy arrays and pandas
+//! DataFrames). Bad input raises `WishboneError` (a `ValueError`) with the CLI's one-line
+//! message; a diverged run raises `DivergedError` with its time and cause.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+use wishbone::experiment::design as ex_design;
+use wishbone::experiment::kinematics as ex_kinematics;
+use wishbone::experiment::simulate as ex_simulate;
+use wishbone::Error;
+
+create_exception!(
+    _wishbone,
+    WishboneError,
+    PyValueError,
+    "Bad input: a file, key or value to fix (the CLI's exit code 2), with its one-line message."
+);
+create_exception!(
+    _wishbone,
+    DivergedError,
+    PyRuntimeError,
+    "The simulation diverged: args are (message, time_s, cause)."
+);
+
+fn py_err(e: Error) -> PyErr {
+    match e {
+        Error::Diverged {
+            ref case,
+            time_s,
+            ref cause,
+        } => {
+            let _ = case;
+            DivergedError::new_err((e.to_string(), time_s, cause.clone()))
+        }
+        other => WishboneError::new_err(other.to_string()),
+    }
+}
+
+fn usage(e: String) -> PyErr {
+    WishboneError::new_err(e)
+}
+
+/// One case's results: (case, model, columns with `time_s` first, one list per column,
+/// metrics by name).
+type CaseOut = (
+    String,
+    String,
+    Vec<String>,
+    Vec<Vec<f64>>,
+    BTreeMap<String, Option<f64>>,
+);
+
+/// Run every case of a scene (`sets`: `section.key=value` overrides, as `--set`).
+#[pyfunction]
+#[pyo3(signature = (scene, sets=Vec::new()))]
+fn simulate(py: Python<'_>, scene: PathBuf, sets: Vec<String>) -> PyResult<Vec<CaseOut>> {
+    let sc = wishbone::scene::Scene::load(&scene, &sets).map_err(py_err)?;
+    ex_simulate::validate(&sc).map_err(py_err)?;
+    let results = py.detach(|| ex_simulate::run_scene(&sc)).map_err(py_err)?;
+    Ok(results
+        .into_iter()
+        .map(|r| case_out(&r.record, r.metrics))
+        .collect())
+}
+
+fn case_out(r: &wishbone::record::Record, metrics: BTreeMap<String, Option<f64>>) -> CaseOut {
+    let mut names = vec!["time_s".to_string()];
+    names.extend(r.names.iter().cloned());
+    let mut cols = vec![r.time.clone()];
+    cols.extend(r.columns.iter().cloned());
+    (r.case.clone(), r.model.clone(), names, cols, metrics)
+}
+
+/// Run every case of a scene on the multibody (corner or car) and on the lumped model
+/// derived from it (`wishbone compare`): both models' records (model `multibody` and
+/// `quarter_car` or `full_car`), and the comparison's JSON (`--json`).
+#[pyfunction]
+#[pyo3(signature = (scene, sets=Vec::new()))]
+fn compare(py: Python<'_>, scene: PathBuf, sets: Vec<String>) -> PyResult<(Vec<CaseOut>, String)> {
+    use wishbone::experiment::compare as ex_compare;
+    let sc = wishbone::scene::Scene::load(&scene, &sets).map_err(py_err)?;
+    ex_simulate::validate(&sc).map_err(py_err)?;
+    let is_car = sc
+        .cases
+        .iter()
+        .any(|c| matches!(c.model, wishbone::scene::ModelSpec::Car(_)));
+    if is_car {
+        let cmp = py
+            .detach(|| ex_compare::run_car(&sc, None, None))
+            .map_err(py_err)?;
+        let recs = cmp
+            .iter()
+            .flat_map(|c| {
+                [
+                    case_out(&c.multibody.record, c.multibody.metrics.clone()),
+                    case_out(&c.full_car.record, c.full_car.metrics.clone()),
+                ]
+            })
+            .collect();
+        Ok((recs, wishbone::output::compare::car_json(&cmp).to_string()))
+    } else {
+        let cmp = py.detach(|| ex_compare::run(&sc, None)).map_err(py_err)?;
+        let recs = cmp
+            .iter()
+            .flat_map(|c| {
+                [
+                    case_out(&c.multibody.record, c.multibody.metrics.clone()),
+                    case_out(&c.quarter_car.record, c.quarter_car.metrics.clone()),
+                ]
+            })
+            .collect();
+        Ok((recs, wishbone::output::compare::json(&cmp).to_string()))
+    }
+}
+
+/// Assemble a car file (`wishbone assemble`): its summary and statics as JSON text (the
+/// CLI's `--json`), and, with `urdf_out`, the car's URDF written there.
+#[pyfunction]
+#[pyo3(signature = (car, urdf_out=None))]
+fn assemble(car: PathBuf, urdf_out: Option<PathBuf>) -> PyResult<String> {
+    let r = wishbone::experiment::assemble::Report::of(&car).map_err(py_err)?;
+    if let Some(out) = urdf_out {
+        let text = wishbone::model::car::write_urdf(&r.mech);
+        wishbone::output::write_atomic(&out, |w| w.write_all(text.as_bytes())).map_err(py_err)?;
+    }
+    Ok(r.json(&car).to_string())
+}
+
+/// The case names of a scene.
+#[pyfunction]
+#[pyo3(signature = (scene, sets=Vec::new()))]
+fn cases(scene: PathBuf, sets: Vec<String>) -> PyResult<Vec<String>> {
+    let sc = wishbone::scene::Scene::load(&scene, &sets).map_err(py_err)?;
+    Ok(sc.cases.iter().map(|c| c.name.clone()).collect())
+}
+
+/// The wheel-travel sweep (`travel` m, MIN < MAX) or, with `rack`, the rack sweep at
+/// `at_travel`: (columns, one list per column), the CLI's `--csv` columns.
+#[pyfunction]
+#[pyo3(signature = (urdf, travel=(-0.08, 0.08), points=33, rack=None, at_travel=0.0))]
+fn kinematics(
+    urdf: PathBuf,
+    travel: (f64, f64),
+    points: usize,
+    rack: Option<(f64, f64)>,
+    at_travel: f64,
+) -> PyResult<(Vec<String>, Vec<Vec<f64>>)> {
+    let m = wishbone::model::urdf::load(&urdf).map_err(py_err)?;
+    let bad = |e: String| usage(format!("{}: {e}", urdf.display()));
+    let range = |(a, b): (f64, f64), what: &str| {
+        if a.is_finite() && b.is_finite() && a < b {
+            Ok((a, b))
+        } else {
+            Err(usage(format!(
+                "{what}: expected (MIN, MAX) in metres with MIN < MAX"
+            )))
+        }
+    };
+    if points < 2 {
+        return Err(usage("points: at least 2".into()));
+    }
+    let columns = |names: &[&str], rows: Vec<Vec<f64>>| {
+        let cols = (0..names.len())
+            .map(|j| rows.iter().map(|r| r[j]).collect())
+            .collect();
+        (names.iter().map(|s| s.to_string()).collect(), cols)
+    };
+    match rack {
+        Some(r) => {
+            let (a, b) = range(r, "rack")?;
+            let rows = ex_kinematics::rack_sweep(&m, a, b, points, at_travel).map_err(bad)?;
+            Ok(columns(
+                &ex_kinematics::RACK_COLUMNS,
+                rows.iter().map(|r| r.values().to_vec()).collect(),
+            ))
+        }
+        None => {
+            let (a, b) = range(travel, "travel")?;
+            let rows = ex_kinematics::sweep(&m, a, b, points).map_err(bad)?;
+            Ok(columns(
+                &ex_kinematics::COLUMNS,
+                rows.iter().map(|r| r.values().to_vec()).collect(),
+            ))
+        }
+    }
+}
+
+/// Check a URDF corner or car: (robot name, link names, joint names, degrees of freedom).
+#[pyfunction]
+fn check_urdf(urdf: PathBuf) -> PyResult<(String, Vec<String>, Vec<String>, isize)> {
+    let m = wishbone::model::urdf::load(&urdf).map_err(py_err)?;
+    Ok((
+        m.name.clone(),
+        m.links.iter().map(|l| l.name.clone()).collect(),
+        m.joints.iter().map(|j| j.name.clone()).collect(),
+        m.dof(),
+    ))
+}
+
+/// Run a design study (`wishbone design`): the outcome as JSON text, and, with `urdf_out`,
+/// the moved corner written there.
+#[pyfunction]
+#[pyo3(signature = (study, urdf_out=None))]
+fn design(study: PathBuf, urdf_out: Option<PathBuf>) -> PyResult<String> {
+    let s = ex_design::Study::load(&study).map_err(py_err)?;
+    let m = wishbone::model::urdf::load(&s.urdf).map_err(py_err)?;
+    let bad = |e: String| usage(format!("{}: {e}", study.display()));
+    let g = wishbone::kinematics::linkage::Geometry::from_mechanism(&m).map_err(bad)?;
+    let p = ex_design::Problem::new(&s, g).map_err(bad)?;
+    let o = ex_design::solve(&p).map_err(bad)?;
+    if let Some(out) = urdf_out {
+        let text = wishbone::inputs::read_to_string(&s.urdf)
+            .map_err(|e| usage(format!("{}: cannot read: {e}", s.urdf.display())))?;
+        let new = wishbone::model::urdf_edit::move_hardpoints(&text, &m, &ex_design::moves(&o))
+            .map_err(bad)?;
+        wishbone::output::write_atomic(&out, |w| w.write_all(new.as_bytes())).map_err(py_err)?;
+    }
+    serde_json::to_string(&o).map_err(|e| usage(e.to_string()))
+}
+
+/// The shipped corner's URDF and the shipped car file, as text (for environments that run
+/// without the source tree).
+#[pyfunction]
+fn builtin_files() -> (String, String) {
+    (
+        wishbone::experiment::bench::CORNER_URDF.to_string(),
+        wishbone::experiment::bench::CAR_TOML.to_string(),
+    )
+}
+
+/// One case of a scene stepped from Python: the CLI's stepping loop (road jumps, guards) an
+/// output step at a time, the actuator forces from the case's controller or from the caller.
+#[pyclass(unsendable)]
+struct Simulation {
+    stepper: ex_simulate::Stepper,
+    case: String,
+}
+
+#[pymethods]
+impl Simulation {
+    /// Load `scene` (with `sets` overrides) and build case `case` (default the first), at
+    /// static equilibrium, t = 0.
+    #[new]
+    #[pyo3(signature = (scene, case=None, sets=Vec::new()))]
+    fn new(scene: PathBuf, case: Option<String>, sets: Vec<String>) -> PyResult<Self> {
+        let sc = wishbone::scene::Scene::load(&scene, &sets).map_err(py_err)?;
+        ex_simulate::validate(&sc).map_err(py_err)?;
+        let i = match &case {
+            Some(name) => sc.case_index(name).map_err(py_err)?,
+            None => 0,
+        };
+        let c = &sc.cases[i];
+        Ok(Simulation {
+            stepper: ex_simulate::Stepper::new(c).map_err(py_err)?,
+            case: c.name.clone(),
+        })
+    }
+
+    /// Back to static equilibrium at t = 0.
+    fn reset(&mut self) -> PyResult<()> {
+        self.stepper.reset(&self.case).map_err(py_err)
+    }
+
+    /// One output step; `forces` (N, one per actuator, positive extends) replace the case's
+    /// controller for this step.
+    #[pyo3(signature = (forces=None))]
+    fn step(&mut self, forces: Option<Vec<f64>>) -> PyResult<()> {
+        self.stepper
+            .step(&self.case, forces.as_deref())
+            .map_err(py_err)
+    }
+
+    /// `n` steps with the same forces (or the controller); stops at the first error. With
+    /// `watch` (signal indices), returns the mean over the `n` steps of (value − offset)² for
+    /// each (`offsets` default 0): a running cost without a call per step.
+    #[pyo3(signature = (n, forces=None, watch=Vec::new(), offsets=Vec::new()))]
+    fn run(
+        &mut self,
+        n: usize,
+        forces: Option<Vec<f64>>,
+        watch: Vec<usize>,
+        offsets: Vec<f64>,
+    ) -> PyResult<Vec<f64>> {
+        let count = self.stepper.names().len();
+        if let Some(&i) = watch.iter().find(|&&i| i >= count) {
+            return Err(usage(format!(
+                "watch: signal index {i}; the plant reports {count}"
+            )));
+        }
+        if !offsets.is_empty() && offsets.len() != watch.len() {
+            return Err(usage(format!(
+                "offsets: {} given for {} watched signals",
+                offsets.len(),
+                watch.len()
+            )));
+        }
+        let mut acc = vec![0.0; watch.len()];
+        for _ in 0..n {
+            self.stepper
+                .step(&self.case, forces.as_deref())
+                .map_err(py_err)?;
+            let v = self.stepper.values();
+            for (k, &i) in watch.iter().enumerate() {
+                let d = v[i] - offsets.get(k).copied().unwrap_or(0.0);
+                acc[k] += d * d;
+            }
+        }
+        if n > 0 {
+            acc.iter_mut().for_each(|a| *a /= n as f64);
+        }
+        Ok(acc)
+    }
+
+    /// Every signal now, in the order of `names`.
+    fn values(&self) -> Vec<f64> {
+        self.stepper.values().to_vec()
+    }
+
+    /// The road height under each wheel `ahead_s` seconds from now, m (a preview).
+    fn road_ahead(&self, ahead_s: f64) -> Vec<f64> {
+        self.stepper.road_ahead(ahead_s)
+    }
+
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.stepper.names().to_vec()
+    }
+    #[getter]
+    fn actuators(&self) -> Vec<String> {
+        self.stepper.actuators().to_vec()
+    }
+    /// The forces of the last step, N.
+    #[getter]
+    fn forces(&self) -> Vec<f64> {
+        self.stepper.forces().to_vec()
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        self.stepper.time_s()
+    }
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.stepper.dt_s()
+    }
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.stepper.duration_s()
+    }
+    #[getter]
+    fn case(&self) -> String {
+        self.case.clone()
+    }
+}
+
+/// Many copies of one case stepped together in one call (a vectorised environment): each its
+/// own plant and road (its own `sets`, e.g. `road.seed`), the same forces layout.
+#[pyclass(unsendable)]
+struct Batch {
+    scene: PathBuf,
+    case: Option<String>,
+    envs: Vec<(ex_simulate::Stepper, String)>,
+}
+
+fn build_stepper(
+    scene: &std::path::Path,
+    case: &Option<String>,
+    sets: &[String],
+) -> PyResult<(ex_simulate::Stepper, String)> {
+    let sc = wishbone::scene::Scene::load(scene, sets).map_err(py_err)?;
+    ex_simulate::validate(&sc).map_err(py_err)?;
+    let i = match case {
+        Some(name) => sc.case_index(name).map_err(py_err)?,
+        None => 0,
+    };
+    let c = &sc.cases[i];
+    Ok((
+        ex_simulate::Stepper::new(c).map_err(py_err)?,
+        c.name.clone(),
+    ))
+}
+
+#[pymethods]
+impl Batch {
+    /// One copy per entry of `sets` (each a list of `section.key=value` overrides).
+    #[new]
+    #[pyo3(signature = (scene, sets, case=None))]
+    fn new(scene: PathBuf, sets: Vec<Vec<String>>, case: Option<String>) -> PyResult<Self> {
+        if sets.is_empty() {
+            return Err(usage("a batch needs at least one copy".into()));
+        }
+        let envs = sets
+            .iter()
+            .map(|s| build_stepper(&scene, &case, s))
+            .collect::<PyResult<_>>()?;
+        Ok(Batch { scene, case, envs })
+    }
+
+    /// Rebuild copy `i` with `sets` (a new road seed), at static equilibrium, t = 0.
+    fn reset(&mut self, i: usize, sets: Vec<String>) -> PyResult<()> {
+        if i >= self.envs.len() {
+            return Err(usage(format!(
+                "copy {i}: the batch has {}",
+                self.envs.len()
+            )));
+        }
+        self.envs[i] = build_stepper(&self.scene, &self.case, &sets)?;
+        Ok(())
+    }
+
+    /// `n` steps of every copy, copy `i` with forces `forces[i·m .. (i+1)·m]` (m actuators)
+    /// held. Returns every copy's signals after the steps (flat, copy-major), the mean over
+    /// the steps of (value − offset)² for each watched signal index (flat, copy-major;
+    /// `offsets` one per copy and watched signal, default 0), and per copy the divergence
+    /// message or an empty string (a diverged copy stops where it diverged). Copies whose
+    /// `hold` entry is true are not stepped (a copy just reset).
+    #[pyo3(signature = (forces, n, watch=Vec::new(), offsets=Vec::new(), hold=Vec::new()))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        forces: Vec<f64>,
+        n: usize,
+        watch: Vec<usize>,
+        offsets: Vec<f64>,
+        hold: Vec<bool>,
+    ) -> PyResult<(Vec<f64>, Vec<f64>, Vec<String>)> {
+        let m = self.envs[0].0.actuators().len();
+        let count = self.envs[0].0.names().len();
+        let k = self.envs.len();
+        if forces.len() != k * m {
+            return Err(usage(format!(
+                "{} forces given; the batch needs {k} copies × {m} actuators",
+                forces.len()
+            )));
+        }
+        if let Some(&i) = watch.iter().find(|&&i| i >= count) {
+            return Err(usage(format!(
+                "watch: signal index {i}; the plant reports {count}"
+            )));
+        }
+        if !offsets.is_empty() && offsets.len() != k * watch.len() {
+            return Err(usage(format!(
+                "offsets: {} given for {k} copies × {} watched signals",
+                offsets.len(),
+                watch.len()
+            )));
+        }
+        if !hold.is_empty() && hold.len() != k {
+            return Err(usage(format!("hold: {} given for {k} copies", hold.len())));
+        }
+        let w = watch.len();
+        let mut values = Vec::with_capacity(k * count);
+        let mut ms = vec![0.0; k * w];
+        let mut status = vec![String::new(); k];
+        let envs = &mut self.envs;
+        py.detach(|| {
+            for (e, (stepper, case)) in envs.iter_mut().enumerate() {
+                let f = &forces[e * m..(e + 1) * m];
+                let acc = &mut ms[e * w..(e + 1) * w];
+                let steps = if hold.get(e).copied().unwrap_or(false) {
+                    0
+                } else {
+                    n
+                };
+                for _ in 0..steps {
+                    if let Err(err) = stepper.step(case, Some(f)) {
+                        status[e] = err.to_string();
+                        break;
+                    }
+                    let v = stepper.values();
+                    for (j, &i) in watch.iter().enumerate() {
+                        let d = v[i] - offsets.get(e * w + j).copied().unwrap_or(0.0);
+                        acc[j] += d * d;
+                    }
+                }
+                if steps > 0 {
+                    acc.iter_mut().for_each(|a| *a /= steps as f64);
+                }
+                values.extend_from_slice(stepper.values());
+            }
+        });
+        Ok((values, ms, status))
+    }
+
+    /// Every copy's signals now (flat, copy-major).
+    fn values(&self) -> Vec<f64> {
+        self.envs
+            .iter()
+            .flat_map(|(s, _)| s.values().iter().copied())
+            .collect()
+    }
+
+    /// The road height under each wheel of copy `i`, `ahead_s` seconds from its now, m.
+    fn road_ahead(&self, i: usize, ahead_s: f64) -> PyResult<Vec<f64>> {
+        match self.envs.get(i) {
+            Some((s, _)) => Ok(s.road_ahead(ahead_s)),
+            None => Err(usage(format!(
+                "copy {i}: the batch has {}",
+                self.envs.len()
+            ))),
+        }
+    }
+
+    /// The time of copy `i`, s.
+    fn time(&self, i: usize) -> f64 {
+        self.envs
+            .get(i)
+            .map(|(s, _)| s.time_s())
+            .unwrap_or(f64::NAN)
+    }
+
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.envs[0].0.names().to_vec()
+    }
+    #[getter]
+    fn actuators(&self) -> Vec<String> {
+        self.envs[0].0.actuators().to_vec()
+    }
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.envs[0].0.dt_s()
+    }
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.envs[0].0.duration_s()
+    }
+    fn __len__(&self) -> usize {
+        self.envs.len()
+    }
+}
+
+#[pymodule]
+fn _wishbone(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("WishboneError", m.py().get_type::<WishboneError>())?;
+    m.add("DivergedError", m.py().get_type::<DivergedError>())?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(cases, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(assemble, m)?)?;
+    m.add_function(wrap_pyfunction!(kinematics, m)?)?;
+    m.add_function(wrap_pyfunction!(check_urdf, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_files, m)?)?;
+    m.add_class::<Simulation>()?;
+    m.add_class::<Batch>()?;
+    Ok(())
+}

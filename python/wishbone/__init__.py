@@ -1,0 +1,259 @@
+"""Wishbone from Python: scenes, kinematics, hardpoint design and step-level control.
+
+The same library as the ``wishbone`` command: ``simulate`` returns the CLI's tidy columns
+(``case``, ``time_s``, then every signal named with its unit) as a pandas DataFrame,
+``kinematics`` the sweep's columns, ``design`` a study's outcome. ``Simulation`` steps one case
+an output step at a time with the CLI's stepping loop (road jumps, guards), the actuator forces
+from the case's controller or from your own. Bad input raises :class:`WishboneError` (a
+``ValueError``) with the CLI's one-line message; a diverged run raises :class:`DivergedError`
+with its time (``.time_s``) and cause (``.cause``).
+
+Units are SI (m, s, N, rad; degrees in the kinematic angles), axes ISO 8855 (x forward, y left,
+z up), displacements from static equilibrium, positive up.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+import pandas as pd
+
+from . import _wishbone
+from ._wishbone import DivergedError as _Diverged
+from ._wishbone import WishboneError
+
+__all__ = [
+    "WishboneError",
+    "DivergedError",
+    "Simulation",
+    "simulate",
+    "metrics",
+    "cases",
+    "compare",
+    "assemble",
+    "kinematics",
+    "check",
+    "design",
+]
+
+
+class DivergedError(RuntimeError):
+    """The simulation diverged: ``str(e)`` is the CLI's message, ``time_s`` when (s) and
+    ``cause`` what happened, with its likely cause."""
+
+    def __init__(self, message: str, time_s: float, cause: str):
+        super().__init__(message)
+        self.time_s = time_s
+        self.cause = cause
+
+
+def _diverged_attrs(e: _Diverged) -> DivergedError:
+    return DivergedError(*e.args)
+
+
+def _sets(overrides) -> List[str]:
+    """``{"model.sprung_mass_kg": 300}`` or ``["model.sprung_mass_kg=300"]`` as ``--set`` strings."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, dict):
+        out = []
+        for k, v in overrides.items():
+            if isinstance(v, bool):
+                v = "true" if v else "false"
+            elif isinstance(v, str):
+                v = json.dumps(v)
+            out.append(f"{k}={v}")
+        return out
+    return [str(s) for s in overrides]
+
+
+def _run(scene, overrides):
+    try:
+        return _wishbone.simulate(os.fspath(scene), _sets(overrides))
+    except _Diverged as e:
+        raise _diverged_attrs(e) from None
+
+
+def _tidy(runs) -> pd.DataFrame:
+    frames = []
+    for case, model, names, cols, _ in runs:
+        df = pd.DataFrame({n: np.asarray(c, dtype=float) for n, c in zip(names, cols)})
+        df.insert(0, "case", case)
+        df.insert(1, "model", model)
+        frames.append(df)
+    out = pd.concat(frames, ignore_index=True)
+    if out["model"].nunique() == 1:
+        out = out.drop(columns="model")
+    return out
+
+
+def simulate(scene, overrides=None) -> pd.DataFrame:
+    """Run every case of ``scene`` (a TOML path; ``overrides`` as ``--set``: a dict of
+    ``"section.key": value`` or a list of ``"section.key=value"``) and return the tidy
+    table the CLI's ``--csv`` writes: ``case`` (and ``model`` when several), ``time_s``, then
+    every signal."""
+    return _tidy(_run(scene, overrides))
+
+
+def compare(scene, overrides=None) -> Tuple[pd.DataFrame, dict]:
+    """Physical against mathematical (``wishbone compare``): every case of a multibody corner
+    scene against its equivalent 2-DOF, or of a car scene against its 7-DOF. Returns both
+    models' runs as one tidy DataFrame (column ``model``: ``multibody`` and ``quarter_car`` or
+    ``full_car``) and the comparison (NRMSE per signal, the equivalent's parameters, worst
+    gaps) as the dict the CLI's ``--json`` prints."""
+    try:
+        runs, summary = _wishbone.compare(os.fspath(scene), _sets(overrides))
+    except _Diverged as e:
+        raise _diverged_attrs(e) from None
+    return _tidy(runs), json.loads(summary)
+
+
+def assemble(car, urdf_out=None) -> dict:
+    """Assemble a car file (``cars/*.toml``; ``wishbone assemble``): links, joints, DoF, mass,
+    the static position on level ground (``statics``: heave m, pitch and roll rad, per-corner
+    travel m and tyre load N) and the K&C gradients (deg/g), as the CLI's ``--json``; with
+    ``urdf_out`` the car's URDF is written there."""
+    return json.loads(_wishbone.assemble(os.fspath(car), None if urdf_out is None else os.fspath(urdf_out)))
+
+
+def metrics(scene, overrides=None) -> pd.DataFrame:
+    """The metrics of every case (RMS and peak body acceleration, deflections, tyre loads …):
+    one row per case, one column per metric (NaN where a metric does not apply)."""
+    rows = []
+    for case, _, _, _, m in _run(scene, overrides):
+        row = {"case": case}
+        row.update({k: (np.nan if v is None else v) for k, v in m.items()})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def cases(scene, overrides=None) -> List[str]:
+    """The names of a scene's cases."""
+    return _wishbone.cases(os.fspath(scene), _sets(overrides))
+
+
+def kinematics(
+    urdf,
+    travel: Tuple[float, float] = (-0.08, 0.08),
+    points: int = 33,
+    rack: Optional[Tuple[float, float]] = None,
+    at_travel: float = 0.0,
+) -> pd.DataFrame:
+    """The quasi-static sweep of a URDF corner (``wishbone kinematics``): over wheel travel
+    ``travel`` (m), or with ``rack`` over rack travel (m) with the wheel at ``at_travel``. The
+    columns are the CLI's (``travel_m``, ``camber_deg``, ``toe_deg`` … or ``rack_m``,
+    ``steer_deg`` …), left wheel: camber + top out, toe + in."""
+    names, cols = _wishbone.kinematics(
+        os.fspath(urdf), tuple(travel), int(points), None if rack is None else tuple(rack), float(at_travel)
+    )
+    return pd.DataFrame({n: np.asarray(c, dtype=float) for n, c in zip(names, cols)})
+
+
+def check(urdf) -> Dict[str, object]:
+    """Load and validate a URDF corner or car: its name, links, joints and degrees of freedom."""
+    name, links, joints, dof = _wishbone.check_urdf(os.fspath(urdf))
+    return {"name": name, "links": links, "joints": joints, "dof": dof}
+
+
+def design(study, urdf_out=None) -> dict:
+    """Run a design study (``wishbone design``): the outcome (``feasible``, moved ``points``,
+    ``targets``, ``limits``, ``ill_posed`` …) as a dict; with ``urdf_out`` the moved corner is
+    written there."""
+    return json.loads(_wishbone.design(os.fspath(study), None if urdf_out is None else os.fspath(urdf_out)))
+
+
+class Simulation:
+    """One case of a scene stepped from Python, an output step at a time, from static
+    equilibrium at t = 0.
+
+    ``step(forces)`` applies your actuator forces (N, one per actuator, positive extends) for
+    one step; ``step()`` lets the case's own controller act. ``signals`` (a dict) and
+    ``values`` (a numpy array in the order of ``names``) are the state after the step.
+    """
+
+    def __init__(self, scene, case: Optional[str] = None, overrides=None):
+        self._scene = os.fspath(scene)
+        self._case = case
+        self._overrides = _sets(overrides)
+        self._sim = _wishbone.Simulation(self._scene, case, self._overrides)
+        self.names: List[str] = list(self._sim.names)
+        self.actuators: List[str] = list(self._sim.actuators)
+        self._index = {n: i for i, n in enumerate(self.names)}
+
+    def reset(self, seed: Optional[int] = None) -> None:
+        """Back to t = 0 at static equilibrium; with ``seed``, on a new road realisation (an
+        ISO 8608 road's ``road.seed``)."""
+        if seed is None:
+            self._sim.reset()
+        else:
+            sets = [s for s in self._overrides if not s.startswith("road.seed=")]
+            sets.append(f"road.seed={int(seed)}")
+            self._sim = _wishbone.Simulation(self._scene, self._case, sets)
+
+    def step(self, forces: Optional[Sequence[float]] = None) -> None:
+        try:
+            self._sim.step(None if forces is None else [float(f) for f in np.atleast_1d(forces)])
+        except _Diverged as e:
+            raise _diverged_attrs(e) from None
+
+    def run(self, n: int, forces: Optional[Sequence[float]] = None) -> None:
+        """``n`` steps with the same forces (or the case's controller)."""
+        try:
+            self._sim.run(int(n), None if forces is None else [float(f) for f in np.atleast_1d(forces)])
+        except _Diverged as e:
+            raise _diverged_attrs(e) from None
+
+    def run_watch(self, n: int, forces, watch: Sequence[int], offsets: Sequence[float]) -> List[float]:
+        """``n`` steps with the same forces (``None``: the case's controller); returns, for each
+        signal index in ``watch``, the mean over the steps of (value − offset)²."""
+        try:
+            return self._sim.run(
+                int(n),
+                None if forces is None else [float(f) for f in np.atleast_1d(forces)],
+                [int(i) for i in watch],
+                [float(o) for o in offsets],
+            )
+        except _Diverged as e:
+            raise _diverged_attrs(e) from None
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.asarray(self._sim.values(), dtype=float)
+
+    @property
+    def signals(self) -> Dict[str, float]:
+        return dict(zip(self.names, self._sim.values()))
+
+    def __getitem__(self, name: str) -> float:
+        try:
+            return self._sim.values()[self._index[name]]
+        except KeyError:
+            raise KeyError(f"no signal '{name}'; the plant reports {', '.join(self.names)}") from None
+
+    def road_ahead(self, ahead_s: float) -> np.ndarray:
+        """The road height under each wheel ``ahead_s`` seconds from now, m (a preview)."""
+        return np.asarray(self._sim.road_ahead(float(ahead_s)), dtype=float)
+
+    @property
+    def time(self) -> float:
+        return self._sim.time
+
+    @property
+    def dt(self) -> float:
+        return self._sim.dt
+
+    @property
+    def duration(self) -> float:
+        return self._sim.duration
+
+    @property
+    def forces(self) -> np.ndarray:
+        """The actuator forces of the last step, N."""
+        return np.asarray(self._sim.forces, dtype=float)
+
+    @property
+    def case(self) -> str:
+        return self._sim.case
