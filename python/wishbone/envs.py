@@ -249,6 +249,7 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
         self._steps = np.zeros(self.num_envs, dtype=int)
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._static = np.ones((self.num_envs, len(self._layout.tyre)))
+        self._offsets = None
 
     def _values(self):
         return np.asarray(self._batch.values()).reshape(self.num_envs, self._nsig)
@@ -276,6 +277,7 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
             self._reset_one(i, s)
         v = self._values()
         self._static = np.maximum(v[:, self._layout.tyre], 1.0)
+        self._offsets = None
         return self._obs(v), {}
 
     def step(self, actions):
@@ -288,9 +290,10 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
         if ended.any():
             v0 = self._values()
             self._static[ended] = np.maximum(v0[ended][:, L.tyre], 1.0)
-        offsets = np.concatenate([L.offsets(self._static[i]) for i in range(self.num_envs)])
+        if ended.any() or self._offsets is None:
+            self._offsets = np.concatenate([L.offsets(self._static[i]) for i in range(self.num_envs)]).tolist()
         vals, ms, status = self._batch.step(
-            u.reshape(-1).tolist(), self.decimation, L.watch, offsets.tolist(), ended.tolist()
+            u.reshape(-1).tolist(), self.decimation, L.watch, self._offsets, ended.tolist()
         )
         v = np.asarray(vals).reshape(self.num_envs, self._nsig)
         ms = np.asarray(ms).reshape(self.num_envs, len(L.watch))
@@ -302,7 +305,7 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
             + wy * (ms[:, na + nd :] / self._static**2).mean(axis=1)
             + we * ((u / self.max_force_n) ** 2).mean(axis=1)
         )
-        diverged = np.array([bool(m) for m in status])
+        diverged = np.array([m != "" for m in status]) if any(status) else np.zeros(self.num_envs, dtype=bool)
         self._steps[~ended] += 1
         over = np.any(np.abs(v[:, L.defl]) > self.travel_limit_m, axis=1)
         terminated = (over | diverged) & ~ended
