@@ -240,7 +240,63 @@ fn builtin_files() -> (String, String) {
 #[pyclass(unsendable)]
 struct Simulation {
     stepper: ex_simulate::Stepper,
-    case: String,
+}
+
+/// Case `case` (default the first) of `scene` loaded with `sets`, at static equilibrium.
+fn build_stepper(
+    scene: &std::path::Path,
+    case: Option<&str>,
+    sets: &[String],
+) -> PyResult<ex_simulate::Stepper> {
+    let sc = wishbone::scene::Scene::load(scene, sets).map_err(py_err)?;
+    ex_simulate::validate(&sc).map_err(py_err)?;
+    let i = match case {
+        Some(name) => sc.case_index(name).map_err(py_err)?,
+        None => 0,
+    };
+    ex_simulate::Stepper::new(&sc.cases[i]).map_err(py_err)
+}
+
+/// The signal indices `watch` checked against a plant of `count` signals, and `offsets`
+/// (empty, or `copies` × one per watched signal).
+fn check_watch(count: usize, watch: &[usize], offsets: &[f64], copies: usize) -> PyResult<()> {
+    if let Some(&i) = watch.iter().find(|&&i| i >= count) {
+        return Err(usage(format!(
+            "watch: signal index {i}; the plant reports {count}"
+        )));
+    }
+    if !offsets.is_empty() && offsets.len() != copies * watch.len() {
+        return Err(usage(format!(
+            "offsets: {} given for {copies} copies × {} watched signals",
+            offsets.len(),
+            watch.len()
+        )));
+    }
+    Ok(())
+}
+
+/// `n` steps of `stepper` with `forces` held (or its controllers), returning the mean over
+/// the steps of (value − offset)² of each watched signal (`offsets` empty: 0).
+fn run_watched(
+    stepper: &mut ex_simulate::Stepper,
+    n: usize,
+    forces: Option<&[f64]>,
+    watch: &[usize],
+    offsets: &[f64],
+) -> wishbone::Result<Vec<f64>> {
+    let mut acc = vec![0.0; watch.len()];
+    for _ in 0..n {
+        stepper.step(forces)?;
+        let v = stepper.values();
+        for (k, &i) in watch.iter().enumerate() {
+            let d = v[i] - offsets.get(k).copied().unwrap_or(0.0);
+            acc[k] += d * d;
+        }
+    }
+    if n > 0 {
+        acc.iter_mut().for_each(|a| *a /= n as f64);
+    }
+    Ok(acc)
 }
 
 #[pymethods]
@@ -250,31 +306,21 @@ impl Simulation {
     #[new]
     #[pyo3(signature = (scene, case=None, sets=Vec::new()))]
     fn new(scene: PathBuf, case: Option<String>, sets: Vec<String>) -> PyResult<Self> {
-        let sc = wishbone::scene::Scene::load(&scene, &sets).map_err(py_err)?;
-        ex_simulate::validate(&sc).map_err(py_err)?;
-        let i = match &case {
-            Some(name) => sc.case_index(name).map_err(py_err)?,
-            None => 0,
-        };
-        let c = &sc.cases[i];
         Ok(Simulation {
-            stepper: ex_simulate::Stepper::new(c).map_err(py_err)?,
-            case: c.name.clone(),
+            stepper: build_stepper(&scene, case.as_deref(), &sets)?,
         })
     }
 
     /// Back to static equilibrium at t = 0.
     fn reset(&mut self) -> PyResult<()> {
-        self.stepper.reset(&self.case).map_err(py_err)
+        self.stepper.reset().map_err(py_err)
     }
 
     /// One output step; `forces` (N, one per actuator, positive extends) replace the case's
     /// controller for this step.
     #[pyo3(signature = (forces=None))]
     fn step(&mut self, forces: Option<Vec<f64>>) -> PyResult<()> {
-        self.stepper
-            .step(&self.case, forces.as_deref())
-            .map_err(py_err)
+        self.stepper.step(forces.as_deref()).map_err(py_err)
     }
 
     /// `n` steps with the same forces (or the controller); stops at the first error. With
@@ -288,34 +334,8 @@ impl Simulation {
         watch: Vec<usize>,
         offsets: Vec<f64>,
     ) -> PyResult<Vec<f64>> {
-        let count = self.stepper.names().len();
-        if let Some(&i) = watch.iter().find(|&&i| i >= count) {
-            return Err(usage(format!(
-                "watch: signal index {i}; the plant reports {count}"
-            )));
-        }
-        if !offsets.is_empty() && offsets.len() != watch.len() {
-            return Err(usage(format!(
-                "offsets: {} given for {} watched signals",
-                offsets.len(),
-                watch.len()
-            )));
-        }
-        let mut acc = vec![0.0; watch.len()];
-        for _ in 0..n {
-            self.stepper
-                .step(&self.case, forces.as_deref())
-                .map_err(py_err)?;
-            let v = self.stepper.values();
-            for (k, &i) in watch.iter().enumerate() {
-                let d = v[i] - offsets.get(k).copied().unwrap_or(0.0);
-                acc[k] += d * d;
-            }
-        }
-        if n > 0 {
-            acc.iter_mut().for_each(|a| *a /= n as f64);
-        }
-        Ok(acc)
+        check_watch(self.stepper.names().len(), &watch, &offsets, 1)?;
+        run_watched(&mut self.stepper, n, forces.as_deref(), &watch, &offsets).map_err(py_err)
     }
 
     /// Every signal now, in the order of `names`.
@@ -355,7 +375,7 @@ impl Simulation {
     }
     #[getter]
     fn case(&self) -> String {
-        self.case.clone()
+        self.stepper.case_name().to_string()
     }
 }
 
@@ -365,25 +385,7 @@ impl Simulation {
 struct Batch {
     scene: PathBuf,
     case: Option<String>,
-    envs: Vec<(ex_simulate::Stepper, String)>,
-}
-
-fn build_stepper(
-    scene: &std::path::Path,
-    case: &Option<String>,
-    sets: &[String],
-) -> PyResult<(ex_simulate::Stepper, String)> {
-    let sc = wishbone::scene::Scene::load(scene, sets).map_err(py_err)?;
-    ex_simulate::validate(&sc).map_err(py_err)?;
-    let i = match case {
-        Some(name) => sc.case_index(name).map_err(py_err)?,
-        None => 0,
-    };
-    let c = &sc.cases[i];
-    Ok((
-        ex_simulate::Stepper::new(c).map_err(py_err)?,
-        c.name.clone(),
-    ))
+    envs: Vec<ex_simulate::Stepper>,
 }
 
 #[pymethods]
@@ -397,7 +399,7 @@ impl Batch {
         }
         let envs = sets
             .iter()
-            .map(|s| build_stepper(&scene, &case, s))
+            .map(|s| build_stepper(&scene, case.as_deref(), s))
             .collect::<PyResult<_>>()?;
         Ok(Batch { scene, case, envs })
     }
@@ -410,7 +412,7 @@ impl Batch {
                 self.envs.len()
             )));
         }
-        self.envs[i] = build_stepper(&self.scene, &self.case, &sets)?;
+        self.envs[i] = build_stepper(&self.scene, self.case.as_deref(), &sets)?;
         Ok(())
     }
 
@@ -430,8 +432,8 @@ impl Batch {
         offsets: Vec<f64>,
         hold: Vec<bool>,
     ) -> PyResult<(Vec<f64>, Vec<f64>, Vec<String>)> {
-        let m = self.envs[0].0.actuators().len();
-        let count = self.envs[0].0.names().len();
+        let m = self.envs[0].actuators().len();
+        let count = self.envs[0].names().len();
         let k = self.envs.len();
         if forces.len() != k * m {
             return Err(usage(format!(
@@ -439,18 +441,7 @@ impl Batch {
                 forces.len()
             )));
         }
-        if let Some(&i) = watch.iter().find(|&&i| i >= count) {
-            return Err(usage(format!(
-                "watch: signal index {i}; the plant reports {count}"
-            )));
-        }
-        if !offsets.is_empty() && offsets.len() != k * watch.len() {
-            return Err(usage(format!(
-                "offsets: {} given for {k} copies × {} watched signals",
-                offsets.len(),
-                watch.len()
-            )));
-        }
+        check_watch(count, &watch, &offsets, k)?;
         if !hold.is_empty() && hold.len() != k {
             return Err(usage(format!("hold: {} given for {k} copies", hold.len())));
         }
@@ -460,27 +451,18 @@ impl Batch {
         let mut status = vec![String::new(); k];
         let envs = &mut self.envs;
         py.detach(|| {
-            for (e, (stepper, case)) in envs.iter_mut().enumerate() {
-                let f = &forces[e * m..(e + 1) * m];
-                let acc = &mut ms[e * w..(e + 1) * w];
-                let steps = if hold.get(e).copied().unwrap_or(false) {
-                    0
-                } else {
-                    n
-                };
-                for _ in 0..steps {
-                    if let Err(err) = stepper.step(case, Some(f)) {
-                        status[e] = err.to_string();
-                        break;
+            for (e, stepper) in envs.iter_mut().enumerate() {
+                if !hold.get(e).copied().unwrap_or(false) {
+                    let off = if offsets.is_empty() {
+                        &[][..]
+                    } else {
+                        &offsets[e * w..(e + 1) * w]
+                    };
+                    let f = &forces[e * m..(e + 1) * m];
+                    match run_watched(stepper, n, Some(f), &watch, off) {
+                        Ok(acc) => ms[e * w..(e + 1) * w].copy_from_slice(&acc),
+                        Err(err) => status[e] = err.to_string(),
                     }
-                    let v = stepper.values();
-                    for (j, &i) in watch.iter().enumerate() {
-                        let d = v[i] - offsets.get(e * w + j).copied().unwrap_or(0.0);
-                        acc[j] += d * d;
-                    }
-                }
-                if steps > 0 {
-                    acc.iter_mut().for_each(|a| *a /= steps as f64);
                 }
                 values.extend_from_slice(stepper.values());
             }
@@ -492,14 +474,14 @@ impl Batch {
     fn values(&self) -> Vec<f64> {
         self.envs
             .iter()
-            .flat_map(|(s, _)| s.values().iter().copied())
+            .flat_map(|s| s.values().iter().copied())
             .collect()
     }
 
     /// The road height under each wheel of copy `i`, `ahead_s` seconds from its now, m.
     fn road_ahead(&self, i: usize, ahead_s: f64) -> PyResult<Vec<f64>> {
         match self.envs.get(i) {
-            Some((s, _)) => Ok(s.road_ahead(ahead_s)),
+            Some(s) => Ok(s.road_ahead(ahead_s)),
             None => Err(usage(format!(
                 "copy {i}: the batch has {}",
                 self.envs.len()
@@ -509,27 +491,24 @@ impl Batch {
 
     /// The time of copy `i`, s.
     fn time(&self, i: usize) -> f64 {
-        self.envs
-            .get(i)
-            .map(|(s, _)| s.time_s())
-            .unwrap_or(f64::NAN)
+        self.envs.get(i).map_or(f64::NAN, |s| s.time_s())
     }
 
     #[getter]
     fn names(&self) -> Vec<String> {
-        self.envs[0].0.names().to_vec()
+        self.envs[0].names().to_vec()
     }
     #[getter]
     fn actuators(&self) -> Vec<String> {
-        self.envs[0].0.actuators().to_vec()
+        self.envs[0].actuators().to_vec()
     }
     #[getter]
     fn dt(&self) -> f64 {
-        self.envs[0].0.dt_s()
+        self.envs[0].dt_s()
     }
     #[getter]
     fn duration(&self) -> f64 {
-        self.envs[0].0.duration_s()
+        self.envs[0].duration_s()
     }
     fn __len__(&self) -> usize {
         self.envs.len()

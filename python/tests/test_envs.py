@@ -43,7 +43,7 @@ def test_a_seed_is_a_road():
     names = env.observation_names
     i_ahead = names.index("road_ahead_0.1s_wheel0_m")
     env.reset(seed=7)
-    ahead = env._obs()[i_ahead]
+    ahead = env._obs(env._sim.values)[i_ahead]
     for _ in range(10):  # 10 agent steps of 10 ms
         env.step(np.array([0.0]))
     assert env._sim.road_ahead(0.0)[0] == pytest.approx(ahead, abs=1e-12)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+from contextlib import contextmanager
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -50,8 +51,17 @@ class DivergedError(RuntimeError):
         self.cause = cause
 
 
-def _diverged_attrs(e: _Diverged) -> DivergedError:
-    return DivergedError(*e.args)
+@contextmanager
+def _diverged_as_ours():
+    """The extension's divergence raised as :class:`DivergedError` with its attributes."""
+    try:
+        yield
+    except _Diverged as e:
+        raise DivergedError(*e.args) from None
+
+
+def _forces(forces) -> Optional[List[float]]:
+    return None if forces is None else [float(f) for f in np.atleast_1d(forces)]
 
 
 def _sets(overrides) -> List[str]:
@@ -71,10 +81,8 @@ def _sets(overrides) -> List[str]:
 
 
 def _run(scene, overrides):
-    try:
+    with _diverged_as_ours():
         return _wishbone.simulate(os.fspath(scene), _sets(overrides))
-    except _Diverged as e:
-        raise _diverged_attrs(e) from None
 
 
 def _tidy(runs) -> pd.DataFrame:
@@ -104,10 +112,8 @@ def compare(scene, overrides=None) -> Tuple[pd.DataFrame, dict]:
     models' runs as one tidy DataFrame (column ``model``: ``multibody`` and ``quarter_car`` or
     ``full_car``) and the comparison (NRMSE per signal, the equivalent's parameters, worst
     gaps) as the dict the CLI's ``--json`` prints."""
-    try:
+    with _diverged_as_ours():
         runs, summary = _wishbone.compare(os.fspath(scene), _sets(overrides))
-    except _Diverged as e:
-        raise _diverged_attrs(e) from None
     return _tidy(runs), json.loads(summary)
 
 
@@ -194,30 +200,18 @@ class Simulation:
             self._sim = _wishbone.Simulation(self._scene, self._case, sets)
 
     def step(self, forces: Optional[Sequence[float]] = None) -> None:
-        try:
-            self._sim.step(None if forces is None else [float(f) for f in np.atleast_1d(forces)])
-        except _Diverged as e:
-            raise _diverged_attrs(e) from None
+        with _diverged_as_ours():
+            self._sim.step(_forces(forces))
 
     def run(self, n: int, forces: Optional[Sequence[float]] = None) -> None:
         """``n`` steps with the same forces (or the case's controller)."""
-        try:
-            self._sim.run(int(n), None if forces is None else [float(f) for f in np.atleast_1d(forces)])
-        except _Diverged as e:
-            raise _diverged_attrs(e) from None
+        self.run_watch(n, forces, (), ())
 
     def run_watch(self, n: int, forces, watch: Sequence[int], offsets: Sequence[float]) -> List[float]:
         """``n`` steps with the same forces (``None``: the case's controller); returns, for each
         signal index in ``watch``, the mean over the steps of (value − offset)²."""
-        try:
-            return self._sim.run(
-                int(n),
-                None if forces is None else [float(f) for f in np.atleast_1d(forces)],
-                [int(i) for i in watch],
-                [float(o) for o in offsets],
-            )
-        except _Diverged as e:
-            raise _diverged_attrs(e) from None
+        with _diverged_as_ours():
+            return self._sim.run(int(n), _forces(forces), [int(i) for i in watch], [float(o) for o in offsets])
 
     @property
     def values(self) -> np.ndarray:

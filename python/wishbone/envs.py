@@ -76,9 +76,10 @@ def _scene_text(model: str, folder: str, road_class: str, speed_kmh: float, dura
 
 
 class _Layout:
-    """What an environment observes and scores, found from the plant's signal names."""
+    """What an environment observes and scores, found from the plant's signal names. Every
+    method takes one copy's arrays or a batch of them (copies along the first axis)."""
 
-    def __init__(self, names, n_wheels, preview_s):
+    def __init__(self, names, n_wheels, preview_s, weights, travel_limit_m, max_force_n):
         self.corners = [n[: -len("susp_defl_m")] for n in names if n.endswith("susp_defl_m")]
         if not self.corners:
             raise ValueError("the plant reports no suspension deflection")
@@ -106,33 +107,59 @@ class _Layout:
         self.preview_s = [float(p) for p in preview_s]
         for t in self.preview_s:
             self.names += [f"road_ahead_{t:g}s_wheel{w}_m" for w in range(n_wheels)]
+        self.weights = weights
+        self.travel_limit_m = travel_limit_m
+        self.max_force_n = max_force_n
+
+    def static_tyre(self, values):
+        """The tyre loads the changes are taken from (at least 1 N)."""
+        return np.maximum(values[..., self.tyre], 1.0)
 
     def offsets(self, static_tyre):
-        return [0.0] * (len(self.az) + len(self.defl)) + list(static_tyre)
+        """The watched signals' offsets: 0 for accelerations and deflections, static loads."""
+        zeros = np.zeros(static_tyre.shape[:-1] + (len(self.az) + len(self.defl),))
+        return np.concatenate([zeros, static_tyre], axis=-1)
 
     def obs(self, values, static_tyre, ahead):
         """``values`` the plant's signals, ``ahead(t)`` the road under each wheel t s ahead."""
-        o = values[self.obs_idx].copy()
-        o[self.tyre_pos] -= static_tyre
-        return np.concatenate([o] + [ahead(t) for t in self.preview_s]).astype(np.float64)
+        o = values[..., self.obs_idx]
+        o[..., self.tyre_pos] -= static_tyre
+        return np.concatenate([o] + [ahead(t) for t in self.preview_s], axis=-1).astype(np.float64)
 
-    def cost(self, ms, u, static_tyre, weights, travel_limit_m, max_force_n):
+    def cost(self, ms, u, static_tyre):
         """The weighted cost of one agent step from the watched mean squares ``ms``."""
-        wc, wt, wy, we = weights
+        wc, wt, wy, we = self.weights
         na, nd = len(self.az), len(self.defl)
-        return float(
-            wc * np.mean(ms[:na])
-            + wt * np.mean(ms[na : na + nd]) / travel_limit_m**2
-            + wy * np.mean(ms[na + nd :] / static_tyre**2)
-            + we * np.mean((u / max_force_n) ** 2)
+        return (
+            wc * np.mean(ms[..., :na], axis=-1)
+            + wt * np.mean(ms[..., na : na + nd], axis=-1) / self.travel_limit_m**2
+            + wy * np.mean(ms[..., na + nd :] / static_tyre**2, axis=-1)
+            + we * np.mean((u / self.max_force_n) ** 2, axis=-1)
         )
 
+    def over(self, values):
+        """Whether a deflection is beyond the travel limit."""
+        return np.any(np.abs(values[..., self.defl]) > self.travel_limit_m, axis=-1)
 
-def _check_args(model, decimation, max_force_n, travel_limit_m, duration_s):
+
+def _scene_for(env, model, road_class, speed_kmh, duration_s, decimation, max_force_n, travel_limit_m, scene=None):
+    """Check the settings every environment shares, keep them on ``env`` and write its scene
+    (with the built-in corner and car) into a temporary folder, unless ``scene`` is given."""
     if model not in _MODELS:
         raise ValueError(f"model '{model}': expected one of {', '.join(_MODELS)}")
     if decimation < 1 or max_force_n <= 0 or travel_limit_m <= 0 or duration_s <= 0:
         raise ValueError("decimation ≥ 1, max_force_n, travel_limit_m and duration_s > 0")
+    env.model = model
+    env.decimation = int(decimation)
+    env.max_force_n = float(max_force_n)
+    env.travel_limit_m = float(travel_limit_m)
+    env._dir = tempfile.TemporaryDirectory(prefix="wishbone-gym-")
+    if scene is None:
+        scene = os.path.join(env._dir.name, "scene.toml")
+        with open(scene, "w") as f:
+            f.write(_scene_text(model, env._dir.name, road_class, speed_kmh, duration_s))
+    env._scene = scene
+    return scene
 
 
 class SuspensionEnv(gym.Env):
@@ -156,23 +183,15 @@ class SuspensionEnv(gym.Env):
         w_effort: float = 0.01,
         scene: Optional[str] = None,
     ):
-        _check_args(model, decimation, max_force_n, travel_limit_m, duration_s)
-        self.model = model
-        self.decimation = int(decimation)
-        self.max_force_n = float(max_force_n)
-        self.travel_limit_m = float(travel_limit_m)
+        scene = _scene_for(self, model, road_class, speed_kmh, duration_s, decimation, max_force_n, travel_limit_m, scene)
         self.weights = (float(w_comfort), float(w_travel), float(w_tyre), float(w_effort))
-        self._dir = tempfile.TemporaryDirectory(prefix="wishbone-gym-")
-        if scene is None:
-            scene = os.path.join(self._dir.name, "scene.toml")
-            with open(scene, "w") as f:
-                f.write(_scene_text(model, self._dir.name, road_class, speed_kmh, duration_s))
-        self._scene = scene
         self._sim = Simulation(scene)
-        self._layout = _Layout(self._sim.names, len(self._sim.road_ahead(0.0)), preview_s)
+        self._layout = _Layout(
+            self._sim.names, len(self._sim.road_ahead(0.0)), preview_s, self.weights, self.travel_limit_m, self.max_force_n
+        )
         self.preview_s = self._layout.preview_s
         self.observation_names = list(self._layout.names)
-        self._static_tyre = np.maximum(self._sim.values[self._layout.tyre], 1.0)
+        self._static_tyre = self._layout.static_tyre(self._sim.values)
         n_act = len(self._sim.actuators)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(self.observation_names),), dtype=np.float64)
         self.action_space = spaces.Box(-self.max_force_n, self.max_force_n, shape=(n_act,), dtype=np.float64)
@@ -180,17 +199,18 @@ class SuspensionEnv(gym.Env):
         self._last_road_seed = 1
         self._max_steps = int(round(self._sim.duration / self._sim.dt)) // self.decimation
 
-    def _obs(self):
-        return self._layout.obs(self._sim.values, self._static_tyre, self._sim.road_ahead)
+    def _obs(self, values):
+        return self._layout.obs(values, self._static_tyre, self._sim.road_ahead)
 
     def reset(self, *, seed: Optional[int] = None, options=None):
         super().reset(seed=seed)
         road_seed = int(self.np_random.integers(1, 2**31 - 1)) if seed is None else int(seed) + 1
         self._sim.reset(seed=road_seed)
         self._last_road_seed = road_seed
-        self._static_tyre = np.maximum(self._sim.values[self._layout.tyre], 1.0)
+        values = self._sim.values
+        self._static_tyre = self._layout.static_tyre(values)
         self._steps = 0
-        return self._obs(), {"time_s": self._sim.time, "road_seed": road_seed}
+        return self._obs(values), {"time_s": self._sim.time, "road_seed": road_seed}
 
     def step(self, action):
         u = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -self.max_force_n, self.max_force_n)
@@ -198,13 +218,12 @@ class SuspensionEnv(gym.Env):
         try:
             ms = np.asarray(self._sim.run_watch(self.decimation, u, L.watch, L.offsets(self._static_tyre)))
         except DivergedError as e:
-            return self._obs(), -100.0, True, False, {"diverged": str(e), "time_s": self._sim.time}
-        cost = L.cost(ms, u, self._static_tyre, self.weights, self.travel_limit_m, self.max_force_n)
+            return self._obs(self._sim.values), -100.0, True, False, {"diverged": str(e), "time_s": self._sim.time}
         self._steps += 1
-        obs = self._obs()
-        over = bool(np.any(np.abs(self._sim.values[L.defl]) > self.travel_limit_m))
+        values = self._sim.values
+        over = bool(L.over(values))
         truncated = self._steps >= self._max_steps and not over
-        return obs, -cost, over, truncated, {"time_s": self._sim.time}
+        return self._obs(values), -float(L.cost(ms, u, self._static_tyre)), over, truncated, {"time_s": self._sim.time}
 
     def close(self):
         self._dir.cleanup()
@@ -223,22 +242,17 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
                  max_force_n: float = 2000.0, travel_limit_m: float = 0.08,
                  preview_s: Sequence[float] = (), w_comfort: float = 1.0, w_travel: float = 1.0,
                  w_tyre: float = 1.0, w_effort: float = 0.01):
-        _check_args(model, decimation, max_force_n, travel_limit_m, duration_s)
         if num_envs < 1:
             raise ValueError("num_envs ≥ 1")
+        scene = _scene_for(self, model, road_class, speed_kmh, duration_s, decimation, max_force_n, travel_limit_m)
         self.num_envs = int(num_envs)
-        self.decimation = int(decimation)
-        self.max_force_n = float(max_force_n)
-        self.travel_limit_m = float(travel_limit_m)
         self.weights = (float(w_comfort), float(w_travel), float(w_tyre), float(w_effort))
-        self._dir = tempfile.TemporaryDirectory(prefix="wishbone-gym-")
-        self._scene = os.path.join(self._dir.name, "scene.toml")
-        with open(self._scene, "w") as f:
-            f.write(_scene_text(model, self._dir.name, road_class, speed_kmh, duration_s))
-        self._batch = _wishbone.Batch(self._scene, [[f"road.seed={i + 1}"] for i in range(self.num_envs)])
+        self._batch = _wishbone.Batch(scene, [[f"road.seed={i + 1}"] for i in range(self.num_envs)])
         names = list(self._batch.names)
         self._nsig = len(names)
-        self._layout = _Layout(names, len(self._batch.road_ahead(0, 0.0)), preview_s)
+        self._layout = _Layout(
+            names, len(self._batch.road_ahead(0, 0.0)), preview_s, self.weights, self.travel_limit_m, self.max_force_n
+        )
         self.observation_names = list(self._layout.names)
         self._n_act = len(self._batch.actuators)
         self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(len(self.observation_names),), dtype=np.float64)
@@ -254,16 +268,8 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
     def _values(self):
         return np.asarray(self._batch.values()).reshape(self.num_envs, self._nsig)
 
-    def _obs(self, values):
-        L = self._layout
-        o = values[:, L.obs_idx]
-        o[:, L.tyre_pos] -= self._static
-        if not L.preview_s:
-            return o
-        ahead = [
-            np.array([self._batch.road_ahead(i, t) for i in range(self.num_envs)]) for t in L.preview_s
-        ]
-        return np.concatenate([o] + ahead, axis=1)
+    def _ahead(self, t):
+        return np.array([self._batch.road_ahead(i, t) for i in range(self.num_envs)])
 
     def _reset_one(self, i, rng_seed):
         self._batch.reset(i, [f"road.seed={rng_seed}"])
@@ -276,9 +282,9 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
             s = int(self.np_random.integers(1, 2**31 - 1)) if seed is None else int(seed) + 1 + i
             self._reset_one(i, s)
         v = self._values()
-        self._static = np.maximum(v[:, self._layout.tyre], 1.0)
+        self._static = self._layout.static_tyre(v)
         self._offsets = None
-        return self._obs(v), {}
+        return self._layout.obs(v, self._static, self._ahead), {}
 
     def step(self, actions):
         u = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, self._n_act),
@@ -288,32 +294,22 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
             self._reset_one(i, int(self.np_random.integers(1, 2**31 - 1)))
         L = self._layout
         if ended.any():
-            v0 = self._values()
-            self._static[ended] = np.maximum(v0[ended][:, L.tyre], 1.0)
+            self._static[ended] = L.static_tyre(self._values()[ended])
         if ended.any() or self._offsets is None:
-            self._offsets = np.concatenate([L.offsets(self._static[i]) for i in range(self.num_envs)]).tolist()
+            self._offsets = L.offsets(self._static).reshape(-1).tolist()
         vals, ms, status = self._batch.step(
             u.reshape(-1).tolist(), self.decimation, L.watch, self._offsets, ended.tolist()
         )
         v = np.asarray(vals).reshape(self.num_envs, self._nsig)
         ms = np.asarray(ms).reshape(self.num_envs, len(L.watch))
-        wc, wt, wy, we = self.weights
-        na, nd = len(L.az), len(L.defl)
-        cost = (
-            wc * ms[:, :na].mean(axis=1)
-            + wt * ms[:, na : na + nd].mean(axis=1) / self.travel_limit_m**2
-            + wy * (ms[:, na + nd :] / self._static**2).mean(axis=1)
-            + we * ((u / self.max_force_n) ** 2).mean(axis=1)
-        )
         diverged = np.array([m != "" for m in status]) if any(status) else np.zeros(self.num_envs, dtype=bool)
         self._steps[~ended] += 1
-        over = np.any(np.abs(v[:, L.defl]) > self.travel_limit_m, axis=1)
-        terminated = (over | diverged) & ~ended
+        terminated = (L.over(v) | diverged) & ~ended
         truncated = (self._steps >= self._max_steps) & ~terminated & ~ended
-        rewards = np.where(diverged, -100.0, -cost)
+        rewards = np.where(diverged, -100.0, -L.cost(ms, u, self._static))
         rewards[ended] = 0.0
         self._ended = terminated | truncated
-        return self._obs(v), rewards, terminated, truncated, {}
+        return L.obs(v, self._static, self._ahead), rewards, terminated, truncated, {}
 
     def close_extras(self, **kwargs):
         self._dir.cleanup()

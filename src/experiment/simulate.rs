@@ -191,15 +191,25 @@ pub fn step_loop<P: Plant + ?Sized>(
     let jumps = road.jumps().to_vec();
     let mut next_jump = 0;
     for k in 0..n {
-        for (ui, (c, idx)) in u.iter_mut().zip(ctrls.iter_mut()) {
-            if let Some(i) = idx {
-                *ui = c.update(plant.signal(*i), dt);
-            }
-        }
+        update_controllers(ctrls, plant, dt, &mut u);
         let t1 = advance(plant, road, &jumps, &mut next_jump, k, dt, &u)?;
         after(At::Step(k), t1, plant, ctrls).map_err(Halt::Observer)?;
     }
     Ok(())
+}
+
+/// Each actuator's force from its controller, on the signal it measures before the step.
+fn update_controllers<P: Plant + ?Sized>(
+    ctrls: &mut [(Controller, Option<usize>)],
+    plant: &P,
+    dt: f64,
+    u: &mut [f64],
+) {
+    for (ui, (c, idx)) in u.iter_mut().zip(ctrls.iter_mut()) {
+        if let Some(i) = idx {
+            *ui = c.update(plant.signal(*i), dt);
+        }
+    }
 }
 
 /// Output step `k` (from k·dt to (k + 1)·dt) of `plant` with the actuator forces `u` held:
@@ -244,17 +254,17 @@ fn advance<P: Plant + ?Sized>(
 /// (a controller of its own: LQR, MPC, a learned policy). For front ends that close the loop
 /// outside the library (Python).
 pub struct Stepper {
+    case: Case,
     plant: Box<dyn Plant>,
     road: WheelRoad,
     jumps: Vec<crate::road::Jump>,
     next_jump: usize,
     ctrls: Vec<(Controller, Option<usize>)>,
     u: Vec<f64>,
+    /// Whether any step so far took the caller's forces (a divergence then blames the loop
+    /// closed outside, not the time step).
+    driven: bool,
     k: usize,
-    dt: f64,
-    /// The case's duration, s: stepping past it is refused when the road is a sampled
-    /// profile that ends there.
-    duration_s: f64,
     out: Vec<f64>,
 }
 
@@ -264,31 +274,32 @@ impl Stepper {
         let plant = build_plant(case).map_err(Error::usage)?;
         let road = case.road.bind(plant.wheel_sites());
         let ctrls = bind_controllers(case, plant.as_ref()).map_err(Error::usage)?;
-        let n = plant.signals().len();
         let mut s = Stepper {
+            case: case.clone(),
             jumps: road.jumps().to_vec(),
             road,
             next_jump: 0,
             u: vec![0.0; plant.actuators().len()],
             ctrls,
+            driven: false,
             k: 0,
-            dt: case.sim.dt_s,
-            duration_s: case.sim.duration_s,
-            out: vec![0.0; n],
+            out: vec![0.0; plant.signals().len()],
             plant,
         };
-        s.reset(&case.name)?;
+        s.reset()?;
         Ok(s)
     }
 
     /// Back to static equilibrium at t = 0, the controllers reset.
-    pub fn reset(&mut self, case: &str) -> Result<()> {
-        let setup = |e: String| Error::usage(format!("case '{case}': {e}"));
-        self.plant.check_dt(self.dt).map_err(setup)?;
-        self.plant.reset(&self.road, self.dt).map_err(setup)?;
+    pub fn reset(&mut self) -> Result<()> {
+        let dt = self.case.sim.dt_s;
+        let setup = |e: String| halted(&self.case, false, Halt::Setup(e));
+        self.plant.check_dt(dt).map_err(setup)?;
+        self.plant.reset(&self.road, dt).map_err(setup)?;
         self.ctrls.iter_mut().for_each(|c| c.0.reset());
         self.next_jump = 0;
         self.k = 0;
+        self.driven = false;
         self.u.iter_mut().for_each(|u| *u = 0.0);
         self.plant.outputs(&mut self.out);
         Ok(())
@@ -296,15 +307,10 @@ impl Stepper {
 
     /// One output step: with `forces` (N, one per actuator, positive extends) when given,
     /// else the case's controllers. A diverged state stops with the time and the cause.
-    pub fn step(&mut self, case: &str, forces: Option<&[f64]>) -> Result<()> {
-        let t_end = (self.k + 1) as f64 * self.dt;
-        if let Some(until) = self.road.defined_until_s() {
-            if t_end > until + 1e-9 {
-                return Err(Error::usage(format!(
-                    "case '{case}': the road's profile ends at t = {until:.3} s"
-                )));
-            }
-        }
+    pub fn step(&mut self, forces: Option<&[f64]>) -> Result<()> {
+        let dt = self.case.sim.dt_s;
+        road_covers(&self.road, (self.k + 1) as f64 * dt)
+            .map_err(|e| halted(&self.case, false, Halt::Setup(e)))?;
         match forces {
             Some(f) => {
                 if f.len() != self.u.len() {
@@ -319,54 +325,43 @@ impl Stepper {
                     return Err(Error::usage(format!("actuator force {x}: not finite")));
                 }
                 self.u.copy_from_slice(f);
+                self.driven = true;
             }
-            None => {
-                for (ui, (c, idx)) in self.u.iter_mut().zip(self.ctrls.iter_mut()) {
-                    if let Some(i) = idx {
-                        *ui = c.update(self.plant.signal(*i), self.dt);
-                    }
-                }
-            }
+            None => update_controllers(&mut self.ctrls, self.plant.as_ref(), dt, &mut self.u),
         }
-        let r = advance(
+        advance(
             self.plant.as_mut(),
             &self.road,
             &self.jumps,
             &mut self.next_jump,
             self.k,
-            self.dt,
+            dt,
             &self.u,
-        );
-        match r {
-            Ok(_) => {
-                self.k += 1;
-                self.plant.outputs(&mut self.out);
-                Ok(())
-            }
-            Err(Halt::Diverged { time_s, what }) => Err(Error::Diverged {
-                case: case.to_string(),
-                time_s,
-                cause: what,
-            }),
-            Err(Halt::Interrupted { time_s }) => Err(Error::Interrupted { time_s }),
-            Err(Halt::Setup(e)) => Err(Error::usage(e)),
-            Err(Halt::Observer(e)) => Err(e),
-        }
+        )
+        .map_err(|h| halted(&self.case, self.driven, h))?;
+        self.k += 1;
+        self.plant.outputs(&mut self.out);
+        Ok(())
+    }
+
+    /// The case's name.
+    pub fn case_name(&self) -> &str {
+        &self.case.name
     }
 
     /// Time now, s.
     pub fn time_s(&self) -> f64 {
-        self.k as f64 * self.dt
+        self.k as f64 * self.case.sim.dt_s
     }
 
     /// The output step, s.
     pub fn dt_s(&self) -> f64 {
-        self.dt
+        self.case.sim.dt_s
     }
 
     /// The case's duration, s.
     pub fn duration_s(&self) -> f64 {
-        self.duration_s
+        self.case.sim.duration_s
     }
 
     /// Signal names (with units), in the order of [`Stepper::values`].
@@ -568,17 +563,16 @@ fn run_observed<P: Plant + ?Sized>(
         &mut sent,
         &mut sent_frames,
     )?;
-    match halt {
-        Ok(()) => {}
-        Err(Halt::Setup(m)) => return Err(Error::usage(format!("case '{}': {m}", case.name))),
-        Err(Halt::Diverged { time_s, what }) => return Err(diverged(case, time_s, what)),
-        Err(Halt::Interrupted { time_s }) => return Err(Error::Interrupted { time_s }),
-        Err(Halt::Observer(e)) => return Err(e),
-    }
+    halt.map_err(|h| halted(case, false, h))?;
     let columns = plant.signals_from_snapshots(&snaps);
     for (name, col) in names.iter().zip(&columns) {
         if let Some(i) = col.iter().position(|v| !v.is_finite()) {
-            return Err(diverged(case, times[i], format!("{name} is not finite")));
+            return Err(diverged(
+                case,
+                false,
+                times[i],
+                format!("{name} is not finite"),
+            ));
         }
     }
     let mut rec = Record {
@@ -597,7 +591,18 @@ fn run_observed<P: Plant + ?Sized>(
     Ok((rec, frames))
 }
 
-fn diverged(case: &Case, t: f64, what: String) -> Error {
+/// The error a run of `case` stopped by `halt` reports; `driven` when the caller's forces
+/// closed the loop.
+fn halted(case: &Case, driven: bool, halt: Halt) -> Error {
+    match halt {
+        Halt::Setup(m) => Error::usage(format!("case '{}': {m}", case.name)),
+        Halt::Diverged { time_s, what } => diverged(case, driven, time_s, what),
+        Halt::Interrupted { time_s } => Error::Interrupted { time_s },
+        Halt::Observer(e) => e,
+    }
+}
+
+fn diverged(case: &Case, driven: bool, t: f64, what: String) -> Error {
     // A guard that knows its cause says it.
     if what.contains("likely cause") {
         return Error::Diverged {
@@ -606,9 +611,11 @@ fn diverged(case: &Case, t: f64, what: String) -> Error {
             cause: what,
         };
     }
-    // The passive plant passed its step-size check, so an active case that diverges has an
-    // unstable closed loop.
-    let cause = if case.controller != crate::control::ControllerSpec::Passive {
+    // The passive plant passed its step-size check, so an active case (or one driven by its
+    // caller's forces) that diverges has an unstable closed loop.
+    let cause = if driven {
+        "the closed loop is unstable: the forces given grow with the state they act on".to_string()
+    } else if case.controller != crate::control::ControllerSpec::Passive {
         "the closed loop is unstable: a controller gain too high, or an unfiltered derivative \
          at this dt (set derivative_filter_s)"
             .to_string()
