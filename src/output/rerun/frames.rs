@@ -294,13 +294,10 @@ impl Sink {
                 ]
             })
             .collect();
-        let cols = rerun::LineStrips3D::update_fields()
-            .with_strips(edges)
-            .columns(vec![3; n])
-            .map_err(err)?;
-        r.send_columns(path("edges"), [times()], cols)
-            .map_err(err)?;
-        if self.once(&format!("arms:{case}")) {
+        let first_time = self.once(&format!("arms:{case}"));
+        let style = first_time.then_some((rerun::Color::from_rgb(60, 100, 170), 0.008));
+        send_strips(r, &path("edges"), times(), edges, 3, style)?;
+        if first_time {
             r.log_static(
                 path("arms"),
                 &rerun::Mesh3D::update_fields()
@@ -308,13 +305,6 @@ impl Sink {
                     .with_albedo_factor(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
                         90, 140, 210, 150,
                     )),
-            )
-            .map_err(err)?;
-            r.log_static(
-                path("edges"),
-                &rerun::LineStrips3D::update_fields()
-                    .with_colors([rerun::Color::from_rgb(60, 100, 170)])
-                    .with_radii([0.008]),
             )
             .map_err(err)?;
             r.log_static(
@@ -341,17 +331,8 @@ impl Sink {
             }
         }
         if !strips.is_empty() {
-            let m = strips.len();
-            let cols = rerun::LineStrips3D::update_fields()
-                .with_strips(strips)
-                .columns(vec![1; m])
-                .map_err(err)?;
-            r.send_columns(
-                path("wheel_path"),
-                [rerun::TimeColumn::new_duration_secs("sim_time", at)],
-                cols,
-            )
-            .map_err(err)?;
+            let at = rerun::TimeColumn::new_duration_secs("sim_time", at);
+            send_strips(r, &path("wheel_path"), at, strips, 1, None)?;
         }
         Ok(())
     }
@@ -389,21 +370,9 @@ impl Sink {
             })
             .collect();
         let orange = rerun::Color::from_rgb(255, 150, 40);
-        let cols = rerun::LineStrips3D::update_fields()
-            .with_strips(arms.into_iter().flatten().collect::<Vec<_>>())
-            .columns(vec![2; n])
-            .map_err(err)?;
-        r.send_columns(path("arm_lines"), [times()], cols)
-            .map_err(err)?;
-        if first_time {
-            r.log_static(
-                path("arm_lines"),
-                &rerun::LineStrips3D::update_fields()
-                    .with_colors([orange])
-                    .with_radii([0.004]),
-            )
-            .map_err(err)?;
-        }
+        let arms = arms.into_iter().flatten().collect();
+        let style = first_time.then_some((orange, 0.004));
+        send_strips(r, &path("arm_lines"), times(), arms, 2, style)?;
         let rc_lines: Vec<Vec<[f32; 3]>> = cons
             .iter()
             .map(|c| match &c.roll_centre {
@@ -411,21 +380,8 @@ impl Sink {
                 None => vec![p3(&c.contact), p3(&c.contact)],
             })
             .collect();
-        let cols = rerun::LineStrips3D::update_fields()
-            .with_strips(rc_lines)
-            .columns(vec![1; n])
-            .map_err(err)?;
-        r.send_columns(path("roll_centre_line"), [times()], cols)
-            .map_err(err)?;
-        if first_time {
-            r.log_static(
-                path("roll_centre_line"),
-                &rerun::LineStrips3D::update_fields()
-                    .with_colors([rerun::Color::from_rgb(230, 80, 200)])
-                    .with_radii([0.002]),
-            )
-            .map_err(err)?;
-        }
+        let style = first_time.then_some((rerun::Color::from_rgb(230, 80, 200), 0.002));
+        send_strips(r, &path("roll_centre_line"), times(), rc_lines, 1, style)?;
         for (name, label, get) in [
             (
                 "instant_centre",
@@ -488,12 +444,9 @@ impl Sink {
                 ]
             })
             .collect();
-        let cols = rerun::LineStrips3D::update_fields()
-            .with_strips(side)
-            .columns(vec![3; n])
-            .map_err(err)?;
-        r.send_columns(path("side_view"), [times()], cols)
-            .map_err(err)?;
+        let cyan = rerun::Color::from_rgb(60, 200, 230);
+        let style = first_time.then_some((cyan, 0.003));
+        send_strips(r, &path("side_view"), times(), side, 3, style)?;
         let svic: Vec<[f32; 3]> = cons.iter().map(|c| p3(&cap(c, &c.contact))).collect();
         let cols = rerun::Points3D::new(svic)
             .with_radii(vec![0.01f32; n])
@@ -511,12 +464,8 @@ impl Sink {
                 vec![p3(&c.contact), p3(&corner), p3(&k)]
             })
             .collect();
-        let cols = rerun::LineStrips3D::update_fields()
-            .with_strips(ground)
-            .columns(vec![1; n])
-            .map_err(err)?;
-        r.send_columns(path("scrub_trail"), [times()], cols)
-            .map_err(err)?;
+        let style = first_time.then_some((cyan, 0.004));
+        send_strips(r, &path("scrub_trail"), times(), ground, 1, style)?;
         let marks: Vec<[f32; 3]> = cons.iter().map(|c| p3(&c.kingpin_ground)).collect();
         let cols = rerun::Points3D::new(marks)
             .with_radii(vec![0.006f32; n])
@@ -525,16 +474,6 @@ impl Sink {
         r.send_columns(path("kingpin_ground"), [times()], cols)
             .map_err(err)?;
         if first_time {
-            let cyan = rerun::Color::from_rgb(60, 200, 230);
-            for (e, radius) in [("side_view", 0.003f32), ("scrub_trail", 0.004)] {
-                r.log_static(
-                    path(e),
-                    &rerun::LineStrips3D::update_fields()
-                        .with_colors([cyan])
-                        .with_radii([radius]),
-                )
-                .map_err(err)?;
-            }
             // Labels on hover (the values are in the readout).
             for (e, label) in [
                 ("side_instant_centre", "SVIC"),
@@ -554,21 +493,35 @@ impl Sink {
             .iter()
             .map(|c| vec![p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)])
             .collect();
-        let cols = rerun::LineStrips3D::update_fields()
-            .with_strips(kp)
-            .columns(vec![1; n])
-            .map_err(err)?;
-        r.send_columns(path("kingpin_axis"), [times()], cols)
-            .map_err(err)?;
-        if first_time {
-            r.log_static(
-                path("kingpin_axis"),
-                &rerun::LineStrips3D::update_fields()
-                    .with_colors([rerun::Color::from_rgb(60, 200, 120)])
-                    .with_radii([0.002]),
-            )
-            .map_err(err)?;
-        }
-        Ok(())
+        let style = first_time.then_some((rerun::Color::from_rgb(60, 200, 120), 0.002));
+        send_strips(r, &path("kingpin_axis"), times(), kp, 1, style)
     }
+}
+
+/// Line strips sent to `entity` as one columnar chunk on `time`, `per_frame` strips at each
+/// time; with `style` (colour, radius m) that style logged as static.
+fn send_strips(
+    r: &RecordingStream,
+    entity: &str,
+    time: rerun::TimeColumn,
+    strips: Vec<Vec<[f32; 3]>>,
+    per_frame: usize,
+    style: Option<(rerun::Color, f32)>,
+) -> Result<()> {
+    let frames = strips.len() / per_frame.max(1);
+    let cols = rerun::LineStrips3D::update_fields()
+        .with_strips(strips)
+        .columns(vec![per_frame; frames])
+        .map_err(err)?;
+    r.send_columns(entity, [time], cols).map_err(err)?;
+    if let Some((colour, radius)) = style {
+        r.log_static(
+            entity,
+            &rerun::LineStrips3D::update_fields()
+                .with_colors([colour])
+                .with_radii([radius]),
+        )
+        .map_err(err)?;
+    }
+    Ok(())
 }
