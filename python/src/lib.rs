@@ -210,16 +210,12 @@ fn check_urdf(urdf: PathBuf) -> PyResult<(String, Vec<String>, Vec<String>, isiz
 #[pyo3(signature = (study, urdf_out=None))]
 fn design(study: PathBuf, urdf_out: Option<PathBuf>) -> PyResult<String> {
     let s = ex_design::Study::load(&study).map_err(py_err)?;
-    let m = wishbone::model::urdf::load(&s.urdf).map_err(py_err)?;
+    let (m, g) = ex_design::corner(&s).map_err(py_err)?;
     let bad = |e: String| usage(format!("{}: {e}", study.display()));
-    let g = wishbone::kinematics::linkage::Geometry::from_mechanism(&m).map_err(bad)?;
     let p = ex_design::Problem::new(&s, g).map_err(bad)?;
     let o = ex_design::solve(&p).map_err(bad)?;
     if let Some(out) = urdf_out {
-        let text = wishbone::inputs::read_to_string(&s.urdf)
-            .map_err(|e| usage(format!("{}: cannot read: {e}", s.urdf.display())))?;
-        let new = wishbone::model::urdf_edit::move_hardpoints(&text, &m, &ex_design::moves(&o))
-            .map_err(bad)?;
+        let new = ex_design::moved_urdf(&s, &m, &o).map_err(py_err)?;
         wishbone::output::write_atomic(&out, |w| w.write_all(new.as_bytes())).map_err(py_err)?;
     }
     serde_json::to_string(&o).map_err(|e| usage(e.to_string()))

@@ -43,8 +43,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<ExitCode> {
     let study = Study::load(&a.study)?;
     let urdf_err = |e: String| Error::usage(format!("{}: {e}", study.urdf.display()));
-    let m = wishbone::model::urdf::load(&study.urdf)?;
-    let g = Geometry::from_mechanism(&m).map_err(urdf_err)?;
+    let (m, g) = design::corner(&study)?;
     let mut curves: Vec<CurveId> = Vec::new();
     for t in &study.targets {
         if !curves.contains(&t.curve) {
@@ -72,10 +71,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let p = Problem::new(&study, g).map_err(study_err)?;
     let o = design::solve(&p).map_err(study_err)?;
     if let Some(path) = &a.urdf {
-        let text = wishbone::inputs::read_to_string(&study.urdf)
-            .map_err(|e| Error::usage(format!("{}: cannot read: {e}", study.urdf.display())))?;
-        let new = wishbone::model::urdf_edit::move_hardpoints(&text, &m, &design::moves(&o))
-            .map_err(urdf_err)?;
+        let new = design::moved_urdf(&study, &m, &o)?;
         output::write_atomic(path, |w| w.write_all(new.as_bytes()))?;
     }
     if let Some(path) = &a.out.csv {

@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::kinematics::curves::{self, CurveId, BALL_JOINTS};
 use crate::kinematics::linkage::{Geometry, Pose, TRAVEL_STEP_M};
 use crate::kinematics::sensitivity::{self, Coord};
-use crate::model::mechanism::HardpointId;
+use crate::model::mechanism::{HardpointId, Mechanism};
 pub use study::{Free, Goal, Limits, PointBox, Study, Target};
 
 /// Weight of a limit's excess (per degree or per mm) against a target's error (per
@@ -814,10 +814,26 @@ pub fn sensitivity_table(
     })
 }
 
-/// The moved hardpoints' new places (for the URDF writer).
-pub fn moves(o: &Outcome) -> Vec<(HardpointId, Vector3<f64>)> {
-    o.points
+/// A study's corner loaded: its mechanism and its linkage geometry (errors name the URDF).
+pub fn corner(study: &Study) -> crate::Result<(Mechanism, Geometry)> {
+    let m = crate::model::urdf::load(&study.urdf)?;
+    let g = Geometry::from_mechanism(&m).map_err(|e| urdf_error(study, e))?;
+    Ok((m, g))
+}
+
+/// The study's URDF text with the outcome's moved hardpoints written in (only the attributes
+/// that place a moved point change).
+pub fn moved_urdf(study: &Study, m: &Mechanism, o: &Outcome) -> crate::Result<String> {
+    let text = crate::inputs::read_to_string(&study.urdf)
+        .map_err(|e| crate::Error::usage(format!("{}: cannot read: {e}", study.urdf.display())))?;
+    let moves: Vec<(HardpointId, Vector3<f64>)> = o
+        .points
         .iter()
-        .map(|m| (m.id, Vector3::from(m.to_m)))
-        .collect()
+        .map(|p| (p.id, Vector3::from(p.to_m)))
+        .collect();
+    crate::model::urdf_edit::move_hardpoints(&text, m, &moves).map_err(|e| urdf_error(study, e))
+}
+
+fn urdf_error(study: &Study, e: String) -> crate::Error {
+    crate::Error::usage(format!("{}: {e}", study.urdf.display()))
 }
