@@ -236,16 +236,23 @@ fn builtin_files() -> (String, String) {
 #[pyclass(unsendable)]
 struct Simulation {
     stepper: ex_simulate::Stepper,
+    scene: PathBuf,
+    case: Option<String>,
 }
 
-/// Case `case` (default the first) of `scene` loaded with `sets`, at static equilibrium.
+/// Case `case` (default the first) of `scene` loaded with `sets`, at static equilibrium;
+/// `validate`: the scene's checks first (every case's plant built once more), which a copy
+/// rebuilt on a new road seed of a scene already checked can skip.
 fn build_stepper(
     scene: &std::path::Path,
     case: Option<&str>,
     sets: &[String],
+    validate: bool,
 ) -> PyResult<ex_simulate::Stepper> {
     let sc = wishbone::scene::Scene::load(scene, sets).map_err(py_err)?;
-    ex_simulate::validate(&sc).map_err(py_err)?;
+    if validate {
+        ex_simulate::validate(&sc).map_err(py_err)?;
+    }
     let i = match case {
         Some(name) => sc.case_index(name).map_err(py_err)?,
         None => 0,
@@ -303,8 +310,17 @@ impl Simulation {
     #[pyo3(signature = (scene, case=None, sets=Vec::new()))]
     fn new(scene: PathBuf, case: Option<String>, sets: Vec<String>) -> PyResult<Self> {
         Ok(Simulation {
-            stepper: build_stepper(&scene, case.as_deref(), &sets)?,
+            stepper: build_stepper(&scene, case.as_deref(), &sets, true)?,
+            scene,
+            case,
         })
+    }
+
+    /// Rebuild the case with `sets` in place of the first ones (a new `road.seed`: another
+    /// realisation of a random road), at static equilibrium, t = 0.
+    fn reseed(&mut self, sets: Vec<String>) -> PyResult<()> {
+        self.stepper = build_stepper(&self.scene, self.case.as_deref(), &sets, false)?;
+        Ok(())
     }
 
     /// Back to static equilibrium at t = 0.
@@ -395,7 +411,7 @@ impl Batch {
         }
         let envs = sets
             .iter()
-            .map(|s| build_stepper(&scene, case.as_deref(), s))
+            .map(|s| build_stepper(&scene, case.as_deref(), s, true))
             .collect::<PyResult<_>>()?;
         Ok(Batch { scene, case, envs })
     }
@@ -408,7 +424,7 @@ impl Batch {
                 self.envs.len()
             )));
         }
-        self.envs[i] = build_stepper(&self.scene, self.case.as_deref(), &sets)?;
+        self.envs[i] = build_stepper(&self.scene, self.case.as_deref(), &sets, false)?;
         Ok(())
     }
 

@@ -181,10 +181,8 @@ class Simulation:
     """
 
     def __init__(self, scene, case: Optional[str] = None, overrides=None):
-        self._scene = os.fspath(scene)
-        self._case = case
         self._overrides = _sets(overrides)
-        self._sim = _wishbone.Simulation(self._scene, case, self._overrides)
+        self._sim = _wishbone.Simulation(os.fspath(scene), case, self._overrides)
         self.names: List[str] = list(self._sim.names)
         self.actuators: List[str] = list(self._sim.actuators)
         self._index = {n: i for i, n in enumerate(self.names)}
@@ -197,7 +195,7 @@ class Simulation:
         else:
             sets = [s for s in self._overrides if not s.startswith("road.seed=")]
             sets.append(f"road.seed={int(seed)}")
-            self._sim = _wishbone.Simulation(self._scene, self._case, sets)
+            self._sim.reseed(sets)
 
     def step(self, forces: Optional[Sequence[float]] = None) -> None:
         with _diverged_as_ours():
