@@ -472,7 +472,7 @@ pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
             *p += nalgebra::Vector3::from(dv);
         }
     }
-    let grid: Vec<f64> = (0..41).map(|i| -0.06 + 0.12 * i as f64 / 40.0).collect();
+    let grid = crate::kinematics::grid(-0.06, 0.06, 41);
     let want = curves_at(&g0, &grid, 0.0).map_err(e)?;
     let coord = |s: &str| Coord::from_name(s).ok_or_else(|| e(format!("no coordinate {s}")));
     let free = [

@@ -121,8 +121,7 @@ pub fn sweep(m: &Mechanism, min: f64, max: f64, n: usize) -> Result<Vec<Characte
     let n = n.max(2);
     let mut out = Vec::with_capacity(n);
     let design_mr = motion_ratio(&mut s, 0.0)?;
-    for i in 0..n {
-        let travel = min + (max - min) * i as f64 / (n - 1) as f64;
+    for travel in crate::kinematics::grid(min, max, n) {
         let at = |e: String| {
             if e.contains("wheel travel") {
                 e
@@ -255,9 +254,9 @@ pub fn rack_sweep(
     let mut s = Solver::new(Geometry::from_mechanism(m)?);
     let toe0 = toe_deg(&solve_steered(&mut s, 0.0, travel)?.spin_axis);
     let n = n.max(2);
-    (0..n)
-        .map(|i| {
-            let x = min + (max - min) * i as f64 / (n - 1) as f64;
+    crate::kinematics::grid(min, max, n)
+        .into_iter()
+        .map(|x| {
             let p = solve_steered(&mut s, x, travel)?;
             let c = characteristics(&s, &p, travel);
             let h = 1e-4;

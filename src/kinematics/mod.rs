@@ -8,3 +8,10 @@ pub mod curves;
 pub mod linkage;
 pub mod sensitivity;
 pub mod statics;
+
+/// `n` evenly spaced values from `lo` to `hi`, both included (`n` ≥ 2): a sweep's travels.
+pub fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect()
+}

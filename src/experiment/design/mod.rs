@@ -78,9 +78,10 @@ impl<'a> Problem<'a> {
                 Some((a, b)) => {
                     let n = study.points;
                     let wheel = t.at_mm.unwrap_or(0.0) * 1e-3;
-                    (0..n)
-                        .map(|i| {
-                            let r = (a + (b - a) * i as f64 / (n - 1) as f64) * 1e-3;
+                    crate::kinematics::grid(a, b, n)
+                        .into_iter()
+                        .map(|x| {
+                            let r = x * 1e-3;
                             travels.push((wheel, r));
                             (travels.len() - 1, r)
                         })
@@ -772,9 +773,7 @@ pub fn sensitivity_table(
     rack: f64,
 ) -> Result<SensitivityTable, String> {
     let n = points.max(2);
-    let grid: Vec<f64> = (0..n)
-        .map(|i| range.0 + (range.1 - range.0) * i as f64 / (n - 1) as f64)
-        .collect();
+    let grid = crate::kinematics::grid(range.0, range.1, n);
     let mid = if range.0 <= 0.0 && range.1 >= 0.0 {
         0.0
     } else {

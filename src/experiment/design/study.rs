@@ -332,9 +332,7 @@ impl Study {
             return Err(at("target", "no [[target]]: nothing to design for".into()));
         }
         let n = raw.points;
-        let grid: Vec<f64> = (0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect();
+        let grid = crate::kinematics::grid(lo, hi, n);
         let mut targets = Vec::new();
         for (i, t) in raw.target.iter().enumerate() {
             let key = |k: &str| format!("target[{i}].{k}");
@@ -395,11 +393,8 @@ impl Study {
                 }
             };
             // A rack target's grid: `points` rack travels (mm), the wheel at at_mm.
-            let rack_grid: Vec<f64> = rack.map_or_else(Vec::new, |(a, b)| {
-                (0..n)
-                    .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-                    .collect()
-            });
+            let rack_grid: Vec<f64> =
+                rack.map_or_else(Vec::new, |(a, b)| crate::kinematics::grid(a, b, n));
             let finite = |x: f64, k: &str| {
                 if x.is_finite() {
                     Ok(x)
@@ -590,11 +585,7 @@ impl Study {
 
     /// The grid of wheel travels, m.
     pub fn grid(&self) -> Vec<f64> {
-        let (lo, hi) = self.travel_m;
-        let n = self.points;
-        (0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect()
+        crate::kinematics::grid(self.travel_m.0, self.travel_m.1, self.points)
     }
 }
 
