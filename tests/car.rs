@@ -344,7 +344,7 @@ fn symmetric_inputs_do_not_roll_and_mirrored_inputs_mirror() {
         .fold(0.0, f64::max);
     eprintln!("left bump: peak roll {peak:.3e} rad; left + right {gap:.2e} rad; FL(left) − FR(right) {load_gap:.2e} N");
     assert!(peak > 1e-3, "the one-sided bump rolls the car");
-    // Measured 1.4e-10 rad against a 2.5e-2 rad peak: the order of rapier's solver sweep.
+    // Measured 2.3e-10 rad against a 2.5e-2 rad peak: the order of rapier's solver sweep.
     assert!(gap <= 1e-8 * peak, "{gap}");
 }
 
@@ -477,7 +477,7 @@ fn the_drawn_arms_follow_the_kinematics() {
         most_travel[0] > 0.01,
         "the bump moves the front left: {most_travel:?}"
     );
-    // The drawn arms are the rapier links; their loops close to ~4e-7 m. Measured 3.6e-7 m.
+    // The drawn arms are the rapier links; their loops close to ~6e-7 m. Measured 5.0e-7 m.
     assert!(worst < 1e-6, "{worst} m");
 }
 

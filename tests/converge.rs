@@ -37,13 +37,13 @@ const TYRES: [&str; 4] = [
     "rr_tire_force_n",
 ];
 
-/// The one-side bump (40 mm under the left wheels at 36 km/h): the car's default (maximal
-/// coordinates) and its tree at dt 1 ms against the tree at dt/16, the converged answer the
-/// issue's outside engine agrees with (its old default read 1.20 % heave and 3.5–6.3 % tyre
-/// force against it, as that engine found: 1.16 % and 3.5–6.4 %). The goal: attitude within
-/// 0.3 %, tyre forces within 1 %. Measured: the default 0.016–0.021 % and 0.05–0.11 %; the
-/// tree 0.29–0.37 % and 0.95–1.74 % (it misses the goal: rapier's multibody step is first
-/// order). Bounds: the default's figures with a margin, the tree's at its own.
+/// The one-side bump (40 mm under the left wheels at 36 km/h): the car's default (the tree)
+/// and its maximal formulation at dt 1 ms against the tree at dt/16, the converged answer
+/// (MuJoCo on the same URDF agrees with it: `tests/mujoco.rs`). The goal: attitude within
+/// 0.3 %, tyre forces within 1 %. Measured: the tree 0.025–0.056 % and 0.047–0.091 %; the
+/// maximal formulation 0.010–0.014 % and 0.014–0.025 % (before the tree's link velocities were
+/// brought to the step's end the tree read 0.29–0.37 % and 0.95–1.74 % here, against a
+/// reference of its own that was 0.1 % off). Bounds: each figure with its margin.
 #[test]
 fn the_car_at_1_ms_against_the_converged_answer() {
     let scene = "scenes/car_bump_one_side.toml";
@@ -56,7 +56,7 @@ fn the_car_at_1_ms_against_the_converged_answer() {
         ],
     );
     let reference = simulate::run_case(&fine).unwrap().record;
-    for (formulation, b_att, b_tyre) in [("maximal", 5e-4, 2e-3), ("reduced", 4.5e-3, 2e-2)] {
+    for (formulation, b_att, b_tyre) in [("maximal", 3e-4, 5e-4), ("reduced", 8e-4, 1.3e-3)] {
         let c = case(scene, &[&format!("model.formulation=\"{formulation}\"")]);
         let r = simulate::run_case(&c).unwrap().record;
         for (names, bound) in [(&ATTITUDE[..], b_att), (&TYRES[..], b_tyre)] {
@@ -74,8 +74,8 @@ fn the_car_at_1_ms_against_the_converged_answer() {
 
 /// `wishbone converge`'s study of the default car (the tree): each halving of dt brings it
 /// nearer the finest level (dt/4 here), and the 1 ms level is where the manual puts it:
-/// heave 0.30 %, roll 0.28 %, front-left tyre 1.06 % of the finest (measured once with
-/// 5 force steps; bounds 4e-3, 4e-3, 1.3e-2).
+/// heave 0.044 %, roll 0.021 %, front-left tyre 0.062 % of the finest (bounds 8e-4, 8e-4,
+/// 1.2e-3).
 #[test]
 fn the_study_of_the_default_car_converges() {
     let c = case("scenes/car_bump_one_side.toml", &[]);
@@ -93,7 +93,7 @@ fn the_study_of_the_default_car_converges() {
             100.0 * b
         );
         assert!(b < a, "{n}: {b} after {a}");
-        let bound = if n.ends_with("_n") { 1.3e-2 } else { 4e-3 };
+        let bound = if n.ends_with("_n") { 1.2e-3 } else { 8e-4 };
         assert!(a < bound, "{n}: {a}");
         assert_eq!(s.levels[2].nrmse[j], 0.0);
     }

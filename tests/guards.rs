@@ -360,8 +360,18 @@ fn bench_runs_from_an_installed_binary() {
         }
     }
     assert!(v["multibody_recorded_rrd"]["steps_per_s"].as_f64().unwrap() > 0.0);
-    let mujoco = v["mujoco_corner"]["steps_per_s"].as_f64().unwrap();
-    for (row, ratio) in v["ratio_to_mujoco"].as_object().unwrap() {
+    // The car's rows against MuJoCo's car, the corner's against MuJoCo's corner.
+    let ratios = v["ratio_to_mujoco"].as_object().unwrap();
+    assert!(
+        ratios.contains_key("multibody_full_car") && ratios.contains_key("multibody_reference")
+    );
+    for (row, ratio) in ratios {
+        let engine = if row.starts_with("multibody_full_car") {
+            "mujoco_full_car"
+        } else {
+            "mujoco_corner"
+        };
+        let mujoco = v[engine]["steps_per_s"].as_f64().unwrap();
         let sps = v[row]["steps_per_s"].as_f64().unwrap();
         assert!(
             (ratio.as_f64().unwrap() * mujoco / sps - 1.0).abs() < 1e-9,

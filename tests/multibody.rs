@@ -42,12 +42,8 @@ fn run<P: Plant + ?Sized>(
 
 /// The plant's options at an accuracy level (substeps and PGS iterations as the scene key).
 fn at_level(level: Accuracy) -> Options {
-    let (solver_iterations, pgs_iterations) = level.solver();
-    Options {
-        solver_iterations,
-        pgs_iterations,
-        ..Options::default()
-    }
+    let (steps, pgs) = level.solver();
+    Options::corner(steps, pgs)
 }
 
 const LEVELS: [Accuracy; 3] = [Accuracy::Reference, Accuracy::Fast, Accuracy::Draft];
@@ -557,7 +553,7 @@ fn energy_is_conserved_with_the_stops_in_play() {
         }
     }
     let opts = Options {
-        solver_iterations: 16,
+        force_steps: 16,
         ..Options::default()
     };
     let mut p = MultibodyPlant::new(Arc::new(m), opts).unwrap();
@@ -586,7 +582,8 @@ fn energy_is_conserved_with_the_stops_in_play() {
         100.0 * drift
     );
     assert!(hits >= 2, "the wheel must hit the stop repeatedly ({hits})");
-    assert!(drift.abs() < 0.005, "energy drift {:.3} %", 100.0 * drift);
+    // Measured −0.03 % (16 rapier steps of 0.25 ms); bound 0.1 %.
+    assert!(drift.abs() < 1e-3, "energy drift {:.3} %", 100.0 * drift);
 }
 
 /// The corner's force–travel curve quasi-statically (chassis held, the post rising 5 mm/s

@@ -63,9 +63,9 @@ fn the_car_under_a_mirrored_input_gives_mirrored_signals() {
         println!("mirror mismatch {n}: {abs:.3e} ({rel:.2e} of its peak)");
     }
     let worst = (all[0].0, all[0].2.clone());
-    // The bound: 2e-5 of each signal's peak. Measured 8.2e-6 (toe, 5e-7 deg; loop gap
-    // 4.6e-9 m): the order in which rapier's solver visits the loops of the two sides, far
-    // inside the loops' own 4e-7 m gap. A sign or frame error is of order 1.
+    // The bound: 2e-5 of each signal's peak. Measured 1.3e-5 (toe, 8e-7 deg; loop gap
+    // 7.2e-9 m): the order in which rapier's solver visits the loops of the two sides, far
+    // inside the loops' own 6e-7 m gap. A sign or frame error is of order 1.
     assert!(
         worst.0 <= 2e-5,
         "{} differs from its mirror by {:.2e} of its peak",

@@ -44,19 +44,31 @@ pub fn run(a: Args) -> Result<ExitCode> {
         sink.frames("bench", &r.frames)?;
         sink.plots("bench", &r.record)
     })?);
-    // MuJoCo on the same corner in this run, for the ratio (skipped without it).
-    let mujoco = bench::mujoco_corner(a.reps.min(3))?;
-    let ratios: Vec<(String, f64)> = match &mujoco {
-        Ok(m) => res
-            .iter()
-            .filter(|r| r.name.starts_with("multibody_") && r.name != "multibody_recorded_rrd")
-            .map(|r| (r.name.clone(), r.steps_per_s / m.steps_per_s))
-            .collect(),
-        Err(_) => Vec::new(),
-    };
-    match mujoco {
-        Ok(m) => res.push(m),
-        Err(why) => eprintln!("bench: mujoco_corner skipped: {why}"),
+    // MuJoCo on the same corner and the same car in this run, for the ratios (skipped
+    // without it): the car rows against the car, the corner rows against the corner.
+    let engines = [
+        ("mujoco_corner", bench::mujoco_corner(a.reps.min(3))?),
+        ("mujoco_full_car", bench::mujoco_full_car(a.reps.min(2))?),
+    ];
+    let mut ratios: Vec<(String, &str, f64)> = Vec::new();
+    for r in res
+        .iter()
+        .filter(|r| r.name.starts_with("multibody_") && r.name != "multibody_recorded_rrd")
+    {
+        let against = if r.name.starts_with("multibody_full_car") {
+            "mujoco_full_car"
+        } else {
+            "mujoco_corner"
+        };
+        if let Some((_, Ok(m))) = engines.iter().find(|(n, _)| *n == against) {
+            ratios.push((r.name.clone(), against, r.steps_per_s / m.steps_per_s));
+        }
+    }
+    for (name, e) in engines {
+        match e {
+            Ok(m) => res.push(m),
+            Err(why) => eprintln!("bench: {name} skipped: {why}"),
+        }
     }
     if a.json {
         let mut m: serde_json::Map<String, serde_json::Value> = res
@@ -65,7 +77,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .collect();
         let r: serde_json::Map<String, serde_json::Value> = ratios
             .iter()
-            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .map(|(k, _, v)| (k.clone(), serde_json::json!(v)))
             .collect();
         m.insert("ratio_to_mujoco".into(), r.into());
         m.insert(
@@ -93,8 +105,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
             r.ratio_to_quarter_car_rk4
         );
     }
-    for (name, ratio) in &ratios {
-        say!("{name} / mujoco_corner steps per second: {ratio:.3}");
+    for (name, against, ratio) in &ratios {
+        say!("{name} / {against} steps per second: {ratio:.3}");
     }
     print_design(&design);
     Ok(ExitCode::SUCCESS)

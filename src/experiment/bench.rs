@@ -393,6 +393,73 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
             &reps.max(1).to_string(),
         ])
         .output();
+    let v = match python_json(out)? {
+        Ok(v) => v,
+        Err(why) => return Ok(Err(why)),
+    };
+    let sps = v["steps_per_s"].as_f64().unwrap_or(f64::NAN);
+    let run = steps as f64 / sps;
+    Ok(Ok(BenchResult {
+        name: "mujoco_corner".into(),
+        steps_per_s: sps,
+        run_10s_s: run,
+        s_per_sim_s: run / 10.0,
+        ratio_to_quarter_car_rk4: f64::NAN,
+    }))
+}
+
+/// The independent engine's car script, built in (it builds the car from the assembled URDF).
+const MUJOCO_CAR_SCRIPT: &str = include_str!("../../tests/reference/mujoco_car.py");
+
+/// MuJoCo stepping the built-in car (the assembled URDF of `multibody_car_case`) through the
+/// same 10 s at 1 ms over the same bump, with its recommended integrator (`implicitfast`) and
+/// the anti-roll bars and tyres applied by the script's Python callback at every step; run by
+/// `python3` in this run: steps per second, or why it was skipped.
+pub fn mujoco_full_car(reps: usize) -> crate::Result<std::result::Result<BenchResult, String>> {
+    let dir = tempfile::tempdir().map_err(|e| crate::Error::usage(e.to_string()))?;
+    let (script, urdf) = (
+        dir.path().join("mujoco_car.py"),
+        dir.path().join("car.urdf"),
+    );
+    let io = |e: std::io::Error| crate::Error::usage(format!("bench: {e}"));
+    let ModelSpec::Car(car) = multibody_car_case(true)?.model else {
+        unreachable!("the car case holds a car")
+    };
+    let mech = crate::kinematics::car::assemble(&car.spec, &car.front, &car.rear)
+        .map_err(crate::Error::usage)?;
+    std::fs::write(&script, MUJOCO_CAR_SCRIPT).map_err(io)?;
+    std::fs::write(&urdf, crate::model::car::write_urdf(&mech)).map_err(io)?;
+    let (steps, dt) = (10_000, 1e-3);
+    let out = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(&urdf)
+        .args(["--speed", "10", "--track", "left"])
+        .args(["--height", "0.04", "--at", "3", "--length", "0.6"])
+        .args(["--duration", &(steps as f64 * dt).to_string()])
+        .args(["--dt", &dt.to_string(), "--integrator", "implicitfast"])
+        .args(["--gravity", &crate::model::params::G.to_string()])
+        .args(["--reps", &reps.max(1).to_string()])
+        .output();
+    let v = match python_json(out)? {
+        Ok(v) => v,
+        Err(why) => return Ok(Err(why)),
+    };
+    let sps = v["steps_per_s"].as_f64().unwrap_or(f64::NAN);
+    let run = steps as f64 / sps;
+    Ok(Ok(BenchResult {
+        name: "mujoco_full_car".into(),
+        steps_per_s: sps,
+        run_10s_s: run,
+        s_per_sim_s: run / 10.0,
+        ratio_to_quarter_car_rk4: f64::NAN,
+    }))
+}
+
+/// A reference script's JSON, or why there is none (it failed, python3 is missing, or it
+/// skipped itself for want of its module).
+fn python_json(
+    out: std::io::Result<std::process::Output>,
+) -> crate::Result<std::result::Result<serde_json::Value, String>> {
     let out = match out {
         Ok(o) if o.status.success() => o,
         Ok(o) => {
@@ -411,15 +478,7 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
     if let Some(why) = v["skipped"].as_str() {
         return Ok(Err(why.to_string()));
     }
-    let sps = v["steps_per_s"].as_f64().unwrap_or(f64::NAN);
-    let run = steps as f64 / sps;
-    Ok(Ok(BenchResult {
-        name: "mujoco_corner".into(),
-        steps_per_s: sps,
-        run_10s_s: run,
-        s_per_sim_s: run / 10.0,
-        ratio_to_quarter_car_rk4: f64::NAN,
-    }))
+    Ok(Ok(v))
 }
 
 /// One design benchmark: wall seconds (best of the repetitions) and the ratio to the

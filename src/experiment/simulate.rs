@@ -77,10 +77,9 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
             Ok(Built::Drawn(Box::new(p)))
         }
         ModelSpec::Multibody(m) => {
+            let (steps, pgs) = m.params.solver();
             let opts = plant::multibody::Options {
                 gravity: m.params.gravity_mps2,
-                solver_iterations: m.params.solver().0,
-                pgs_iterations: m.params.solver().1,
                 merge_wheel: m.params.fold_wheel,
                 contact: match m.params.road_contact {
                     crate::model::params::RoadContact::Post => plant::multibody::Contact::Post,
@@ -88,7 +87,7 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
                         plant::multibody::Contact::Surface
                     }
                 },
-                ..Default::default()
+                ..plant::multibody::Options::corner(steps, pgs)
             };
             let mut p = plant::multibody::MultibodyPlant::new(m.mechanism.clone(), opts)?;
             if m.mechanism.rack.is_some() {

@@ -484,19 +484,20 @@ fn yes() -> bool {
     true
 }
 
-/// How accurately the multibody is stepped: rapier substeps per step and internal
+/// How accurately the multibody is stepped: rapier steps per step (one substep each) and internal
 /// Gauss–Seidel iterations per substep. The measured bounds of each level (loop gap, drift,
 /// energy, agreement with the reference) are in the manual (Performance) and held by tests/multibody.rs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Accuracy {
-    /// 4 substeps, 1 iteration each: the validated level.
+    /// 4 rapier steps a step, 1 iteration each: the validated level.
     #[default]
     Reference,
-    /// 2 substeps, 2 iterations each: ~1.7× faster, within a few tenths of a percent of the
+    /// 2 rapier steps, 2 iterations each: ~1.6× faster, within a tenth of a percent of the
     /// reference; for sweeps and optimisation.
     Fast,
-    /// 1 substep, 4 iterations: ~3× faster, within ~2 %; for screening.
+    /// 1 rapier step, 4 iterations: ~3× faster, within a few tenths of a percent; for
+    /// screening.
     Draft,
 }
 
@@ -534,7 +535,8 @@ pub struct Multibody {
     /// Accuracy level (sets the two below unless they are given).
     #[serde(default)]
     pub accuracy: Accuracy,
-    /// Rapier substeps per step (`num_solver_iterations`); default from `accuracy`.
+    /// Rapier steps per step (one substep each, the forces evaluated before each); default
+    /// from `accuracy`.
     #[serde(default)]
     pub solver_iterations: Option<usize>,
     /// Internal Gauss–Seidel iterations per substep; default from `accuracy`.

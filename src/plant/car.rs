@@ -62,19 +62,20 @@ struct Wheel {
 
 /// Reduced coordinates, the default (`formulation = "reduced"`): the chassis the root of one
 /// rapier multibody tree holding every corner (each wheel folded into its upright), the loops
-/// closed by impulse ball joints; 5 rapier steps of 2 solver iterations per step, the forces
-/// and the road evaluated before each, the dampers fed the velocity at the state's time, no
-/// position-stabilisation pass (a sweep in the joints' order that breaks the mirror).
-/// Mirror-symmetric to 2e-10 rad, loops closed to 4e-7 m; rapier rebuilds the tree's mass
-/// matrix every step and its multibody step is first order: 0.37 % NRMSE (of the standard
-/// deviation) in heave at dt 1 ms against the converged answer (manual: "The whole car").
+/// closed by impulse ball joints; 2 rapier steps of 2 substeps and 2 Gauss–Seidel iterations
+/// per step, the forces and the road evaluated before each rapier step, the dampers fed the
+/// velocity at the state's time, the links' velocities brought to the step's end
+/// ([`super::rapier::step_world`]), no position-stabilisation pass (a sweep in the joints'
+/// order that breaks the mirror). Against MuJoCo on the one-side bump at dt 1 ms: 0.06 %
+/// NRMSE (of the standard deviation) in heave, 0.05–0.09 % in tyre force; a symmetric input
+/// rolls it 2e-10 rad; loops closed to 6e-7 m (manual: "The whole car").
 pub fn tree_options(gravity: f64) -> Options {
     Options {
         gravity,
         multibody_tree: true,
-        solver_iterations: 1,
+        solver_iterations: 2,
         pgs_iterations: 2,
-        force_steps: 5,
+        force_steps: 2,
         predict_velocity: true,
         stabilization_iterations: Some(0),
         ..Options::default()
@@ -500,7 +501,7 @@ impl CarPlant {
             );
         }
         self.world.integration_parameters.dt = h;
-        self.world.step();
+        super::rapier::step_world(&mut self.world);
         if self.opts.predict_velocity {
             self.vel_spare = std::mem::replace(&mut self.vel_prev, before);
             self.vel_lead = h / (h + self.last_h);

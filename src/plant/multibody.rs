@@ -652,20 +652,31 @@ impl Plant for MultibodyPlant {
                 }
             }
         }
-        self.apply_forces(h);
-        self.world.integration_parameters.dt = h;
-        self.world.step();
+        // `force_steps` rapier steps, the forces and the road evaluated anew before each.
+        let n = self.opts.force_steps.max(1);
+        let hs = h / n as f64;
+        for i in 0..n {
+            if i > 0 {
+                road.sample(t + hs * i as f64, true, &mut z, &mut vz);
+                self.road_z = z[0];
+                self.road_v = vz[0];
+            }
+            self.apply_forces(hs);
+            self.world.integration_parameters.dt = hs;
+            super::rapier::step_world(&mut self.world);
+            let (c, a, _) = self.wheel_geometry();
+            let ts = if i + 1 == n {
+                t + h
+            } else {
+                t + hs * (i + 1) as f64
+            };
+            if let Some(Err(e)) = self.surface.as_mut().map(|s| s.advance(road, ts, hs, c, a)) {
+                self.fault = Some(e);
+            }
+        }
         road.sample(t + h, true, &mut z, &mut vz);
         self.road_z = z[0];
         self.road_v = vz[0];
-        let (c, a, _) = self.wheel_geometry();
-        if let Some(Err(e)) = self
-            .surface
-            .as_mut()
-            .map(|s| s.advance(road, t + h, h, c, a))
-        {
-            self.fault = Some(e);
-        }
     }
 
     fn jump(&mut self, _wheel: usize, dz: f64) {

@@ -51,9 +51,7 @@ pub struct Options {
     /// Rapier steps per plant step, the forces (springs, dampers, stops, anti-roll bars,
     /// tyres) and the road evaluated anew before each: forces follow the state within the
     /// step instead of being held through rapier's substeps (`solver_iterations` per rapier
-    /// step). 1: one rapier step per plant step. The car's (`plant::car`); the corner takes
-    /// one step (on the corner neither this nor `predict_velocity` brought it nearer its
-    /// converged answer: measured once, manual: Performance).
+    /// step). 1: one rapier step per plant step.
     pub force_steps: usize,
     /// Feed velocity-dependent forces (dampers, tyre damping) the velocities carried from
     /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time
@@ -139,18 +137,33 @@ pub enum Contact {
     Surface,
 }
 
+impl Options {
+    /// The corner at `steps` rapier steps per step (one substep each, the forces and the road
+    /// evaluated before each) of `pgs` Gauss–Seidel iterations: an accuracy level's
+    /// (`model::params::Accuracy::solver`).
+    pub fn corner(steps: usize, pgs: usize) -> Options {
+        Options {
+            solver_iterations: 1,
+            force_steps: steps.max(1),
+            pgs_iterations: pgs.max(1),
+            ..Options::default()
+        }
+    }
+}
+
 impl Default for Options {
+    /// The corner's reference level: 4 rapier steps per step, 1 iteration each.
     fn default() -> Self {
         Options {
             gravity: crate::model::params::G,
-            solver_iterations: 4,
+            solver_iterations: 1,
             multibody_tree: true,
             fixed_chassis: false,
             force_lead: None,
             contact: Contact::Post,
             pgs_iterations: 1,
             merge_wheel: true,
-            force_steps: 1,
+            force_steps: 4,
             predict_velocity: false,
             stabilization_iterations: None,
         }
@@ -397,6 +410,36 @@ pub(crate) fn rapier_world(
     w.gravity = g;
     w.integration_parameters.dt = dt;
     Ok((w, bodies, named))
+}
+
+/// One rapier step of the world, the tree's link velocities then brought to the step's end.
+///
+/// Rapier 0.36 writes a multibody's generalized velocities into its links' rigid bodies at
+/// the start of each substep, not after the last one: after `step()` every link of a tree
+/// reports the velocity from before its last substep (a whole step behind at one substep),
+/// while its pose is the step's end. Dampers, tyre damping and signals read those
+/// velocities, so the tree was off by a first-order error with a large constant (the car's
+/// heave 0.41 % at 1 ms against MuJoCo, 0.012 % once the velocities are brought up to date).
+/// Each link's velocity is its body Jacobian at the new pose (rapier's, from the step's last
+/// forward kinematics) times the generalized velocities (linear at its centre of mass, as a
+/// rigid body's). Impulse-joint bodies are left as rapier leaves them (already current).
+pub(crate) fn step_world(w: &mut PhysicsWorld) {
+    w.step();
+    let (mbs, bodies) = (&w.multibody_joints, &mut w.bodies);
+    for mb in mbs.multibodies() {
+        let qd = mb.generalized_velocity();
+        for (i, link) in mb.links().enumerate() {
+            let jac = mb.body_jacobian(i);
+            let mut vel = [0.0; 6];
+            for (r, out) in vel.iter_mut().enumerate() {
+                *out = (0..qd.len()).map(|c| jac[(r, c)] * qd[c]).sum();
+            }
+            if let Some(b) = bodies.get_mut(link.rigid_body_handle()) {
+                b.set_linvel(V::new(vel[0], vel[1], vel[2]), false);
+                b.set_angvel(V::new(vel[3], vel[4], vel[5]), false);
+            }
+        }
+    }
 }
 
 /// A link frame in the world: origin (m) and rotation.

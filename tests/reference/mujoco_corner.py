@@ -9,7 +9,7 @@ so both engines step the same mechanism. Written from the URDF and MuJoCo's docu
 not from wishbone's code.
 
     python3 tests/reference/mujoco_corner.py URDF --spring-rate K --preload F --damping C \
-        --tire-load L [--steps N] [--reps R]
+        --tire-load L [--steps N] [--reps R] [--dt S --integrator RK4] [--trajectory CSV]
 
 Prints one JSON object: steps_per_s (best of the repetitions, stepping only), dof, and the
 body and wheel heights at the end (m, from the start) as a sanity check.
@@ -50,7 +50,7 @@ def qrot(q, v):
     return p[1:]
 
 
-def build(urdf, k, preload, c, tire_load):
+def build(urdf, k, preload, c, tire_load, dt=0.001, integrator="Euler"):
     root = ET.parse(urdf).getroot()
     links = {l.get("name"): l for l in root.findall("link")}
     joints = root.findall("joint")
@@ -130,8 +130,9 @@ def build(urdf, k, preload, c, tire_load):
     eqs = []
     for lp in root.findall(WB + "loop"):
         x = floats(lp.get("xyz"))
-        # Stiff equalities (MuJoCo's are soft by default: a 20 ms time constant sags the corner).
-        eqs.append('<connect body1="%s" body2="%s" anchor="%g %g %g" solref="0.002 1" solimp="0.99 0.999 0.001"/>' % ((lp.get("link1"), lp.get("link2")) + tuple(local(lp.get("link1"), x))))
+        # Stiff equalities (MuJoCo's are soft by default: a 20 ms time constant sags the corner):
+        # 2 ms at a 1 ms step, 0.2 ms at 0.1 ms (MuJoCo needs at least two steps).
+        eqs.append('<connect body1="%s" body2="%s" anchor="%g %g %g" solref="%g 1" solimp="0.99 0.999 0.001"/>' % ((lp.get("link1"), lp.get("link2")) + tuple(local(lp.get("link1"), x)) + (max(2e-4, 2 * dt),)))
     tree = []
     for cj in children.get(base, []):
         tree.extend(body(cj.find("child").get("link"), cj))
@@ -139,7 +140,7 @@ def build(urdf, k, preload, c, tire_load):
     # longer than the gap, compressed by the static load (a two-sided spring; no lift-off).
     tire_rest = drop + tire_load / kt
     xml = """<mujoco model="corner">
-  <option timestep="0.001" gravity="0 0 -9.81"/>
+  <option timestep="%g" gravity="0 0 -9.81" integrator="%s"/>
   <worldbody>
     %s
     <body name="post" mocap="true" pos="%g %g %g"><site name="road" pos="0 0 0"/></body>
@@ -149,7 +150,7 @@ def build(urdf, k, preload, c, tire_load):
     <spatial name="coilover" stiffness="%g" springlength="%g" damping="%g"><site site="s1"/><site site="s2"/></spatial>
     <spatial name="tyre" stiffness="%g" springlength="%g" damping="%g"><site site="hub"/><site site="road"/></spatial>
   </tendon>
-</mujoco>""" % ("\n".join(tree), wc[0], wc[1], wc[2] - drop, "".join(eqs), k, spring_len, c,
+</mujoco>""" % (dt, integrator, "\n".join(tree), wc[0], wc[1], wc[2] - drop, "".join(eqs), k, spring_len, c,
                 kt, tire_rest, float(tire.get("damping") or 0))
     return xml, wc
 
@@ -168,6 +169,8 @@ def main():
     ap.add_argument("--tire-load", type=float, required=True)
     ap.add_argument("--steps", type=int, default=10000)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--dt", type=float, default=0.001, help="MuJoCo's step, s (--steps counts 1 ms steps)")
+    ap.add_argument("--integrator", choices=["Euler", "implicitfast", "RK4"], default="Euler")
     ap.add_argument("--trajectory", help="write time_s, body_z_m, wheel_z_m (from the start) of the last repetition as CSV here")
     a = ap.parse_args()
     try:
@@ -175,7 +178,7 @@ def main():
     except ImportError:
         print(json.dumps({"skipped": "MuJoCo is not installed (pip install mujoco)"}))
         return
-    xml, wc = build(a.urdf, a.spring_rate, a.preload, a.damping, a.tire_load)
+    xml, wc = build(a.urdf, a.spring_rate, a.preload, a.damping, a.tire_load, a.dt, a.integrator)
     m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)
     best = math.inf
@@ -190,12 +193,17 @@ def main():
         rows = [(0.0, 0.0, 0.0)]
         record = a.trajectory is not None
         t0 = time.perf_counter()
+        # --steps counts 1 ms steps: at a finer --dt each is several of MuJoCo's, and the
+        # trajectory keeps one row per millisecond; the post steps 20 mm at t = 1 s.
+        sub = max(1, round(0.001 / a.dt))
         for i in range(a.steps):
             if i == 1000:
                 d.mocap_pos[0][2] += 0.02
-            mujoco.mj_step(m, d)
+            for _ in range(sub):
+                mujoco.mj_step(m, d)
             if record:
-                rows.append(((i + 1) * m.opt.timestep, d.xpos[chassis.id][2] - z0[0], d.xpos[wheel.id][2] - z0[1]))
+                mujoco.mj_kinematics(m, d)
+                rows.append(((i + 1) * 0.001, d.xpos[chassis.id][2] - z0[0], d.xpos[wheel.id][2] - z0[1]))
         best = min(best, time.perf_counter() - t0)
         if record:
             break
