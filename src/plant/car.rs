@@ -85,9 +85,9 @@ pub fn tree_options(gravity: f64) -> Options {
 /// Maximal coordinates (`formulation = "maximal"`): every link its own rigid body, every
 /// joint and loop an impulse constraint; 3 rapier steps per step, forces, road and damper
 /// velocities as for the tree, 16 solver iterations, no position-stabilisation pass. Within
-/// 0.02 % (attitude) and 0.11 % (tyre forces) of the converged answer at dt 1 ms, about 8×
-/// the tree's speed; but a symmetric input rolls it by 1.3e-8 rad and its loops open by up to
-/// 2e-6 m, which turns the toe by some 1e-3° (manual: "The whole car").
+/// 0.015 % (attitude) and 0.025 % (tyre forces) of MuJoCo's converged answer at dt 1 ms, about
+/// 3× the tree's speed; but a symmetric input rolls it by 1.3e-8 rad and its loops open by up
+/// to 2e-6 m, which turns the toe by some 1e-3° (manual: "The whole car").
 pub fn maximal_options(gravity: f64) -> Options {
     Options {
         gravity,

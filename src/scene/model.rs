@@ -236,10 +236,10 @@ pub(super) fn resolve_model(
 
 /// `[model] type = "car"`: `car` (a car file, relative to the scene), optional
 /// `formulation` (`"reduced"`, the default: rapier's multibody tree; or `"maximal"`: every
-/// link a rigid body, joints as impulse constraints, about 8× faster), `solver_iterations`
-/// (rapier substeps per rapier step, default 1), `pgs_iterations` (per substep, default 2
-/// reduced, 16 maximal), `force_steps` (rapier steps per step, the forces evaluated before
-/// each: default 5 reduced, 3 maximal), `gravity_mps2`, overrides of the car file (`chassis_mass_kg`,
+/// link a rigid body, joints as impulse constraints, about 3× faster), `solver_iterations`
+/// (rapier substeps per rapier step, default 2 reduced, 1 maximal), `pgs_iterations` (per
+/// substep, default 2 reduced, 16 maximal), `force_steps` (rapier steps per step, the forces
+/// evaluated before each: default 2 reduced, 3 maximal), `gravity_mps2`, overrides of the car file (`chassis_mass_kg`,
 /// `front_`/`rear_wheel_rate_n_per_m` and `front_`/`rear_wheel_damping_ns_per_m`: each axle's
 /// coilover at the wheel through its motion ratio at design), and `contact_patch`:
 /// `"free"` (default: the posts push only up, the patches slide without friction) or
