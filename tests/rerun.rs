@@ -159,17 +159,30 @@ fn simulate_recording_holds_what_the_run_logged() {
     // style per plot, the recording's properties).
     let mut r = csv::Reader::from_path(dir.path().join("d.csv")).unwrap();
     let ncols = r.headers().unwrap().len();
-    // Every non-empty signal cell is a plotted sample; every (signal, case) with samples a series.
-    let (mut cells, mut series) = (0usize, std::collections::BTreeSet::new());
+    // Every (signal, case) with samples is a series; a series is plotted by the least and
+    // greatest sample of each bucket of `decimate::bucket(n)` samples (its extremes kept:
+    // `output::decimate`'s own tests), so the plotted rows are what that keeps of each column.
+    let mut columns: std::collections::BTreeMap<(usize, String), Vec<f64>> = Default::default();
     for rec in r.records() {
         let rec = rec.unwrap();
         for c in 2..ncols {
             if !rec[c].is_empty() {
-                cells += 1;
-                series.insert((c, rec[0].to_string()));
+                let v: f64 = rec[c].parse().unwrap();
+                columns.entry((c, rec[0].to_string())).or_default().push(v);
             }
         }
     }
+    use wishbone::output::decimate;
+    let (mut cells, mut all) = (0usize, 0usize);
+    for v in columns.values() {
+        cells += decimate::indices(v, decimate::bucket(v.len())).len();
+        all += v.len();
+    }
+    assert!(
+        cells * 2 < all,
+        "3 s at 1 kHz plotted by buckets: {cells} of {all} samples"
+    );
+    let series = columns.keys().collect::<Vec<_>>();
     let frames_per_case = 3.0f64 / 0.01 + 1.0;
     let cases = 2.0;
     // Per frame: six links; the coilover as coil and damper and the two loop links as lines;

@@ -406,8 +406,10 @@ pub trait Live: Sync {
     ) -> Result<()>;
 }
 
-/// Samples per live batch (0.25 s at 1 kHz output).
-const LIVE_BATCH: usize = 250;
+/// Samples per live batch (1 s at 1 kHz output): each batch is one chunk per plotted signal
+/// in a recording, whose overhead outweighs a few hundred samples. `output::decimate`'s
+/// buckets divide it.
+pub const LIVE_BATCH: usize = 1000;
 
 /// Run one case on `plant`; the record holds every output sample.
 pub fn run(case: &Case, plant: &mut dyn Plant) -> Result<Record> {

@@ -6,6 +6,7 @@
 pub mod blueprint;
 pub mod compare;
 pub mod csv;
+pub mod decimate;
 pub mod design;
 pub mod drawing;
 pub mod json;

@@ -49,6 +49,8 @@ pub struct Sink {
     paths: std::sync::Mutex<std::collections::HashMap<String, Path3>>,
     /// Each case's place in its scene, for its colour (`output::palette`, as in the PNGs).
     case_order: std::sync::Mutex<std::collections::HashMap<String, usize>>,
+    /// Per case, the output samples of its whole run (for plotting a live batch's buckets).
+    case_samples: std::sync::Mutex<std::collections::HashMap<String, usize>>,
 }
 
 /// A wheel path: its last points and how many it has seen.
@@ -181,6 +183,7 @@ impl Sink {
             statics: Default::default(),
             paths: Default::default(),
             case_order: Default::default(),
+            case_samples: Default::default(),
         })
     }
 

@@ -11,6 +11,21 @@ impl Sink {
                 m.insert(format!("{prefix}{}", c.name), k);
             }
         }
+        if let Ok(mut m) = self.case_samples.lock() {
+            for c in &sc.cases {
+                let n = c.sim.steps() / c.sim.decimation() + 1;
+                m.insert(format!("{prefix}{}", c.name), n);
+            }
+        }
+    }
+
+    /// The output samples of the whole run of a series' case (`<case>` or `<case>/<model>`),
+    /// if its scene was registered.
+    fn case_samples(&self, series: &str) -> Option<usize> {
+        let m = self.case_samples.lock().ok()?;
+        m.get(series)
+            .or_else(|| series.rsplit_once('/').and_then(|(c, _)| m.get(c)))
+            .copied()
     }
 
     /// A series' colour and width: its case's colour from the shared palette; a lumped
@@ -30,13 +45,18 @@ impl Sink {
         Some((rerun::Color::from_rgb(r, g, b), width))
     }
 
-    /// Every signal of a record under `plots/<signal>/<series>` on `sim_time`.
+    /// Every signal of a record under `plots/<signal>/<series>` on `sim_time`; a series longer
+    /// than `2 × decimate::BUCKETS` samples by its buckets' extremes.
     pub fn plots(&self, series: &str, rec: &Record) -> Result<()> {
         let r = &self.rec;
         if rec.time.is_empty() {
             return Ok(());
         }
         let style = self.series_style(series);
+        // Samples per plotted bucket: from the case's whole run when it was registered (a
+        // live batch is part of it), else from this record.
+        let total = self.case_samples(series).unwrap_or(rec.time.len());
+        let k = crate::output::decimate::bucket(total);
         for (name, col) in rec.names.iter().zip(&rec.columns) {
             let path = format!("plots/{name}/{series}");
             if self.once(&format!("series:{path}")) {
@@ -46,8 +66,11 @@ impl Sink {
                 }
                 r.log_static(path.as_str(), &lines).map_err(err)?;
             }
-            let times = rerun::TimeColumn::new_duration_secs("sim_time", rec.time.iter().copied());
-            let cols = rerun::Scalars::new(col.iter().copied())
+            // A long series is plotted by its buckets' extremes (the CSV keeps every sample).
+            let keep = crate::output::decimate::indices(col, k);
+            let times =
+                rerun::TimeColumn::new_duration_secs("sim_time", keep.iter().map(|&i| rec.time[i]));
+            let cols = rerun::Scalars::new(keep.iter().map(|&i| col[i]))
                 .columns_of_unit_batches()
                 .map_err(err)?;
             r.send_columns(path.as_str(), [times], cols).map_err(err)?;
