@@ -217,6 +217,9 @@ fn simulate_recording_holds_what_the_run_logged() {
     // front, side and top 3D views, the readout and four plots, each blueprint chunk one row
     // on the "blueprint" timeline.
     assert_eq!(number("ViewBlueprint:class_identifier: "), 9.0);
+    // The panels collapsed: the blueprint and selection panels, and the time panel.
+    assert_eq!(number("PanelBlueprint:state: "), 2.0, "{st}");
+    assert_eq!(number("TimePanelBlueprint:state: "), 1.0, "{st}");
     let rows = number("num_rows = ") - number("blueprint: ");
     assert_eq!(rows, expect, "rows in the recording");
 }

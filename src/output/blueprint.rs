@@ -287,6 +287,22 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         }
     };
     let root = w.container(bc::ContainerKind::Horizontal, &[left, right], &[3.0, 2.0])?;
+    // The blueprint and selection panels collapsed, the time panel to its controls: the views
+    // get the screen (a click opens a panel again).
+    for panel in ["blueprint_panel", "selection_panel"] {
+        w.rec
+            .log(
+                panel,
+                &bp::PanelBlueprint::new().with_state(bc::PanelState::Collapsed),
+            )
+            .map_err(err)?;
+    }
+    w.rec
+        .log(
+            "time_panel",
+            &bp::TimePanelBlueprint::new().with_state(bc::PanelState::Collapsed),
+        )
+        .map_err(err)?;
     let root_id: uuid::Uuid = root.trim_start_matches("container/").parse().map_err(err)?;
     w.rec
         .log(
