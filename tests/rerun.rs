@@ -890,3 +890,49 @@ fn every_plot_of_the_layout_has_data() {
         }
     }
 }
+
+/// A car's recording plots its four corners together: each corner's deflection and tyre force
+/// named by its corner (`left_bump FL` …), in shades of the case's colour that tell them apart
+/// (front left the case's colour itself), and the layout's plots hold all four.
+#[test]
+fn a_car_s_four_corners_share_its_plots_named_and_shaded() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/car_bump_one_side.toml");
+    let (code, _, err) = wishbone(
+        &["simulate", scene.to_str().unwrap(), "--rrd", "c.rrd", "-q"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let text = print_rows(tool, &dir.path().join("c.rrd"));
+    let mut colours = Vec::new();
+    for c in ["fl", "fr", "rl", "rr"] {
+        for sig in ["tire_force_n", "susp_defl_m"] {
+            let entity = format!(" - /plots/{c}_{sig}/left_bump - ");
+            let chunk = text
+                .split("Chunk(")
+                .find(|k| {
+                    k.lines().next().is_some_and(|l| l.contains(&entity))
+                        && k.contains("SeriesLines:names")
+                })
+                .unwrap_or_else(|| panic!("{entity}: no series style"));
+            let row = chunk.lines().find(|l| l.contains("row_")).unwrap();
+            let cells: Vec<&str> = row.split('┆').map(|s| s.trim()).collect();
+            let name = format!("left_bump {}", c.to_uppercase());
+            assert!(cells[2].contains(&name), "{entity}: {row}");
+            colours.push(cells[1].trim_matches(['[', ']']).to_string());
+        }
+    }
+    let [r, g, b] = wishbone::output::palette::case(0);
+    let case = (u32::from(r) << 24 | u32::from(g) << 16 | u32::from(b) << 8 | 0xff).to_string();
+    assert_eq!(colours[0], case, "front left is the case's colour");
+    let mut distinct: Vec<&String> = colours.iter().step_by(2).collect();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 4, "four shades: {colours:?}");
+    // The layout: one plot of the corners' deflections, one of their tyre forces (the printed
+    // query list is cut after its first entries).
+    for sig in ["susp_defl_m", "tire_force_n"] {
+        let q = format!("[+ $origin/fl_{sig}/**, + $origin/fr_{sig}/**, + $origin/rl_");
+        assert!(text.contains(&q), "the layout lacks {q}");
+    }
+}

@@ -242,8 +242,24 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             )?,
             plot_of("pitch (rad, nose down +)", &["pitch_rad"])?,
             plot_of("roll (rad, left up +)", &["roll_rad"])?,
-            plot_of("front-left suspension deflection (m)", &["fl_susp_defl_m"])?,
-            plot_of("front-left tyre force (N)", &["fl_tire_force_n"])?,
+            plot_of(
+                "suspension deflection, FL FR RL RR (m)",
+                &[
+                    "fl_susp_defl_m",
+                    "fr_susp_defl_m",
+                    "rl_susp_defl_m",
+                    "rr_susp_defl_m",
+                ],
+            )?,
+            plot_of(
+                "tyre force, FL FR RL RR (N)",
+                &[
+                    "fl_tire_force_n",
+                    "fr_tire_force_n",
+                    "rl_tire_force_n",
+                    "rr_tire_force_n",
+                ],
+            )?,
         ]
     } else {
         vec![

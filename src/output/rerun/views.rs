@@ -60,8 +60,21 @@ impl Sink {
         for (name, col) in rec.names.iter().zip(&rec.columns) {
             let path = format!("plots/{name}/{series}");
             if self.once(&format!("series:{path}")) {
-                let mut lines = rerun::SeriesLines::new().with_names([series]);
+                // A car's corner signal is named by its corner and drawn in a shade of its
+                // case's colour (front left the colour itself), so four corners share a plot.
+                let corner = crate::model::car::CORNERS
+                    .iter()
+                    .position(|c| name.starts_with(&format!("{c}_")));
+                let label = match corner {
+                    Some(k) => format!("{series} {}", crate::model::car::CORNERS[k].to_uppercase()),
+                    None => series.to_string(),
+                };
+                let mut lines = rerun::SeriesLines::new().with_names([label]);
                 if let Some((colour, width)) = style {
+                    let colour = match corner {
+                        Some(k) => shade(colour, k),
+                        None => colour,
+                    };
                     lines = lines.with_colors([colour]).with_widths([width]);
                 }
                 r.log_static(path.as_str(), &lines).map_err(err)?;
@@ -697,4 +710,19 @@ fn readout_line(name: &str, v: f64) -> String {
     let x = (x * 1e3).round() / 1e3;
     let x = if x == 0.0 { 0.0 } else { x };
     format!("- {label}: {x:.3}{unit}")
+}
+
+/// Corner `k`'s shade of a case colour (`model::car::CORNERS` order: fl the colour itself, fr
+/// 45 % toward white, rl 45 % toward black, rr 70 % toward white), so a car's corners are told
+/// apart in one plot while their case stays recognisable.
+fn shade(c: rerun::Color, k: usize) -> rerun::Color {
+    let [r, g, b, _] = c.to_array();
+    let (toward, t) = match k {
+        0 => (0.0, 0.0),
+        1 => (255.0, 0.45),
+        2 => (0.0, 0.45),
+        _ => (255.0, 0.7),
+    };
+    let mix = |v: u8| (f64::from(v) + (toward - f64::from(v)) * t).round() as u8;
+    rerun::Color::from_rgb(mix(r), mix(g), mix(b))
 }
