@@ -14,21 +14,6 @@ fn case(scene: &str, sets: &[&str]) -> wishbone::scene::Case {
     Scene::load(&root().join(scene), &sets).unwrap().cases[0].clone()
 }
 
-/// RMS of x − reference over the reference's standard deviation.
-fn nrmse_std(reference: &[f64], x: &[f64]) -> f64 {
-    assert_eq!(reference.len(), x.len());
-    let n = x.len() as f64;
-    let rms = (reference
-        .iter()
-        .zip(x)
-        .map(|(a, b)| (a - b).powi(2))
-        .sum::<f64>()
-        / n)
-        .sqrt();
-    let mean = reference.iter().sum::<f64>() / n;
-    rms / (reference.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
-}
-
 const ATTITUDE: [&str; 3] = ["heave_m", "pitch_rad", "roll_rad"];
 const TYRES: [&str; 4] = [
     "fl_tire_force_n",

@@ -96,22 +96,6 @@ fn every_accuracy_level_agrees_with_mujoco_on_the_same_urdf() {
     }
 }
 
-/// RMS of x − reference over the reference's standard deviation (the car's accuracy figures'
-/// normalisation: the stricter for a short event).
-fn nrmse_std(reference: &[f64], x: &[f64]) -> f64 {
-    assert_eq!(reference.len(), x.len());
-    let n = x.len() as f64;
-    let rms = (reference
-        .iter()
-        .zip(x)
-        .map(|(a, b)| (a - b).powi(2))
-        .sum::<f64>()
-        / n)
-        .sqrt();
-    let mean = reference.iter().sum::<f64>() / n;
-    rms / (reference.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
-}
-
 /// The whole car on the one-side bump (`scenes/car_bump_one_side.toml`: 40 mm under the left
 /// wheels at 36 km/h) against MuJoCo stepping the same assembled URDF with RK4 at 0.1 ms, its
 /// bars and tyres evaluated at every stage (the converged answer: RK4 at 1 ms is already within

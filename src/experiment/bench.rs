@@ -393,19 +393,7 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
             &reps.max(1).to_string(),
         ])
         .output();
-    let v = match python_json(out)? {
-        Ok(v) => v,
-        Err(why) => return Ok(Err(why)),
-    };
-    let sps = v["steps_per_s"].as_f64().unwrap_or(f64::NAN);
-    let run = steps as f64 / sps;
-    Ok(Ok(BenchResult {
-        name: "mujoco_corner".into(),
-        steps_per_s: sps,
-        run_10s_s: run,
-        s_per_sim_s: run / 10.0,
-        ratio_to_quarter_car_rk4: f64::NAN,
-    }))
+    engine_row("mujoco_corner", steps, out)
 }
 
 /// The independent engine's car script, built in (it builds the car from the assembled URDF).
@@ -440,6 +428,16 @@ pub fn mujoco_full_car(reps: usize) -> crate::Result<std::result::Result<BenchRe
         .args(["--gravity", &crate::model::params::G.to_string()])
         .args(["--reps", &reps.max(1).to_string()])
         .output();
+    engine_row("mujoco_full_car", steps, out)
+}
+
+/// A reference engine's bench row from its script's run of `steps` 1 ms steps (10 s), or why
+/// there is none.
+fn engine_row(
+    name: &str,
+    steps: usize,
+    out: std::io::Result<std::process::Output>,
+) -> crate::Result<std::result::Result<BenchResult, String>> {
     let v = match python_json(out)? {
         Ok(v) => v,
         Err(why) => return Ok(Err(why)),
@@ -447,7 +445,7 @@ pub fn mujoco_full_car(reps: usize) -> crate::Result<std::result::Result<BenchRe
     let sps = v["steps_per_s"].as_f64().unwrap_or(f64::NAN);
     let run = steps as f64 / sps;
     Ok(Ok(BenchResult {
-        name: "mujoco_full_car".into(),
+        name: name.into(),
         steps_per_s: sps,
         run_10s_s: run,
         s_per_sim_s: run / 10.0,

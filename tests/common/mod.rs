@@ -263,3 +263,19 @@ pub fn sig<P: wishbone::plant::Plant + ?Sized>(p: &P, name: &str) -> f64 {
         .unwrap_or_else(|| panic!("no signal {name}"));
     p.signal(i)
 }
+
+/// RMS of x − reference over the reference's standard deviation (the accuracy figures'
+/// normalisation for a short event: stricter than the peak-to-peak's).
+pub fn nrmse_std(reference: &[f64], x: &[f64]) -> f64 {
+    assert_eq!(reference.len(), x.len());
+    let n = x.len() as f64;
+    let rms = (reference
+        .iter()
+        .zip(x)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    let mean = reference.iter().sum::<f64>() / n;
+    rms / (reference.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
+}
