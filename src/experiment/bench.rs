@@ -214,17 +214,21 @@ pub fn multibody_case(
 /// The shipped car, built in with its corner.
 pub const CAR_TOML: &str = include_str!("../../cars/passenger.toml");
 
-/// The whole-car benchmark case: the passenger car (built in, both axles on the built-in
-/// corner) in reduced coordinates (`reduced`, the default: the multibody tree,
-/// `plant::car::tree_options`) or maximal (`plant::car::maximal_options`), 10 s at 1 ms over
-/// a 40 mm bump under the left wheels at 36 km/h.
-pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
+/// The car benchmark's road: a (1 − cos) bump under the left wheels, height, start and
+/// length (m), driven at `CAR_SPEED_MPS`.
+const CAR_BUMP_M: [f64; 3] = [0.04, 3.0, 0.6];
+const CAR_SPEED_MPS: f64 = 10.0;
+
+/// The passenger car (built in, both axles on the built-in corner) in reduced coordinates
+/// (`reduced`, the default: the multibody tree, `plant::car::tree_options`) or maximal
+/// (`plant::car::maximal_options`).
+fn builtin_car(reduced: bool) -> crate::Result<crate::scene::CarModel> {
     let path = std::path::PathBuf::from("cars/passenger.toml (built in)");
     let spec: crate::model::car::CarSpec = toml::from_str(CAR_TOML)
         .map_err(|e| crate::Error::usage(format!("{}: {e}", path.display())))?;
     let corner_path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
     let corner = std::sync::Arc::new(crate::model::urdf::parse(&corner_path, CORNER_URDF)?);
-    let model = crate::scene::CarModel {
+    Ok(crate::scene::CarModel {
         car_path: path,
         spec,
         front: corner.clone(),
@@ -236,16 +240,21 @@ pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
         gravity_mps2: crate::model::params::G,
         patch: None,
         surface: false,
-    };
+    })
+}
+
+/// The whole-car benchmark case: [`builtin_car`], 10 s at 1 ms over a 40 mm bump under the
+/// left wheels at 36 km/h.
+pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
+    let [height, at, length] = CAR_BUMP_M;
     let bump = Road::with_track(
-        Mode::Distance { speed_mps: 10.0 },
-        Shape::Cosine {
-            height: 0.04,
-            at: 3.0,
-            length: 0.6,
+        Mode::Distance {
+            speed_mps: CAR_SPEED_MPS,
         },
+        Shape::Cosine { height, at, length },
         Track::Left,
     );
+    let model = builtin_car(reduced)?;
     Ok(case(ModelSpec::Car(Box::new(model)), Integrator::Rk4, bump))
 }
 
@@ -399,7 +408,7 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
 /// The independent engine's car script, built in (it builds the car from the assembled URDF).
 const MUJOCO_CAR_SCRIPT: &str = include_str!("../../tests/reference/mujoco_car.py");
 
-/// MuJoCo stepping the built-in car (the assembled URDF of `multibody_car_case`) through the
+/// MuJoCo stepping the built-in car (the assembled URDF of [`builtin_car`]) through the
 /// same 10 s at 1 ms over the same bump, with its recommended integrator (`implicitfast`) and
 /// the anti-roll bars and tyres applied by the script's Python callback at every step; run by
 /// `python3` in this run: steps per second, or why it was skipped.
@@ -410,9 +419,7 @@ pub fn mujoco_full_car(reps: usize) -> crate::Result<std::result::Result<BenchRe
         dir.path().join("car.urdf"),
     );
     let io = |e: std::io::Error| crate::Error::usage(format!("bench: {e}"));
-    let ModelSpec::Car(car) = multibody_car_case(true)?.model else {
-        unreachable!("the car case holds a car")
-    };
+    let car = builtin_car(true)?;
     let mech = crate::kinematics::car::assemble(&car.spec, &car.front, &car.rear)
         .map_err(crate::Error::usage)?;
     std::fs::write(&script, MUJOCO_CAR_SCRIPT).map_err(io)?;
@@ -421,8 +428,10 @@ pub fn mujoco_full_car(reps: usize) -> crate::Result<std::result::Result<BenchRe
     let out = std::process::Command::new("python3")
         .arg(&script)
         .arg(&urdf)
-        .args(["--speed", "10", "--track", "left"])
-        .args(["--height", "0.04", "--at", "3", "--length", "0.6"])
+        .args(["--speed", &CAR_SPEED_MPS.to_string(), "--track", "left"])
+        .args(["--height", &CAR_BUMP_M[0].to_string()])
+        .args(["--at", &CAR_BUMP_M[1].to_string()])
+        .args(["--length", &CAR_BUMP_M[2].to_string()])
         .args(["--duration", &(steps as f64 * dt).to_string()])
         .args(["--dt", &dt.to_string(), "--integrator", "implicitfast"])
         .args(["--gravity", &crate::model::params::G.to_string()])

@@ -152,8 +152,9 @@ impl Options {
 }
 
 impl Default for Options {
-    /// The corner's reference level: 4 rapier steps per step, 1 iteration each.
+    /// The corner at its reference level (`model::params::Accuracy::Reference`).
     fn default() -> Self {
+        let (steps, pgs) = crate::model::params::Accuracy::Reference.solver();
         Options {
             gravity: crate::model::params::G,
             solver_iterations: 1,
@@ -161,9 +162,9 @@ impl Default for Options {
             fixed_chassis: false,
             force_lead: None,
             contact: Contact::Post,
-            pgs_iterations: 1,
+            pgs_iterations: pgs,
             merge_wheel: true,
-            force_steps: 4,
+            force_steps: steps,
             predict_velocity: false,
             stabilization_iterations: None,
         }
