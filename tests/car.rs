@@ -397,7 +397,7 @@ fn the_car_is_recorded() {
             assert!(st.contains(&e), "{e} missing:\n{st}");
         }
     }
-    for s in ["heave_m", "pitch_rad", "roll_rad"] {
+    for s in ["heave_mm", "pitch_deg", "roll_deg"] {
         assert!(
             st.contains(&format!("/plots/{s}/left_bump:")),
             "{s} missing:\n{st}"

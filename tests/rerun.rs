@@ -136,17 +136,17 @@ fn simulate_recording_holds_what_the_run_logged() {
     let st = stats(tool, &rrd);
     for e in [
         "/world/passive/wheel:",
-        "/world/passive/upright/visual_0:",
+        "/world/passive/upright/urdf/visual_0:",
         "/world/skyhook/lines/coilover/coil:",
         "/world/skyhook/lines/coilover/damper:",
         "/world/passive/linkage/arms:",
         "/world/passive/wheel/tyre:",
         "/world/passive/tire/force:",
         "/world/passive/road/surface:",
-        "/plots/ctrl_i_n/skyhook:",
+        "/plots/ctrl_i_kn/skyhook:",
         "/world/passive/hardpoints:",
         "/plots/body_az_mps2/passive:",
-        "/plots/loop_error_m/skyhook:",
+        "/plots/loop_error_mm/skyhook:",
     ] {
         assert!(st.contains(e), "{e} missing from:\n{st}");
     }
@@ -352,7 +352,7 @@ fn ctrl_c_closes_the_recording() {
     // frames and samples in batches as it went (1.5 s of wall time is some 20 000 steps).
     let st = stats(tool, &dir.path().join("long.rrd"));
     assert!(
-        st.contains("/plots/body_z_m/") && st.contains("/tire/contact:"),
+        st.contains("/plots/body_z_mm/") && st.contains("/tire/contact:"),
         "{st}"
     );
     let rows: usize = st
@@ -389,8 +389,8 @@ fn compare_streams_both_models_while_they_run() {
     verify(tool, &dir.path().join("c.rrd"));
     let st = stats(tool, &dir.path().join("c.rrd"));
     for e in [
-        "/plots/body_z_m/long/multibody:",
-        "/plots/body_z_m/long/quarter_car:",
+        "/plots/body_z_mm/long/multibody:",
+        "/plots/body_z_mm/long/quarter_car:",
         "/world/long/ghost_2dof/body:",
         "/world/long/linkage/arms:",
     ] {
@@ -730,9 +730,10 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
     // One ghost per 3D frame (every 10 ms over 0.3 s), like the car's own links.
     let frames = chunk_rows(&text, "/world/left_bump/chassis");
     assert!(frames >= 30, "{frames}");
+    // (and its label, static)
     assert_eq!(
         chunk_rows(&text, "/world/left_bump/ghost_7dof/body"),
-        frames
+        frames + 1
     );
     // The road strip under each wheel and each corner's arms, as in a simulation's recording.
     for c in ["fl", "fr", "rl", "rr"] {
@@ -798,7 +799,7 @@ fn design_recording_draws_both_linkages() {
     for e in [
         "/world/kinematics/arms",
         "/world/kinematics/before",
-        "/plots/kinematics/roll_centre_z_m",
+        "/plots/kinematics/roll_centre_z_mm",
     ] {
         assert_eq!(chunk_rows(&text, e), 41, "{e}");
     }
@@ -829,7 +830,7 @@ fn every_plot_of_the_layout_has_data() {
             &[
                 "kinematics/camber_deg",
                 "kinematics/toe_deg",
-                "kinematics/roll_centre_z_m",
+                "kinematics/roll_centre_z_mm",
             ],
         ),
         (
@@ -907,7 +908,7 @@ fn a_car_s_four_corners_share_its_plots_named_and_shaded() {
     let text = print_rows(tool, &dir.path().join("c.rrd"));
     let mut colours = Vec::new();
     for c in ["fl", "fr", "rl", "rr"] {
-        for sig in ["tire_force_n", "susp_defl_m"] {
+        for sig in ["tire_force_kn", "susp_defl_mm"] {
             let entity = format!(" - /plots/{c}_{sig}/left_bump - ");
             let chunk = text
                 .split("Chunk(")
@@ -931,8 +932,246 @@ fn a_car_s_four_corners_share_its_plots_named_and_shaded() {
     assert_eq!(distinct.len(), 4, "four shades: {colours:?}");
     // The layout: one plot of the corners' deflections, one of their tyre forces (the printed
     // query list is cut after its first entries).
-    for sig in ["susp_defl_m", "tire_force_n"] {
+    for sig in ["susp_defl_mm", "tire_force_kn"] {
         let q = format!("[+ $origin/fl_{sig}/**, + $origin/fr_{sig}/**, + $origin/rl_");
         assert!(text.contains(&q), "the layout lacks {q}");
+    }
+}
+
+/// The (time s, value) rows of an entity's `Scalars` chunks, in the printed order.
+fn scalar_rows(text: &str, entity: &str) -> Vec<(f64, f64)> {
+    let tail = format!(" - {entity} - ");
+    let mut out = Vec::new();
+    for chunk in text.split("\nChunk(").skip(1) {
+        let head = chunk.lines().next().unwrap_or("");
+        if !head.contains(&tail) || !chunk.contains("Scalars:scalars") {
+            continue;
+        }
+        for l in chunk.lines().filter(|l| l.contains("row_")) {
+            let cells: Vec<&str> = l.split('┆').map(|c| c.trim()).collect();
+            let v = cells[2].trim_matches(['[', ']', ' ', '│']);
+            if let Ok(v) = v.parse::<f64>() {
+                out.push((print_time(cells[1]), v));
+            }
+        }
+    }
+    out
+}
+
+/// Every text document's full text in a recording (the printer cuts cells short): the
+/// .rrd decoded by rerun's own decoder, each chunk's debug form searched for the documents.
+fn documents(file: &std::path::Path) -> String {
+    use rerun::external::re_log_encoding::Decoder;
+    use rerun::external::re_log_types::LogMsg;
+    let reader = std::io::BufReader::new(std::fs::File::open(file).unwrap());
+    let mut out = String::new();
+    for msg in Decoder::<LogMsg>::decode_lazy(reader) {
+        if let Ok(LogMsg::ArrowMsg(_, m)) = msg {
+            let s = format!("{:?}", m.batch);
+            if s.contains("TextDocument") {
+                out.push_str(&s);
+            }
+        }
+    }
+    out
+}
+
+/// A printed row's time cell (`P0D`, `PT0.01S`), s.
+fn print_time(cell: &str) -> f64 {
+    match cell {
+        "P0D" => 0.0,
+        c => c
+            .trim_start_matches("PT")
+            .trim_end_matches('S')
+            .parse()
+            .unwrap(),
+    }
+}
+
+/// A CSV's column `signal` of `case` (and `model`, in a comparison's) by time (ms, rounded).
+fn csv_column(
+    path: &std::path::Path,
+    case: &str,
+    model: &str,
+    signal: &str,
+) -> std::collections::HashMap<i64, f64> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = h.iter().position(|n| n == signal).unwrap();
+    // A comparison's CSV names the model in its second column; a simulation's has none.
+    let tidy = &h[1] == "model";
+    let time = if tidy { 2 } else { 1 };
+    r.records()
+        .map(|x| x.unwrap())
+        .filter(|x| &x[0] == case && (!tidy || &x[1] == model))
+        .filter(|x| !x[col].is_empty())
+        .map(|x| {
+            let t: f64 = x[time].parse().unwrap();
+            ((t * 1e3).round() as i64, x[col].parse().unwrap())
+        })
+        .collect()
+}
+
+/// Compare's recording beside the runs: every case's difference (multibody − 2-DOF body
+/// acceleration) sample by sample as the CSV has it, the NRMSE table with the figures the
+/// JSON report gives, each plot in its shown unit (mm, kN: the CSV's SI values scaled), a
+/// layout with the difference plot and the table, and the URDF's own shapes of the drawn
+/// links hidden in every 3D view.
+#[test]
+fn compare_shows_the_difference_and_nrmse_in_reading_units() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/default.toml");
+    let (code, out, err) = wishbone(
+        &[
+            "compare",
+            scene.to_str().unwrap(),
+            "--rrd",
+            "c.rrd",
+            "--csv",
+            "c.csv",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let file = dir.path().join("c.rrd");
+    verify(tool, &file);
+    let text = print_rows(tool, &file);
+    let csv = dir.path().join("c.csv");
+    let cases: Vec<(&String, &serde_json::Value)> = json
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, _)| *k != "equivalent")
+        .collect();
+    assert!(cases.len() >= 2);
+    let docs = documents(&file);
+    let table = &docs[docs
+        .find("NRMSE, multibody against 2-DOF")
+        .expect("no NRMSE table")..];
+    for (name, c) in cases {
+        let mb = csv_column(&csv, name, "multibody", "body_az_mps2");
+        let qc = csv_column(&csv, name, "quarter_car", "body_az_mps2");
+        let diff = scalar_rows(&text, &format!("/plots/difference/{name}"));
+        assert!(diff.len() > 100, "{name}: {} difference rows", diff.len());
+        for (t, v) in &diff {
+            let k = (t * 1e3).round() as i64;
+            let want = mb[&k] - qc[&k];
+            assert!(
+                (v - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "{name} at {t}: {v} vs {want}"
+            );
+        }
+        let row = format!(
+            "| {name} | {:.1} % |",
+            100.0 * c["nrmse_body_az"].as_f64().unwrap()
+        );
+        assert!(table.contains(&row), "{row} not in the table");
+        for (sig, shown, scale, model) in [
+            ("susp_defl_m", "susp_defl_mm", 1e3, "multibody"),
+            ("tire_force_n", "tire_force_kn", 1e-3, "quarter_car"),
+        ] {
+            let si = csv_column(&csv, name, model, sig);
+            let rows = scalar_rows(&text, &format!("/plots/{shown}/{name}/{model}"));
+            assert!(rows.len() > 100, "{shown}/{name}/{model}");
+            for (t, v) in rows {
+                let want = si[&((t * 1e3).round() as i64)] * scale;
+                assert!(
+                    (v - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                    "{shown} at {t}: {v} vs {want}"
+                );
+            }
+        }
+    }
+    // The layout: the difference plot, the table, plots titled in their units.
+    assert!(
+        text.contains("[plots/difference]"),
+        "no difference plot in the layout"
+    );
+    assert!(
+        text.contains("[readout/nrmse]"),
+        "no NRMSE view in the layout"
+    );
+    assert!(text.contains("suspension deflection (mm)") && text.contains("tyre force (kN)"));
+    // Each 3D view hides the arms' and upright's own URDF boxes (drawn from the hardpoints).
+    for link in ["upper_arm", "lower_arm", "upright"] {
+        let hidden = format!("/ViewContents/overrides/world/passive/{link}/urdf/visualizers");
+        let views = text
+            .split("\nChunk(")
+            .filter(|k| {
+                let head = k.lines().next().unwrap_or("");
+                head.contains(&hidden) && k.contains("EntityBehavior:visible")
+            })
+            .count();
+        assert_eq!(views, 4, "{hidden}: hidden in {views} 3D views");
+    }
+    let st = stats(tool, &file);
+    assert!(st.contains("/world/passive/upright/urdf/visual_0:"), "{st}");
+}
+
+/// The car's attitude view: its body turned by 20 × the roll and pitch the run wrote (about
+/// the start's centre of gravity), a view named for the factor, and the construction lines'
+/// centres labelled by corner.
+#[test]
+fn the_car_s_attitude_view_exaggerates_its_roll_and_pitch() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/car_bump_one_side.toml");
+    let (code, _, err) = wishbone(
+        &[
+            "simulate",
+            scene.to_str().unwrap(),
+            "--rrd",
+            "c.rrd",
+            "--csv",
+            "c.csv",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let text = print_rows(tool, &dir.path().join("c.rrd"));
+    let csv = dir.path().join("c.csv");
+    let roll = csv_column(&csv, "left_bump", "car", "roll_rad");
+    let pitch = csv_column(&csv, "left_bump", "car", "pitch_rad");
+    let gain = wishbone::output::blueprint::ATTITUDE_GAIN;
+    let chunk = text
+        .split("\nChunk(")
+        .find(|k| {
+            k.lines()
+                .next()
+                .unwrap_or("")
+                .contains(" - /attitude/left_bump/body - ")
+                && k.contains("Boxes3D:quaternions")
+        })
+        .expect("no attitude box");
+    let (mut n, mut peak) = (0, 0.0f64);
+    for l in chunk.lines().filter(|l| l.contains("row_")) {
+        let cells: Vec<&str> = l.split('┆').map(|c| c.trim()).collect();
+        let t = print_time(cells[1]);
+        let k = (t * 1e3).round() as i64;
+        let q: Vec<f64> = l[l.rfind("[[").unwrap() + 2..l.rfind("]]").unwrap()]
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect();
+        let want =
+            nalgebra::UnitQuaternion::from_euler_angles(gain * roll[&k], gain * pitch[&k], 0.0);
+        let got = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            q[3], q[0], q[1], q[2],
+        ));
+        assert!(got.angle_to(&want) < 1e-6, "t {t}: {got:?} vs {want:?}");
+        peak = peak.max(roll[&k].abs());
+        n += 1;
+    }
+    assert!(n >= 30, "{n} attitude frames");
+    assert!(peak > 1e-3, "the bump rolls the car: {peak} rad");
+    assert!(
+        text.contains(&format!("roll and pitch ×{gain:.0}")),
+        "the factor is not on screen"
+    );
+    for c in ["FL", "FR", "RL", "RR"] {
+        assert!(text.contains(&format!("{c} RC")), "no {c} RC label");
     }
 }

@@ -49,6 +49,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 for (c, r) in sc.cases.iter().zip(&cmp) {
                     s.road_strips(c, &c.name, &r.multibody.frames)?;
                 }
+                s.car_comparison_after(&cmp)?;
                 cmp
             }
             None => compare::run_car(&sc, None, None)?,
@@ -65,6 +66,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             for (c, r) in sc.cases.iter().zip(&cmp) {
                 s.road_strips(c, &c.name, &r.multibody.frames)?;
             }
+            s.comparison_after(&cmp)?;
             cmp
         }
         None => compare::run(&sc, None)?,

@@ -23,6 +23,9 @@ fn err(e: impl std::fmt::Display) -> Error {
     Error::usage(format!("rerun blueprint: {e}"))
 }
 
+/// The factor on a car's roll and pitch in its attitude view (`attitude/<case>`).
+pub const ATTITUDE_GAIN: f64 = 20.0;
+
 /// Where the 3D views look: the wheel centre of the first case and that case's entity root;
 /// for a whole car, its centre of gravity instead (the views stand back to see all of it).
 #[derive(Debug, Clone)]
@@ -33,6 +36,12 @@ pub struct Framing {
     /// The plots on the right as (title, entity under `plots/`), when not a simulation's
     /// (a kinematics sweep plots its curves against travel).
     pub plots: Vec<(String, String)>,
+    /// Entities hidden in the 3D views until the user turns them on (the eye in the
+    /// blueprint panel): the URDF's own shapes of links drawn from their hardpoints.
+    pub hidden: Vec<String>,
+    /// A comparison: a plot of each case's difference (multibody − lumped) and the NRMSE
+    /// table beside the plots.
+    pub compare: bool,
 }
 
 /// The four cameras framed on a car whose chassis's centre of gravity is at `c`: front
@@ -165,6 +174,15 @@ impl Writer {
                     .with_space_origin(origin),
             )
             .map_err(err)?;
+        if class == "TimeSeries" {
+            // The legend top right: where a run's signals have settled by its end.
+            self.rec
+                .log(
+                    format!("{path}/PlotLegend"),
+                    &bp::PlotLegend::new().with_corner(bc::Corner2D::RightTop),
+                )
+                .map_err(err)?;
+        }
         if let Some(e) = eye {
             self.rec
                 .log(
@@ -178,6 +196,20 @@ impl Writer {
                 .map_err(err)?;
         }
         Ok(path)
+    }
+
+    /// Hide `entities` in `view` until the user turns them on (rerun's `EntityBehavior`
+    /// override, where the SDK's builder logs it).
+    fn hide(&self, view: &str, entities: &[String]) -> Result<()> {
+        for e in entities {
+            self.rec
+                .log(
+                    format!("{view}/ViewContents/overrides/{e}/visualizers"),
+                    &bp::EntityBehavior::new().with_visible(false),
+                )
+                .map_err(err)?;
+        }
+        Ok(())
     }
 
     fn container(
@@ -213,37 +245,50 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         .map_err(err)?;
     bp_rec.set_time_sequence("blueprint", 0);
     let w = Writer { rec: bp_rec };
-    let plot = |name: &str, sig: &str| {
+    // A plot of the entity `plots/<entity>` (a series per case and model).
+    let plot_at = |name: &str, entity: &str| {
         w.view(
             "TimeSeries",
             name,
-            &format!("plots/{sig}"),
+            &format!("plots/{entity}"),
             "$origin/**",
             None,
         )
     };
-    // A panel of several signals (each a line per case and model).
+    // A signal's plot, titled with its shown unit (mm, deg, kN: `output::units`).
+    let plot = |name: &str, sig: &str| {
+        let axis = crate::output::units::axis_of(sig);
+        plot_at(&format!("{name} ({})", axis.unit), &axis.key)
+    };
+    // A panel of several signals in one shown unit (each a line per case and model).
     let plot_of = |name: &str, sigs: &[&str]| {
-        let contents: Vec<String> = sigs.iter().map(|s| format!("+ $origin/{s}/**")).collect();
-        w.view("TimeSeries", name, "plots", &contents.join("\n"), None)
+        let contents: Vec<String> = sigs
+            .iter()
+            .map(|s| format!("+ $origin/{}/**", crate::output::units::axis_of(s).key))
+            .collect();
+        let unit = crate::output::units::axis_of(sigs[0]).unit;
+        w.view(
+            "TimeSeries",
+            &format!("{name} ({unit})"),
+            "plots",
+            &contents.join("\n"),
+            None,
+        )
     };
     let car = framing.and_then(|f| f.car);
     let own = framing.map(|f| f.plots.as_slice()).unwrap_or_default();
     let plots = if !own.is_empty() {
         own.iter()
-            .map(|(title, sig)| plot(title, sig))
+            .map(|(title, entity)| plot_at(title, entity))
             .collect::<Result<Vec<_>>>()?
     } else if car.is_some() {
         // The car's signals beside the 7-DOF's of the same quantity.
         vec![
+            plot_of("vertical acceleration", &["cg_az_mps2", "body_az_mps2"])?,
+            plot_of("pitch, nose down +", &["pitch_rad"])?,
+            plot_of("roll, left up +", &["roll_rad"])?,
             plot_of(
-                "vertical acceleration (m/s²)",
-                &["cg_az_mps2", "body_az_mps2"],
-            )?,
-            plot_of("pitch (rad, nose down +)", &["pitch_rad"])?,
-            plot_of("roll (rad, left up +)", &["roll_rad"])?,
-            plot_of(
-                "suspension deflection, FL FR RL RR (m)",
+                "suspension deflection, FL FR RL RR",
                 &[
                     "fl_susp_defl_m",
                     "fr_susp_defl_m",
@@ -252,7 +297,7 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 ],
             )?,
             plot_of(
-                "tyre force, FL FR RL RR (N)",
+                "tyre force, FL FR RL RR",
                 &[
                     "fl_tire_force_n",
                     "fr_tire_force_n",
@@ -263,12 +308,27 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         ]
     } else {
         vec![
-            plot("body acceleration (m/s²)", "body_az_mps2")?,
-            plot("suspension deflection (m)", "susp_defl_m")?,
-            plot("tyre force (N)", "tire_force_n")?,
-            plot("camber (deg)", "camber_deg")?,
+            plot("body acceleration", "body_az_mps2")?,
+            plot("suspension deflection", "susp_defl_m")?,
+            plot("tyre force", "tire_force_n")?,
+            plot("camber", "camber_deg")?,
         ]
     };
+    let mut plots = plots;
+    let compare = framing.is_some_and(|f| f.compare);
+    if compare {
+        plots.push(plot_at(
+            &format!(
+                "{}, multibody − lumped (m/s²)",
+                if car.is_some() {
+                    "vertical acceleration"
+                } else {
+                    "body acceleration"
+                }
+            ),
+            "difference",
+        )?);
+    }
     let right = w.container(bc::ContainerKind::Vertical, &plots, &[])?;
     let left = match framing {
         Some(f) => {
@@ -278,10 +338,29 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             };
             let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
             let one_case = format!("$origin/{}/**", f.case);
-            let row: Vec<String> = rest
+            let mut row: Vec<String> = rest
                 .iter()
                 .map(|(name, eye)| w.view("3D", name, "world", &one_case, Some(*eye)))
                 .collect::<Result<_>>()?;
+            for v in std::iter::once(&main).chain(&row) {
+                w.hide(v, &f.hidden)?;
+            }
+            if let Some(c) = f.car {
+                // The car's body with its roll and pitch exaggerated, in place of the top view.
+                let c = c.map(|v| v as f32);
+                let eye = Eye {
+                    position: [c[0] + 4.0, c[1] + 3.5, c[2] + 0.7],
+                    target: [c[0], c[1], 0.6 * c[2]],
+                    up: [0.0, 0.0, 1.0],
+                };
+                row[2] = w.view(
+                    "3D",
+                    &format!("roll and pitch ×{ATTITUDE_GAIN:.0}"),
+                    "attitude",
+                    &one_case,
+                    Some(eye),
+                )?;
+            }
             let row = w.container(bc::ContainerKind::Horizontal, &row, &[])?;
             // A text view shows one document: the first case's readout.
             let readout = w.view(
@@ -291,9 +370,21 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 "$origin",
                 None,
             )?;
+            let text = if f.compare {
+                let nrmse = w.view(
+                    "TextDocument",
+                    "multibody against lumped",
+                    "readout/nrmse",
+                    "$origin",
+                    None,
+                )?;
+                w.container(bc::ContainerKind::Horizontal, &[readout, nrmse], &[])?
+            } else {
+                readout
+            };
             w.container(
                 bc::ContainerKind::Vertical,
-                &[main, row, readout],
+                &[main, row, text],
                 &[3.0, 2.0, 1.0],
             )?
         }

@@ -17,6 +17,7 @@ pub mod rerun;
 pub mod shard;
 pub mod sweep;
 pub mod table;
+pub mod units;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -52,64 +52,7 @@ const PREFERRED: [&str; 22] = [
     "loop_error_m",
 ];
 
-/// How a quantity is shown: a readable name, its unit and the factor from its SI value.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Axis {
-    pub name: String,
-    pub unit: &'static str,
-    pub scale: f64,
-}
-
-impl Axis {
-    /// "name [unit]", or the name alone for a pure number.
-    pub fn label(&self) -> String {
-        if self.unit.is_empty() {
-            self.name.clone()
-        } else {
-            format!("{} [{}]", self.name, self.unit)
-        }
-    }
-}
-
-/// The axis of a signal or key named with its unit suffix (`body_z_m`, `tire_force_n`,
-/// `model.wheel_damping_ns_per_m`): lengths in mm, angles in degrees, the rest in SI.
-pub fn axis_of(signal: &str) -> Axis {
-    const UNITS: [(&str, &str, f64); 19] = [
-        ("_mps2", "m/s²", 1.0),
-        ("_radps2", "rad/s²", 1.0),
-        ("_radps", "rad/s", 1.0),
-        ("_mps", "m/s", 1.0),
-        ("_ns_per_m", "N·s/m", 1.0),
-        ("_nm_per_rad", "N·m/rad", 1.0),
-        ("_n_per_m", "N/m", 1.0),
-        ("_mm_per_deg", "mm/°", 1.0),
-        ("_nm", "N·m", 1.0),
-        ("_n", "N", 1.0),
-        ("_deg", "°", 1.0),
-        ("_rad", "°", 180.0 / std::f64::consts::PI),
-        ("_mm", "mm", 1.0),
-        ("_m", "mm", 1e3),
-        ("_hz", "Hz", 1.0),
-        ("_kg", "kg", 1.0),
-        ("_pct", "%", 1.0),
-        ("_j", "J", 1.0),
-        ("_s", "s", 1.0),
-    ];
-    let key = signal.rsplit('.').next().unwrap_or(signal);
-    let (stem, unit, scale) = UNITS
-        .iter()
-        .find_map(|(suffix, unit, scale)| {
-            key.strip_suffix(suffix)
-                .filter(|s| !s.is_empty())
-                .map(|s| (s, *unit, *scale))
-        })
-        .unwrap_or((key, "", 1.0));
-    Axis {
-        name: stem.replace('_', " "),
-        unit,
-        scale,
-    }
-}
+pub use super::units::{axis_of, Axis};
 
 /// Tick labels for an axis spanning `lo..hi` with at most `n` ticks: every label with the
 /// decimals the tick step needs, and a tick computed as 1e-18 shown as 0.
@@ -538,6 +481,7 @@ pub fn spread(
             name: x_name.into(),
             unit: "",
             scale: 1.0,
+            key: x_name.into(),
         }
     } else {
         axis_of(x_name)
@@ -676,20 +620,6 @@ fn draw_spread(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn axes_carry_their_units() {
-        let a = axis_of("body_z_m");
-        assert_eq!((a.name.as_str(), a.unit, a.scale), ("body z", "mm", 1e3));
-        assert_eq!(axis_of("body_az_mps2").label(), "body az [m/s²]");
-        assert_eq!(
-            axis_of("model.wheel_damping_ns_per_m").label(),
-            "wheel damping [N·s/m]"
-        );
-        assert_eq!(axis_of("roll_rad").unit, "°");
-        assert_eq!(axis_of("generation").label(), "generation");
-        assert_eq!(axis_of("time_s").label(), "time [s]");
-    }
 
     /// The columns of a text drawn at 13 px that hold ink.
     fn ink_columns(text: &str) -> Vec<bool> {

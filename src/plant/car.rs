@@ -1121,6 +1121,32 @@ impl super::Draw3d for CarPlant {
             f.lines.push(line);
             f.line_kinds.push(kind);
         }
+        let (heave_m, pitch_rad, roll_rad) = self.attitude();
+        // The body's box spans the wheels' patches: 0.4 m beyond the axles, 0.1 m beyond
+        // the tracks, 0.2 m high either side of the centre of gravity.
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for (_, c) in &f.corners {
+            if let Some((p, ..)) = c.patch {
+                for i in 0..2 {
+                    lo[i] = lo[i].min(p[i] - self.cg0[i]);
+                    hi[i] = hi[i].max(p[i] - self.cg0[i]);
+                }
+            }
+        }
+        if lo[0].is_finite() {
+            f.body = Some(super::BodyAttitude {
+                cg0: self.cg0.into(),
+                heave_m,
+                pitch_rad,
+                roll_rad,
+                offset_m: [0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.0],
+                half_m: [
+                    0.5 * (hi[0] - lo[0]) + 0.4,
+                    0.5 * (hi[1] - lo[1]) + 0.1,
+                    0.2,
+                ],
+            });
+        }
         f.readout = vec![
             ("heave (mm)".into(), 1e3 * self.attitude().0),
             ("pitch (deg)".into(), self.attitude().1.to_degrees()),

@@ -39,6 +39,21 @@ pub struct Frame3d {
     /// A car's corners, each with its own linkage, construction lines, tyre and road (drawn
     /// under `<name>/`), by name (`fl` …).
     pub corners: Vec<(String, Frame3d)>,
+    /// A car body's attitude now, for drawing it with its roll and pitch exaggerated.
+    pub body: Option<BodyAttitude>,
+}
+
+/// A car body's attitude: where its centre of gravity stood at the start (world, m), heave
+/// (m, up +), pitch (rad, nose down +) and roll (rad, left up +) since, and its box: centre
+/// from the centre of gravity and half sizes (m, along the body's X, Y, Z).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyAttitude {
+    pub cg0: [f64; 3],
+    pub heave_m: f64,
+    pub pitch_rad: f64,
+    pub roll_rad: f64,
+    pub offset_m: [f64; 3],
+    pub half_m: [f64; 3],
 }
 
 /// What a force line of a 3D frame is.

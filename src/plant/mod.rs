@@ -15,7 +15,7 @@ pub mod rapier;
 pub mod road_surface;
 
 pub(crate) use frame::CornerDrawing;
-pub use frame::{Draw3d, DrawnPlant, Frame3d, LineKind, LinkagePoints};
+pub use frame::{BodyAttitude, Draw3d, DrawnPlant, Frame3d, LineKind, LinkagePoints};
 
 use crate::road::{WheelRoad, WheelSite};
 

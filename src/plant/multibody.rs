@@ -951,7 +951,7 @@ impl super::Draw3d for MultibodyPlant {
                 1e3 * ((c.z - self.design_wheel_z)
                     - (self.body(self.chassis).translation().z - self.design_body_z)),
             ),
-            ("spring force (N)".into(), fs),
+            ("spring force (kN)".into(), 1e-3 * fs),
         ];
         if let Some(c) = &f.construction {
             f.readout.extend([

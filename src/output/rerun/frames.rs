@@ -132,6 +132,9 @@ impl Sink {
             r.send_columns(format!("world/{case}/road/post"), [times()], cols)
                 .map_err(err)?;
         }
+        if first.body.is_some() {
+            self.attitude(case, frames)?;
+        }
         // A car's corners, each under its own name.
         for (j, (name, _)) in first.corners.iter().enumerate() {
             let sub: Vec<(f64, Frame3d)> = frames
@@ -355,6 +358,13 @@ impl Sink {
         let n = frames.len();
         let path = |p: &str| format!("world/{case}/construction/{p}");
         let first_time = self.once(&format!("construction:{case}"));
+        // A car's corner labels its centres with its name (`FL IC`).
+        let corner = case
+            .rsplit('/')
+            .next()
+            .filter(|c| crate::model::car::CORNERS.contains(c))
+            .map(|c| format!("{} ", c.to_uppercase()))
+            .unwrap_or_default();
         // Arm lines: pivot axis → ball joint → instant centre (or just the arm when parallel).
         let arms: Vec<Vec<Vec<[f32; 3]>>> = cons
             .iter()
@@ -415,7 +425,7 @@ impl Sink {
                 r.log_static(
                     path(name),
                     &rerun::Points3D::update_fields()
-                        .with_labels([label])
+                        .with_labels([format!("{corner}{label}")])
                         .with_colors([rerun::Color::from_rgb(230, 80, 200)]),
                 )
                 .map_err(err)?;
@@ -483,7 +493,7 @@ impl Sink {
                     path(e),
                     &rerun::Points3D::update_fields()
                         .with_colors([cyan])
-                        .with_labels([label])
+                        .with_labels([format!("{corner}{label}")])
                         .with_show_labels(false),
                 )
                 .map_err(err)?;
@@ -496,6 +506,95 @@ impl Sink {
         let style = first_time.then_some((rerun::Color::from_rgb(60, 200, 120), 0.002));
         send_strips(r, &path("kingpin_axis"), times(), kp, 1, style)
     }
+}
+
+impl Sink {
+    /// A car's body under `attitude/<case>/` with its roll and pitch ×
+    /// [`crate::output::blueprint::ATTITUDE_GAIN`] about its centre of gravity (heave as it is),
+    /// a strut from each tyre patch up to the box above it, and the ground.
+    fn attitude(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let r = &self.rec;
+        let gain = crate::output::blueprint::ATTITUDE_GAIN;
+        let bodies: Vec<crate::plant::BodyAttitude> =
+            frames.iter().filter_map(|f| f.1.body).collect();
+        if bodies.len() != frames.len() {
+            return Ok(());
+        }
+        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let path = |p: &str| format!("attitude/{case}/{p}");
+        let pose = |b: &crate::plant::BodyAttitude| {
+            let rot =
+                nalgebra::Rotation3::from_euler_angles(gain * b.roll_rad, gain * b.pitch_rad, 0.0);
+            let cg = nalgebra::Vector3::from(b.cg0) + nalgebra::Vector3::new(0.0, 0.0, b.heave_m);
+            (rot, cg)
+        };
+        let (centres, quats): (Vec<[f32; 3]>, Vec<rerun::Quaternion>) = bodies
+            .iter()
+            .map(|b| {
+                let (rot, cg) = pose(b);
+                let c = cg + rot * nalgebra::Vector3::from(b.offset_m);
+                (f3(c.into()), quat_rpy(&rot))
+            })
+            .unzip();
+        let cols = rerun::Boxes3D::update_fields()
+            .with_centers(centres)
+            .with_quaternions(quats)
+            .columns_of_unit_batches()
+            .map_err(err)?;
+        r.send_columns(path("body"), [times()], cols).map_err(err)?;
+        // Each patch up to the box's underside above it (in the body's frame, turned).
+        let struts: Vec<Vec<[f32; 3]>> = frames
+            .iter()
+            .zip(&bodies)
+            .flat_map(|(f, b)| {
+                let (rot, cg) = pose(b);
+                f.1.corners
+                    .iter()
+                    .map(|(_, c)| {
+                        let p = c.patch.map_or([0.0; 3], |p| p.0);
+                        let local =
+                            nalgebra::Vector3::new(p[0] - b.cg0[0], p[1] - b.cg0[1], -b.half_m[2]);
+                        vec![f3(p), f3((cg + rot * local).into())]
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let per_frame = first_corners(frames);
+        let first_time = self.once(&format!("attitude:{case}"));
+        let style = first_time.then_some((rerun::Color::from_rgb(230, 230, 235), 0.012));
+        send_strips(r, &path("struts"), times(), struts, per_frame, style)?;
+        if first_time {
+            let b = &bodies[0];
+            let colour = self.case_colour(case, 170);
+            r.log_static(
+                path("body"),
+                &rerun::Boxes3D::update_fields()
+                    .with_half_sizes([f3(b.half_m)])
+                    .with_colors([colour])
+                    .with_fill_mode(rerun::FillMode::Solid)
+                    .with_labels([format!("{case}: roll and pitch ×{gain:.0}")])
+                    .with_show_labels(false),
+            )
+            .map_err(err)?;
+            let c = nalgebra::Vector3::from(b.cg0) + nalgebra::Vector3::from(b.offset_m);
+            r.log_static(
+                path("ground"),
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [[c.x as f32, c.y as f32, -0.005]],
+                    [[b.half_m[0] as f32 + 0.6, b.half_m[1] as f32 + 0.6, 0.005]],
+                )
+                .with_colors([rerun::Color::from_rgb(95, 95, 90)])
+                .with_fill_mode(rerun::FillMode::Solid),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// The number of corners of the frames' car (the struts drawn per frame).
+fn first_corners(frames: &[(f64, Frame3d)]) -> usize {
+    frames.first().map_or(0, |f| f.1.corners.len())
 }
 
 /// Line strips sent to `entity` as one columnar chunk on `time`, `per_frame` strips at each

@@ -51,6 +51,9 @@ pub struct Sink {
     case_order: std::sync::Mutex<std::collections::HashMap<String, usize>>,
     /// Per case, the output samples of its whole run (for plotting a live batch's buckets).
     case_samples: std::sync::Mutex<std::collections::HashMap<String, usize>>,
+    /// The layout to send once the command has logged its mechanisms: framed on the first
+    /// with a tyre, hiding every mechanism's URDF shapes drawn over by its hardpoints.
+    pending: std::sync::Mutex<Option<super::blueprint::Framing>>,
 }
 
 /// A wheel path: its last points and how many it has seen.
@@ -184,6 +187,7 @@ impl Sink {
             paths: Default::default(),
             case_order: Default::default(),
             case_samples: Default::default(),
+            pending: Default::default(),
         })
     }
 
@@ -206,6 +210,16 @@ impl Sink {
         super::blueprint::send(&self.rec, "wishbone", framing)
     }
 
+    /// Send the layout the logged mechanisms asked for ([`Sink::mechanism`]), once; with
+    /// `compare` the difference plot and NRMSE table too.
+    fn send_pending_layout(&self, compare: bool) -> Result<()> {
+        let mut f = self.pending.lock().ok().and_then(|mut p| p.take());
+        if let Some(f) = &mut f {
+            f.compare = compare;
+        }
+        self.layout(f.as_ref())
+    }
+
     /// Flush and close (the .rrd footer is written here).
     pub fn finish(self) {
         drop(self);
@@ -215,6 +229,6 @@ impl Sink {
 impl Drop for Sink {
     /// A recording without a mechanism still gets its layout (before the footer is written).
     fn drop(&mut self) {
-        let _ = self.layout(None);
+        let _ = self.send_pending_layout(false);
     }
 }

@@ -28,6 +28,15 @@ impl Sink {
             .copied()
     }
 
+    /// A case's colour (its ghosts', its name's, its attitude box's), `alpha` of 255.
+    pub(super) fn case_colour(&self, case: &str, alpha: u8) -> rerun::Color {
+        let [r, g, b, _] = self
+            .series_style(case)
+            .map_or(rerun::Color::from_rgb(120, 200, 255), |s| s.0)
+            .to_array();
+        rerun::Color::from_unmultiplied_rgba(r, g, b, alpha)
+    }
+
     /// A series' colour and width: its case's colour from the shared palette; a lumped
     /// model's series (`<case>/quarter_car`, `<case>/full_car`) thinner than the multibody's.
     pub(super) fn series_style(&self, series: &str) -> Option<(rerun::Color, f32)> {
@@ -58,7 +67,9 @@ impl Sink {
         let total = self.case_samples(series).unwrap_or(rec.time.len());
         let k = crate::output::decimate::bucket(total);
         for (name, col) in rec.names.iter().zip(&rec.columns) {
-            let path = format!("plots/{name}/{series}");
+            // Shown for reading (mm, deg, kN) under the shown unit's name (`susp_defl_mm`).
+            let axis = crate::output::units::axis_of(name);
+            let path = format!("plots/{}/{series}", axis.key);
             if self.once(&format!("series:{path}")) {
                 // A car's corner signal is named by its corner and drawn in a shade of its
                 // case's colour (front left the colour itself), so four corners share a plot.
@@ -83,7 +94,7 @@ impl Sink {
             let keep = crate::output::decimate::indices(col, k);
             let times =
                 rerun::TimeColumn::new_duration_secs("sim_time", keep.iter().map(|&i| rec.time[i]));
-            let cols = rerun::Scalars::new(keep.iter().map(|&i| col[i]))
+            let cols = rerun::Scalars::new(keep.iter().map(|&i| col[i] * axis.scale))
                 .columns_of_unit_batches()
                 .map_err(err)?;
             r.send_columns(path.as_str(), [times], cols).map_err(err)?;
@@ -131,7 +142,7 @@ impl Sink {
                 _ => {}
             }
         }
-        Ok(())
+        self.send_pending_layout(false)
     }
 
     /// What a scene's recording needs after its runs: the road surface under a wheel that
@@ -242,6 +253,7 @@ impl Sink {
                 format!("world/{case}/name"),
                 &rerun::Points3D::new([[o.x as f32, o.y as f32, o.z as f32 + 0.45]])
                     .with_labels([case])
+                    .with_colors([self.case_colour(case, 255)])
                     .with_radii([0.0]),
             )
             .map_err(err)?;
@@ -310,6 +322,7 @@ impl Sink {
                 );
             }
         }
+        self.send_pending_layout(true)?;
         Ok((
             CompareView {
                 sink: self,
@@ -320,6 +333,85 @@ impl Sink {
                 ghosts: Some(ghosts),
             },
         ))
+    }
+
+    /// A comparison's results beside the runs: each case's body-acceleration difference
+    /// (multibody − 2-DOF) under `plots/difference/<case>`, and the NRMSE table in
+    /// `readout/nrmse`.
+    pub fn comparison_after(
+        &self,
+        cmp: &[crate::experiment::compare::CaseComparison],
+    ) -> Result<()> {
+        let mut table = String::from(
+            "**NRMSE, multibody against 2-DOF** (RMS of the difference over the multibody's range)\n\n\
+             | case | body acceleration | body displacement | largest gap |\n|---|---|---|---|\n",
+        );
+        for c in cmp {
+            let case = &c.multibody.record.case;
+            self.difference(
+                case,
+                &c.multibody.record,
+                &c.quarter_car.record,
+                "body_az_mps2",
+                "body_az_mps2",
+            )?;
+            table.push_str(&format!(
+                "| {case} | {:.1} % | {:.1} % | {:.2} m/s² at {:.3} s |\n",
+                100.0 * c.nrmse_body_az,
+                100.0 * c.nrmse_body_z,
+                c.worst_gap_mps2,
+                c.worst_time_s
+            ));
+        }
+        self.nrmse_table(&table)
+    }
+
+    /// [`Sink::comparison_after`] for cars: the vertical-acceleration difference (multibody
+    /// − 7-DOF) and every compared signal's NRMSE.
+    pub fn car_comparison_after(
+        &self,
+        cmp: &[crate::experiment::compare::CarComparison],
+    ) -> Result<()> {
+        let mut table = String::from("**NRMSE, multibody car against 7-DOF**\n\n| case | signal | NRMSE | largest gap |\n|---|---|---|---|\n");
+        for c in cmp {
+            let case = &c.multibody.record.case;
+            let (mb, lumped) = crate::experiment::compare::CAR_SIGNALS[0];
+            self.difference(case, &c.multibody.record, &c.full_car.record, mb, lumped)?;
+            for g in &c.gaps {
+                let axis = crate::output::units::axis_of(&g.signal);
+                table.push_str(&format!(
+                    "| {case} | {} | {:.1} % | {:.3} {} at {:.3} s |\n",
+                    axis.name,
+                    100.0 * g.nrmse,
+                    g.worst_gap * axis.scale,
+                    axis.unit,
+                    g.worst_time_s
+                ));
+            }
+        }
+        self.nrmse_table(&table)
+    }
+
+    /// One case's `a` signal of run `mb` less the `b` signal of run `lumped` (sample by
+    /// sample: both share the scene's output times), plotted in the case's colour.
+    fn difference(&self, case: &str, mb: &Record, lumped: &Record, a: &str, b: &str) -> Result<()> {
+        let (Some(x), Some(y)) = (mb.get(a), lumped.get(b)) else {
+            return Ok(());
+        };
+        let mut d = Record::new(case, "difference", Vec::new());
+        let n = x.len().min(y.len());
+        d.time = mb.time[..n].to_vec();
+        d.add_column("difference", x.iter().zip(y).map(|(x, y)| x - y).collect());
+        self.plots(case, &d)
+    }
+
+    fn nrmse_table(&self, markdown: &str) -> Result<()> {
+        self.rec
+            .log_static(
+                "readout/nrmse",
+                &rerun::TextDocument::new(markdown).with_media_type(rerun::MediaType::markdown()),
+            )
+            .map_err(err)
     }
 
     /// The 2-DOF's masses as ghost boxes beside the multibody (body over the chassis, wheel
@@ -336,7 +428,14 @@ impl Sink {
         let (Some(zb), Some(zw)) = (rec.get("body_z_m"), rec.get("wheel_z_m")) else {
             return Ok(());
         };
-        let ghost = rerun::Color::from_unmultiplied_rgba(120, 200, 255, 110);
+        let ghost = self.case_colour(case, 110);
+        for (path, label) in [("body", "2-DOF body"), ("wheel", "2-DOF wheel")] {
+            r.log_static(
+                format!("world/{case}/ghost_2dof/{path}"),
+                &rerun::Boxes3D::update_fields().with_labels([label]),
+            )
+            .map_err(err)?;
+        }
         for (k, t) in rec.time.iter().enumerate().step_by(every.max(1)) {
             r.set_duration_secs("sim_time", *t);
             r.log(
@@ -393,7 +492,12 @@ impl Sink {
             .iter()
             .filter_map(|c| rec.get(&format!("{c}_wheel_z_m")))
             .collect();
-        let ghost = rerun::Color::from_unmultiplied_rgba(120, 200, 255, 90);
+        let ghost = self.case_colour(case, 90);
+        r.log_static(
+            format!("world/{case}/ghost_7dof/body"),
+            &rerun::Boxes3D::update_fields().with_labels(["7-DOF body"]),
+        )
+        .map_err(err)?;
         for (k, t) in rec.time.iter().enumerate().step_by(every.max(1)) {
             r.set_duration_secs("sim_time", *t);
             let rot = nalgebra::Rotation3::from_euler_angles(ph[k], th[k], 0.0);
@@ -487,7 +591,7 @@ impl Sink {
                 ("camber_deg", "camber (deg, + top out)"),
                 ("toe_deg", "toe (deg, + in): bump steer"),
                 ("caster_deg", "caster (deg)"),
-                ("roll_centre_z_m", "roll-centre height (m)"),
+                ("roll_centre_z_m", "roll-centre height (mm)"),
                 ("spring_motion_ratio", "spring motion ratio"),
             ]
         };
@@ -497,7 +601,7 @@ impl Sink {
             .map(|(k, title)| {
                 (
                     format!("{title} against {what} (mm)"),
-                    format!("kinematics/{k}"),
+                    format!("kinematics/{}", crate::output::units::axis_of(k).key),
                 )
             })
             .collect();
@@ -506,6 +610,8 @@ impl Sink {
             case: "kinematics".into(),
             car: None,
             plots,
+            hidden: Vec::new(),
+            compare: false,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         for (i, (travel, p)) in sweep.iter().enumerate() {
@@ -613,9 +719,10 @@ impl Sink {
             )
             .map_err(err)?;
             for (name, vals) in values {
+                let axis = crate::output::units::axis_of(name);
                 r.log(
-                    format!("plots/kinematics/{name}"),
-                    &rerun::Scalars::single(vals[i]),
+                    format!("plots/kinematics/{}", axis.key),
+                    &rerun::Scalars::single(vals[i] * axis.scale),
                 )
                 .map_err(err)?;
             }
@@ -690,22 +797,20 @@ impl crate::experiment::simulate::Live for CompareView<'_> {
     }
 }
 
-/// One readout line for a curve's value: its name in words, the value rounded in its unit
-/// (lengths in mm), no markdown in the name.
+/// One readout line for a curve's value: its name in words, the value rounded in its shown
+/// unit ([`crate::output::units`]: lengths in mm), no markdown in the name.
 fn readout_line(name: &str, v: f64) -> String {
-    let (label, scale, unit) = match name {
-        "camber_deg" => ("camber", 1.0, "°"),
-        "toe_deg" => ("toe", 1.0, "°"),
-        "steer_deg" => ("steer", 1.0, "°"),
-        "caster_deg" => ("caster", 1.0, "°"),
-        "kpi_deg" => ("kingpin inclination", 1.0, "°"),
-        "roll_centre_z_m" => ("roll-centre height", 1e3, " mm"),
-        "scrub_radius_m" => ("scrub radius", 1e3, " mm"),
-        "spring_motion_ratio" => ("spring motion ratio", 1.0, ""),
-        "rack_ratio_mm_per_deg" => ("rack ratio", 1.0, " mm/deg"),
-        other => (other, 1.0, ""),
+    let axis = crate::output::units::axis_of(name);
+    let label = match name {
+        "kpi_deg" => "kingpin inclination",
+        "roll_centre_z_m" => "roll-centre height",
+        _ => axis.name.as_str(),
     };
-    let x = v * scale;
+    let unit = match axis.unit {
+        "" | "°" => axis.unit.to_string(),
+        u => format!(" {u}"),
+    };
+    let x = v * axis.scale;
     // Rounded to 0.001 of its unit: a curve the design fixes reads 0, not 1.6e-15.
     let x = (x * 1e3).round() / 1e3;
     let x = if x == 0.0 { 0.0 } else { x };

@@ -7,27 +7,29 @@ impl Sink {
     /// `world/<case>/`.
     pub fn mechanism(&self, case: &str, m: &Mechanism, urdf_dir: &Path) -> Result<()> {
         let r = &self.rec;
-        if let Some(t) = &m.tire {
-            let c = m.links[t.link].frame_origin;
-            self.layout(Some(&crate::output::blueprint::Framing {
-                wheel: [c.x, c.y, c.z],
-                case: case.to_string(),
-                car: m.free_chassis().map(|ch| m.links[ch].com.into()),
-                plots: Vec::new(),
-            }))?;
-        }
+        let drawn_from_hardpoints = crate::kinematics::linkage::Geometry::from_mechanism(m).is_ok()
+            || m.free_chassis().is_some();
+        // The URDF's own shapes of a link the linkage draws (arms, upright) go under
+        // `<link>/urdf`, hidden by the layout until turned on.
+        let mut hidden = Vec::new();
         for (i, l) in m.links.iter().enumerate() {
             if i == m.root {
                 continue;
             }
             let is_wheel = m.tires.iter().any(|t| t.link == i);
-            let drawn_from_hardpoints =
-                crate::kinematics::linkage::Geometry::from_mechanism(m).is_ok();
+            let is_chassis = Some(i) == m.rig_chassis() || Some(i) == m.free_chassis();
             if is_wheel {
                 self.tyre(case, m, i)?;
             }
+            let under =
+                if drawn_from_hardpoints && !is_wheel && !is_chassis && !l.visuals.is_empty() {
+                    hidden.push(format!("world/{case}/{}/urdf", l.name));
+                    format!("world/{case}/{}/urdf", l.name)
+                } else {
+                    format!("world/{case}/{}", l.name)
+                };
             for (k, v) in l.visuals.iter().enumerate() {
-                let path = format!("world/{case}/{}/visual_{k}", l.name);
+                let path = format!("{under}/visual_{k}");
                 let tf = rerun::Transform3D::from_translation_rotation(
                     f3(v.origin.into()),
                     quat_rpy(&v.rot),
@@ -35,7 +37,7 @@ impl Sink {
                 r.log_static(path.as_str(), &tf).map_err(err)?;
                 // The chassis faint, so that it hides none of the linkage; the links faint too
                 // when the linkage is drawn from its hardpoints (arms as triangles).
-                let colour = if Some(i) == m.rig_chassis() || Some(i) == m.free_chassis() {
+                let colour = if is_chassis {
                     rerun::Color::from_unmultiplied_rgba(150, 160, 175, 40)
                 } else if drawn_from_hardpoints {
                     rerun::Color::from_unmultiplied_rgba(150, 160, 175, 90)
@@ -102,6 +104,24 @@ impl Sink {
                 .with_radii([0.008]),
         )
         .map_err(err)?;
+        if let Ok(mut p) = self.pending.lock() {
+            match p.as_mut() {
+                Some(f) => f.hidden.extend(hidden),
+                None => {
+                    *p = m.tire.as_ref().map(|t| {
+                        let c = m.links[t.link].frame_origin;
+                        crate::output::blueprint::Framing {
+                            wheel: [c.x, c.y, c.z],
+                            case: case.to_string(),
+                            car: m.free_chassis().map(|ch| m.links[ch].com.into()),
+                            plots: Vec::new(),
+                            hidden,
+                            compare: false,
+                        }
+                    })
+                }
+            }
+        }
         Ok(())
     }
 
