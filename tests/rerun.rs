@@ -355,18 +355,23 @@ fn ctrl_c_closes_the_recording() {
         st.contains("/plots/body_z_mm/") && st.contains("/tire/contact:"),
         "{st}"
     );
-    let rows: usize = st
+    // At least one live batch (5 s of samples) was plotted before the interruption.
+    let text = print_rows(tool, &dir.path().join("long.rrd"));
+    let entity = text
         .lines()
-        .find_map(|l| l.strip_prefix("num_rows = "))
-        .map(|v| {
-            v.chars()
-                .filter(|c| c.is_ascii_digit())
-                .collect::<String>()
-                .parse()
-                .unwrap()
+        .find_map(|l| {
+            let at = l.find(" - /plots/body_z_mm/")?;
+            Some(l[at + 3..l[at + 3..].find(" - ")? + at + 3].to_string())
         })
         .unwrap();
-    assert!(rows > 10_000, "only {rows} rows before the interruption");
+    let last = scalar_rows(&text, &entity)
+        .iter()
+        .map(|r| r.0)
+        .fold(0.0, f64::max);
+    assert!(
+        last >= 4.9,
+        "plotted up to {last} s before the interruption"
+    );
 }
 
 /// `compare` streams too: both models' batches reach the recording while they run, so a
@@ -796,12 +801,13 @@ fn design_recording_draws_both_linkages() {
     let file = dir.path().join("d.rrd");
     verify(tool, &file);
     let text = print_rows(tool, &file);
-    for e in [
-        "/world/kinematics/arms",
-        "/world/kinematics/before",
-        "/plots/kinematics/roll_centre_z_mm",
+    // One row per travel (41), and for the arms and the curve their static style.
+    for (e, rows) in [
+        ("/world/kinematics/arms", 42),
+        ("/world/kinematics/before", 41),
+        ("/plots/kinematics/roll_centre_z_mm", 42),
     ] {
-        assert_eq!(chunk_rows(&text, e), 41, "{e}");
+        assert_eq!(chunk_rows(&text, e), rows, "{e}");
     }
 }
 
@@ -1173,5 +1179,86 @@ fn the_car_s_attitude_view_exaggerates_its_roll_and_pitch() {
     );
     for c in ["FL", "FR", "RL", "RR"] {
         assert!(text.contains(&format!("{c} RC")), "no {c} RC label");
+    }
+}
+
+/// The kinematics recording draws the corner as its parts at every travel: the tyre on its
+/// moving wheel, the coilover, the ground, arms, upright, tie rod and kingpin axis each in
+/// its own colour, the instant centre labelled (out of the views, as its distance and an
+/// arrow toward it), and each curve named in words.
+#[test]
+fn the_kinematics_recording_draws_the_corner_as_its_parts() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = root().join("urdf/quarter_car_double_wishbone.urdf");
+    let (code, _, err) = wishbone(
+        &["kinematics", urdf.to_str().unwrap(), "--rrd", "k.rrd", "-q"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let file = dir.path().join("k.rrd");
+    verify(tool, &file);
+    let text = print_rows(tool, &file);
+    let steps = chunk_rows(&text, "/world/kinematics/wheel") - 1;
+    assert!(steps > 20, "{steps} travels");
+    for e in [
+        "coilover/coil",
+        "coilover/damper",
+        "upright",
+        "tie_rod",
+        "construction/instant_centre",
+    ] {
+        let rows = chunk_rows(&text, &format!("/world/kinematics/{e}"));
+        assert!(rows >= steps, "{e}: {rows} rows for {steps} travels");
+    }
+    for e in ["wheel/tyre", "ground"] {
+        assert_eq!(
+            chunk_rows(&text, &format!("/world/kinematics/{e}")),
+            1,
+            "{e}"
+        );
+    }
+    // Each part's static colour, all different.
+    let colour = |e: &str| -> String {
+        let chunk = text
+            .split("\nChunk(")
+            .find(|k| {
+                k.lines()
+                    .next()
+                    .unwrap_or("")
+                    .contains(&format!(" - /world/kinematics/{e} - "))
+                    && k.contains("LineStrips3D:colors")
+                    && !k.contains("LineStrips3D:strips")
+            })
+            .unwrap_or_else(|| panic!("{e}: no style"));
+        let row = chunk.lines().find(|l| l.contains("row_")).unwrap();
+        row.split('┆').nth(1).unwrap().trim().to_string()
+    };
+    let mut colours: Vec<String> = [
+        "arms",
+        "upright",
+        "tie_rod",
+        "construction/kingpin_axis",
+        "coilover/coil",
+    ]
+    .iter()
+    .map(|e| colour(e))
+    .collect();
+    colours.sort();
+    colours.dedup();
+    assert_eq!(colours.len(), 5, "{colours:?}");
+    // This corner's instant centre is far outboard: marked at the views' edge with its distance.
+    let label = text
+        .lines()
+        .find(|l| l.contains("IC ") && l.contains(" m →"))
+        .expect("no instant-centre label with its distance");
+    let d: f64 = label[label.find("IC ").unwrap() + 3..label.find(" m →").unwrap()]
+        .trim()
+        .parse()
+        .unwrap();
+    assert!(d > 1.5, "{d}");
+    assert!(text.contains("/world/kinematics/construction/instant_centre/arrow"));
+    for name in ["camber", "toe", "roll centre z"] {
+        assert!(text.contains(&format!("[{name}]")), "no curve named {name}");
     }
 }

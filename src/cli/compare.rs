@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::{compare, simulate};
-use wishbone::output::{self, rerun::VISUAL_DT};
+use wishbone::output::{self, rerun::visual_dt};
 use wishbone::scene::Scene;
 use wishbone::Result;
 
@@ -45,7 +45,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let cmp = match &sink {
             Some(s) => {
                 let (mb, fc) = s.comparison_before(&sc)?;
-                let cmp = compare::run_car(&sc, Some(VISUAL_DT), Some((&mb, &fc)))?;
+                let cmp = compare::run_car(&sc, Some(visual_dt(&sc)), Some((&mb, &fc)))?;
                 for (c, r) in sc.cases.iter().zip(&cmp) {
                     s.road_strips(c, &c.name, &r.multibody.frames)?;
                 }
@@ -62,7 +62,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let cmp = match &sink {
         Some(s) => {
             let (mb, qc) = s.comparison_before(&sc)?;
-            let cmp = compare::run_live(&sc, Some(VISUAL_DT), Some((&mb, &qc)))?;
+            let cmp = compare::run_live(&sc, Some(visual_dt(&sc)), Some((&mb, &qc)))?;
             for (c, r) in sc.cases.iter().zip(&cmp) {
                 s.road_strips(c, &c.name, &r.multibody.frames)?;
             }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::simulate;
-use wishbone::output::{self, rerun::VISUAL_DT};
+use wishbone::output::{self, rerun::visual_dt};
 use wishbone::scene::Scene;
 use wishbone::{Error, Result};
 
@@ -76,7 +76,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let live = sink.as_ref().map(|s| s.live(""));
     let results = simulate::run_scene_live(
         &sc,
-        sink.as_ref().map(|_| VISUAL_DT),
+        sink.as_ref().map(|_| visual_dt(&sc)),
         live.as_ref().map(|l| l as &dyn simulate::Live),
     )?;
     if let Some(s) = &sink {

@@ -406,10 +406,11 @@ pub trait Live: Sync {
     ) -> Result<()>;
 }
 
-/// Samples per live batch (1 s at 1 kHz output): each batch is one chunk per plotted signal
-/// in a recording, whose overhead outweighs a few hundred samples. `output::decimate`'s
-/// buckets divide it.
-pub const LIVE_BATCH: usize = 1000;
+/// Samples per live batch (5 s at 1 kHz output, a fraction of a second of computing for a
+/// corner): each batch is one chunk per plotted signal and 3D entity in a recording, and a
+/// chunk's schema weighs as much as hundreds of its samples. `output::decimate`'s buckets
+/// divide it.
+pub const LIVE_BATCH: usize = 5000;
 
 /// Run one case on `plant`; the record holds every output sample.
 pub fn run(case: &Case, plant: &mut dyn Plant) -> Result<Record> {

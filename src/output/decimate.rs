@@ -1,20 +1,22 @@
 //! Fewer points for a plot, every extreme kept: what a viewer draws of a long series.
 
 /// Most buckets a series is cut into: each keeps its least and its greatest sample, so a plot
-/// some hundreds of pixels wide draws the same envelope as the whole series.
-pub const BUCKETS: usize = 600;
+/// some hundreds of pixels wide (a point or two per pixel) draws the same envelope as the
+/// whole series.
+pub const BUCKETS: usize = 300;
 
 /// Samples per bucket for a series of `total` samples: 1 (every sample) up to `BUCKETS`
-/// samples, else the least of 2, 5, 10, 25, 50, 125, 250, 500, 1000 and the multiples of
-/// 1000 that leaves at most `BUCKETS` buckets. Each divides or is a multiple of a live batch
-/// (`experiment::simulate::LIVE_BATCH`, 1000 samples), so a series sent in batches is cut
-/// where it would be whole.
+/// samples, else the least of 2, 5, 10, 25, 50, 125, 250, 500, 1000, 2500 and the multiples
+/// of a live batch (`experiment::simulate::LIVE_BATCH`, 5000 samples) that leaves at most
+/// `BUCKETS` buckets. Each divides or is a multiple of a live batch, so a series sent in
+/// batches is cut where it would be whole.
 pub fn bucket(total: usize) -> usize {
-    const STEPS: [usize; 10] = [1, 2, 5, 10, 25, 50, 125, 250, 500, 1000];
+    const STEPS: [usize; 11] = [1, 2, 5, 10, 25, 50, 125, 250, 500, 1000, 2500];
+    let batch = crate::experiment::simulate::LIVE_BATCH;
     let fits = |k: usize| total.div_ceil(k) <= BUCKETS;
     STEPS
         .into_iter()
-        .chain((2..).map(|m| 1000 * m))
+        .chain((1..).map(|m| batch * m))
         .find(|&k| fits(k))
         .unwrap_or(total.max(1))
 }
@@ -55,9 +57,9 @@ mod tests {
 
     #[test]
     fn the_bucket_leaves_at_most_the_buckets_and_divides_a_batch() {
-        assert_eq!(bucket(600), 1);
-        assert_eq!(bucket(601), 2);
-        assert_eq!(bucket(5001), 10);
+        assert_eq!(bucket(300), 1);
+        assert_eq!(bucket(301), 2);
+        assert_eq!(bucket(5001), 25);
         for total in [1, 599, 601, 1201, 3001, 10_001, 100_001, 1_000_001] {
             let k = bucket(total);
             assert!(total.div_ceil(k) <= BUCKETS, "{total}: {k}");

@@ -184,7 +184,7 @@ impl Sink {
                 .iter()
                 .map(|f| {
                     let (b, t, _) = ends(&f.1);
-                    drawing::helix(b, t, 0.045, 6.5, 14)
+                    drawing::helix(b, t, 0.045, 6.5, 10)
                 })
                 .collect();
             let colours = frames

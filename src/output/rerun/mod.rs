@@ -38,6 +38,17 @@ pub const CASE_SPACING_M: f32 = 1.5;
 /// Rate at which 3D frames are logged, s.
 pub const VISUAL_DT: f64 = 0.01;
 
+/// Most 3D frames a scene's recording holds over all its cases: its weight in the viewer is
+/// mostly its frames.
+pub const FRAME_BUDGET: f64 = 1000.0;
+
+/// The 3D frame interval for a scene's recording, s: [`VISUAL_DT`], or a multiple of it when
+/// the cases together would draw more than [`FRAME_BUDGET`] frames.
+pub fn visual_dt(sc: &crate::scene::Scene) -> f64 {
+    let frames: f64 = sc.cases.iter().map(|c| c.sim.duration_s / VISUAL_DT).sum();
+    VISUAL_DT * (frames / FRAME_BUDGET).ceil().max(1.0)
+}
+
 /// An open recording.
 pub struct Sink {
     rec: RecordingStream,

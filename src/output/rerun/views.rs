@@ -66,11 +66,14 @@ impl Sink {
         // live batch is part of it), else from this record.
         let total = self.case_samples(series).unwrap_or(rec.time.len());
         let k = crate::output::decimate::bucket(total);
-        for (name, col) in rec.names.iter().zip(&rec.columns) {
-            // Shown for reading (mm, deg, kN) under the shown unit's name (`susp_defl_mm`).
-            let axis = crate::output::units::axis_of(name);
-            let path = format!("plots/{}/{series}", axis.key);
+        // Shown for reading (mm, deg, kN) under the shown unit's name (`susp_defl_mm`).
+        let path =
+            |name: &str| format!("plots/{}/{series}", crate::output::units::axis_of(name).key);
+        let mut styled = false;
+        for name in &rec.names {
+            let path = path(name);
             if self.once(&format!("series:{path}")) {
+                styled = true;
                 // A car's corner signal is named by its corner and drawn in a shade of its
                 // case's colour (front left the colour itself), so four corners share a plot.
                 let corner = crate::model::car::CORNERS
@@ -90,6 +93,15 @@ impl Sink {
                 }
                 r.log_static(path.as_str(), &lines).map_err(err)?;
             }
+        }
+        if styled {
+            // The styles ahead of the samples in the recording (logged rows wait in the
+            // batcher, columns do not), so a loading viewer draws each line as it is meant.
+            r.flush_blocking().map_err(err)?;
+        }
+        for (name, col) in rec.names.iter().zip(&rec.columns) {
+            let axis = crate::output::units::axis_of(name);
+            let path = path(name);
             // A long series is plotted by its buckets' extremes (the CSV keeps every sample).
             let keep = crate::output::decimate::indices(col, k);
             let times =
@@ -142,7 +154,9 @@ impl Sink {
                 _ => {}
             }
         }
-        self.send_pending_layout(false)
+        self.send_pending_layout(false)?;
+        // The mechanisms ahead of the runs' columns in the recording.
+        self.rec.flush_blocking().map_err(err)
     }
 
     /// What a scene's recording needs after its runs: the road surface under a wheel that
@@ -286,7 +300,7 @@ impl Sink {
                 };
                 let body = origin(mech.rig_chassis(), "chassis on a rig")?;
                 let wheel = origin(mech.tire.as_ref().map(|t| t.link), "tyre")?;
-                let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
+                let every = (visual_dt(sc) / c.sim.dt_s).round() as usize;
                 ghosts.insert(c.name.clone(), GhostPlace::Corner(body, wheel, every));
             }
             if let crate::scene::ModelSpec::Car(car) = &c.model {
@@ -310,7 +324,7 @@ impl Sink {
                     wheels[k] = [p[0], p[1], p[2] + t.radius];
                 }
                 let half = [0.5 * (car.spec.wheelbase_m + 0.8), 0.6, 0.2];
-                let every = (VISUAL_DT / c.sim.dt_s).round() as usize;
+                let every = (visual_dt(sc) / c.sim.dt_s).round() as usize;
                 ghosts.insert(
                     c.name.clone(),
                     GhostPlace::Car {
@@ -323,6 +337,7 @@ impl Sink {
             }
         }
         self.send_pending_layout(true)?;
+        self.rec.flush_blocking().map_err(err)?;
         Ok((
             CompareView {
                 sink: self,
@@ -561,6 +576,126 @@ impl Sink {
         Ok(())
     }
 
+    /// What a kinematics sweep draws once: each part's colour and width (arms blue, upright
+    /// grey, tie rod yellow, kingpin axis green, coilover as in a simulation), the tyre in
+    /// the wheel's frame, the ground under the design contact patch, and each curve's name.
+    fn kinematics_statics(
+        &self,
+        m: &Mechanism,
+        g: &crate::kinematics::linkage::Geometry,
+        values: &[(String, Vec<f64>)],
+    ) -> Result<()> {
+        let r = &self.rec;
+        let style = |path: &str, rgb: [u8; 3], radius: f32| {
+            r.log_static(
+                format!("world/kinematics/{path}"),
+                &rerun::LineStrips3D::update_fields()
+                    .with_colors([rerun::Color::from_rgb(rgb[0], rgb[1], rgb[2])])
+                    .with_radii([radius]),
+            )
+            .map_err(err)
+        };
+        style("arms", [60, 100, 170], 0.008)?;
+        style("upright", [175, 180, 190], 0.007)?;
+        style("tie_rod", [225, 190, 60], 0.006)?;
+        style("coilover/coil", [200, 90, 90], 0.006)?;
+        style("coilover/damper", [120, 120, 125], 0.016)?;
+        style("construction/kingpin_axis", [60, 200, 120], 0.003)?;
+        // The tyre: a torus in the wheel's frame (the wheel link's width, else 0.2 m).
+        let width = m
+            .tire
+            .as_ref()
+            .map_or(0.2, |t| crate::plant::multibody::tyre_width(m, t.link));
+        let minor = (0.5 * width).min(0.45 * g.tire_radius);
+        let (v, n, tri) =
+            crate::output::drawing::torus(g.spin_axis.into(), g.tire_radius - minor, minor, 48, 12);
+        r.log_static(
+            "world/kinematics/wheel",
+            &rerun::Transform3D::from_translation(f3(g.spindle.into())),
+        )
+        .map_err(err)?;
+        r.log_static(
+            "world/kinematics/wheel/tyre",
+            &rerun::Mesh3D::new(v)
+                .with_vertex_normals(n)
+                .with_triangle_indices(tri)
+                .with_albedo_factor(rerun::datatypes::Rgba32::from_rgb(45, 45, 50)),
+        )
+        .map_err(err)?;
+        let c = crate::kinematics::linkage::contact_point(&g.spindle, &g.spin_axis, g.tire_radius);
+        r.log_static(
+            "world/kinematics/ground",
+            &rerun::Boxes3D::from_centers_and_half_sizes(
+                [[c.x as f32, c.y as f32, c.z as f32 - 0.004]],
+                [[0.6, 0.45, 0.004]],
+            )
+            .with_colors([rerun::Color::from_rgb(110, 110, 105)])
+            .with_fill_mode(rerun::FillMode::Solid),
+        )
+        .map_err(err)?;
+        // Each curve named in words, in its palette colour.
+        for (k, (name, _)) in values.iter().enumerate() {
+            let axis = crate::output::units::axis_of(name);
+            let [cr, cg, cb] = crate::output::palette::case(k);
+            r.log_static(
+                format!("plots/kinematics/{}", axis.key),
+                &rerun::SeriesLines::new()
+                    .with_names([axis.name.clone()])
+                    .with_colors([rerun::Color::from_rgb(cr, cg, cb)])
+                    .with_widths([2.0]),
+            )
+            .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// The front-view instant centre, labelled: where it is when within 1.5 m of the contact
+    /// patch, else 1.2 m out toward it with an arrow pointing on and its distance in the label.
+    fn instant_centre_marker(&self, c: &crate::kinematics::linkage::Construction) -> Result<()> {
+        let r = &self.rec;
+        let path = "world/kinematics/construction/instant_centre";
+        let orange = rerun::Color::from_rgb(255, 150, 40);
+        let Some(ic) = c.instant_centre else {
+            // Parallel arms: the centre at infinity, nothing to mark.
+            return r
+                .log(path, &rerun::Points3D::new([[0.0f32; 3]; 0]))
+                .map_err(err);
+        };
+        let d = ic - c.contact;
+        let far = d.norm() > 1.5;
+        let at = if far {
+            c.contact + d * (1.2 / d.norm())
+        } else {
+            ic
+        };
+        let label = if far {
+            format!("IC {:.2} m →", d.norm())
+        } else {
+            "IC".to_string()
+        };
+        r.log(
+            path,
+            &rerun::Points3D::new([f3(at.into())])
+                .with_labels([label])
+                .with_colors([orange])
+                .with_radii([0.012]),
+        )
+        .map_err(err)?;
+        let arrow: Vec<[f32; 3]> = if far {
+            vec![f3((d * (0.15 / d.norm())).into())]
+        } else {
+            Vec::new()
+        };
+        let origin: Vec<[f32; 3]> = if far { vec![f3(at.into())] } else { Vec::new() };
+        r.log(
+            format!("{path}/arrow"),
+            &rerun::Arrows3D::from_vectors(arrow)
+                .with_origins(origin)
+                .with_colors([orange]),
+        )
+        .map_err(err)
+    }
+
     /// A kinematics sweep: the linkage's points and lines, and each characteristic, on the
     /// `timeline` (`travel_mm` for a wheel-travel sweep, `rack_mm` for a rack sweep).
     pub fn kinematics(
@@ -614,6 +749,7 @@ impl Sink {
             compare: false,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
+        self.kinematics_statics(m, g, values)?;
         for (i, (travel, p)) in sweep.iter().enumerate() {
             r.set_time_sequence(timeline, (travel * 1000.0).round() as i64);
             // The construction lines at this travel, as in a simulation's frames.
@@ -649,11 +785,37 @@ impl Sink {
                 )
                 .map_err(err)?;
             }
+            self.instant_centre_marker(&c)?;
+            // The wheel (its tyre logged once in the wheel's frame) moved with the upright, the
+            // coilover from its chassis mount to its arm end.
+            r.log(
+                "world/kinematics/wheel",
+                &rerun::Transform3D::from_translation_rotation(p3(&p.spindle), quat_rpy(&p.rot)),
+            )
+            .map_err(err)?;
+            if let (Some((top, _)), Some(a)) = (g.spring, p.spring_a) {
+                let (top, a): ([f64; 3], [f64; 3]) = (top.into(), a.into());
+                let (body, rod) = crate::output::drawing::damper(
+                    a,
+                    top,
+                    g.spring.map_or(0.0, |s| (s.0 - s.1).norm()),
+                );
+                r.log(
+                    "world/kinematics/coilover/coil",
+                    &rerun::LineStrips3D::new([crate::output::drawing::helix(
+                        a, top, 0.045, 6.5, 10,
+                    )]),
+                )
+                .map_err(err)?;
+                r.log(
+                    "world/kinematics/coilover/damper",
+                    &rerun::LineStrips3D::new([body.to_vec(), rod.to_vec()]),
+                )
+                .map_err(err)?;
+            }
             r.log(
                 "world/kinematics/construction/kingpin_axis",
-                &rerun::LineStrips3D::new([[p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)]])
-                    .with_colors([rerun::Color::from_rgb(60, 200, 120)])
-                    .with_radii([0.002]),
+                &rerun::LineStrips3D::new([[p3(&c.uca_u), p3(&c.lca_u), p3(&c.kingpin_ground)]]),
             )
             .map_err(err)?;
             let lines: Vec<String> = values
@@ -688,25 +850,29 @@ impl Sink {
             r.log(
                 "world/kinematics/points",
                 &rerun::Points3D::new(pts.iter().map(|v| f3((*v).into())))
+                    // Labels on hover: shown, they pile onto each other and the tyre.
                     .with_labels({
                         use crate::model::mechanism::HardpointId as H;
                         [H::LcaU, H::UcaU, H::TierodU, H::Spindle].map(H::name)
                     })
+                    .with_show_labels(false)
                     .with_radii([0.01]),
             )
             .map_err(err)?;
             let arms = [
                 [f3(g.lca_f.into()), f3(p.lca_u.into()), f3(g.lca_b.into())],
                 [f3(g.uca_f.into()), f3(p.uca_u.into()), f3(g.uca_b.into())],
-                [
-                    f3(p.lca_u.into()),
-                    f3(p.uca_u.into()),
-                    f3(p.tierod_u.into()),
-                ],
             ];
+            r.log("world/kinematics/arms", &rerun::LineStrips3D::new(arms))
+                .map_err(err)?;
             r.log(
-                "world/kinematics/arms",
-                &rerun::LineStrips3D::new(arms).with_radii([0.006]),
+                "world/kinematics/upright",
+                &rerun::LineStrips3D::new([[
+                    p3(&p.lca_u),
+                    p3(&p.uca_u),
+                    p3(&p.tierod_u),
+                    p3(&p.lca_u),
+                ]]),
             )
             .map_err(err)?;
             r.log(
@@ -714,8 +880,7 @@ impl Sink {
                 &rerun::LineStrips3D::new([[
                     f3((g.tierod_c + g.rack_axis.unwrap_or_default() * p.rack).into()),
                     f3(p.tierod_u.into()),
-                ]])
-                .with_radii([0.005]),
+                ]]),
             )
             .map_err(err)?;
             for (name, vals) in values {
