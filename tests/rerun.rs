@@ -874,9 +874,11 @@ fn every_plot_of_the_layout_has_data() {
                 "{file}: a plot of {o}, which is not logged"
             );
         }
+        // A plot of its own (its origin) or one of a plot's curves (its query).
         for m in must {
             assert!(
-                origins.iter().any(|o| o == &format!("plots/{m}")),
+                origins.iter().any(|o| o == &format!("plots/{m}"))
+                    || text.contains(&format!("+ $origin/{m}/**")),
                 "{file}: no plot of {m}"
             );
         }

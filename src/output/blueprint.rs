@@ -33,9 +33,9 @@ pub struct Framing {
     pub wheel: [f64; 3],
     pub case: String,
     pub car: Option<[f64; 3]>,
-    /// The plots on the right as (title, entity under `plots/`), when not a simulation's
-    /// (a kinematics sweep plots its curves against travel).
-    pub plots: Vec<(String, String)>,
+    /// The plots on the right as (title, the entities under `plots/` it shows), when not a
+    /// simulation's (a kinematics sweep plots its curves against travel).
+    pub plots: Vec<(String, Vec<String>)>,
     /// Entities hidden in the 3D views until the user turns them on (the eye in the
     /// blueprint panel): the URDF's own shapes of links drawn from their hardpoints.
     pub hidden: Vec<String>,
@@ -279,7 +279,14 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
     let own = framing.map(|f| f.plots.as_slice()).unwrap_or_default();
     let plots = if !own.is_empty() {
         own.iter()
-            .map(|(title, entity)| plot_at(title, entity))
+            .map(|(title, entities)| match entities.as_slice() {
+                [one] => plot_at(title, one),
+                many => {
+                    let contents: Vec<String> =
+                        many.iter().map(|e| format!("+ $origin/{e}/**")).collect();
+                    w.view("TimeSeries", title, "plots", &contents.join("\n"), None)
+                }
+            })
             .collect::<Result<Vec<_>>>()?
     } else if car.is_some() {
         // The car's signals beside the 7-DOF's of the same quantity.

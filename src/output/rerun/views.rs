@@ -38,7 +38,7 @@ impl Sink {
     }
 
     /// A series' colour and width: its case's colour from the shared palette; a lumped
-    /// model's series (`<case>/quarter_car`, `<case>/full_car`) thinner than the multibody's.
+    /// model's series (`<case>/quarter_car`, `<case>/full_car`) lighter and thinner.
     pub(super) fn series_style(&self, series: &str) -> Option<(rerun::Color, f32)> {
         let m = self.case_order.lock().ok()?;
         let (case, model) = match m.get(series) {
@@ -46,12 +46,13 @@ impl Sink {
             None => series.rsplit_once('/')?,
         };
         let [r, g, b] = crate::output::palette::case(*m.get(case)?);
-        let width = if model == "quarter_car" || model == "full_car" {
-            1.0
+        let colour = rerun::Color::from_rgb(r, g, b);
+        // A lumped model lighter and thinner than the multibody of its case.
+        Some(if model == "quarter_car" || model == "full_car" {
+            (shade(colour, 1), 1.5)
         } else {
-            2.0
-        };
-        Some((rerun::Color::from_rgb(r, g, b), width))
+            (colour, 2.0)
+        })
     }
 
     /// Every signal of a record under `plots/<signal>/<series>` on `sim_time`; a series longer
@@ -714,30 +715,41 @@ impl Sink {
             "travel"
         };
         // The curves against travel on the right (those the sweep has, in this order).
-        let wanted: &[(&str, &str)] = if timeline.starts_with("rack") {
+        // Curves of one unit share a plot (titled with its signs).
+        let wanted: &[(&[&str], &str)] = if timeline.starts_with("rack") {
             &[
-                ("steer_deg", "steer (deg, + left)"),
-                ("toe_deg", "toe (deg, + in)"),
-                ("camber_deg", "camber (deg, + top out)"),
-                ("rack_ratio_mm_per_deg", "rack ratio (mm/deg)"),
+                (&["steer_deg"], "steer (deg, + left)"),
+                (&["toe_deg"], "toe (deg, + in)"),
+                (&["camber_deg"], "camber (deg, + top out)"),
+                (&["rack_ratio_mm_per_deg"], "rack ratio (mm/deg)"),
             ]
         } else {
             &[
-                ("camber_deg", "camber (deg, + top out)"),
-                ("toe_deg", "toe (deg, + in): bump steer"),
-                ("caster_deg", "caster (deg)"),
-                ("roll_centre_z_m", "roll-centre height (mm)"),
-                ("spring_motion_ratio", "spring motion ratio"),
+                (
+                    &["camber_deg", "toe_deg"],
+                    "camber (+ top out) and toe (+ in) (deg)",
+                ),
+                (
+                    &["caster_deg", "kpi_deg"],
+                    "caster and kingpin inclination (deg)",
+                ),
+                (
+                    &["scrub_radius_m", "caster_trail_m"],
+                    "scrub radius and caster trail (mm)",
+                ),
+                (&["roll_centre_z_m"], "roll-centre height (mm)"),
+                (&["spring_motion_ratio"], "spring motion ratio"),
             ]
         };
         let plots = wanted
             .iter()
-            .filter(|(k, _)| values.iter().any(|(n, _)| n == k))
-            .map(|(k, title)| {
-                (
-                    format!("{title} against {what} (mm)"),
-                    format!("kinematics/{}", crate::output::units::axis_of(k).key),
-                )
+            .filter_map(|(keys, title)| {
+                let have: Vec<String> = keys
+                    .iter()
+                    .filter(|k| values.iter().any(|(n, _)| n == *k))
+                    .map(|k| format!("kinematics/{}", crate::output::units::axis_of(k).key))
+                    .collect();
+                (!have.is_empty()).then(|| (format!("{title} against {what} (mm)"), have))
             })
             .collect();
         self.layout(Some(&crate::output::blueprint::Framing {
