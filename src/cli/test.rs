@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use wishbone::experiment::expect;
-use wishbone::output::rerun::VISUAL_DT;
+use wishbone::output::rerun::visual_dt;
 use wishbone::Result;
 
 use super::ViewArgs;
@@ -36,7 +36,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         a.paths
     };
     let files = expect::scene_files(&paths)?;
-    let visual_dt = sink.as_ref().map(|_| VISUAL_DT);
+    // Each scene's 3D frames within its recording's frame budget.
+    let visual_dt = |sc: &wishbone::scene::Scene| sink.as_ref().map(|_| visual_dt(sc));
     // Each scene's mechanisms first, then its runs stream in as they compute.
     let live_for = |sc: &wishbone::scene::Scene| -> wishbone::Result<_> {
         let Some(s) = &sink else { return Ok(None) };

@@ -95,14 +95,14 @@ pub fn run_suite(
     visual_dt: Option<f64>,
     on_scene: impl FnMut(&Scene, &[CaseResult], &[Outcome]) -> Result<()>,
 ) -> Result<Vec<Outcome>> {
-    run_suite_live(files, visual_dt, |_| Ok(None), on_scene)
+    run_suite_live(files, |_| visual_dt, |_| Ok(None), on_scene)
 }
 
 /// [`run_suite`], each scene's runs handed as they compute to the live consumer that
-/// `live_for(scene)` gives (if any).
+/// `live_for(scene)` gives (if any), its 3D frames every `visual_dt(scene)` s (none: no frames).
 pub fn run_suite_live<'a>(
     files: &[impl AsRef<Path>],
-    visual_dt: Option<f64>,
+    visual_dt: impl Fn(&Scene) -> Option<f64>,
     live_for: impl Fn(&Scene) -> Result<Option<Box<dyn simulate::Live + 'a>>>,
     mut on_scene: impl FnMut(&Scene, &[CaseResult], &[Outcome]) -> Result<()>,
 ) -> Result<Vec<Outcome>> {
@@ -117,7 +117,7 @@ pub fn run_suite_live<'a>(
     let mut out = Vec::new();
     for sc in scenes.iter().filter(|s| !s.expects.is_empty()) {
         let live = live_for(sc)?;
-        let results = simulate::run_scene_live(sc, visual_dt, live.as_deref())?;
+        let results = simulate::run_scene_live(sc, visual_dt(sc), live.as_deref())?;
         let outcomes = evaluate(sc, &results);
         on_scene(sc, &results, &outcomes)?;
         out.extend(outcomes);
