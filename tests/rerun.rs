@@ -1115,6 +1115,23 @@ fn compare_shows_the_difference_and_nrmse_in_reading_units() {
             .count();
         assert_eq!(views, 4, "{hidden}: hidden in {views} 3D views");
     }
+    // The side and top views show the centres' and ghosts' labels on hover only (they fell on
+    // the tyre there): a Points3D / Boxes3D visualizer override with show_labels false.
+    for (entity, arch) in [
+        ("world/passive/construction/roll_centre", "Points3D"),
+        ("world/passive/construction/instant_centre", "Points3D"),
+        ("world/passive/ghost_2dof/wheel", "Boxes3D"),
+    ] {
+        let at = format!("/ViewContents/overrides/{entity}/visualizers/");
+        let views = text
+            .split("\nChunk(")
+            .filter(|k| {
+                k.lines().next().unwrap_or("").contains(&at)
+                    && k.contains(&format!("{arch}:show_labels"))
+            })
+            .count();
+        assert_eq!(views, 2, "{entity}: labels on hover in {views} views");
+    }
     let st = stats(tool, &file);
     assert!(st.contains("/world/passive/upright/urdf/visual_0:"), "{st}");
 }

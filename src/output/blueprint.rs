@@ -212,6 +212,37 @@ impl Writer {
         Ok(())
     }
 
+    /// Show `entities`' labels only on hover in `view` (a per-view override of the entity's
+    /// `visualizer` — `Points3D` or `Boxes3D` — as the SDK's builder logs one), so the front
+    /// view's centres and the ghosts do not label the tyre in the side and top views.
+    fn labels_on_hover(&self, view: &str, entities: &[(String, &str)]) -> Result<()> {
+        for (e, visualizer) in entities {
+            let base = format!("{view}/ViewContents/overrides/{e}/visualizers");
+            let id = uuid::Uuid::new_v4();
+            let at = format!("{base}/{id}");
+            self.rec
+                .log(
+                    at.as_str(),
+                    &bp::VisualizerInstruction::new(bc::VisualizerType(
+                        visualizer.to_string().into(),
+                    )),
+                )
+                .map_err(err)?;
+            let off: &dyn rerun::AsComponents = match *visualizer {
+                "Boxes3D" => &rerun::Boxes3D::update_fields().with_show_labels(false),
+                _ => &rerun::Points3D::update_fields().with_show_labels(false),
+            };
+            self.rec.log(at.as_str(), off).map_err(err)?;
+            self.rec
+                .log(
+                    base,
+                    &bp::ActiveVisualizers::new([bc::VisualizerInstructionId(id.into())]),
+                )
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+
     fn container(
         &self,
         kind: bc::ContainerKind,
@@ -351,6 +382,28 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 .collect::<Result<_>>()?;
             for v in std::iter::once(&main).chain(&row) {
                 w.hide(v, &f.hidden)?;
+            }
+            // In the side and top views (the first case), labels on hover: the front view's
+            // centres, a car's per corner, and the ghosts.
+            let corners: Vec<String> = match f.car {
+                Some(_) => crate::model::car::CORNERS
+                    .iter()
+                    .map(|c| format!("world/{}/{c}", f.case))
+                    .collect(),
+                None => vec![format!("world/{}", f.case)],
+            };
+            let mut quiet: Vec<(String, &str)> = corners
+                .iter()
+                .flat_map(|c| {
+                    ["instant_centre", "roll_centre"]
+                        .map(|p| (format!("{c}/construction/{p}"), "Points3D"))
+                })
+                .collect();
+            for g in ["ghost_2dof/body", "ghost_2dof/wheel", "ghost_7dof/body"] {
+                quiet.push((format!("world/{}/{g}", f.case), "Boxes3D"));
+            }
+            for v in &row[1..] {
+                w.labels_on_hover(v, &quiet)?;
             }
             if let Some(c) = f.car {
                 // The car's body with its roll and pitch exaggerated, in place of the top view.
