@@ -106,6 +106,16 @@ fn first_at_zero(text: &str, entity: &str) -> [f64; 3] {
     triples(row.lines().next().unwrap())[0]
 }
 
+/// Run wishbone with `args` in `dir` (they write the recording `file`), expect exit 0, verify
+/// the recording and return its printed rows.
+fn recorded(tool: &str, dir: &std::path::Path, args: &[&str], file: &str) -> String {
+    let (code, _, err) = wishbone(args, dir);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    let file = dir.join(file);
+    verify(tool, &file);
+    print_rows(tool, &file)
+}
+
 fn stats(tool: &str, file: &std::path::Path) -> String {
     let out = Command::new(tool)
         .args(["rrd", "stats", file.to_str().unwrap()])
@@ -680,7 +690,9 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
     let Some(tool) = rerun() else { return };
     let dir = tempfile::tempdir().unwrap();
     let sc = root().join("scenes/car_bump_one_side.toml");
-    let (code, _, err) = wishbone(
+    let text = recorded(
+        tool,
+        dir.path(),
         &[
             "compare",
             sc.to_str().unwrap(),
@@ -689,12 +701,8 @@ fn compare_on_a_car_records_the_seven_dof_as_ghosts() {
             "--set",
             "sim.duration_s=0.3",
         ],
-        dir.path(),
+        "c.rrd",
     );
-    assert_eq!(code, 0, "{err}");
-    let file = dir.path().join("c.rrd");
-    verify(tool, &file);
-    let text = print_rows(tool, &file);
     let (spec, front, rear) =
         wishbone::model::car::read(&root().join("cars/passenger.toml")).unwrap();
     let st = wishbone::kinematics::car::statics(&spec, &front, &rear, 9.81).unwrap();
@@ -793,14 +801,12 @@ fn design_recording_draws_both_linkages() {
     let Some(tool) = rerun() else { return };
     let dir = tempfile::tempdir().unwrap();
     let study = root().join("studies/roll_centre.toml");
-    let (code, _, err) = wishbone(
-        &["design", study.to_str().unwrap(), "--rrd", "d.rrd", "-q"],
+    let text = recorded(
+        tool,
         dir.path(),
+        &["design", study.to_str().unwrap(), "--rrd", "d.rrd", "-q"],
+        "d.rrd",
     );
-    assert_eq!(code, 0, "{err}");
-    let file = dir.path().join("d.rrd");
-    verify(tool, &file);
-    let text = print_rows(tool, &file);
     // One row per travel (41), and for the arms and the curve their static style.
     for (e, rows) in [
         ("/world/kinematics/arms", 42),
@@ -1210,14 +1216,12 @@ fn the_kinematics_recording_draws_the_corner_as_its_parts() {
     let Some(tool) = rerun() else { return };
     let dir = tempfile::tempdir().unwrap();
     let urdf = root().join("urdf/quarter_car_double_wishbone.urdf");
-    let (code, _, err) = wishbone(
-        &["kinematics", urdf.to_str().unwrap(), "--rrd", "k.rrd", "-q"],
+    let text = recorded(
+        tool,
         dir.path(),
+        &["kinematics", urdf.to_str().unwrap(), "--rrd", "k.rrd", "-q"],
+        "k.rrd",
     );
-    assert_eq!(code, 0, "{err}");
-    let file = dir.path().join("k.rrd");
-    verify(tool, &file);
-    let text = print_rows(tool, &file);
     let steps = chunk_rows(&text, "/world/kinematics/wheel") - 1;
     assert!(steps > 20, "{steps} travels");
     for e in [

@@ -44,8 +44,9 @@ pub struct Framing {
     pub compare: bool,
 }
 
-/// The four cameras framed on a car whose chassis's centre of gravity is at `c`: front
-/// three-quarter, front (along −X), side (along −Y from the left) and top.
+/// The cameras framed on a car whose chassis's centre of gravity is at `c`: front
+/// three-quarter, front (along −X), side (along −Y from the left), and its attitude view's
+/// (from the front left, above: `attitude/<case>`, in place of a top view).
 pub fn car_eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
     let c = [c[0] as f32, c[1] as f32, c[2] as f32];
     let up = [0.0, 0.0, 1.0];
@@ -76,11 +77,11 @@ pub fn car_eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
             },
         ),
         (
-            "top",
+            "attitude",
             Eye {
-                position: [c[0], c[1], c[2] + 4.6],
-                target: [c[0], c[1], 0.0],
-                up: [1.0, 0.0, 0.0],
+                position: [c[0] + 4.0, c[1] + 3.5, c[2] + 0.7],
+                target: [c[0], c[1], 0.6 * c[2]],
+                up,
             },
         ),
     ]
@@ -376,7 +377,13 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             };
             let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
             let one_case = format!("$origin/{}/**", f.case);
-            let mut row: Vec<String> = rest
+            // A car's last camera is its attitude view's, the others look at the world.
+            let world = if f.car.is_some() {
+                &rest[..2]
+            } else {
+                &rest[..]
+            };
+            let mut row: Vec<String> = world
                 .iter()
                 .map(|(name, eye)| w.view("3D", name, "world", &one_case, Some(*eye)))
                 .collect::<Result<_>>()?;
@@ -405,21 +412,15 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             for v in &row[1..] {
                 w.labels_on_hover(v, &quiet)?;
             }
-            if let Some(c) = f.car {
-                // The car's body with its roll and pitch exaggerated, in place of the top view.
-                let c = c.map(|v| v as f32);
-                let eye = Eye {
-                    position: [c[0] + 4.0, c[1] + 3.5, c[2] + 0.7],
-                    target: [c[0], c[1], 0.6 * c[2]],
-                    up: [0.0, 0.0, 1.0],
-                };
-                row[2] = w.view(
+            if f.car.is_some() {
+                // The car's body with its roll and pitch exaggerated.
+                row.push(w.view(
                     "3D",
                     &format!("roll and pitch ×{ATTITUDE_GAIN:.0}"),
                     "attitude",
                     &one_case,
-                    Some(eye),
-                )?;
+                    Some(rest[2].1),
+                )?);
             }
             let row = w.container(bc::ContainerKind::Horizontal, &row, &[])?;
             // A text view shows one document: the first case's readout.

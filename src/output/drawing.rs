@@ -28,6 +28,12 @@ fn f32x3(v: [f64; 3]) -> [f32; 3] {
     [v[0] as f32, v[1] as f32, v[2] as f32]
 }
 
+/// The viewer's coil spring from `bottom` to `top` (6.5 turns of 45 mm radius, 10 points a
+/// turn): one drawing for a simulation's springs and a kinematics sweep's.
+pub fn coil(bottom: [f64; 3], top: [f64; 3]) -> Vec<[f32; 3]> {
+    helix(bottom, top, 0.045, 6.5, 10)
+}
+
 /// A coil spring from `bottom` to `top`: `coils` turns of radius `radius` between short
 /// straight ends (6 % of the length each), `per_coil` points a turn.
 pub fn helix(

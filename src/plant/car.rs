@@ -1148,9 +1148,9 @@ impl super::Draw3d for CarPlant {
             });
         }
         f.readout = vec![
-            ("heave (mm)".into(), 1e3 * self.attitude().0),
-            ("pitch (deg)".into(), self.attitude().1.to_degrees()),
-            ("roll (deg)".into(), self.attitude().2.to_degrees()),
+            ("heave (mm)".into(), 1e3 * heave_m),
+            ("pitch (deg)".into(), pitch_rad.to_degrees()),
+            ("roll (deg)".into(), roll_rad.to_degrees()),
         ];
         f
     }

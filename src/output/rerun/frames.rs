@@ -184,7 +184,7 @@ impl Sink {
                 .iter()
                 .map(|f| {
                     let (b, t, _) = ends(&f.1);
-                    drawing::helix(b, t, 0.045, 6.5, 10)
+                    drawing::coil(b, t)
                 })
                 .collect();
             let colours = frames
@@ -559,7 +559,7 @@ impl Sink {
                     .collect::<Vec<_>>()
             })
             .collect();
-        let per_frame = first_corners(frames);
+        let per_frame = frames.first().map_or(0, |f| f.1.corners.len());
         let first_time = self.once(&format!("attitude:{case}"));
         let style = first_time.then_some((rerun::Color::from_rgb(230, 230, 235), 0.012));
         send_strips(r, &path("struts"), times(), struts, per_frame, style)?;
@@ -590,11 +590,6 @@ impl Sink {
         }
         Ok(())
     }
-}
-
-/// The number of corners of the frames' car (the struts drawn per frame).
-fn first_corners(frames: &[(f64, Frame3d)]) -> usize {
-    frames.first().map_or(0, |f| f.1.corners.len())
 }
 
 /// Line strips sent to `entity` as one columnar chunk on `time`, `per_frame` strips at each

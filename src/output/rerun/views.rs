@@ -663,16 +663,13 @@ impl Sink {
                 .map_err(err);
         };
         let d = ic - c.contact;
-        let far = d.norm() > 1.5;
-        let at = if far {
-            c.contact + d * (1.2 / d.norm())
+        // Within the views: the centre itself; else a marker toward it and no arrow.
+        let (at, label, arrow) = if d.norm() > 1.5 {
+            let at = c.contact + d * (1.2 / d.norm());
+            let arrow = (f3(at.into()), f3((d * (0.15 / d.norm())).into()));
+            (at, format!("IC {:.2} m →", d.norm()), Some(arrow))
         } else {
-            ic
-        };
-        let label = if far {
-            format!("IC {:.2} m →", d.norm())
-        } else {
-            "IC".to_string()
+            (ic, "IC".to_string(), None)
         };
         r.log(
             path,
@@ -682,16 +679,10 @@ impl Sink {
                 .with_radii([0.012]),
         )
         .map_err(err)?;
-        let arrow: Vec<[f32; 3]> = if far {
-            vec![f3((d * (0.15 / d.norm())).into())]
-        } else {
-            Vec::new()
-        };
-        let origin: Vec<[f32; 3]> = if far { vec![f3(at.into())] } else { Vec::new() };
         r.log(
             format!("{path}/arrow"),
-            &rerun::Arrows3D::from_vectors(arrow)
-                .with_origins(origin)
+            &rerun::Arrows3D::from_vectors(arrow.map(|a| a.1))
+                .with_origins(arrow.map(|a| a.0))
                 .with_colors([orange]),
         )
         .map_err(err)
@@ -805,18 +796,13 @@ impl Sink {
                 &rerun::Transform3D::from_translation_rotation(p3(&p.spindle), quat_rpy(&p.rot)),
             )
             .map_err(err)?;
-            if let (Some((top, _)), Some(a)) = (g.spring, p.spring_a) {
+            if let (Some((top, design_a)), Some(a)) = (g.spring, p.spring_a) {
+                let design_m = (top - design_a).norm();
                 let (top, a): ([f64; 3], [f64; 3]) = (top.into(), a.into());
-                let (body, rod) = crate::output::drawing::damper(
-                    a,
-                    top,
-                    g.spring.map_or(0.0, |s| (s.0 - s.1).norm()),
-                );
+                let (body, rod) = crate::output::drawing::damper(a, top, design_m);
                 r.log(
                     "world/kinematics/coilover/coil",
-                    &rerun::LineStrips3D::new([crate::output::drawing::helix(
-                        a, top, 0.045, 6.5, 10,
-                    )]),
+                    &rerun::LineStrips3D::new([crate::output::drawing::coil(a, top)]),
                 )
                 .map_err(err)?;
                 r.log(

@@ -21,13 +21,11 @@ impl Sink {
             if is_wheel {
                 self.tyre(case, m, i)?;
             }
-            let under =
-                if drawn_from_hardpoints && !is_wheel && !is_chassis && !l.visuals.is_empty() {
-                    hidden.push(format!("world/{case}/{}/urdf", l.name));
-                    format!("world/{case}/{}/urdf", l.name)
-                } else {
-                    format!("world/{case}/{}", l.name)
-                };
+            let mut under = format!("world/{case}/{}", l.name);
+            if drawn_from_hardpoints && !is_wheel && !is_chassis && !l.visuals.is_empty() {
+                under.push_str("/urdf");
+                hidden.push(under.clone());
+            }
             for (k, v) in l.visuals.iter().enumerate() {
                 let path = format!("{under}/visual_{k}");
                 let tf = rerun::Transform3D::from_translation_rotation(
