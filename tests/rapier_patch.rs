@@ -1,9 +1,10 @@
 //! The patched rapier (`vendor/rapier3d-f64`, PATCHES.md): a branched multibody's mass matrix,
-//! which the patch assembles over each link's non-zero Jacobian columns only, against the
-//! kinetic energy of its links computed body by body. For any generalized velocity q̇ the
-//! links' velocities are Jᵢ q̇, and ½ q̇ᵀ M q̇ must be Σ ½ (m vᵢ² + ωᵢᵀ Iᵢ ωᵢ): a quadratic form
-//! equal for several q̇ holds every entry of M (a dropped column, a wrong ancestor or a
-//! transposed product breaks it).
+//! which the patch assembles over each link's non-zero Jacobian columns only and factorises in
+//! the tree's fill-free order, against the kinetic energy of its links computed body by body.
+//! For any generalized velocity q̇ the links' velocities are Jᵢ q̇ and their energy
+//! T = Σ ½ (m vᵢ² + ωᵢᵀ Iᵢ ωᵢ) = ½ q̇ᵀ M q̇, so the momentum ∂T/∂q̇ is M q̇: solving rapier's
+//! factorised M against it must give q̇ back, for several q̇ (a dropped column, a wrong
+//! ancestor, a transposed product or a wrong elimination step breaks it).
 
 use rapier3d_f64::math::Vector as V;
 use rapier3d_f64::prelude::*;
@@ -74,36 +75,64 @@ fn branched_tree() -> (PhysicsWorld, MultibodyJointHandle) {
     (w, first.unwrap())
 }
 
+/// The links' kinetic energy, J, with the tree moving at generalized velocity `qd`.
+fn links_energy(w: &mut PhysicsWorld, h: MultibodyJointHandle, qd: &nalgebra::DVector<f64>) -> f64 {
+    let (mb, _) = w.multibody_joints.get(h).unwrap();
+    let vels: Vec<(RigidBodyHandle, nalgebra::Vector6<f64>)> = mb
+        .links()
+        .enumerate()
+        .map(|(i, link)| (link.rigid_body_handle(), mb.body_jacobian(i) * qd))
+        .collect();
+    vels.into_iter()
+        .map(|(rb, v)| {
+            let b = &mut w.bodies[rb];
+            b.set_linvel(V::new(v[0], v[1], v[2]), false);
+            b.set_angvel(V::new(v[3], v[4], v[5]), false);
+            b.kinetic_energy()
+        })
+        .sum()
+}
+
 #[test]
 fn a_branched_tree_s_mass_matrix_is_its_links_kinetic_energy() {
     let (mut w, h) = branched_tree();
-    let (mb, _) = w.multibody_joints.get_mut(h).unwrap();
-    let n = mb.ndofs();
+    let n = {
+        let (mb, _) = w.multibody_joints.get_mut(h).unwrap();
+        // Reassemble and factorise the mass matrix at the current pose (the patched
+        // update_mass_matrix and its tree factorisation).
+        mb.dof_inverse_inertia(&w.bodies);
+        mb.ndofs()
+    };
     assert_eq!(n, 26, "the tree's coordinates");
-    // Reassemble the mass matrix at the current pose (the patched update_mass_matrix).
-    mb.dof_inverse_inertia(&w.bodies);
-    let (p, l, u) = mb.inv_augmented_mass().clone().unpack();
-    let mut m = l * u;
-    p.inv_permute_rows(&mut m);
     let mut worst = 0.0f64;
     for trial in 0..4 {
         // A spread of generalized velocities, every coordinate moving.
         let qd =
             nalgebra::DVector::from_fn(n, |i, _| ((i * 7 + trial * 13) % 11) as f64 / 5.0 - 1.0);
-        let ke_gen = 0.5 * qd.dot(&(&m * &qd));
-        let mut ke_links = 0.0;
-        for (i, link) in mb.links().enumerate() {
-            let v = mb.body_jacobian(i) * &qd;
-            let b = &mut w.bodies[link.rigid_body_handle()];
-            b.set_linvel(V::new(v[0], v[1], v[2]), false);
-            b.set_angvel(V::new(v[3], v[4], v[5]), false);
-            ke_links += b.kinetic_energy();
+        // The generalized momentum M q̇ = ∂T/∂q̇ from the links' energy alone (a central
+        // difference, exact for a quadratic form up to rounding).
+        let mut p = nalgebra::DVector::zeros(n);
+        for k in 0..n {
+            let mut e = qd.clone();
+            e[k] += 1.0;
+            let up = links_energy(&mut w, h, &e);
+            e[k] -= 2.0;
+            p[k] = 0.5 * (up - links_energy(&mut w, h, &e));
         }
-        let rel = (ke_gen / ke_links - 1.0).abs();
-        eprintln!("q̇ {trial}: ½ q̇ᵀ M q̇ = {ke_gen:.9} J, links {ke_links:.9} J, {rel:.1e} apart");
+        let ke_links = links_energy(&mut w, h, &qd);
+        // Rapier's mass matrix must map it back to q̇: M⁻¹ (M q̇) = q̇.
+        let mut x = p.clone();
+        let (mb, _) = w.multibody_joints.get(h).unwrap();
+        assert!(mb.inv_augmented_mass().solve_mut(&mut x));
+        let rel = (&x - &qd).amax() / qd.amax();
+        eprintln!(
+            "q̇ {trial}: links {ke_links:.9} J, ½ q̇ᵀ p = {:.9} J; M⁻¹ p − q̇ {rel:.1e} of q̇",
+            0.5 * qd.dot(&p)
+        );
         assert!(ke_links > 1.0, "every link moves");
         worst = worst.max(rel);
     }
-    // Measured 2e-16 (rounding); a wrong entry moves it by its share of the energy.
-    assert!(worst < 1e-12, "{worst}");
+    // Rounding only; a wrong entry of M, or a wrong step of its factorisation, moves it by
+    // its share.
+    assert!(worst < 1e-9, "{worst}");
 }
