@@ -106,7 +106,7 @@ fn spring_length(s: &Solver, p: &Pose) -> Option<f64> {
 /// Motion ratio dL/dz (spring compression per unit wheel travel) at a travel, by central
 /// differences of ±0.5 mm.
 pub fn motion_ratio(s: &mut Solver, travel: f64) -> Result<f64, String> {
-    let h = crate::kinematics::linkage::TRAVEL_STEP_M;
+    let h = crate::kinematics::step::TRAVEL_M;
     let lp = s.solve_travel(travel + h)?;
     let lm = s.solve_travel(travel - h)?;
     match (spring_length(s, &lp), spring_length(s, &lm)) {
@@ -259,11 +259,11 @@ pub fn rack_sweep(
         .map(|x| {
             let p = solve_steered(&mut s, x, travel)?;
             let c = characteristics(&s, &p, travel);
-            let h = 1e-4;
-            let toe = |s: &mut Solver, x: f64| -> Result<f64, String> {
-                Ok(toe_deg(&solve_steered(s, x, travel)?.spin_axis))
+            let toe = |x: f64| -> Result<f64, String> {
+                Ok(toe_deg(&solve_steered(&mut s, x, travel)?.spin_axis))
             };
-            let dsteer = -(toe(&mut s, x + h)? - toe(&mut s, x - h)?) / (2.0 * h);
+            let dsteer =
+                -crate::kinematics::step::central(toe, x, crate::kinematics::step::RACK_M)?;
             Ok(RackRow {
                 rack_m: x,
                 toe_deg: c.toe_deg,

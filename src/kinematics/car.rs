@@ -243,7 +243,7 @@ pub fn statics_under(
      -> Result<[f64; 10], String> {
         let mut gr = [0.0; 10];
         for i in 0..n {
-            let h = 1e-6;
+            let h = super::step::CAR_GRADIENT;
             let (mut a, mut b) = (*x, *x);
             a[i] += h;
             b[i] -= h;
@@ -260,7 +260,7 @@ pub fn statics_under(
         }
         let mut hess = nalgebra::DMatrix::<f64>::zeros(n, n);
         for j in 0..n {
-            let h = 1e-5;
+            let h = super::step::CAR_HESSIAN;
             let (mut a, mut b) = (x, x);
             a[j] += h;
             b[j] -= h;

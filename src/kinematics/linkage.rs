@@ -14,11 +14,6 @@ use nalgebra::{Matrix3, Matrix4, Rotation3, Unit, Vector3, Vector4};
 
 use crate::model::mechanism::{HardpointId, Mechanism, Rate};
 
-/// The wheel-travel step of every central difference along the linkage (motion ratios, the
-/// kinetic energy's unsprung mass, the potential's gradient), m: one step everywhere, so the
-/// statics, the equivalent 2-DOF and the kinematics report agree with each other.
-pub const TRAVEL_STEP_M: f64 = 5e-4;
-
 /// The hardpoints the solver needs, world frame at design, m.
 #[derive(Debug, Clone)]
 pub struct Geometry {
@@ -341,7 +336,7 @@ impl Solver {
             let mut j = Matrix4::zeros();
             for k in 0..4 {
                 let mut xp = x;
-                let h = 1e-7;
+                let h = super::step::NEWTON;
                 xp[k] += h;
                 j.set_column(k, &((self.residual(&l, &xp) - r) / h));
             }

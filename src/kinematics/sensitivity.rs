@@ -82,8 +82,7 @@ pub struct Sensitivity {
 
 type M5 = SMatrix<f64, 5, 5>;
 
-/// Central-difference step of the partial derivatives, m or rad.
-const STEP: f64 = 1e-6;
+const STEP: f64 = super::step::COORDINATE;
 
 /// The curves and their derivatives at each wheel travel (m, from design) with the rack at
 /// `rack` (m), for the coordinates `coords`. An error when the linkage cannot reach a travel.

@@ -12,7 +12,7 @@ use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Curve, LineElement, Mechanism, Preload, Rate};
 
 /// Step of the central differences along the travel, m.
-const H: f64 = super::linkage::TRAVEL_STEP_M;
+const H: f64 = super::step::TRAVEL_M;
 /// Largest wheel travel searched for an equilibrium, m.
 const SEARCH_M: f64 = 0.3;
 
@@ -306,8 +306,11 @@ pub fn solve(m: &Mechanism, gravity: f64) -> Result<Equilibrium, String> {
             }
             Ok(v)
         };
-        let hx = 1e-4;
-        Some((q(&mut probe, hx)? - q(&mut probe, -hx)?) / (2.0 * hx))
+        Some(super::step::central(
+            |x| q(&mut probe, x),
+            0.0,
+            super::step::RACK_M,
+        )?)
     } else {
         None
     };

@@ -80,7 +80,7 @@ pub fn derive(
             let g = Geometry::from_mechanism(m)?;
             let roles = Roles::find(m, &g)?;
             let mut s = Solver::new(g.clone());
-            let h = crate::kinematics::linkage::TRAVEL_STEP_M;
+            let h = crate::kinematics::step::TRAVEL_M;
             let mut rise = |x: f64| -> Result<f64, String> {
                 let p = s.solve_travel(x)?;
                 Ok(roles

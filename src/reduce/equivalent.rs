@@ -66,7 +66,7 @@ pub fn equivalent_at(
     let co = m.coilover.as_ref().ok_or("the URDF has no <wb:coilover>")?;
     let tire = m.tire.as_ref().ok_or("the URDF has no <wb:tire>")?;
     let mut s = Solver::new(g.clone());
-    let h = crate::kinematics::linkage::TRAVEL_STEP_M;
+    let h = crate::kinematics::step::TRAVEL_M;
     let s0 = eqm.travel_m;
     let p_up = s.solve_travel(s0 + h)?;
     let p_dn = s.solve_travel(s0 - h)?;

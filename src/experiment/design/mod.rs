@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use serde::Serialize;
 
 use crate::kinematics::curves::{self, CurveId, BALL_JOINTS};
-use crate::kinematics::linkage::{Geometry, Pose, TRAVEL_STEP_M};
+use crate::kinematics::linkage::{Geometry, Pose};
 use crate::kinematics::sensitivity::{self, Coord};
 use crate::model::mechanism::{HardpointId, Mechanism};
 pub use study::{Free, Goal, Limits, PointBox, Study, Target};
@@ -70,7 +70,7 @@ impl<'a> Problem<'a> {
         let rack0 = study.rack_m;
         let mut travels: Vec<(f64, f64)> = grid.iter().map(|&t| (t, rack0)).collect();
         let mut quantities = Vec::new();
-        let h = TRAVEL_STEP_M;
+        let h = crate::kinematics::step::TRAVEL_M;
         for (ti, t) in study.targets.iter().enumerate() {
             // The target's points (indices into `travels`) and their abscissae (m): grid
             // travels in its range, or its own rack travels with the wheel held.
