@@ -394,7 +394,8 @@ fn design_position_is_the_urdf_geometry() {
         assert_eq!(p.eq.equilibrium.travel_m, 0.0, "{file} rests at its design");
         let (o_root, r_root) = p.link_pose(m.root);
         let mut worst: f64 = 0.0;
-        for (i, l) in m.links.iter().enumerate() {
+        // The file's links (not the ground of the rig the loader adds under the corner).
+        for (i, l) in m.written().0.iter().enumerate() {
             let want = pose[&l.name];
             let (o, r) = p.link_pose(i);
             let got_o = r_root.inverse() * (o - o_root);

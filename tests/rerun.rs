@@ -436,11 +436,13 @@ fn compare_ghost_stands_beside_a_renamed_corner() {
         text = text.replace(&format!("\"{a}\""), &format!("\"{b}\""));
     }
     assert!(!text.contains("\"chassis\""));
-    // Move the corner forward: the rig's origin and every world-frame point of the extension.
+    // Move the corner forward: a rig written out (a ground and a slide whose origin moves the
+    // whole tree) and every world-frame point of the extension.
     let dx = 1.5;
-    text = text.replace(
-        "<origin xyz=\"0 0.3 0.55\"/>",
-        "<origin xyz=\"1.5 0.3 0.55\"/>",
+    text = text.replacen(
+        "  <link name=\"body_shell\">",
+        "  <link name=\"base\"/>\n  <joint name=\"slide\" type=\"prismatic\">\n    <parent link=\"base\"/>\n    <child link=\"body_shell\"/>\n    <origin xyz=\"1.5 0 0\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit lower=\"-0.5\" upper=\"0.5\" effort=\"1e5\" velocity=\"100\"/>\n  </joint>\n  <link name=\"body_shell\">",
+        1,
     );
     let ext = text.find("<wb:ball joint=").unwrap();
     let (head, tail) = text.split_at(ext);

@@ -49,8 +49,76 @@ fn ros_check_urdf_accepts_our_files() {
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(out.status.success(), "{f}: {text}");
         assert!(text.contains("Successfully Parsed XML"), "{text}");
-        assert!(text.contains("root Link: ground"), "{text}");
+        // A corner is written from its chassis; the loader adds the rig.
+        assert!(text.contains("root Link: chassis"), "{text}");
     }
+}
+
+/// The shipped corner with the rig written into the file (a ground and a slide at zero), as
+/// the loader adds it under a corner written from its chassis.
+fn with_rig_written(text: &str) -> String {
+    text.replacen(
+        "  <link name=\"chassis\">",
+        "  <link name=\"ground\"/>\n  <joint name=\"rig\" type=\"prismatic\">\n    <parent link=\"ground\"/>\n    <child link=\"chassis\"/>\n    <origin xyz=\"0 0 0\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit lower=\"-0.5\" upper=\"0.5\" effort=\"100000\" velocity=\"100\"/>\n  </joint>\n  <link name=\"chassis\">",
+        1,
+    )
+}
+
+#[test]
+fn a_corner_needs_no_rig_of_its_own() {
+    // The shipped corner has none: the loader's rig and one written out give the same run,
+    // byte for byte, over a bump that moves every joint.
+    let dir = tempfile::tempdir().unwrap();
+    let text = good();
+    assert!(
+        !text.contains("name=\"rig\""),
+        "the shipped corner writes no rig"
+    );
+    std::fs::write(dir.path().join("bare.urdf"), &text).unwrap();
+    std::fs::write(dir.path().join("rigged.urdf"), with_rig_written(&text)).unwrap();
+    let mut csv = Vec::new();
+    for name in ["bare", "rigged"] {
+        let scene = dir.path().join(format!("{name}.toml"));
+        std::fs::write(
+            &scene,
+            format!("[model]\ntype = \"multibody\"\nurdf = \"{name}.urdf\"\n[sim]\nduration_s = 0.6\ndt_s = 0.001\n[road]\ntype = \"step\"\nheight_m = 0.02\nat_s = 0.1\n[[case]]\nname = \"passive\"\n"),
+        )
+        .unwrap();
+        let out_csv = format!("{name}.csv");
+        let (code, _, err) = wishbone(
+            &["simulate", &format!("{name}.toml"), "--csv", &out_csv],
+            dir.path(),
+        );
+        assert_eq!(code, 0, "{err}");
+        csv.push(std::fs::read_to_string(dir.path().join(&out_csv)).unwrap());
+    }
+    assert!(csv[0].lines().count() > 500, "{}", csv[0].len());
+    assert_eq!(
+        csv[0], csv[1],
+        "the loader's rig differs from the rig written out"
+    );
+    // `check` lists the file's links and names the loader's rig apart.
+    let (code, out, err) = wishbone(&["check", "bare.urdf"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("6 links (chassis, lower_arm, upper_arm, upright, wheel, tie_rod), 5 joints, on the loader's rig"),
+        "{out}"
+    );
+    let (code, out, err) = wishbone(&["check", "rigged.urdf"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("7 links (ground, chassis,"), "{out}");
+    assert!(out.contains("6 joints, 2 loop closures"), "{out}");
+    // The names are the loader's there; and the root's mass must be physical.
+    rejects(
+        &text
+            .replacen("<link name=\"tie_rod\">", "<link name=\"ground\">", 1)
+            .replace("link=\"tie_rod\"", "link=\"ground\""),
+        &["<link name=\"ground\">", "rename it"],
+    );
+    rejects(
+        &text.replacen("<mass value=\"350\"/>", "<mass value=\"-350\"/>", 1),
+        &["<link name=\"chassis\">", "not physical"],
+    );
 }
 
 #[test]
@@ -123,12 +191,15 @@ fn structural_errors_name_the_element() {
         &["<link name=\"lower_arm\">", "triangle inequality"],
     );
     rejects(
-        &g.replace("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"),
-        &["<joint name=\"rig\">", "axis is zero"],
+        &g.replace(
+            "<axis xyz=\"0.99689 -0.07477 -0.02492\"/>",
+            "<axis xyz=\"0 0 0\"/>",
+        ),
+        &["<joint name=\"lower_pivot\">", "axis is zero"],
     );
     rejects(
-        &g.replace("type=\"prismatic\"", "type=\"planar\""),
-        &["<joint name=\"rig\">", "not supported"],
+        &g.replacen("type=\"revolute\"", "type=\"planar\"", 1),
+        &["<joint name=\"lower_pivot\">", "not supported"],
     );
     rejects(
         &g.replace("<wb:ball joint=\"lower_ball\"/>", ""),
@@ -218,7 +289,7 @@ fn check_prints_a_summary() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success());
     assert!(
-        text.contains("7 links") && text.contains("2 loop closures") && text.contains("4 DoF"),
+        text.contains("6 links") && text.contains("2 loop closures") && text.contains("4 DoF"),
         "{text}"
     );
 }

@@ -13,27 +13,19 @@
   force elements and hardpoints live in the wb namespace, which other tools ignore.
 -->
 <robot name="seed002_double_wishbone" xmlns:wb="https://wishbone.dev/urdf/1">
-  <link name="ground"/>
-
-  <!-- Quarter of the sprung mass, free to heave on the rig. -->
+  <!-- Quarter of the sprung mass, the root: its frame is the world's, so the joints' origins
+       below are the hardpoints. The loader puts it on the rig (a vertical slide). -->
   <link name="chassis">
     <inertial>
-      <origin xyz="0 0 0"/>
+      <origin xyz="0 0.3 0.55"/>
       <mass value="200"/>
       <inertia ixx="50" ixy="0" ixz="0" iyy="50" iyz="0" izz="50"/>
     </inertial>
     <visual>
-      <origin xyz="0 0.1 0.1"/>
+      <origin xyz="0 0.4 0.65"/>
       <geometry><box size="0.8 0.4 0.3"/></geometry>
     </visual>
   </link>
-  <joint name="rig" type="prismatic">
-    <parent link="ground"/>
-    <child link="chassis"/>
-    <origin xyz="0 0.3 0.55"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-0.5" upper="0.5" effort="100000" velocity="100"/>
-  </joint>
 
   <!-- Lower A-arm: pivots LCA_F (0.20, 0.35, 0.15) and LCA_B (-0.20, 0.38, 0.16). -->
   <link name="lower_arm">
@@ -50,7 +42,7 @@
   <joint name="lower_pivot" type="revolute">
     <parent link="chassis"/>
     <child link="lower_arm"/>
-    <origin xyz="0.20 0.05 -0.40"/>
+    <origin xyz="0.2 0.35 0.15"/>
     <axis xyz="0.99689 -0.07477 -0.02492"/>
     <limit lower="-0.6" upper="0.6" effort="10000" velocity="50"/>
   </joint>
@@ -70,7 +62,7 @@
   <joint name="upper_pivot" type="revolute">
     <parent link="chassis"/>
     <child link="upper_arm"/>
-    <origin xyz="0.12 0.15 -0.05"/>
+    <origin xyz="0.12 0.45 0.5"/>
     <axis xyz="0.99913 -0.04163 0"/>
     <limit lower="-0.6" upper="0.6" effort="10000" velocity="50"/>
   </joint>
@@ -127,7 +119,7 @@
   <joint name="tierod_inner" type="floating">
     <parent link="chassis"/>
     <child link="tie_rod"/>
-    <origin xyz="-0.15 0.10 -0.35"/>
+    <origin xyz="-0.15 0.4 0.2"/>
   </joint>
 
   <!-- Wishbone extension: what URDF cannot say. Points are in the world frame at the design

@@ -196,10 +196,12 @@ fn kinematics(
 #[pyfunction]
 fn check_urdf(urdf: PathBuf) -> PyResult<(String, Vec<String>, Vec<String>, isize)> {
     let m = wishbone::model::urdf::load(&urdf).map_err(py_err)?;
+    // The file's links and joints, as `wishbone check` lists them (not the loader's rig).
+    let (links, joints) = m.written();
     Ok((
         m.name.clone(),
-        m.links.iter().map(|l| l.name.clone()).collect(),
-        m.joints.iter().map(|j| j.name.clone()).collect(),
+        links.iter().map(|l| l.name.clone()).collect(),
+        joints.iter().map(|j| j.name.clone()).collect(),
         m.dof(),
     ))
 }

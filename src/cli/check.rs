@@ -61,13 +61,17 @@ fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
     } else {
         None
     };
-    let names: Vec<&str> = m.links.iter().map(|l| l.name.as_str()).collect();
+    // The file's links and joints; the rig the loader adds is named apart.
+    let (file_links, file_joints) = m.written();
+    let file_links: Vec<&str> = file_links.iter().map(|l| l.name.as_str()).collect();
+    let file_joints = file_joints.len();
     let v = json!({
         "file": file,
         "kind": if m.free_chassis().is_some() { "car_urdf" } else { "corner_urdf" },
         "robot": m.name,
-        "links": names,
-        "joints": m.joints.len(),
+        "links": file_links,
+        "joints": file_joints,
+        "loader_rig": m.loader_rig,
         "loops": m.loops.len(),
         "dof": m.dof(),
         "tree_dof": m.tree_dof(),
@@ -81,12 +85,17 @@ fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
         return Ok(v);
     }
     say!(
-        "{}: ok: robot '{}', {} links ({}), {} joints, {} loop closures, {} DoF ({} in the tree)",
+        "{}: ok: robot '{}', {} links ({}), {} joints{}, {} loop closures, {} DoF ({} in the tree)",
         file.display(),
         m.name,
-        m.links.len(),
-        names.join(", "),
-        m.joints.len(),
+        file_links.len(),
+        file_links.join(", "),
+        file_joints,
+        if m.loader_rig {
+            ", on the loader's rig (ground and a vertical slide)"
+        } else {
+            ""
+        },
         m.loops.len(),
         m.dof(),
         m.tree_dof()

@@ -430,6 +430,9 @@ pub struct Mechanism {
     pub rack: Option<usize>,
     /// Index of the root (fixed) link.
     pub root: usize,
+    /// The rig (the root `ground` and the chassis's vertical slide, the last link and joint)
+    /// was added by the loader under a corner written from its chassis; it is not in the file.
+    pub loader_rig: bool,
 }
 
 impl Mechanism {
@@ -456,6 +459,15 @@ impl Mechanism {
             .sum()
     }
 
+    /// The links and joints the file wrote: all but the rig the loader added
+    /// ([`Mechanism::loader_rig`]), which are the last link and the last joint.
+    pub fn written(&self) -> (&[Link], &[Joint]) {
+        let r = usize::from(self.loader_rig);
+        (
+            &self.links[..self.links.len() - r],
+            &self.joints[..self.joints.len() - r],
+        )
+    }
     /// The chassis, known by its place in the structure: the link on a prismatic joint to the
     /// fixed root (the rig's heave slide).
     pub fn rig_chassis(&self) -> Option<usize> {

@@ -303,14 +303,48 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
 
     // The tree: joints, one root, no cycle, the design poses.
     let Tree {
-        root: root_idx,
+        root: mut root_idx,
         origin,
         rot,
-        joints,
+        mut joints,
     } = read_tree(&cx, &robot, lnode, jnode, &balls)?;
 
     // Links: mass and inertia.
-    let links = read_links(&cx, &robot, lnode, root_idx, &origin, &rot)?;
+    let mut links = read_links(&cx, &robot, lnode, root_idx, &origin, &rot)?;
+    let loader_rig = links[root_idx].mass > 0.0;
+    if loader_rig {
+        // A corner written from its chassis: the rig (a fixed ground and the chassis on a
+        // vertical slide at its frame, the world's origin) is the loader's, not the file's:
+        // the same as the rig a file writes with its slide's origin at zero.
+        for taken in [RIG_GROUND, RIG_SLIDE] {
+            if let Some(n) = lnode(taken).or_else(|| jnode(taken)) {
+                return Err(cx.err(
+                    Some(n),
+                    describe(n),
+                    format!("'{taken}' is the name of the rig the loader puts a corner's chassis (the root link '{}') on: rename it", links[root_idx].name),
+                ));
+            }
+        }
+        links.push(Link {
+            name: RIG_GROUND.into(),
+            mass: 0.0,
+            frame_origin: Vector3::zeros(),
+            frame_rot: Rotation3::identity(),
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+            visuals: Vec::new(),
+        });
+        joints.push(Joint {
+            name: RIG_SLIDE.into(),
+            kind: JointKind::Prismatic,
+            parent: links.len() - 1,
+            child: root_idx,
+            point: links[root_idx].frame_origin,
+            axis: Vector3::z(),
+            limits: Some((-RIG_TRAVEL_M, RIG_TRAVEL_M)),
+        });
+        root_idx = links.len() - 1;
+    }
 
     // Extension elements.
     let mut mech = Mechanism {
@@ -327,6 +361,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         antiroll_bars: Vec::new(),
         rack: None,
         root: root_idx,
+        loader_rig,
     };
     extension(&cx, &mut mech, &wb)?;
     // A slider from the chassis that carries the tie rod's inner ball is a steering rack; one
@@ -363,6 +398,14 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
     }
     Ok(mech)
 }
+
+/// The names of the rig's ground link and slide joint the loader adds under a corner written
+/// from its chassis (a root link with a mass).
+pub const RIG_GROUND: &str = "ground";
+/// See [`RIG_GROUND`].
+pub const RIG_SLIDE: &str = "rig";
+/// The travel of that slide either way from the design position, m.
+pub const RIG_TRAVEL_M: f64 = 0.5;
 
 /// The checked tree: the root link, each link's frame at the design position and the joints.
 struct Tree {
@@ -560,16 +603,14 @@ fn read_links<'a, 'i: 'a>(
                 "mass, inertia and inertial origin must be finite numbers",
             ));
         }
-        let has_inertial = node.is_some_and(|n| {
-            n.children()
-                .any(|c| c.is_element() && c.tag_name().name() == "inertial")
-        });
         if i == root_idx {
-            if has_inertial && m != 0.0 {
+            // A root with a mass is a corner's chassis (the loader puts it on the rig); one
+            // without (no <inertial>: urdf-rs reads mass 0) is the fixed ground.
+            if m < 0.0 {
                 return Err(cx.err(
                     node,
                     &el,
-                    "the root link is the fixed ground: give it no mass",
+                    format!("mass {m} kg is not physical: the root link is the fixed ground (no mass) or a corner's chassis (a mass above zero)"),
                 ));
             }
         } else if m.is_nan() || m <= 0.0 {
@@ -622,7 +663,7 @@ fn read_links<'a, 'i: 'a>(
         }
         links.push(Link {
             name: l.name.clone(),
-            mass: if i == root_idx { 0.0 } else { m },
+            mass: m,
             frame_origin: origin[i],
             frame_rot: rot[i],
             com,

@@ -39,9 +39,11 @@ pub fn move_hardpoints(
             .find(|(_, old, _)| (old - p).norm() <= SAME_M)
             .map(|(_, _, new)| *new)
     };
+    // The file's joints and links (the rig the loader adds under a corner is not in it).
+    let (links, joints) = m.written();
     // How far each link's frame moves: with the joint at its origin.
     let mut frame = vec![Vector3::zeros(); m.links.len()];
-    for j in &m.joints {
+    for j in joints {
         if let Some(new) = new_place(&j.point) {
             frame[j.child] = new - j.point;
         }
@@ -55,7 +57,7 @@ pub fn move_hardpoints(
             .find(|n| n.has_tag_name(tag) && n.attribute("name") == Some(name))
     };
     let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
-    for j in &m.joints {
+    for j in joints {
         let node =
             named("joint", &j.name).ok_or_else(|| format!("no <joint name=\"{}\">", j.name))?;
         let shift = m.links[j.parent].frame_rot.inverse() * (frame[j.child] - frame[j.parent]);
@@ -71,7 +73,7 @@ pub fn move_hardpoints(
             }
         }
     }
-    for (i, l) in m.links.iter().enumerate() {
+    for (i, l) in links.iter().enumerate() {
         let stay = if Some(i) == tyre_link {
             Vector3::zeros()
         } else {

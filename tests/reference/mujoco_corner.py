@@ -134,8 +134,14 @@ def build(urdf, k, preload, c, tire_load, dt=0.001, integrator="Euler"):
         # 2 ms at a 1 ms step, 0.2 ms at 0.1 ms (MuJoCo needs at least two steps).
         eqs.append('<connect body1="%s" body2="%s" anchor="%g %g %g" solref="%g 1" solimp="0.99 0.999 0.001"/>' % ((lp.get("link1"), lp.get("link2")) + tuple(local(lp.get("link1"), x)) + (max(2e-4, 2 * dt),)))
     tree = []
-    for cj in children.get(base, []):
-        tree.extend(body(cj.find("child").get("link"), cj))
+    if links[base].find("inertial") is not None:
+        # A corner written from its chassis (the root has a mass): its rig, a vertical slide
+        # from the world at the root's frame, is the reader's to add.
+        rig = ET.fromstring('<joint name="rig" type="prismatic"><axis xyz="0 0 1"/></joint>')
+        tree.extend(body(base, rig))
+    else:
+        for cj in children.get(base, []):
+            tree.extend(body(cj.find("child").get("link"), cj))
     # The tyre pushes the wheel up: a post below it, joined by a tendon whose rest length is
     # longer than the gap, compressed by the static load (a two-sided spring; no lift-off).
     tire_rest = drop + tire_load / kt

@@ -62,6 +62,7 @@ pub fn assemble(
         hardpoints: vec![],
         rack: None,
         root: 0,
+        loader_rig: false,
     };
     let mut lower_arms = Vec::new();
     for (k, prefix) in CORNERS.iter().enumerate() {

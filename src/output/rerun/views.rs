@@ -263,7 +263,9 @@ impl Sink {
         )
         .map_err(err)?;
         if let Some(ch) = m.rig_chassis().or(m.free_chassis()) {
-            let o = m.links[ch].frame_origin;
+            // Above the body's centre of mass (its frame may be the world's: a corner written
+            // from its chassis).
+            let o = m.links[ch].com;
             r.log_static(
                 format!("world/{case}/name"),
                 &rerun::Points3D::new([[o.x as f32, o.y as f32, o.z as f32 + 0.45]])
@@ -291,16 +293,20 @@ impl Sink {
                 let mech = &m.mechanism;
                 self.mechanism(&c.name, mech, dir)?;
                 self.place_case(&c.name, i, mech)?;
-                let origin = |l: Option<usize>, what: &str| -> Result<[f64; 3]> {
-                    l.map(|l| mech.links[l].frame_origin.into()).ok_or_else(|| {
-                        Error::usage(format!(
-                            "{}: the mechanism has no {what} for the 2-DOF ghost",
-                            m.urdf_path.display()
-                        ))
-                    })
-                };
-                let body = origin(mech.rig_chassis(), "chassis on a rig")?;
-                let wheel = origin(mech.tire.as_ref().map(|t| t.link), "tyre")?;
+                let link =
+                    |l: Option<usize>, what: &str| -> Result<&crate::model::mechanism::Link> {
+                        l.map(|l| &mech.links[l]).ok_or_else(|| {
+                            Error::usage(format!(
+                                "{}: the mechanism has no {what} for the 2-DOF ghost",
+                                m.urdf_path.display()
+                            ))
+                        })
+                    };
+                // The body's centre of mass, the wheel's centre (its frame's origin).
+                let body = link(mech.rig_chassis(), "chassis on a rig")?.com.into();
+                let wheel = link(mech.tire.as_ref().map(|t| t.link), "tyre")?
+                    .frame_origin
+                    .into();
                 let every = (visual_dt(sc) / c.sim.dt_s).round() as usize;
                 ghosts.insert(c.name.clone(), GhostPlace::Corner(body, wheel, every));
             }
