@@ -66,6 +66,19 @@ fn ticks(lo: f64, hi: f64, n: usize) -> impl Fn(&f64) -> String {
     }
 }
 
+/// A value axis from the data's `lo..hi` (shown units) with `frac` of the span each side. A
+/// constant (a passive corner's zero actuator force) gets ±1 shown unit, or ±5 % of its
+/// value where that is larger, so its ticks read as numbers rather than nine zeros.
+fn padded(lo: f64, hi: f64, frac: f64) -> (f64, f64) {
+    let size = hi.abs().max(lo.abs());
+    if hi - lo <= 1e-9 * size.max(1.0) {
+        let pad = (0.05 * size).max(1.0);
+        return (lo - pad, hi + pad);
+    }
+    let pad = (hi - lo) * frac;
+    (lo - pad, hi + pad)
+}
+
 /// A number as short as it reads exactly (axis values of a sweep: "30", "1500", "0.25").
 fn plain(v: f64) -> String {
     let s = format!("{v}");
@@ -258,10 +271,7 @@ fn draw(
         if !lo.is_finite() {
             continue;
         }
-        let pad = ((hi - lo) * 0.08)
-            .max(hi.abs().max(lo.abs()) * 1e-6)
-            .max(1e-12);
-        let (lo, hi) = (lo - pad, hi + pad);
+        let (lo, hi) = padded(lo, hi, 0.08);
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .margin_right(34)
@@ -549,8 +559,8 @@ fn draw_spread(
         hi = hi.max(b.max(m));
     }
     let xpad = ((x1 - x0) * 0.06).max(0.5);
-    let ypad = ((hi - lo) * 0.1).max(hi.abs() * 1e-6).max(1e-12);
-    let (x0, x1, lo, hi) = (x0 - xpad, x1 + xpad, lo - ypad, hi + ypad);
+    let (lo, hi) = padded(lo, hi, 0.1);
+    let (x0, x1) = (x0 - xpad, x1 + xpad);
     let mut chart = ChartBuilder::on(&body)
         .margin(12)
         .margin_right(24)
@@ -646,6 +656,16 @@ mod tests {
         assert_eq!(runs(ink_columns("l")), 1);
         assert_eq!(runs(ink_columns("el")), 2, "e and l touch");
         assert_eq!(runs(ink_columns("ll")), 2, "l and l touch");
+    }
+
+    #[test]
+    fn a_constant_gets_a_readable_axis() {
+        assert_eq!(padded(0.0, 0.0, 0.08), (-1.0, 1.0));
+        assert_eq!(padded(100.0, 100.0, 0.08), (95.0, 105.0));
+        let (lo, hi) = padded(0.0, 1e-6, 0.1);
+        assert!((lo + 1e-7).abs() < 1e-18 && (hi - 1.1e-6).abs() < 1e-18);
+        let f = ticks(-1.0, 1.0, 7);
+        assert_eq!(f(&0.0), "0.0");
     }
 
     #[test]
