@@ -344,7 +344,7 @@ fn symmetric_inputs_do_not_roll_and_mirrored_inputs_mirror() {
         .fold(0.0, f64::max);
     eprintln!("left bump: peak roll {peak:.3e} rad; left + right {gap:.2e} rad; FL(left) − FR(right) {load_gap:.2e} N");
     assert!(peak > 1e-3, "the one-sided bump rolls the car");
-    // Measured 2.3e-10 rad against a 2.5e-2 rad peak: the order of rapier's solver sweep.
+    // Measured 2.25e-10 rad against a 2.5e-2 rad peak: the order of rapier's solver sweep.
     assert!(gap <= 1e-8 * peak, "{gap}");
 }
 

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 
 use nalgebra::Rotation3;
 
-use crate::kinematics::linkage::{contact_point, Geometry, Roles, Solver};
+use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::kinematics::statics;
 use crate::model::car::{CarSpec, CornerAtRest, Placement, CORNERS};
 use crate::model::mechanism::*;
@@ -72,6 +72,9 @@ struct Placed<'a> {
     g: Geometry,
     roles: Roles,
     solver: Solver,
+    /// The travels solved so far and their poses: the gradient's and the Hessian's
+    /// differences move one coordinate at a time, so a corner sees few distinct travels.
+    solved: Vec<(f64, Pose)>,
     chassis: usize,
     spring: (LineElement, Curve, f64),
     tire: Tire,
@@ -80,6 +83,26 @@ struct Placed<'a> {
     upright: usize,
     pad_point: Vector3<f64>,
 }
+
+impl Placed<'_> {
+    /// The linkage at a wheel travel (m), solved once per distinct travel: the last
+    /// [`SOLVED`] travels are kept.
+    fn pose(&mut self, travel: f64) -> Result<Pose, String> {
+        if let Some((_, p)) = self.solved.iter().find(|(t, _)| *t == travel) {
+            return Ok(p.clone());
+        }
+        let p = self.solver.solve_travel(travel)?;
+        if self.solved.len() == SOLVED {
+            self.solved.remove(0);
+        }
+        self.solved.push((travel, p.clone()));
+        Ok(p)
+    }
+}
+
+/// How many solved travels a corner keeps: more than the distinct travels of one Newton
+/// iteration (the point, ± the gradient's step, ± the Hessian's, and their sums).
+const SOLVED: usize = 16;
 
 /// Static equilibrium of the car on level ground, by a minimum of its potential (springs,
 /// stops, tyres, anti-roll bars, gravity) over chassis heave, pitch and roll and the four
@@ -132,6 +155,7 @@ pub fn statics_under(
         let arb_point = pl.antiroll_hardpoint().and_then(|at| m.hardpoint(at));
         corners.push(Placed {
             solver: Solver::new(g.clone()),
+            solved: Vec::new(),
             g,
             roles,
             chassis: m.rig_chassis().ok_or("a corner has no rig chassis")?,
@@ -186,7 +210,7 @@ pub fn statics_under(
         let mut contacts = [[0.0; 3]; 4];
         let mut pads = [[0.0; 3]; 4];
         for (k, c) in corners.iter_mut().enumerate() {
-            let p = c.solver.solve_travel(x[3 + k]).map_err(|e| {
+            let p = c.pose(x[3 + k]).map_err(|e| {
                 format!(
                     "corner {}: the search for the static position left the linkage: {e} (a spring too soft for its load?)",
                     CORNERS[k]
@@ -294,6 +318,17 @@ pub fn statics_under(
             })?;
         for i in 0..n {
             x[i] += step[i];
+        }
+    }
+    // The car is its own mirror (the right corners are the left ones mirrored, the CG on the
+    // centreline): under a load without a lateral part it rests on its mirror plane, and
+    // what the search leaves off it (roll ~1e-11 rad, left and right travels ~3e-11 m apart)
+    // is the differences' rounding. Put on the plane, a symmetric run starts symmetric.
+    if load.is_none_or(|l| l.accel_mps2[1] == 0.0) {
+        (x[2], x[8], x[9]) = (0.0, 0.0, 0.0);
+        for (l, r) in [(3, 4), (5, 6)] {
+            let mean = 0.5 * (x[l] + x[r]);
+            (x[l], x[r]) = (mean, mean);
         }
     }
     let mut lc = ([0.0; 4], [[0.0; 3]; 4], Vector3::zeros(), [[0.0; 3]; 4]);
