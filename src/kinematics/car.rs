@@ -4,8 +4,6 @@
 
 use nalgebra::Vector3;
 
-use nalgebra::Rotation3;
-
 use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::kinematics::statics;
 use crate::model::car::{CarSpec, CornerAtRest, Placement, CORNERS};
@@ -201,7 +199,7 @@ pub fn statics_under(
         Vector3::new(l.accel_mps2[0], l.accel_mps2[1], gravity)
     });
     let mut eval = |x: &[f64; 10], out: Option<&mut Out>| -> Result<f64, String> {
-        let rot = Rotation3::from_euler_angles(x[2], x[1], x[9]);
+        let rot = crate::model::car::attitude(x[2], x[1], x[9]);
         let to_world = |p: &Vector3<f64>| c0 + Vector3::new(x[7], x[8], x[0]) + rot * (p - c0);
         let mut v = spec.chassis_mass_kg * field.dot(&to_world(&c0));
         let mut moment = spec.chassis_mass_kg * to_world(&c0);

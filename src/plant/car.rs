@@ -181,7 +181,7 @@ impl CarPlant {
         // Every link's frame at the static position: each corner's template solved at its
         // travel, placed and mirrored as assembled, then carried by the chassis's pose.
         let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
-        let rot = Rotation3::from_euler_angles(st.roll_rad, st.pitch_rad, 0.0);
+        let rot = crate::model::car::attitude(st.roll_rad, st.pitch_rad, 0.0);
         let to_world = |p: &Vector3<f64>| c0 + Vector3::new(0.0, 0.0, st.heave_m) + rot * (p - c0);
         let mut start: Vec<(Vector3<f64>, Rotation3<f64>)> = mech
             .links

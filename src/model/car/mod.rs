@@ -171,6 +171,14 @@ pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
     Ok((spec, front, rear))
 }
 
+/// The chassis's rotation from its design attitude (ISO 8855): roll about x (rad, left side
+/// up positive), pitch about y (rad, nose down positive), yaw about z (rad, to the left),
+/// applied roll first, then pitch, then yaw. The car, its statics and the viewer's bodies all
+/// turn by this one convention.
+pub fn attitude(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(roll_rad, pitch_rad, yaw_rad)
+}
+
 /// Mirror a point or vector across the car's centre plane (y → −y).
 pub fn mirror(v: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(v.x, -v.y, v.z)

@@ -523,8 +523,7 @@ impl Sink {
         let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
         let path = |p: &str| format!("attitude/{case}/{p}");
         let pose = |b: &crate::plant::BodyAttitude| {
-            let rot =
-                nalgebra::Rotation3::from_euler_angles(gain * b.roll_rad, gain * b.pitch_rad, 0.0);
+            let rot = crate::model::car::attitude(gain * b.roll_rad, gain * b.pitch_rad, 0.0);
             let cg = nalgebra::Vector3::from(b.cg0) + nalgebra::Vector3::new(0.0, 0.0, b.heave_m);
             (rot, cg)
         };

@@ -522,7 +522,7 @@ impl Sink {
         .map_err(err)?;
         for (k, t) in rec.time.iter().enumerate().step_by(every.max(1)) {
             r.set_duration_secs("sim_time", *t);
-            let rot = nalgebra::Rotation3::from_euler_angles(ph[k], th[k], 0.0);
+            let rot = crate::model::car::attitude(ph[k], th[k], 0.0);
             r.log(
                 format!("world/{case}/ghost_7dof/body"),
                 &rerun::Boxes3D::from_centers_and_half_sizes(
