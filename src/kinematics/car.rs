@@ -151,6 +151,12 @@ pub fn statics_under(
         let g = Geometry::from_mechanism(m)?;
         let roles = Roles::find(m, &g)?;
         let arb_point = pl.antiroll_hardpoint().and_then(|at| m.hardpoint(at));
+        let upright = m
+            .parent_joint(tire.link)
+            .ok_or("a corner's wheel has no joint")?
+            .parent;
+        let p0 = Solver::new(g.clone()).solve_travel(0.0)?;
+        let pad_point = contact_point(&p0.spindle, &p0.spin_axis, tire.radius);
         corners.push(Placed {
             solver: Solver::new(g.clone()),
             solved: Vec::new(),
@@ -164,15 +170,8 @@ pub fn statics_under(
             ),
             tire,
             arb_point,
-            upright: m
-                .parent_joint(m.tire.as_ref().ok_or("a corner has no tyre")?.link)
-                .ok_or("a corner's wheel has no joint")?
-                .parent,
-            pad_point: {
-                let t = m.tire.as_ref().ok_or("a corner has no tyre")?;
-                let p0 = Solver::new(Geometry::from_mechanism(m)?).solve_travel(0.0)?;
-                contact_point(&p0.spindle, &p0.spin_axis, t.radius)
-            },
+            upright,
+            pad_point,
             pl,
         });
     }

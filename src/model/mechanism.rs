@@ -468,6 +468,7 @@ impl Mechanism {
             &self.joints[..self.joints.len() - r],
         )
     }
+
     /// The chassis, known by its place in the structure: the link on a prismatic joint to the
     /// fixed root (the rig's heave slide).
     pub fn rig_chassis(&self) -> Option<usize> {

@@ -23,7 +23,7 @@ pub use super::rapier::{
 use super::road_surface::RoadSurface;
 use super::{Mode, Plant};
 use crate::kinematics::linkage::{self, camber_deg, toe_deg};
-use crate::model::mechanism::{JointKind, Mechanism};
+use crate::model::mechanism::{JointKind, Mechanism, Tire};
 use crate::reduce::equivalent::{self, Equivalent};
 use crate::road::{Side, WheelRoad, WheelSite};
 
@@ -57,8 +57,8 @@ pub struct MultibodyPlant {
     spring: Ends,
     actuator: Option<Ends>,
     spring_l0: f64,
-    tire_link: usize,
-    tire_radius: f64,
+    /// The tyre (the constructor requires one).
+    tire: Tire,
     tire_axis_local: V,
     chassis: usize,
     post_z0: f64,
@@ -265,8 +265,7 @@ impl MultibodyPlant {
             spring,
             actuator,
             spring_l0,
-            tire_link: tire.link,
-            tire_radius: tire.radius,
+            tire,
             tire_axis_local,
             chassis,
             post_z0,
@@ -371,17 +370,18 @@ impl MultibodyPlant {
     /// Wheel centre, outboard spin axis and contact point (lowest rim point), world.
     fn wheel_geometry(&self) -> (V, V, V) {
         super::rapier::wheel_geometry(
-            self.body(self.tire_link),
+            self.body(self.tire.link),
             self.wheel_centre_local,
             self.tire_axis_local,
-            self.tire_radius,
+            self.tire.radius,
         )
     }
 
     /// Surface contact: the tyre's force vector (N), its point and its size, `lead` s ahead.
     fn surface_force(&self, lead: f64) -> Option<(V, V, f64)> {
-        let t = self.mech.tire.as_ref()?;
-        self.surface.as_ref()?.force(t.stiffness, t.damping, lead)
+        self.surface
+            .as_ref()?
+            .force(self.tire.stiffness, self.tire.damping, lead)
     }
 
     /// Tyre force (N, up, zero when lifted off) for the current state and post, with the
@@ -390,9 +390,9 @@ impl MultibodyPlant {
         if self.surface.is_some() {
             return self.surface_force(lead).map_or(0.0, |f| f.2);
         }
-        let t = self.mech.tire.as_ref().expect("validated");
+        let t = &self.tire;
         let (c, _, cp) = self.wheel_geometry();
-        let vz = self.body(self.tire_link).velocity_at_point(c).z;
+        let vz = self.body(self.tire.link).velocity_at_point(c).z;
         let rate = self.road_v - vz;
         let pen = self.post_z0 + self.road_z - cp.z + rate * lead;
         super::rapier::post_tire_force(t.stiffness, t.damping, pen, rate)
@@ -482,12 +482,12 @@ impl MultibodyPlant {
         }
         if self.surface.is_some() {
             if let Some((f, p, _)) = self.surface_force(lead) {
-                self.push(self.tire_link, f, p);
+                self.push(self.tire.link, f, p);
             }
         } else {
             let ft = self.tire_force_at(lead);
             let (_, _, cp) = self.wheel_geometry();
-            self.push(self.tire_link, V::new(0.0, 0.0, ft), cp);
+            self.push(self.tire.link, V::new(0.0, 0.0, ft), cp);
         }
     }
 
@@ -562,10 +562,7 @@ impl MultibodyPlant {
                 _ => None,
             })
             .fold(0.0, f64::max);
-        ((self.mech.tire.as_ref().map_or(0.0, |t| t.stiffness)
-            + self.eq.wheel_rate_n_per_m
-            + stops)
-            / self.eq.unsprung_mass_kg)
+        ((self.tire.stiffness + self.eq.wheel_rate_n_per_m + stops) / self.eq.unsprung_mass_kg)
             .sqrt()
     }
 }
@@ -622,7 +619,7 @@ impl Plant for MultibodyPlant {
         self.az = 0.0;
         self.surface = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
-            let r = self.tire_radius;
+            let r = self.tire.radius;
             let (c, a, _) = self.wheel_geometry();
             self.surface = Some(RoadSurface::new(road, 0, v, self.post_z0, r, c, a)?);
         }
@@ -686,11 +683,11 @@ impl Plant for MultibodyPlant {
             return;
         }
         // The post's velocity is dz·δ(t): the tyre damper gives the wheel an impulse c_t·dz.
-        let ct = self.mech.tire.as_ref().map_or(0.0, |t| t.damping);
+        let ct = self.tire.damping;
         let (_, _, cp) = self.wheel_geometry();
         let in_contact = self.post_z0 + self.road_z + dz > cp.z;
         if in_contact && ct > 0.0 {
-            let h = self.bodies[self.tire_link];
+            let h = self.bodies[self.tire.link];
             self.world.bodies[h].apply_impulse_at_point(V::new(0.0, 0.0, ct * dz), cp, false);
         }
         self.road_z += dz;
@@ -709,7 +706,7 @@ impl Plant for MultibodyPlant {
             chassis.linvel().z,
             self.az,
             wz,
-            self.body(self.tire_link).velocity_at_point(c).z,
+            self.body(self.tire.link).velocity_at_point(c).z,
             bz - wz,
             self.tire_force(),
             fs,
@@ -785,10 +782,9 @@ impl Plant for MultibodyPlant {
         for (ends, el, l0) in &self.elements {
             e += el.energy(l0 - self.line(ends).0);
         }
-        let t = self.mech.tire.as_ref()?;
         let (_, _, cp) = self.wheel_geometry();
         let pen = (self.post_z0 + self.road_z - cp.z).max(0.0);
-        e += 0.5 * t.stiffness * pen * pen;
+        e += 0.5 * self.tire.stiffness * pen * pen;
         Some(e)
     }
 
@@ -829,17 +825,15 @@ impl Plant for MultibodyPlant {
             }
         }
         // The wheel below the road by more than the tyre can deflect: it fell through.
-        if let Some(t) = &self.mech.tire {
-            let (_, _, cp) = self.wheel_geometry();
-            let sink = self.post_z0 + self.road_z - cp.z;
-            if sink > t.radius {
-                return Some(format!(
-                    "the wheel is {sink:.3} m below the road surface, more than the tyre radius \
-                     {} m: it fell through the road (likely cause: a road step higher than the \
-                     tyre can deflect, or a tyre too soft for its load)",
-                    t.radius
-                ));
-            }
+        let (_, _, cp) = self.wheel_geometry();
+        let sink = self.post_z0 + self.road_z - cp.z;
+        if sink > self.tire.radius {
+            return Some(format!(
+                "the wheel is {sink:.3} m below the road surface, more than the tyre radius \
+                 {} m: it fell through the road (likely cause: a road step higher than the \
+                 tyre can deflect, or a tyre too soft for its load)",
+                self.tire.radius
+            ));
         }
         None
     }
@@ -916,13 +910,13 @@ impl super::Draw3d for MultibodyPlant {
         let ft = self.tire_force();
         f.contact = Some(([cp.x, cp.y, cp.z], [0.0, 0.0, ft]));
         // The patch of a radial tyre deflected by δ: a chord of 2√(2Rδ − δ²).
-        let k_t = self.mech.tire.as_ref().map_or(1.0, |t| t.stiffness);
+        let k_t = self.tire.stiffness;
         let depth = match &self.surface {
             Some(s) => s.touch().map_or(0.0, |c| c.depth),
             None => ft / k_t,
         }
-        .clamp(0.0, self.tire_radius);
-        let r = self.tire_radius;
+        .clamp(0.0, self.tire.radius);
+        let r = self.tire.radius;
         f.patch = Some((
             [cp.x, cp.y, cp.z],
             2.0 * (2.0 * r * depth - depth * depth).sqrt(),
@@ -937,7 +931,7 @@ impl super::Draw3d for MultibodyPlant {
                 let (o, r) = self.link_pose(link);
                 o + r * (l.frame_rot.inverse() * (p - l.frame_origin))
             };
-            let (points, construction) = d.draw(moved, &n(c), &n(axis), self.tire_radius);
+            let (points, construction) = d.draw(moved, &n(c), &n(axis), self.tire.radius);
             f.linkage = Some(points);
             f.construction = Some(construction);
         }
