@@ -132,7 +132,7 @@ fn a_branched_tree_s_mass_matrix_is_its_links_kinetic_energy() {
         assert!(ke_links > 1.0, "every link moves");
         worst = worst.max(rel);
     }
-    // Rounding only; a wrong entry of M, or a wrong step of its factorisation, moves it by
-    // its share.
-    assert!(worst < 1e-9, "{worst}");
+    // Measured 1.3e-13 to 6.1e-13 (rounding); a wrong entry of M, or a wrong step of its
+    // factorisation, moves it by its share.
+    assert!(worst < 1e-11, "{worst}");
 }
