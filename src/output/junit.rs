@@ -13,21 +13,22 @@ use crate::experiment::expect::Outcome;
 pub fn report(outcomes: &[Outcome]) -> Report {
     let mut report = Report::new("wishbone test");
     let mut suites: Vec<TestSuite> = Vec::new();
-    for o in outcomes {
-        if suites.last().map(|s| s.name.as_str()) != Some(o.scene.as_str()) {
-            suites.push(TestSuite::new(o.scene.clone()));
+    for scene in outcomes.chunk_by(|a, b| a.scene == b.scene) {
+        let mut suite = TestSuite::new(scene[0].scene.clone());
+        for o in scene {
+            let status = if o.passed {
+                TestCaseStatus::success()
+            } else {
+                let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                s.set_message(o.line());
+                s.set_type("expectation");
+                s
+            };
+            let mut tc = TestCase::new(format!("{} {}", o.case, o.metric), status);
+            tc.set_classname(o.scene.clone());
+            suite.add_test_case(tc);
         }
-        let status = if o.passed {
-            TestCaseStatus::success()
-        } else {
-            let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
-            s.set_message(o.line());
-            s.set_type("expectation");
-            s
-        };
-        let mut tc = TestCase::new(format!("{} {}", o.case, o.metric), status);
-        tc.set_classname(o.scene.clone());
-        suites.last_mut().expect("a suite").add_test_case(tc);
+        suites.push(suite);
     }
     report.add_test_suites(suites);
     report
