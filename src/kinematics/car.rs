@@ -232,6 +232,18 @@ pub fn statics_under(
                 let l0 = (e.line.point1 - e.line.point2).norm();
                 v += e.energy(l0 - c.roles.line_length(&c.g, &p, &e.line));
             }
+            // Bushings, on the rigid linkage: the arms' swing twists their pivots' rubber.
+            for b in &c.pl.template.bushings {
+                let mo = |l: usize| {
+                    c.roles
+                        .motion(l, &c.g, &p)
+                        .map_or((nalgebra::Rotation3::identity(), Vector3::zeros()), |m| {
+                            (m.rot, m.trans)
+                        })
+                };
+                let (m1, m2) = (mo(b.link1), mo(b.link2));
+                v += b.energy(&b.deflection((&m1.0, &m1.1), (&m2.0, &m2.1)));
+            }
             let axis = rot * c.pl.vector(&p.spin_axis);
             let cp = contact_point(&to_world(&place(&p.spindle)), &axis, c.tire.radius);
             let depth = (-cp.z).max(0.0);
@@ -342,4 +354,64 @@ pub fn statics_under(
         mass_kg: mass,
         cg_m: [cg.x, cg.y, cg.z],
     })
+}
+
+/// The static position of a car on bushed corners (an assembled car, [`assemble`]): the car
+/// standing on its tyres on level ground, every link a body of its own and every bushing
+/// deflected under its load ([`super::compliance::Rig::on_ground`]). Beside it, every link's
+/// motion from design.
+pub fn statics_with_bushings(
+    car: &Mechanism,
+    gravity: f64,
+) -> Result<(CarStatics, Vec<super::linkage::Motion>), String> {
+    use super::compliance::{Pad, Rig, TyreLoad};
+    let mut rig = Rig::on_ground(car, gravity)?;
+    let loads: Vec<TyreLoad> = car
+        .tires
+        .iter()
+        .map(|t| {
+            TyreLoad::pad(Pad::Tyre {
+                ground_z_m: 0.0,
+                stiffness: t.stiffness,
+            })
+        })
+        .collect();
+    let s = rig
+        .solve(&loads)
+        .map_err(|e| format!("the car's static position with its bushings: {e}"))?;
+    let chassis = car.free_chassis().ok_or("the car has no free chassis")?;
+    let mc = s.motions[chassis];
+    let c0 = car.links[chassis].frame_origin;
+    let (roll, pitch, _) = mc.rot.euler_angles();
+    let (wheels, design) = (rig.wheels(&s), rig.design_wheels());
+    let mut st = CarStatics {
+        heave_m: mc.apply(&c0).z - c0.z,
+        pitch_rad: pitch,
+        roll_rad: roll,
+        travel_m: [0.0; 4],
+        tire_load_n: [0.0; 4],
+        contact_m: [[0.0; 3]; 4],
+        pad_points_m: [[0.0; 3]; 4],
+        mass_kg: car.moving_mass(),
+        cg_m: [0.0; 3],
+    };
+    for (k, t) in car.tires.iter().enumerate().take(4) {
+        let local = mc.rot.inverse() * (wheels[k].centre - mc.apply(&c0));
+        st.travel_m[k] = local.z - (design[k].centre - c0).z;
+        st.tire_load_n[k] = s.pad_n[k];
+        let c = wheels[k].contact;
+        st.contact_m[k] = [c.x, c.y, c.z];
+        let up = car.parent_joint(t.link).map_or(t.link, |j| j.parent);
+        let p = s.motions[up].apply(&design[k].contact);
+        st.pad_points_m[k] = [p.x, p.y, p.z];
+    }
+    let cg: Vector3<f64> = car
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| s.motions[i].apply(&l.com) * l.mass)
+        .sum::<Vector3<f64>>()
+        / st.mass_kg;
+    st.cg_m = [cg.x, cg.y, cg.z];
+    Ok((st, s.motions))
 }

@@ -4,6 +4,7 @@
 //! Depends on `model` only.
 
 pub mod car;
+pub mod compliance;
 pub mod curves;
 pub mod linkage;
 pub mod sensitivity;

@@ -99,6 +99,27 @@ pub const EXTENSION: &[(&str, &[&str])] = &[
             "name", "chassis", "link1", "link2", "xyz1", "xyz2", "rate", "lever",
         ],
     ),
+    (
+        "bushing",
+        &[
+            "name",
+            "joint",
+            "xyz",
+            "axis",
+            "radial",
+            "axial",
+            "conical",
+            "torsional",
+            "radial_table",
+            "axial_table",
+            "conical_table",
+            "torsional_table",
+            "radial_damping",
+            "axial_damping",
+            "conical_damping",
+            "torsional_damping",
+        ],
+    ),
     ("actuator", &["name", "link1", "link2", "xyz1", "xyz2"]),
     ("tire", &["link", "radius", "stiffness", "damping"]),
     ("hardpoint", &["name", "xyz"]),
@@ -357,6 +378,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Mechanism, Error> {
         tire: None,
         elements: Vec::new(),
         hardpoints: Vec::new(),
+        bushings: Vec::new(),
         tires: Vec::new(),
         antiroll_bars: Vec::new(),
         rack: None,
@@ -705,10 +727,7 @@ fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
                 ));
             }
         }
-        let attr = |k: &str| {
-            node.attribute(k)
-                .ok_or_else(|| cx.err(Some(*node), &el, format!("needs {k}=\"…\"")))
-        };
+        let attr = |k: &str| attr_of(cx, *node, &el, k);
         let link = |k: &str| -> Result<usize, Error> {
             let name = attr(k)?;
             mech.link(name).ok_or_else(|| {
@@ -728,28 +747,7 @@ fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
                 )
             })
         };
-        let number = |k: &str, allow_zero: bool| -> Result<f64, Error> {
-            let s = attr(k)?;
-            let v: f64 = s
-                .trim()
-                .parse()
-                .map_err(|_| cx.err(Some(*node), &el, format!("{k}=\"{s}\" is not a number")))?;
-            if !v.is_finite() || v < 0.0 || (!allow_zero && v == 0.0) {
-                return Err(cx.err(
-                    Some(*node),
-                    &el,
-                    format!(
-                        "{k} = {v} is not physical: it must be {}",
-                        if allow_zero {
-                            "zero or more"
-                        } else {
-                            "above zero"
-                        }
-                    ),
-                ));
-            }
-            Ok(v)
-        };
+        let number = |k: &str, allow_zero: bool| number_of(cx, *node, &el, k, allow_zero);
         let line = || -> Result<LineElement, Error> {
             let (l1, l2) = (link("link1")?, link("link2")?);
             if l1 == l2 {
@@ -771,49 +769,7 @@ fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
                 point2: p2,
             })
         };
-        // A table "x1 F1, x2 F2, …": x from 0 increasing, F finite and not decreasing.
-        let table = |k: &str| -> Result<Curve, Error> {
-            let text = attr(k)?;
-            let bad = |m: String| cx.err(Some(*node), &el, format!("{k}: {m}"));
-            let mut pts = Vec::new();
-            for (i, pair) in text.split(',').enumerate() {
-                let v: Vec<f64> = pair
-                    .split_whitespace()
-                    .map(|x| x.parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| {
-                        bad(format!(
-                            "point {} '{}' is not two numbers",
-                            i + 1,
-                            pair.trim()
-                        ))
-                    })?;
-                if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
-                    return Err(bad(format!(
-                        "point {} '{}' is not two finite numbers",
-                        i + 1,
-                        pair.trim()
-                    )));
-                }
-                pts.push((v[0], v[1]));
-            }
-            if pts.len() < 2 {
-                return Err(bad("needs at least two points".into()));
-            }
-            if pts[0].0 < 0.0 || pts[0].1 < 0.0 {
-                return Err(bad("starts below zero: give |x| and |F| from 0".into()));
-            }
-            if let Some(w) = pts
-                .windows(2)
-                .position(|w| w[1].0 <= w[0].0 || w[1].0.is_nan())
-            {
-                return Err(bad(format!("x must increase: point {} does not", w + 2)));
-            }
-            if let Some(w) = pts.windows(2).position(|w| w[1].1 < w[0].1) {
-                return Err(bad(format!("F must not decrease: point {} does", w + 2)));
-            }
-            Ok(Curve::Table(pts))
-        };
+        let table = |k: &str| table_of(cx, *node, &el, k);
         // A spring's preload: its free length (m) or its force at the design length (N).
         let preload = || -> Result<Preload, Error> {
             match (
@@ -1013,6 +969,8 @@ fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
                 };
                 mech.elements.push(Element { line: l, kind });
             }
+            // Read once every joint, loop, tyre and the rack are known (below).
+            "bushing" => {}
             "actuator" => {
                 if mech.actuator.is_some() {
                     return Err(cx.err(Some(*node), &el, "only one actuator is supported"));
@@ -1106,6 +1064,27 @@ fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
             },
         });
     }
+    for node in wb.iter().filter(|n| n.tag_name().name() == "bushing") {
+        let b = bushing(cx, mech, *node, &describe(*node))?;
+        mech.bushings.push(b);
+    }
+    // A pivot held by two bushings turns about the line through them: that is its bushings'
+    // axis (a joint's written axis agrees with it only to its digits).
+    for i in 0..mech.bushings.len() {
+        let b = &mech.bushings[i];
+        let far = mech
+            .bushings
+            .iter()
+            .filter(|o| o.at == b.at)
+            .map(|o| o.point - b.point)
+            .max_by(|x, y| x.norm().total_cmp(&y.norm()));
+        if let (super::bushing::Bushed::Joint(_), Some(d)) = (b.at, far) {
+            if d.norm() > 1e-3 {
+                let a = d.normalize();
+                mech.bushings[i].axis = a * a.dot(&b.axis).signum();
+            }
+        }
+    }
     for (i, lp) in mech.loops.iter().enumerate() {
         if mech.loops[..i].iter().any(|o| o.name == lp.name) {
             let n = wb
@@ -1121,6 +1100,220 @@ fn extension(cx: &Ctx, mech: &mut Mechanism, wb: &[Node]) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// An attribute of an extension element, or the error that names it.
+fn attr_of<'a>(cx: &Ctx, node: Node<'a, '_>, el: &str, k: &str) -> Result<&'a str, Error> {
+    node.attribute(k)
+        .ok_or_else(|| cx.err(Some(node), el, format!("needs {k}=\"…\"")))
+}
+
+/// A number attribute: finite, not negative, and above zero unless `allow_zero`.
+fn number_of(cx: &Ctx, node: Node, el: &str, k: &str, allow_zero: bool) -> Result<f64, Error> {
+    let attr = |k: &str| attr_of(cx, node, el, k);
+    let s = attr(k)?;
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| cx.err(Some(node), el, format!("{k}=\"{s}\" is not a number")))?;
+    if !v.is_finite() || v < 0.0 || (!allow_zero && v == 0.0) {
+        return Err(cx.err(
+            Some(node),
+            el,
+            format!(
+                "{k} = {v} is not physical: it must be {}",
+                if allow_zero {
+                    "zero or more"
+                } else {
+                    "above zero"
+                }
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// A table "x1 F1, x2 F2, …": x from 0 increasing, F finite and not decreasing.
+fn table_of(cx: &Ctx, node: Node, el: &str, k: &str) -> Result<Curve, Error> {
+    let attr = |k: &str| attr_of(cx, node, el, k);
+    let text = attr(k)?;
+    let bad = |m: String| cx.err(Some(node), el, format!("{k}: {m}"));
+    let mut pts = Vec::new();
+    for (i, pair) in text.split(',').enumerate() {
+        let v: Vec<f64> = pair
+            .split_whitespace()
+            .map(|x| x.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                bad(format!(
+                    "point {} '{}' is not two numbers",
+                    i + 1,
+                    pair.trim()
+                ))
+            })?;
+        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
+            return Err(bad(format!(
+                "point {} '{}' is not two finite numbers",
+                i + 1,
+                pair.trim()
+            )));
+        }
+        pts.push((v[0], v[1]));
+    }
+    if pts.len() < 2 {
+        return Err(bad("needs at least two points".into()));
+    }
+    if pts[0].0 < 0.0 || pts[0].1 < 0.0 {
+        return Err(bad("starts below zero: give |x| and |F| from 0".into()));
+    }
+    if let Some(w) = pts
+        .windows(2)
+        .position(|w| w[1].0 <= w[0].0 || w[1].0.is_nan())
+    {
+        return Err(bad(format!("x must increase: point {} does not", w + 2)));
+    }
+    if let Some(w) = pts.windows(2).position(|w| w[1].1 < w[0].1) {
+        return Err(bad(format!("F must not decrease: point {} does", w + 2)));
+    }
+    Ok(Curve::Table(pts))
+}
+
+/// A `<wb:bushing>`: the joint or loop it makes compliant, its centre and axis, a rate or
+/// a table for each direction the joint holds (and optionally for the ones it leaves free),
+/// and damping.
+fn bushing(
+    cx: &Ctx,
+    mech: &Mechanism,
+    node: Node,
+    el: &str,
+) -> Result<super::bushing::Bushing, Error> {
+    use super::bushing::{Bushed, Bushing, Direction};
+    let number = |k: &str, allow_zero: bool| number_of(cx, node, el, k, allow_zero);
+    let table = |k: &str| table_of(cx, node, el, k);
+    let bad = |m: String| cx.err(Some(node), el, m);
+    let name = node
+        .attribute("joint")
+        .ok_or_else(|| bad("needs joint=\"…\" (the joint or wb:loop it makes compliant)".into()))?;
+    let (at, link1, link2, point, axis, holds_rotation) = if let Some(j) =
+        mech.joints.iter().position(|j| j.name == name)
+    {
+        let jt = &mech.joints[j];
+        let spin = mech.tires.iter().any(|t| t.link == jt.child);
+        let rig = jt.parent == mech.root;
+        let rack = mech.rack == Some(j);
+        match jt.kind {
+                _ if rig => return Err(bad(format!("joint '{name}' holds the chassis to the ground (the rig or the car's free joint): a bushing belongs on a suspension joint"))),
+                _ if rack => return Err(bad(format!("joint '{name}' is the steering rack: a bushing belongs on a suspension joint"))),
+                JointKind::Revolute if spin => return Err(bad(format!("joint '{name}' is a wheel's spin joint: a bushing belongs on a suspension joint"))),
+                JointKind::Revolute => (Bushed::Joint(j), jt.parent, jt.child, jt.point, Some(jt.axis.normalize()), true),
+                JointKind::Ball => (Bushed::Joint(j), jt.parent, jt.child, jt.point, None, false),
+                k => return Err(bad(format!("joint '{name}' is {k:?}: bushings make revolute and ball joints (and wb:loop ball joints) compliant"))),
+            }
+    } else if let Some(l) = mech.loops.iter().position(|l| l.name == name) {
+        let lp = &mech.loops[l];
+        (Bushed::Loop(l), lp.link1, lp.link2, lp.point, None, false)
+    } else {
+        return Err(bad(format!(
+            "names a joint '{name}' that does not exist (neither a <joint> nor a <wb:loop>)"
+        )));
+    };
+    let point = match node.attribute("xyz") {
+        None => point,
+        Some(s) => {
+            let p = parse3(s).ok_or_else(|| bad("xyz must be three finite numbers".into()))?;
+            match axis {
+                // A pivot's bushings sit on its axis (front and rear of an arm).
+                Some(a) if (p - point).cross(&a).norm() > 1e-4 => {
+                    return Err(bad(format!("xyz is {:.2e} m off the axis of joint '{name}': a pivot's bushings sit on its axis", (p - point).cross(&a).norm())))
+                }
+                None if (p - point).norm() > COINCIDE_M => {
+                    return Err(bad(format!("xyz is {:.2e} m from the ball joint '{name}': a ball joint's bushing sits at its centre", (p - point).norm())))
+                }
+                _ => p,
+            }
+        }
+    };
+    let axis = match (axis, node.attribute("axis")) {
+        (Some(_), Some(_)) => return Err(bad(format!("a revolute joint's bushing takes the joint's axis: leave axis out (joint '{name}')"))),
+        (Some(a), None) => a,
+        (None, Some(s)) => parse3(s)
+            .and_then(|a| a.try_normalize(1e-12))
+            .ok_or_else(|| bad("axis must be three finite numbers, not all zero".into()))?,
+        (None, None) => return Err(bad(format!("a ball joint's bushing needs axis=\"x y z\" (the direction of its axial rate; joint '{name}')"))),
+    };
+    let mut rates: [Option<Curve>; 4] = Default::default();
+    let mut damping = [0.0; 4];
+    for dir in Direction::ALL {
+        let (k, t) = (dir.name(), format!("{}_table", dir.name()));
+        let held = match dir {
+            Direction::Radial | Direction::Axial => true,
+            Direction::Conical => holds_rotation,
+            Direction::Torsional => false,
+        };
+        rates[dir.index()] = match (node.has_attribute(k), node.has_attribute(t.as_str())) {
+            (true, true) => return Err(bad(format!("give {k} or {t}, not both"))),
+            (true, false) => {
+                let v = number(k, true)?;
+                if v == 0.0 {
+                    return Err(bad(if held {
+                        format!("{k} = 0 is not physical: a direction the joint holds needs a rate above zero ({})", dir.unit())
+                    } else {
+                        format!("{k} = 0: leave {k} out to keep the direction free")
+                    }));
+                }
+                Some(Curve::Rate(v))
+            }
+            (false, true) => {
+                let c = table(&t)?;
+                if let Curve::Table(p) = &c {
+                    if p[0] != (0.0, 0.0) {
+                        return Err(bad(format!("{t}: a bushing's table starts at \"0 0\" (deflection, {}, and its force or moment)", if matches!(dir, Direction::Radial | Direction::Axial) { "m" } else { "rad" })));
+                    }
+                    if p.windows(2).any(|w| w[1].1 <= w[0].1) {
+                        return Err(bad(format!(
+                            "{t}: the force must rise with every point (a monotonic table)"
+                        )));
+                    }
+                }
+                Some(c)
+            }
+            (false, false) if held => {
+                return Err(bad(format!(
+                    "needs {k} ({}) or {t}: the joint holds this direction",
+                    dir.unit()
+                )))
+            }
+            (false, false) => None,
+        };
+        let dk = format!("{}_damping", dir.name());
+        if node.has_attribute(dk.as_str()) {
+            damping[dir.index()] = number(&dk, true)?;
+        }
+    }
+    let name = match node.attribute("name") {
+        Some(n) if !n.is_empty() => n.to_string(),
+        _ => {
+            let k = mech.bushings.iter().filter(|b| b.at == at).count();
+            if k == 0 {
+                format!("{name}_bushing")
+            } else {
+                format!("{name}_bushing{}", k + 1)
+            }
+        }
+    };
+    if mech.bushings.iter().any(|b| b.name == name) {
+        return Err(bad(format!("a second bushing named '{name}'")));
+    }
+    Ok(Bushing {
+        name,
+        at,
+        link1,
+        link2,
+        point,
+        axis,
+        rates,
+        damping,
+    })
 }
 
 /// Hardpoints with GUIDE names must agree with the joints, loops and force elements.

@@ -166,6 +166,8 @@ pub struct CarPlant {
     last_h: f64,
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
+    /// The bushed joints (their implicit parts; the bushings' forces are the mechanism's).
+    bushed: Vec<super::bushing::BushedJoint>,
 }
 
 impl CarPlant {
@@ -177,7 +179,17 @@ impl CarPlant {
         opts: Options,
     ) -> Result<Self, String> {
         let mech = crate::kinematics::car::assemble(spec, front, rear)?;
-        let st = crate::kinematics::car::statics(spec, front, rear, opts.gravity)?;
+        super::bushing::check(&mech)?;
+        // On bushed corners the static position is the linkage's and the rubber's together.
+        let (st, bushed_motions) = if mech.bushings.is_empty() {
+            (
+                crate::kinematics::car::statics(spec, front, rear, opts.gravity)?,
+                None,
+            )
+        } else {
+            let (st, mo) = crate::kinematics::car::statics_with_bushings(&mech, opts.gravity)?;
+            (st, Some(mo))
+        };
         // Every link's frame at the static position: each corner's template solved at its
         // travel, placed and mirrored as assembled, then carried by the chassis's pose.
         let c0 = Vector3::new(0.0, 0.0, spec.cg_height_m);
@@ -235,6 +247,13 @@ impl CarPlant {
                     None => (l.frame_origin, l.frame_rot),
                 };
                 start[ci] = (to_world(&pl.point(&o)), rot * pl.rotation(&r));
+            }
+        }
+        if let Some(mo) = &bushed_motions {
+            for (i, l) in mech.links.iter().enumerate() {
+                if i != mech.root {
+                    start[i] = (mo[i].apply(&l.frame_origin), mo[i].rot * l.frame_rot);
+                }
             }
         }
         // Each wheel folded into its upright when that is exact (`wheel_merge`: no torque
@@ -374,7 +393,9 @@ impl CarPlant {
             .collect();
         let chassis = chassis_link;
         let mech = Arc::new(mech);
-        let (world, bodies, _) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
+        let (mut world, bodies, named) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
+        let mut bushed = super::bushing::bushed_joints(&mech);
+        super::bushing::attach(&mut bushed, &mut world, &named);
         let cg0 = to_world(&c0);
         let mut p = CarPlant {
             mech,
@@ -414,6 +435,7 @@ impl CarPlant {
             vel_lead: 0.0,
             last_h: 0.0,
             drawings,
+            bushed,
         };
         p.start_forces = p
             .elements
@@ -577,6 +599,12 @@ impl CarPlant {
                 b.reset_forces(false);
                 b.reset_torques(false);
             }
+        }
+        for (l, f, p, t) in
+            super::bushing::step_loads(&self.mech, &self.bushed, &mut self.world, &self.bodies)
+        {
+            self.push(l, f, p);
+            self.world.bodies[self.bodies[l]].add_torque(t, false);
         }
         let n_sub = self.opts.solver_iterations.max(1);
         let lead = (n_sub as f64 - 1.0) / (2.0 * n_sub as f64) * h;
@@ -789,8 +817,9 @@ impl Plant for CarPlant {
     }
 
     fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
-        let (world, bodies, _) =
+        let (mut world, bodies, named) =
             rapier_world(&self.mech, &self.host, &self.start, &self.opts, None, dt)?;
+        super::bushing::attach(&mut self.bushed, &mut world, &named);
         self.world = world;
         self.bodies = bodies;
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
@@ -967,6 +996,7 @@ impl Plant for CarPlant {
         for (a, b, rate) in &self.arbs {
             e += 0.5 * rate * (self.rise(a) - self.rise(b)).powi(2);
         }
+        e += super::bushing::energy(&self.mech, &self.world, &self.bodies);
         for k in 0..4 {
             let w = &self.wheels[k];
             let (_, _, cp) = self.wheel_geometry(w);
@@ -1080,8 +1110,11 @@ impl Plant for CarPlant {
             vel_lead: 0.0,
             last_h: 0.0,
             drawings: self.drawings.clone(),
+            bushed: self.bushed.clone(),
         };
-        if let Ok((w, b, _)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3) {
+        if let Ok((mut w, b, named)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3)
+        {
+            super::bushing::attach(&mut p.bushed, &mut w, &named);
             p.world = w;
             p.bodies = b;
         }

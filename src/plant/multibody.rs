@@ -99,6 +99,8 @@ pub struct MultibodyPlant {
     tyre_width: f64,
     /// The steering rack, when the corner has one.
     rack: Option<Rack>,
+    /// The bushed joints (their implicit parts; the bushings' forces are the mechanism's).
+    bushed: Vec<super::bushing::BushedJoint>,
 }
 
 /// The steering rack: its joint held on the rack-travel input by a stiff implicit spring
@@ -134,6 +136,7 @@ impl MultibodyPlant {
     /// Build the plant from a validated mechanism (a double wishbone with its hardpoints).
     pub fn new(mech: Arc<Mechanism>, opts: Options) -> Result<Self, String> {
         let eq = equivalent::equivalent(&mech, opts.gravity)?;
+        super::bushing::check(&mech)?;
         let co = mech
             .coilover
             .clone()
@@ -241,7 +244,12 @@ impl MultibodyPlant {
         let post_z0 = contact.z + eq.tire_load_n / tire.stiffness;
         let spring_l0 = (co.line.point1 - co.line.point2).norm();
         let spring_d0 = eq.equilibrium.spring_free_length_m - spring_l0;
-        let start = start_pose(&mech, &eq.equilibrium)?;
+        let start = if mech.bushings.is_empty() {
+            start_pose(&mech, &eq.equilibrium)?
+        } else {
+            bushed_start_pose(&mech, &eq, opts.gravity)?
+        };
+        let bushed = super::bushing::bushed_joints(&mech);
         let mut p = MultibodyPlant {
             design_body_z: start[chassis].0.z,
             design_wheel_z: start[tire.link].0.z,
@@ -289,6 +297,7 @@ impl MultibodyPlant {
             wheel_spin_kept,
             drawing: None,
             elements,
+            bushed,
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
@@ -311,6 +320,7 @@ impl MultibodyPlant {
         let locked = self.opts.fixed_chassis.then_some(self.chassis);
         let (mut w, bodies, named) =
             rapier_world(&self.mech, &self.host, &self.start, &self.opts, locked, dt)?;
+        super::bushing::attach(&mut self.bushed, &mut w, &named);
         if let Some(r) = self.rack.as_mut() {
             r.handle = named.iter().find(|(j, _)| *j == r.joint).map(|(_, h)| *h);
         }
@@ -444,6 +454,12 @@ impl MultibodyPlant {
                 b.reset_forces(false);
                 b.reset_torques(false);
             }
+        }
+        for (l, f, p, t) in
+            super::bushing::step_loads(&self.mech, &self.bushed, &mut self.world, &self.bodies)
+        {
+            self.push(l, f, p);
+            self.world.bodies[self.bodies[l]].add_torque(t, false);
         }
         let n = self.opts.solver_iterations.max(1) as f64;
         let lead = self.opts.force_lead.unwrap_or((n - 1.0) / (2.0 * n)) * h;
@@ -588,6 +604,35 @@ fn start_pose(
                 Some(mo) => (mo.apply(&l.frame_origin) + dz, mo.rot * l.frame_rot),
                 None => (l.frame_origin + dz, l.frame_rot),
             }
+        })
+        .collect())
+}
+
+/// Every link's frame at the static position of a corner with bushings: the K&C rig's
+/// equilibrium with the chassis held and the tyre carrying the whole weight (the linkage and
+/// its bushings, [`crate::kinematics::compliance`]), the corner lowered so that the contact
+/// point stays where the post holds it.
+fn bushed_start_pose(m: &Mechanism, eq: &Equivalent, gravity: f64) -> Result<Vec<Frame>, String> {
+    use crate::kinematics::compliance::{Pad, Rig, TyreLoad};
+    let q = &eq.equilibrium;
+    let mut rig = Rig::new(
+        m,
+        gravity,
+        Some((q.spring_curve.clone(), q.spring_free_length_m)),
+        0.0,
+    )?;
+    let s = rig.solve(&[TyreLoad::pad(Pad::Load(eq.tire_load_n))])?;
+    let (now, design) = (rig.wheels(&s)[0], rig.design_wheels()[0]);
+    let dz = Vector3::new(0.0, 0.0, design.contact.z - now.contact.z);
+    Ok(m.links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == m.root {
+                return (l.frame_origin, l.frame_rot);
+            }
+            let mo = &s.motions[i];
+            (mo.apply(&l.frame_origin) + dz, mo.rot * l.frame_rot)
         })
         .collect())
 }
@@ -785,6 +830,7 @@ impl Plant for MultibodyPlant {
         let (_, _, cp) = self.wheel_geometry();
         let pen = (self.post_z0 + self.road_z - cp.z).max(0.0);
         e += 0.5 * self.tire.stiffness * pen * pen;
+        e += super::bushing::energy(&self.mech, &self.world, &self.bodies);
         Some(e)
     }
 

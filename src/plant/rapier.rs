@@ -352,7 +352,20 @@ pub(crate) fn rapier_world(
             // A free chassis is the root of the rapier multibody: no joint to the ground.
             continue;
         }
+        // A bushed joint: all six axes free, its frame at the elastic centre along the
+        // bushings' axis (their forces are applied each step: `super::bushing`).
+        let bushed = super::bushing::joint_frame(m, ji);
+        let (a1, a2, ax1, ax2) = match &bushed {
+            Some((c, axis, ..)) => (
+                v(&(pl.frame_rot.inverse() * (c - pl.frame_origin))),
+                v(&(cl.frame_rot.inverse() * (c - cl.frame_origin))),
+                v(&(pl.frame_rot.inverse() * axis)),
+                v(&(cl.frame_rot.inverse() * axis)),
+            ),
+            None => (a1, a2, ax1, ax2),
+        };
         let mask = match j.kind {
+            _ if bushed.is_some() => JointAxesMask::empty(),
             JointKind::Prismatic if locked_chassis == Some(j.child) => {
                 JointAxesMask::LOCKED_FIXED_AXES
             }

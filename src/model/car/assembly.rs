@@ -60,6 +60,7 @@ pub fn assemble(
         antiroll_bars: vec![],
         elements: vec![],
         hardpoints: vec![],
+        bushings: Vec::new(),
         rack: None,
         root: 0,
         loader_rig: false,
@@ -105,10 +106,12 @@ pub fn assemble(
                     .collect(),
             });
         }
+        let mut joint_map = vec![usize::MAX; corner.joints.len()];
         for (ji, j) in corner.joints.iter().enumerate() {
             if j.child == chassis {
                 continue;
             }
+            joint_map[ji] = car.joints.len();
             let locked = corner.rack == Some(ji);
             let axis = match (flip, j.kind) {
                 // A rotation mirrors into the opposite rotation about the mirrored axis.
@@ -126,12 +129,28 @@ pub fn assemble(
                 limits: if locked { None } else { j.limits },
             });
         }
+        let loop_base = car.loops.len();
         for l in &corner.loops {
             car.loops.push(LoopClosure {
                 name: format!("{prefix}_{}", l.name),
                 link1: map[l.link1],
                 link2: map[l.link2],
                 point: place(&l.point),
+            });
+        }
+        for b in &corner.bushings {
+            use crate::model::bushing::{Bushed, Bushing};
+            car.bushings.push(Bushing {
+                name: format!("{prefix}_{}", b.name),
+                at: match b.at {
+                    Bushed::Joint(j) => Bushed::Joint(joint_map[j]),
+                    Bushed::Loop(l) => Bushed::Loop(loop_base + l),
+                },
+                link1: map[b.link1],
+                link2: map[b.link2],
+                point: place(&b.point),
+                axis: if flip { mirror(&b.axis) } else { b.axis },
+                ..b.clone()
             });
         }
         let line = |l: &LineElement, name: &str| LineElement {

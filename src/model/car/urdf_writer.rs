@@ -191,6 +191,38 @@ pub fn write_urdf(m: &Mechanism) -> String {
             b.lever_m
         ));
     }
+    for b in &m.bushings {
+        use crate::model::bushing::{Bushed, Direction};
+        let (target, axis) = match b.at {
+            Bushed::Joint(j) if m.joints[j].kind == JointKind::Revolute => {
+                (m.joints[j].name.as_str(), String::new())
+            }
+            Bushed::Joint(j) => (
+                m.joints[j].name.as_str(),
+                format!(" axis=\"{}\"", v3(&b.axis)),
+            ),
+            Bushed::Loop(l) => (
+                m.loops[l].name.as_str(),
+                format!(" axis=\"{}\"", v3(&b.axis)),
+            ),
+        };
+        let mut attrs = String::new();
+        for d in Direction::ALL {
+            if let Some(c) = &b.rates[d.index()] {
+                attrs.push(' ');
+                attrs.push_str(&curve_attr(c, d.name(), &format!("{}_table", d.name())));
+            }
+            let c = b.damping[d.index()];
+            if c > 0.0 {
+                attrs.push_str(&format!(" {}_damping=\"{c}\"", d.name()));
+            }
+        }
+        o.push_str(&format!(
+            "  <wb:bushing name=\"{}\" joint=\"{target}\" xyz=\"{}\"{axis}{attrs}/>\n",
+            b.name,
+            v3(&b.point)
+        ));
+    }
     for t in &m.tires {
         o.push_str(&format!(
             "  <wb:tire link=\"{}\" radius=\"{}\" stiffness=\"{}\" damping=\"{}\"/>\n",

@@ -1,0 +1,221 @@
+//! Bushings in the rapier plants (the corner's and the car's).
+//!
+//! A bushed tree joint is a multibody joint with all six axes free, its frame at the joint's
+//! elastic centre with x along the bushings' axis. Each bushing's force and moment
+//! ([`crate::model::bushing::Bushing::wrench`], its damping likewise) are applied exactly,
+//! from the two links' poses and velocities, before each rapier step. Stiff rubber on light
+//! arms has modes far above the ride's (several hundred Hz), so each free axis also carries an
+//! implicit part: rapier's joint spring with its rest at the axis's coordinate now, at half
+//! the combined rate (a trapezoidal force over the step, stable for any rate), and rapier's
+//! implicit joint damping at the combined damping, whose start-of-step value is handed back as
+//! an explicit force so that only the change over the step is implicit. The combined rates
+//! are the bushings' rates moved to the elastic centre (diagonal there for bushings on one
+//! axis); only the implicit parts use them, the forces are each bushing's own.
+
+use nalgebra::{Rotation3, Vector3};
+use rapier3d_f64::prelude::*;
+
+use crate::model::bushing::{Bushed, Direction};
+use crate::model::mechanism::Mechanism;
+
+type V = rapier3d_f64::math::Vector;
+
+fn v(p: &Vector3<f64>) -> V {
+    V::new(p.x, p.y, p.z)
+}
+
+fn n(p: V) -> Vector3<f64> {
+    Vector3::new(p.x, p.y, p.z)
+}
+
+/// A bushed tree joint in rapier.
+#[derive(Debug, Clone)]
+pub(crate) struct BushedJoint {
+    /// The joint (index into the mechanism's joints) and its multibody handle.
+    pub(crate) joint: usize,
+    pub(crate) handle: Option<MultibodyJointHandle>,
+    /// Combined stiffness and damping per free axis at the elastic centre (linear x, y, z;
+    /// angular x, y, z of the joint frame; x the axis).
+    k: [f64; 6],
+    c: [f64; 6],
+}
+
+/// The fraction of a bushed axis's combined rate made implicit: ½ makes the force over a step
+/// trapezoidal in the position, stable for any rate.
+const IMPLICIT: f64 = 0.5;
+
+/// A bushed joint's frame: its elastic centre (world at design, m: the bushings' centres
+/// weighted by their radial rates), its axis, and the combined rates and damping there.
+pub(crate) fn joint_frame(
+    m: &Mechanism,
+    ji: usize,
+) -> Option<(Vector3<f64>, Vector3<f64>, [f64; 6], [f64; 6])> {
+    let bs: Vec<_> = m
+        .bushings
+        .iter()
+        .filter(|b| b.at == Bushed::Joint(ji))
+        .collect();
+    let first = bs.first()?;
+    let axis = first.axis.normalize();
+    let wsum: f64 = bs.iter().map(|b| b.rate(Direction::Radial)).sum();
+    let centre = if wsum > 0.0 {
+        bs.iter()
+            .map(|b| b.point * b.rate(Direction::Radial))
+            .sum::<Vector3<f64>>()
+            / wsum
+    } else {
+        first.point
+    };
+    let (mut k, mut c) = ([0.0; 6], [0.0; 6]);
+    for b in &bs {
+        let s2 = (b.point - centre).dot(&axis).powi(2);
+        let r = |d: Direction| b.rate(d);
+        let d = |d: Direction| b.damping[d.index()];
+        k[0] += r(Direction::Axial);
+        k[1] += r(Direction::Radial);
+        k[2] += r(Direction::Radial);
+        k[3] += r(Direction::Torsional);
+        k[4] += r(Direction::Conical) + r(Direction::Radial) * s2;
+        k[5] += r(Direction::Conical) + r(Direction::Radial) * s2;
+        c[0] += d(Direction::Axial);
+        c[1] += d(Direction::Radial);
+        c[2] += d(Direction::Radial);
+        c[3] += d(Direction::Torsional);
+        c[4] += d(Direction::Conical) + d(Direction::Radial) * s2;
+        c[5] += d(Direction::Conical) + d(Direction::Radial) * s2;
+    }
+    Some((centre, axis, k, c))
+}
+
+/// The bushed joints of a mechanism, with their combined rates (handles set once the world is
+/// built).
+pub(crate) fn bushed_joints(m: &Mechanism) -> Vec<BushedJoint> {
+    (0..m.joints.len())
+        .filter_map(|ji| {
+            let (_, _, k, c) = joint_frame(m, ji)?;
+            Some(BushedJoint {
+                joint: ji,
+                handle: None,
+                k,
+                c,
+            })
+        })
+        .collect()
+}
+
+/// Refuse what the rapier plants cannot step: a bushing on a loop closure.
+pub(crate) fn check(m: &Mechanism) -> Result<(), String> {
+    match m.bushings.iter().find(|b| matches!(b.at, Bushed::Loop(_))) {
+        Some(b) => Err(format!(
+            "bushing '{}' is on a loop closure: the rapier plants take bushings on tree joints (the arms' pivots, a tree ball joint); the K&C rig takes both",
+            b.name
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Set each bushed joint's implicit damping (once, after the world is built) and its handle.
+pub(crate) fn attach(
+    joints: &mut [BushedJoint],
+    world: &mut PhysicsWorld,
+    named: &[(usize, MultibodyJointHandle)],
+) {
+    for bj in joints.iter_mut() {
+        bj.handle = named.iter().find(|(j, _)| *j == bj.joint).map(|(_, h)| *h);
+        if let Some((mb, id)) = bj.handle.and_then(|h| world.multibody_joints.get_mut(h)) {
+            let aid = mb.link(id).map_or(0, |l| l.assembly_id());
+            for a in 0..6 {
+                mb.damping_mut()[aid + a] = bj.c[a];
+            }
+        }
+    }
+}
+
+/// A link's motion from design (rotation, translation: p ↦ R·p + t) from its body's pose.
+fn motion(
+    m: &Mechanism,
+    world: &PhysicsWorld,
+    bodies: &[RigidBodyHandle],
+    l: usize,
+) -> (Rotation3<f64>, Vector3<f64>) {
+    let link = &m.links[l];
+    let b = &world.bodies[bodies[l]];
+    let q = b.rotation();
+    let now =
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z))
+            .to_rotation_matrix();
+    let r = now * link.frame_rot.inverse();
+    (r, n(b.translation()) - r * link.frame_origin)
+}
+
+/// Every bushing's elastic and damping force and moment, and each bushed joint's handed-back
+/// implicit damping, as (link, force, point, moment) to add before a rapier step; the joints'
+/// implicit springs re-centred on their coordinates now.
+pub(crate) fn step_loads(
+    m: &Mechanism,
+    joints: &[BushedJoint],
+    world: &mut PhysicsWorld,
+    bodies: &[RigidBodyHandle],
+) -> Vec<(usize, V, V, V)> {
+    let mut out = Vec::with_capacity(2 * m.bushings.len() + 2 * joints.len());
+    for bu in &m.bushings {
+        let (m1, m2) = (
+            motion(m, world, bodies, bu.link1),
+            motion(m, world, bodies, bu.link2),
+        );
+        let w = bu.wrench((&m1.0, &m1.1), (&m2.0, &m2.1));
+        let p2 = m2.0 * bu.point + m2.1;
+        let (b1, b2) = (
+            &world.bodies[bodies[bu.link1]],
+            &world.bodies[bodies[bu.link2]],
+        );
+        let vrel = n(b2.velocity_at_point(v(&p2)) - b1.velocity_at_point(v(&p2)));
+        let wrel = n(b2.angvel() - b1.angvel());
+        let (fd, md) = bu.damping_wrench(&m1.0, &vrel, &wrel);
+        let (f, mo) = (w.force + fd, w.moment + md);
+        out.push((bu.link2, v(&f), v(&p2), v(&mo)));
+        out.push((bu.link1, v(&-f), v(&p2), v(&-mo)));
+    }
+    for bj in joints {
+        let Some((mb, id)) = bj.handle.and_then(|h| world.multibody_joints.get_mut(h)) else {
+            continue;
+        };
+        let Some(link) = mb.link(id) else { continue };
+        let aid = link.assembly_id();
+        let coords = link.joint.coords();
+        let (f1, f2) = (link.joint.data.local_frame1, link.joint.data.local_frame2);
+        let qd: Vec<f64> = (0..6).map(|a| mb.generalized_velocity()[aid + a]).collect();
+        if let Some(l) = mb.link_mut(id) {
+            for a in 0..6 {
+                l.joint.set_spring(a, IMPLICIT * bj.k[a], coords[a]);
+            }
+        }
+        let j = &m.joints[bj.joint];
+        let (pb, cb) = (
+            &world.bodies[bodies[j.parent]],
+            &world.bodies[bodies[j.child]],
+        );
+        let axes = pb.rotation() * f1.rotation;
+        let origin = cb.position() * f2;
+        let fl = V::new(bj.c[0] * qd[0], bj.c[1] * qd[1], bj.c[2] * qd[2]);
+        let tl = V::new(bj.c[3] * qd[3], bj.c[4] * qd[4], bj.c[5] * qd[5]);
+        let (f, t) = (axes * fl, axes * tl);
+        out.push((j.child, f, origin.translation, t));
+        out.push((j.parent, -f, origin.translation, -t));
+    }
+    out
+}
+
+/// Potential energy in every bushing now, J.
+pub(crate) fn energy(m: &Mechanism, world: &PhysicsWorld, bodies: &[RigidBodyHandle]) -> f64 {
+    m.bushings
+        .iter()
+        .map(|bu| {
+            let (m1, m2) = (
+                motion(m, world, bodies, bu.link1),
+                motion(m, world, bodies, bu.link2),
+            );
+            bu.energy(&bu.deflection((&m1.0, &m1.1), (&m2.0, &m2.1)))
+        })
+        .sum()
+}

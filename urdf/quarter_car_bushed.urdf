@@ -1,0 +1,170 @@
+<?xml version="1.0"?>
+<!--
+  The corner of quarter_car_double_wishbone.urdf with rubber in its arms' chassis pivots: two
+  bushings on each arm (front and rear, at LCA_F/LCA_B and UCA_F/UCA_B), of the size a
+  passenger car's control-arm bushings have (docs/src/bushings.md says where the figures come
+  from). Everything else is the rigid corner's, so the two can be compared.
+
+  A left front double-wishbone corner of a mid-size passenger car on a quarter-car rig.
+  ISO 8855 axes (X forward, Y left, Z up), SI units, origin on the ground under the car's
+  centreline at the axle. Every link frame is parallel to the world at the design position and
+  sits at the link's joint point, so hardpoints read directly off the joint origins.
+
+  Standard URDF tags hold the tree (check_urdf and rerun's importer load it). The ball joints in
+  the tree are written as `floating` joints and marked as balls by <wb:ball>; loop closures,
+  force elements and hardpoints live in the wb namespace, which other tools ignore.
+-->
+<robot name="quarter_car_bushed" xmlns:wb="https://wishbone.dev/urdf/1">
+  <!-- Quarter of the sprung mass, the root: its frame is the world's, so the joints' origins
+       below are the hardpoints. The loader puts it on the rig (a vertical slide). -->
+  <link name="chassis">
+    <inertial>
+      <origin xyz="0 0.3 0.55"/>
+      <mass value="350"/>
+      <inertia ixx="50" ixy="0" ixz="0" iyy="50" iyz="0" izz="50"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0.4 0.65"/>
+      <geometry><box size="0.8 0.4 0.3"/></geometry>
+    </visual>
+  </link>
+
+  <!-- Lower A-arm: pivots LCA_F (0.20, 0.35, 0.15) and LCA_B (-0.20, 0.38, 0.16). -->
+  <link name="lower_arm">
+    <inertial>
+      <origin xyz="-0.2 0.1333 0.0"/>
+      <mass value="4.0"/>
+      <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.075"/>
+    </inertial>
+    <visual>
+      <origin xyz="-0.2 0.1333 0.0"/>
+      <geometry><box size="0.4 0.3 0.03"/></geometry>
+    </visual>
+  </link>
+  <joint name="lower_pivot" type="revolute">
+    <parent link="chassis"/>
+    <child link="lower_arm"/>
+    <origin xyz="0.2 0.35 0.15"/>
+    <axis xyz="0.99689 -0.07477 -0.02492"/>
+    <limit lower="-0.6" upper="0.6" effort="10000" velocity="50"/>
+  </joint>
+
+  <!-- Upper A-arm: pivots UCA_F (0.12, 0.45, 0.50) and UCA_B (-0.12, 0.46, 0.50). -->
+  <link name="upper_arm">
+    <inertial>
+      <origin xyz="-0.1267 0.08 0.0067"/>
+      <mass value="2.5"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.03"/>
+    </inertial>
+    <visual>
+      <origin xyz="-0.1267 0.08 0.0067"/>
+      <geometry><box size="0.24 0.2 0.025"/></geometry>
+    </visual>
+  </link>
+  <joint name="upper_pivot" type="revolute">
+    <parent link="chassis"/>
+    <child link="upper_arm"/>
+    <origin xyz="0.12 0.45 0.5"/>
+    <axis xyz="0.99913 -0.04163 0"/>
+    <limit lower="-0.6" upper="0.6" effort="10000" velocity="50"/>
+  </joint>
+
+  <!-- Upright (kingpin): lower ball joint LCA_U (0, 0.72, 0.14). -->
+  <link name="upright">
+    <inertial>
+      <origin xyz="0 -0.02 0.16"/>
+      <mass value="8.0"/>
+      <inertia ixx="0.12" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.10"/>
+    </inertial>
+    <visual>
+      <origin xyz="-0.01 -0.02 0.19"/>
+      <geometry><cylinder radius="0.03" length="0.38"/></geometry>
+    </visual>
+  </link>
+  <joint name="lower_ball" type="floating">
+    <parent link="lower_arm"/>
+    <child link="upright"/>
+    <origin xyz="-0.20 0.37 -0.01"/>
+  </joint>
+
+  <!-- Wheel, tyre, hub and brake: spins about Y at the spindle, SPINDLE (0, 0.75, 0.30). -->
+  <link name="wheel">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="20.0"/>
+      <inertia ixx="0.9" ixy="0" ixz="0" iyy="1.6" iyz="0" izz="0.9"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.30" length="0.205"/></geometry>
+    </visual>
+  </link>
+  <joint name="spindle" type="continuous">
+    <parent link="upright"/>
+    <child link="wheel"/>
+    <origin xyz="0 0.03 0.16"/>
+    <axis xyz="0 1 0"/>
+  </joint>
+
+  <!-- Tie rod: inner ball TIEROD_C (-0.15, 0.40, 0.20) on the chassis (the rack). -->
+  <link name="tie_rod">
+    <inertial>
+      <origin xyz="0.005 0.15 0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.0075" ixy="0" ixz="0" iyy="0.0002" iyz="0" izz="0.0075"/>
+    </inertial>
+    <visual>
+      <origin xyz="0.005 0.15 0" rpy="1.5707963 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.30"/></geometry>
+    </visual>
+  </link>
+  <joint name="tierod_inner" type="floating">
+    <parent link="chassis"/>
+    <child link="tie_rod"/>
+    <origin xyz="-0.15 0.4 0.2"/>
+  </joint>
+
+  <!-- Wishbone extension: what URDF cannot say. Points are in the world frame at the design
+       position. -->
+  <wb:ball joint="lower_ball"/>
+  <wb:ball joint="tierod_inner"/>
+  <wb:loop name="upper_ball" link1="upper_arm" link2="upright" xyz="-0.02 0.68 0.52"/>
+  <wb:loop name="tierod_outer" link1="tie_rod" link2="upright" xyz="-0.14 0.70 0.20"/>
+  <wb:coilover name="coilover" link1="chassis" link2="lower_arm"
+               xyz1="0 0.55 0.60" xyz2="0 0.60 0.17"
+               wheel_rate="20000" wheel_damping="1600"/>
+  <wb:actuator name="actuator" link1="chassis" link2="lower_arm"
+               xyz1="0 0.55 0.60" xyz2="0 0.60 0.17"/>
+  <wb:tire link="wheel" radius="0.30" stiffness="200000" damping="100"/>
+
+  <!-- Bushings (N/m, N·m/rad; damping N·s/m, N·m·s/rad), each in its own frame: axis along
+       the pivot, radial across it, conical a tilt of the axis, torsional the arm's swing. The
+       front lower bush is the stiff one (it takes the lateral load), the rear a softer one
+       that lets the wheel recede under braking. -->
+  <wb:bushing name="lca_front" joint="lower_pivot" xyz="0.20 0.35 0.15"
+              radial="5e6" axial="8e5" conical="1.7e4" torsional="60"
+              radial_damping="1500" axial_damping="300" conical_damping="15" torsional_damping="1"/>
+  <wb:bushing name="lca_rear" joint="lower_pivot" xyz="-0.20 0.38 0.16"
+              radial="1.5e6" axial="3e5" conical="5.7e3" torsional="60"
+              radial_damping="500" axial_damping="100" conical_damping="5" torsional_damping="1"/>
+  <wb:bushing name="uca_front" joint="upper_pivot" xyz="0.12 0.45 0.50"
+              radial="3e6" axial="5e5" conical="1.1e4" torsional="40"
+              radial_damping="900" axial_damping="150" conical_damping="10" torsional_damping="1"/>
+  <wb:bushing name="uca_rear" joint="upper_pivot" xyz="-0.12 0.46 0.50"
+              radial="3e6" axial="5e5" conical="1.1e4" torsional="40"
+              radial_damping="900" axial_damping="150" conical_damping="10" torsional_damping="1"/>
+
+  <wb:hardpoint name="LCA_F" xyz="0.20 0.35 0.15"/>
+  <wb:hardpoint name="LCA_B" xyz="-0.20 0.38 0.16"/>
+  <wb:hardpoint name="LCA_U" xyz="0 0.72 0.14"/>
+  <wb:hardpoint name="UCA_F" xyz="0.12 0.45 0.50"/>
+  <wb:hardpoint name="UCA_B" xyz="-0.12 0.46 0.50"/>
+  <wb:hardpoint name="UCA_U" xyz="-0.02 0.68 0.52"/>
+  <wb:hardpoint name="TIEROD_C" xyz="-0.15 0.40 0.20"/>
+  <wb:hardpoint name="TIEROD_U" xyz="-0.14 0.70 0.20"/>
+  <wb:hardpoint name="SPRING_C" xyz="0 0.55 0.60"/>
+  <wb:hardpoint name="SPRING_A" xyz="0 0.60 0.17"/>
+  <wb:hardpoint name="SHOCK_C" xyz="0 0.55 0.60"/>
+  <wb:hardpoint name="SHOCK_A" xyz="0 0.60 0.17"/>
+  <wb:hardpoint name="SPINDLE" xyz="0 0.75 0.30"/>
+</robot>
