@@ -51,7 +51,7 @@ pub struct Args {
 }
 
 /// MIN:MAX in metres.
-fn range(flag: &str, text: &str, example: &str) -> Result<(f64, f64)> {
+pub fn range(flag: &str, text: &str, example: &str) -> Result<(f64, f64)> {
     text.split_once(':')
         .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
         .filter(|(x, y)| x.is_finite() && y.is_finite() && x < y)

@@ -29,6 +29,7 @@ pub mod check;
 pub mod compare;
 pub mod converge;
 pub mod design;
+pub mod kc;
 pub mod kinematics;
 pub mod merge;
 pub mod optimize;
@@ -75,6 +76,7 @@ pub enum Cmd {
     Optimize(optimize::Args),
     Check(check::Args),
     Kinematics(kinematics::Args),
+    Kc(kc::Args),
     Design(design::Args),
     Bench(bench::Args),
     Assemble(assemble::Args),
@@ -93,6 +95,7 @@ impl Cmd {
             Cmd::Optimize(a) => optimize::run(a),
             Cmd::Check(a) => check::run(a),
             Cmd::Kinematics(a) => kinematics::run(a),
+            Cmd::Kc(a) => kc::run(a),
             Cmd::Design(a) => design::run(a),
             Cmd::Bench(a) => bench::run(a),
             Cmd::Assemble(a) => assemble::run(a),

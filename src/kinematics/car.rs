@@ -415,3 +415,10 @@ pub fn statics_with_bushings(
     st.cg_m = [cg.x, cg.y, cg.z];
     Ok((st, s.motions))
 }
+
+/// The car a car file describes, assembled ([`assemble`]); errors name the file.
+pub fn assemble_file(path: &std::path::Path) -> Result<Mechanism, crate::Error> {
+    let (spec, front, rear) = crate::model::car::read(path)?;
+    assemble(&spec, &front, &rear)
+        .map_err(|e| crate::Error::input(crate::error::Location::file(path), e))
+}

@@ -179,6 +179,8 @@ const MAX_STEP_RAD: f64 = 0.1;
 /// nothing holds and nothing drives (a tie rod's spin about its own line) does not make it
 /// singular; the residual stays exact.
 const REGULARISE: f64 = 1e-3;
+/// The stiffness (N·m/rad) that holds a two-ball link's spin in Newton's step.
+const SPIN_HOLD: f64 = 1e3;
 
 impl Rig {
     /// Set a mechanism on the rig: its chassis (the rig's slide's link or a car's free
@@ -579,37 +581,24 @@ impl Rig {
         }
     }
 
-    /// The constraint rows' generalized forces per unit multiplier (columns), at a pose.
-    fn patterns(
+    /// Each constraint row's generalized force per unit multiplier at a pose, as
+    /// `put(row, body, force, moment about the body's reference point)` (a row touches one or
+    /// two bodies).
+    fn for_patterns(
         &self,
         rot: &[Rotation3<f64>],
         trans: &[Vector3<f64>],
         loads: &[TyreLoad],
-    ) -> DMatrix<f64> {
-        let nb = self.bodies.len();
-        let rows: usize = self.constraints.iter().map(Constraint::rows).sum::<usize>()
-            + loads
-                .iter()
-                .filter(|l| matches!(l.pad, Pad::Height(_)))
-                .count();
-        let mut p = DMatrix::zeros(6 * nb, rows);
+        mut put: impl FnMut(usize, usize, &Vector3<f64>, &Vector3<f64>),
+    ) {
         let refp = |b: usize| rot[b] * self.bodies[b].1 + trans[b];
         let mut col = 0;
-        let put = |p: &mut DMatrix<f64>,
-                   col: usize,
-                   b: usize,
-                   at: &Vector3<f64>,
-                   f: &Vector3<f64>,
-                   m: &Vector3<f64>| {
-            if b == HELD {
-                return;
-            }
-            let mm = m + (at - refp(b)).cross(f);
-            for k in 0..3 {
-                p[(6 * b + k, col)] += f[k];
-                p[(6 * b + 3 + k, col)] += mm[k];
-            }
-        };
+        let mut at =
+            |col: usize, b: usize, p: &Vector3<f64>, f: &Vector3<f64>, m: &Vector3<f64>| {
+                if b != HELD {
+                    put(col, b, f, &(m + (p - refp(b)).cross(f)));
+                }
+            };
         let mv = |b: usize, v: &Vector3<f64>| match b {
             HELD => *v,
             b => rot[b] * v + trans[b],
@@ -625,8 +614,8 @@ impl Rig {
                     let (pa, pb) = (mv(*a, pt), mv(*b, pt));
                     for k in 0..3 {
                         let e = Vector3::ith(k, 1.0);
-                        put(&mut p, col, *a, &pa, &e, &z0);
-                        put(&mut p, col, *b, &pb, &(-e), &z0);
+                        at(col, *a, &pa, &e, &z0);
+                        at(col, *b, &pb, &(-e), &z0);
                         col += 1;
                     }
                 }
@@ -639,8 +628,8 @@ impl Rig {
                     let aa = turn(*a, axis);
                     for nrm in normals {
                         let nb_ = turn(*b, nrm);
-                        put(&mut p, col, *a, &z0, &z0, &aa.cross(&nb_));
-                        put(&mut p, col, *b, &z0, &z0, &nb_.cross(&aa));
+                        at(col, *a, &z0, &z0, &aa.cross(&nb_));
+                        at(col, *b, &z0, &z0, &nb_.cross(&aa));
                         col += 1;
                     }
                 }
@@ -649,10 +638,32 @@ impl Rig {
         for (s, l) in self.sites.iter().zip(loads) {
             if matches!(l.pad, Pad::Height(_)) {
                 let w = self.site_state(rot, trans, s);
-                put(&mut p, col, s.body, &w.contact, &Vector3::z(), &z0);
+                at(col, s.body, &w.contact, &Vector3::z(), &z0);
                 col += 1;
             }
         }
+    }
+
+    /// The constraint rows' generalized forces per unit multiplier (columns), at a pose.
+    fn patterns(
+        &self,
+        rot: &[Rotation3<f64>],
+        trans: &[Vector3<f64>],
+        loads: &[TyreLoad],
+    ) -> DMatrix<f64> {
+        let nb = self.bodies.len();
+        let rows: usize = self.constraints.iter().map(Constraint::rows).sum::<usize>()
+            + loads
+                .iter()
+                .filter(|l| matches!(l.pad, Pad::Height(_)))
+                .count();
+        let mut p = DMatrix::zeros(6 * nb, rows);
+        self.for_patterns(rot, trans, loads, |col, b, f, m| {
+            for k in 0..3 {
+                p[(6 * b + k, col)] += f[k];
+                p[(6 * b + 3 + k, col)] += m[k];
+            }
+        });
         p
     }
 
@@ -668,8 +679,14 @@ impl Rig {
     ) -> DVector<f64> {
         let nb = self.bodies.len();
         self.forces(rot, trans, loads, &mut scratch.0);
-        let p = self.patterns(rot, trans, loads);
-        let q = &scratch.0 + &p * lambda;
+        let q = &mut scratch.0;
+        self.for_patterns(rot, trans, loads, |col, b, f, m| {
+            for k in 0..3 {
+                q[6 * b + k] += lambda[col] * f[k];
+                q[6 * b + 3 + k] += lambda[col] * m[k];
+            }
+        });
+        let q = q.clone();
         self.gaps(rot, trans, loads, &mut scratch.1);
         let mut r = DVector::zeros(6 * nb + scratch.1.len());
         r.rows_mut(0, 6 * nb).copy_from(&q);
@@ -700,6 +717,125 @@ impl Rig {
         (r2, t2)
     }
 
+    /// Which bodies act on which (a constraint, a line, a bushing or a bar between them): for
+    /// each body the bodies it touches, itself included.
+    fn touching(&self) -> Vec<Vec<usize>> {
+        let nb = self.bodies.len();
+        let mut adj: Vec<Vec<usize>> = (0..nb).map(|b| vec![b]).collect();
+        let mut link = |a: usize, b: usize| {
+            if a != HELD && b != HELD && a != b {
+                if !adj[a].contains(&b) {
+                    adj[a].push(b);
+                }
+                if !adj[b].contains(&a) {
+                    adj[b].push(a);
+                }
+            }
+        };
+        for c in &self.constraints {
+            match c {
+                Constraint::Point { a, b, .. } | Constraint::Axis { a, b, .. } => link(*a, *b),
+            }
+        }
+        let bo = |l: usize| self.body_of[l];
+        for (l, _) in &self.lines {
+            link(bo(l.link1), bo(l.link2));
+        }
+        for x in &self.m.bushings {
+            link(bo(x.link1), bo(x.link2));
+        }
+        for x in &self.m.antiroll_bars {
+            link(bo(x.link1), bo(x.link2));
+            link(bo(x.link1), bo(x.chassis));
+            link(bo(x.link2), bo(x.chassis));
+        }
+        adj
+    }
+
+    /// A colouring of the bodies for the Jacobian's differences (no two bodies of a colour
+    /// touch or touch a common body) and, per body, the residual rows that depend on it.
+    fn colouring(&self, loads: &[TyreLoad]) -> (Vec<Vec<usize>>, Vec<Vec<usize>>) {
+        let nb = self.bodies.len();
+        let adj = self.touching();
+        let mut colour_of = vec![usize::MAX; nb];
+        let mut colours: Vec<Vec<usize>> = Vec::new();
+        for b in 0..nb {
+            let near: Vec<usize> = adj[b]
+                .iter()
+                .flat_map(|&c| adj[c].iter().copied())
+                .collect();
+            let c = (0..)
+                .find(|c| !near.iter().any(|&o| colour_of[o] == *c))
+                .unwrap_or(0);
+            colour_of[b] = c;
+            if colours.len() <= c {
+                colours.resize(c + 1, Vec::new());
+            }
+            colours[c].push(b);
+        }
+        let mut rows: Vec<Vec<usize>> = (0..nb)
+            .map(|b| adj[b].iter().flat_map(|&c| 6 * c..6 * c + 6).collect())
+            .collect();
+        let mut at = 6 * nb;
+        for c in &self.constraints {
+            let (a, b) = match c {
+                Constraint::Point { a, b, .. } | Constraint::Axis { a, b, .. } => (*a, *b),
+            };
+            for r in at..at + c.rows() {
+                for x in [a, b] {
+                    if x != HELD {
+                        rows[x].push(r);
+                    }
+                }
+            }
+            at += c.rows();
+        }
+        for (s, l) in self.sites.iter().zip(loads) {
+            if matches!(l.pad, Pad::Height(_)) {
+                rows[s.body].push(at);
+                at += 1;
+            }
+        }
+        (colours, rows)
+    }
+
+    /// The bodies held by exactly two ball joints and nothing else (a tie rod), with the unit
+    /// line through the balls now: they spin about it freely.
+    fn spins(&self, rot: &[Rotation3<f64>], trans: &[Vector3<f64>]) -> Vec<(usize, Vector3<f64>)> {
+        let mut out = Vec::new();
+        for b in 0..self.bodies.len() {
+            let links = &self.bodies[b].0;
+            let on = |l: usize| links.contains(&l);
+            let loaded = self.lines.iter().any(|(l, _)| on(l.link1) || on(l.link2))
+                || self.m.bushings.iter().any(|x| on(x.link1) || on(x.link2))
+                || self
+                    .m
+                    .antiroll_bars
+                    .iter()
+                    .any(|x| on(x.link1) || on(x.link2))
+                || self.sites.iter().any(|s| s.body == b);
+            let points: Vec<Vector3<f64>> = self
+                .constraints
+                .iter()
+                .filter_map(|c| match c {
+                    Constraint::Point { a, b: bb, p } if *a == b || *bb == b => Some(*p),
+                    _ => None,
+                })
+                .collect();
+            let axes = self
+                .constraints
+                .iter()
+                .any(|c| matches!(c, Constraint::Axis { a, b: bb, .. } if *a == b || *bb == b));
+            if !loaded && !axes && points.len() == 2 {
+                let (p, q) = (rot[b] * points[0] + trans[b], rot[b] * points[1] + trans[b]);
+                if let Some(u) = (q - p).try_normalize(1e-9) {
+                    out.push((b, u));
+                }
+            }
+        }
+        out
+    }
+
     /// Solve the equilibrium under `loads` (one per tyre, in the mechanism's order), from the
     /// last solution (or design after [`Rig::reset`]).
     pub fn solve(&mut self, loads: &[TyreLoad]) -> Result<Solution, String> {
@@ -724,7 +860,9 @@ impl Rig {
         }
         let (mut rot, mut trans) = (self.rot.clone(), self.trans.clone());
         let scale = self.force_scale(loads);
-        let tol_f = 1e-10 * scale;
+        // Forces to 1e-12 of those at play, or to what the stiffest rate makes of the
+        // positions' rounding (a few ε of a metre), whichever is larger.
+        let tol_f = (1e-12 * scale).max(16.0 * f64::EPSILON * self.stiffest());
         let tol_c = 1e-12;
         let mut scratch = (DVector::zeros(n6), Vec::new());
         let h = super::step::NEWTON;
@@ -749,15 +887,33 @@ impl Rig {
             }
             iterations = it + 1;
             let mut j = DMatrix::zeros(n6 + nl, n6 + nl);
+            // Forward differences, the bodies of one colour moved together: no residual row
+            // depends on two of them, so each row's change is one body's.
+            let (colours, rows) = self.colouring(loads);
+            for colour in &colours {
+                for k in 0..6 {
+                    let mut dx = DVector::zeros(n6);
+                    for &b in colour {
+                        dx[6 * b + k] = h;
+                    }
+                    let (r2, t2) = self.moved(&rot, &trans, &dx);
+                    let rk = self.residual(&r2, &t2, &lambda, loads, &mut scratch);
+                    for &b in colour {
+                        for &row in &rows[b] {
+                            j[(row, 6 * b + k)] = (rk[row] - r[row]) / h;
+                        }
+                    }
+                }
+            }
             for k in 0..n6 {
-                let mut dx = DVector::zeros(n6);
-                dx[k] = h;
-                let (r2, t2) = self.moved(&rot, &trans, &dx);
-                let rk = self.residual(&r2, &t2, &lambda, loads, &mut scratch);
-                let col = (rk - &r) / h;
-                j.set_column(k, &col);
                 // ∂r/∂x is minus a stiffness: the regularising stiffness enters negative.
                 j[(k, k)] -= REGULARISE;
+            }
+            for (b, u) in self.spins(&rot, &trans) {
+                // A link between two balls spins about their line freely: hold that spin in
+                // the step only (nothing in the residual depends on it).
+                let mut blk = j.view_mut((6 * b + 3, 6 * b + 3), (3, 3));
+                blk -= u * u.transpose() * SPIN_HOLD;
             }
             let p = self.patterns(&rot, &trans, loads);
             j.view_mut((0, n6), (n6, nl)).copy_from(&p);
@@ -823,6 +979,17 @@ impl Rig {
 
     /// A size for the forces at play (weight, loads, springs' preloads), N: the residual's
     /// tolerance is relative to it.
+    /// The stiffest linear rate on the rig, N/m (bushings' and pads' tyres').
+    fn stiffest(&self) -> f64 {
+        use crate::model::bushing::Direction;
+        self.m
+            .bushings
+            .iter()
+            .flat_map(|b| [b.rate(Direction::Radial), b.rate(Direction::Axial)])
+            .chain(self.m.tires.iter().map(|t| t.stiffness))
+            .fold(1.0, f64::max)
+    }
+
     fn force_scale(&self, loads: &[TyreLoad]) -> f64 {
         let w: f64 = self.m.links.iter().map(|l| l.mass).sum::<f64>() * self.gravity;
         let l: f64 = loads

@@ -11,6 +11,7 @@ pub mod design;
 pub mod drawing;
 pub mod json;
 pub mod junit;
+pub mod kc;
 pub mod palette;
 pub mod plot;
 pub mod rerun;

@@ -27,7 +27,12 @@ impl Axis {
 }
 
 /// SI suffix, shown unit, the shown unit's suffix, factor. Longer suffixes first.
-const UNITS: [(&str, &str, &str, f64); 19] = [
+const UNITS: [(&str, &str, &str, f64); 24] = [
+    ("_deg_per_knm", "°/(kN·m)", "_deg_per_knm", 1.0),
+    ("_deg_per_kn", "°/kN", "_deg_per_kn", 1.0),
+    ("_mm_per_kn", "mm/kN", "_mm_per_kn", 1.0),
+    ("_n_per_mm", "N/mm", "_n_per_mm", 1.0),
+    ("_deg_per_m", "°/m", "_deg_per_m", 1.0),
     ("_mps2", "m/s²", "_mps2", 1.0),
     ("_radps2", "°/s²", "_degps2", 180.0 / std::f64::consts::PI),
     ("_radps", "°/s", "_degps", 180.0 / std::f64::consts::PI),

@@ -5,8 +5,9 @@
 //! ([`crate::model::bushing::Bushing::wrench`], its damping likewise) are applied exactly,
 //! from the two links' poses and velocities, before each rapier step. Stiff rubber on light
 //! arms has modes far above the ride's (several hundred Hz), so each free axis also carries an
-//! implicit part: rapier's joint spring with its rest at the axis's coordinate now, at half
-//! the combined rate (a trapezoidal force over the step, stable for any rate), and rapier's
+//! implicit part: rapier's joint spring with its rest at the axis's coordinate now, at a part
+//! of the combined rate (none where the explicit force is stable, up to half for a stiff one:
+//! stable for any rate), and rapier's
 //! implicit joint damping at the combined damping, whose start-of-step value is handed back as
 //! an explicit force so that only the change over the step is implicit. The combined rates
 //! are the bushings' rates moved to the elastic centre (diagonal there for bushings on one
@@ -38,11 +39,24 @@ pub(crate) struct BushedJoint {
     /// angular x, y, z of the joint frame; x the axis).
     k: [f64; 6],
     c: [f64; 6],
+    /// Each axis's apparent inverse inertia (1/kg or 1/(kg·m²), the others free: rapier's
+    /// `dof_inverse_inertia`), at the start.
+    inv_inertia: [f64; 6],
 }
 
-/// The fraction of a bushed axis's combined rate made implicit: ½ makes the force over a step
-/// trapezoidal in the position, stable for any rate.
-const IMPLICIT: f64 = 0.5;
+/// The fraction of a bushed axis's combined rate made implicit over a (sub)step `h`: none
+/// while the axis's frequency ω (its rate over its apparent inertia) keeps ω·h ≤ 1, where the
+/// explicit force is stable with a margin of two and keeps the scheme symplectic (no
+/// numerical damping), rising towards ½ for a stiff one (stable for any rate):
+/// ½·(1 − 1/(ωh)²).
+fn implicit_fraction(k: f64, inv_inertia: f64, h: f64) -> f64 {
+    let wh2 = k * inv_inertia * h * h;
+    if wh2 <= 1.0 {
+        0.0
+    } else {
+        0.5 * (1.0 - 1.0 / wh2)
+    }
+}
 
 /// A bushed joint's frame: its elastic centre (world at design, m: the bushings' centres
 /// weighted by their radial rates), its axis, and the combined rates and damping there.
@@ -98,6 +112,7 @@ pub(crate) fn bushed_joints(m: &Mechanism) -> Vec<BushedJoint> {
                 handle: None,
                 k,
                 c,
+                inv_inertia: [0.0; 6],
             })
         })
         .collect()
@@ -120,12 +135,15 @@ pub(crate) fn attach(
     world: &mut PhysicsWorld,
     named: &[(usize, MultibodyJointHandle)],
 ) {
+    let (mbs, bodies) = (&mut world.multibody_joints, &world.bodies);
     for bj in joints.iter_mut() {
         bj.handle = named.iter().find(|(j, _)| *j == bj.joint).map(|(_, h)| *h);
-        if let Some((mb, id)) = bj.handle.and_then(|h| world.multibody_joints.get_mut(h)) {
+        if let Some((mb, id)) = bj.handle.and_then(|h| mbs.get_mut(h)) {
             let aid = mb.link(id).map_or(0, |l| l.assembly_id());
+            let inv = mb.dof_inverse_inertia(bodies);
             for a in 0..6 {
                 mb.damping_mut()[aid + a] = bj.c[a];
+                bj.inv_inertia[a] = inv.get(aid + a).copied().unwrap_or(0.0);
             }
         }
     }
@@ -156,7 +174,10 @@ pub(crate) fn step_loads(
     joints: &[BushedJoint],
     world: &mut PhysicsWorld,
     bodies: &[RigidBodyHandle],
+    h: f64,
 ) -> Vec<(usize, V, V, V)> {
+    // Rapier integrates the joints' springs over each substep.
+    let h = h / world.integration_parameters.num_solver_iterations.max(1) as f64;
     let mut out = Vec::with_capacity(2 * m.bushings.len() + 2 * joints.len());
     for bu in &m.bushings {
         let (m1, m2) = (
@@ -187,7 +208,8 @@ pub(crate) fn step_loads(
         let qd: Vec<f64> = (0..6).map(|a| mb.generalized_velocity()[aid + a]).collect();
         if let Some(l) = mb.link_mut(id) {
             for a in 0..6 {
-                l.joint.set_spring(a, IMPLICIT * bj.k[a], coords[a]);
+                let frac = implicit_fraction(bj.k[a], bj.inv_inertia[a], h);
+                l.joint.set_spring(a, frac * bj.k[a], coords[a]);
             }
         }
         let j = &m.joints[bj.joint];
@@ -218,4 +240,24 @@ pub(crate) fn energy(m: &Mechanism, world: &PhysicsWorld, bodies: &[RigidBodyHan
             bu.energy(&bu.deflection((&m1.0, &m1.1), (&m2.0, &m2.1)))
         })
         .sum()
+}
+
+/// Each bushing's centre as its first link carries it and as its second does (world, m): what
+/// a 3D view draws of its deflection.
+pub(crate) fn drawing(
+    m: &Mechanism,
+    world: &PhysicsWorld,
+    bodies: &[RigidBodyHandle],
+) -> Vec<(String, [f64; 3], [f64; 3])> {
+    m.bushings
+        .iter()
+        .map(|bu| {
+            let (m1, m2) = (
+                motion(m, world, bodies, bu.link1),
+                motion(m, world, bodies, bu.link2),
+            );
+            let (p1, p2) = (m1.0 * bu.point + m1.1, m2.0 * bu.point + m2.1);
+            (bu.name.clone(), p1.into(), p2.into())
+        })
+        .collect()
 }

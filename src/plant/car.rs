@@ -601,7 +601,7 @@ impl CarPlant {
             }
         }
         for (l, f, p, t) in
-            super::bushing::step_loads(&self.mech, &self.bushed, &mut self.world, &self.bodies)
+            super::bushing::step_loads(&self.mech, &self.bushed, &mut self.world, &self.bodies, h)
         {
             self.push(l, f, p);
             self.world.bodies[self.bodies[l]].add_torque(t, false);
@@ -1148,6 +1148,7 @@ impl super::Draw3d for CarPlant {
         for (k, name) in CORNERS.iter().enumerate() {
             f.corners.push((name.to_string(), self.corner_frame(k)));
         }
+        f.bushings = super::bushing::drawing(&self.mech, &self.world, &self.bodies);
         for (k, (ends, el, l0)) in self.elements.iter().enumerate() {
             let (len, rate, _, p1, p2) = self.line(ends);
             let (line, kind) = element_drawing(el, *l0, len, rate, (p1, p2), self.start_forces[k]);

@@ -41,6 +41,9 @@ pub struct Frame3d {
     pub corners: Vec<(String, Frame3d)>,
     /// A car body's attitude now, for drawing it with its roll and pitch exaggerated.
     pub body: Option<BodyAttitude>,
+    /// Each bushing: its name and its centre as the first link carries it and as the second
+    /// does (world, m); they part by the bushing's deflection.
+    pub bushings: Vec<(String, [f64; 3], [f64; 3])>,
 }
 
 /// A car body's attitude: where its centre of gravity stood at the start (world, m), heave

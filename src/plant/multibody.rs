@@ -456,7 +456,7 @@ impl MultibodyPlant {
             }
         }
         for (l, f, p, t) in
-            super::bushing::step_loads(&self.mech, &self.bushed, &mut self.world, &self.bodies)
+            super::bushing::step_loads(&self.mech, &self.bushed, &mut self.world, &self.bodies, h)
         {
             self.push(l, f, p);
             self.world.bodies[self.bodies[l]].add_torque(t, false);
@@ -952,6 +952,7 @@ impl super::Draw3d for MultibodyPlant {
                 f.line_kinds.push(LineKind::Plain);
             }
         }
+        f.bushings = super::bushing::drawing(&self.mech, &self.world, &self.bodies);
         let (c, axis, cp) = self.wheel_geometry();
         let ft = self.tire_force();
         f.contact = Some(([cp.x, cp.y, cp.z], [0.0, 0.0, ft]));

@@ -169,6 +169,49 @@ pub fn equivalent_at(
             }
         }
     }
+    // Bushings, on the rigid linkage: the arms' swing twists their rubber (and a ball's
+    // bushing tilts), a rate and a damping at the wheel in parallel with the spring's. Their
+    // compliance in the directions the joints hold is in series with the linkage and left
+    // out (its effect on the wheel rate is of the order of the spring's rate over the
+    // bushings', 1e-3).
+    let (mut k_bush, mut c_bush) = (0.0, 0.0);
+    for b in &m.bushings {
+        let defl = |p: &Pose| {
+            let mo = |l: usize| {
+                roles.motion(l, &g, p).map_or(
+                    (nalgebra::Rotation3::identity(), nalgebra::Vector3::zeros()),
+                    |x| (x.rot, x.trans),
+                )
+            };
+            let (m1, m2) = (mo(b.link1), mo(b.link2));
+            b.deflection((&m1.0, &m1.1), (&m2.0, &m2.1))
+        };
+        let (du, d0, dd) = (defl(&p_up), defl(&p0), defl(&p_dn));
+        let kb = (b.energy(&du) - 2.0 * b.energy(&d0) + b.energy(&dd)) / (h * h);
+        // Damping along each direction's rate per unit wheel travel (twist and swing, and
+        // any shift a ball's bushing sees).
+        let rates = |a: &crate::model::bushing::Deflection,
+                     z: &crate::model::bushing::Deflection| {
+            let t = |i: usize| (a.translation[i] - z.translation[i]) / (2.0 * h);
+            let s = |i: usize| (a.swing[i] - z.swing[i]) / (2.0 * h);
+            [
+                t(1).hypot(t(2)),
+                t(0),
+                s(1).hypot(s(2)),
+                (a.twist - z.twist) / (2.0 * h),
+            ]
+        };
+        let r = rates(&du, &dd);
+        let cb: f64 = (0..4).map(|i| b.damping[i] * r[i] * r[i]).sum();
+        k_bush += kb;
+        c_bush += cb;
+    }
+    if !m.bushings.is_empty() {
+        k_eff += k_bush;
+        notes.push(format!(
+            "bushings at the wheel: {k_bush:.0} N/m and {c_bush:.1} N·s/m from their twist on the rigid linkage (their compliance in series with it is not in the 2-DOF)"
+        ));
+    }
     if matches!(co.table, Some(crate::model::mechanism::Curve::Table(_))) {
         notes.push(format!(
             "spring '{}' linearised at the static position: {k:.0} N/m at the spring",
@@ -183,8 +226,8 @@ pub fn equivalent_at(
         motion_ratio: mr,
         spring_rate_n_per_m: k,
         damper_ns_per_m: c,
-        wheel_rate_n_per_m: k * mr * mr + k_extra,
-        wheel_damping_ns_per_m: c * mr * mr + c_extra,
+        wheel_rate_n_per_m: k * mr * mr + k_extra + k_bush,
+        wheel_damping_ns_per_m: c * mr * mr + c_extra + c_bush,
         effective_wheel_rate_n_per_m: k_eff,
         tire_n_per_m: kt_eff,
         tire_damping_ns_per_m: tire.damping * dzc * dzc,

@@ -11,7 +11,7 @@ impl Sink {
         let Some((_, first)) = frames.first() else {
             return Ok(());
         };
-        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let times = || self.time_column(frames.iter().map(|f| f.0));
         for (li, (name, ..)) in first.links.iter().enumerate() {
             let tr: Vec<[f32; 3]> = frames.iter().map(|f| f3(f.1.links[li].1)).collect();
             let q: Vec<rerun::Quaternion> = frames
@@ -92,6 +92,9 @@ impl Sink {
         if first.construction.is_some() {
             self.construction(case, frames)?;
         }
+        if !first.bushings.is_empty() {
+            self.bushings(case, frames)?;
+        }
         if !first.readout.is_empty() {
             let texts: Vec<String> = frames
                 .iter()
@@ -161,7 +164,7 @@ impl Sink {
         use crate::plant::LineKind;
         let r = &self.rec;
         let n = frames.len();
-        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let times = || self.time_column(frames.iter().map(|f| f.0));
         let ends = |f: &Frame3d| (f.lines[k].2, f.lines[k].1, f.lines[k].3);
         let rgb = |c: [u8; 3]| rerun::Color::from_rgb(c[0], c[1], c[2]);
         let path = format!("world/{case}/lines/{name}");
@@ -271,7 +274,7 @@ impl Sink {
     pub(super) fn arms(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
         let r = &self.rec;
         let n = frames.len();
-        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let times = || self.time_column(frames.iter().map(|f| f.0));
         let pts: Vec<crate::plant::LinkagePoints> =
             frames.iter().filter_map(|f| f.1.linkage).collect();
         if pts.len() != n {
@@ -334,7 +337,7 @@ impl Sink {
             }
         }
         if !strips.is_empty() {
-            let at = rerun::TimeColumn::new_duration_secs("sim_time", at);
+            let at = self.time_column(at);
             send_strips(r, &path("wheel_path"), at, strips, 1, None)?;
         }
         Ok(())
@@ -346,7 +349,7 @@ impl Sink {
     /// ground.
     pub(super) fn construction(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
         let r = &self.rec;
-        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let times = || self.time_column(frames.iter().map(|f| f.0));
         let p3 = |v: &nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
         let cons: Vec<&crate::kinematics::linkage::Construction> = frames
             .iter()
@@ -508,6 +511,38 @@ impl Sink {
     }
 }
 
+/// How much a bushing's drawn deflection is magnified (its entity says so).
+pub const BUSHING_GAIN: f64 = 100.0;
+
+impl Sink {
+    /// Each bushing's deflection, magnified [`BUSHING_GAIN`] times: a line from its centre on
+    /// its first link to where its second link carries it, under
+    /// `world/<case>/bushing_deflection_x100/<name>`.
+    fn bushings(&self, case: &str, frames: &[(f64, Frame3d)]) -> Result<()> {
+        let Some((_, first)) = frames.first() else {
+            return Ok(());
+        };
+        let times = || self.time_column(frames.iter().map(|f| f.0));
+        for (k, (name, ..)) in first.bushings.iter().enumerate() {
+            let strips: Vec<Vec<[f32; 3]>> = frames
+                .iter()
+                .map(|f| {
+                    let (_, a, b) = &f.1.bushings[k];
+                    let tip = [0, 1, 2].map(|i| a[i] + BUSHING_GAIN * (b[i] - a[i]));
+                    vec![f3(*a), f3(tip)]
+                })
+                .collect();
+            let path = format!(
+                "world/{case}/bushing_deflection_x{}/{name}",
+                BUSHING_GAIN as i64
+            );
+            let style = Some((rerun::Color::from_rgb(250, 200, 30), 0.004));
+            send_strips(&self.rec, &path, times(), strips, 1, style)?;
+        }
+        Ok(())
+    }
+}
+
 impl Sink {
     /// A car's body under `attitude/<case>/` with its roll and pitch ×
     /// [`crate::output::blueprint::ATTITUDE_GAIN`] about its centre of gravity (heave as it is),
@@ -520,7 +555,7 @@ impl Sink {
         if bodies.len() != frames.len() {
             return Ok(());
         }
-        let times = || rerun::TimeColumn::new_duration_secs("sim_time", frames.iter().map(|f| f.0));
+        let times = || self.time_column(frames.iter().map(|f| f.0));
         let path = |p: &str| format!("attitude/{case}/{p}");
         let pose = |b: &crate::plant::BodyAttitude| {
             let rot = crate::model::car::attitude(gain * b.roll_rad, gain * b.pitch_rad, 0.0);

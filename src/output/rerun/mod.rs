@@ -17,6 +17,7 @@ use crate::plant::Frame3d;
 use crate::record::Record;
 
 mod frames;
+mod kc;
 mod views;
 mod visuals;
 pub use views::{CompareView, LiveView};
@@ -65,6 +66,9 @@ pub struct Sink {
     /// The layout to send once the command has logged its mechanisms: framed on the first
     /// with a tyre, hiding every mechanism's URDF shapes drawn over by its hardpoints.
     pending: std::sync::Mutex<Option<super::blueprint::Framing>>,
+    /// The timeline 3D frames go on: `sim_time` (seconds), or a sequence of steps by name
+    /// (the K&C rig's) when set.
+    steps: std::sync::Mutex<Option<&'static str>>,
 }
 
 /// A wheel path: its last points and how many it has seen.
@@ -115,6 +119,22 @@ pub fn can_spawn() -> Result<()> {
 }
 
 impl Sink {
+    /// The time column of 3D frames at `t`: seconds on `sim_time`, or step numbers on the
+    /// sequence set by [`Sink::on_steps`].
+    pub(crate) fn time_column(&self, t: impl IntoIterator<Item = f64>) -> rerun::TimeColumn {
+        match *self.steps.lock().unwrap_or_else(|e| e.into_inner()) {
+            Some(name) => {
+                rerun::TimeColumn::new_sequence(name, t.into_iter().map(|x| x.round() as i64))
+            }
+            None => rerun::TimeColumn::new_duration_secs("sim_time", t),
+        }
+    }
+
+    /// Put the 3D frames that follow on a sequence of steps (their times are step numbers).
+    pub(crate) fn on_steps(&self, name: &'static str) {
+        *self.steps.lock().unwrap_or_else(|e| e.into_inner()) = Some(name);
+    }
+
     /// Open a recording. A `Spawn` needs the rerun binary; a `Connect` a listening viewer.
     pub fn open(app: &str, target: &Target) -> Result<Sink> {
         let _ = app;
@@ -199,6 +219,7 @@ impl Sink {
             case_order: Default::default(),
             case_samples: Default::default(),
             pending: Default::default(),
+            steps: Default::default(),
         })
     }
 
