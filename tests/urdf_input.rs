@@ -44,6 +44,7 @@ fn ros_check_urdf_accepts_our_files() {
         "urdf/quarter_car_double_wishbone.urdf",
         "urdf/seed002_double_wishbone.urdf",
         "urdf/corner_separate_damper.urdf",
+        "urdf/quarter_car_bushed.urdf",
     ] {
         let out = Command::new(tool).arg(root().join(f)).output().unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
@@ -242,9 +243,9 @@ fn extension_errors_name_the_element() {
     rejects(
         &g.replace(
             "<wb:ball joint=\"tierod_inner\"/>",
-            "<wb:ball joint=\"tierod_inner\"/>\n  <wb:bushing joint=\"x\"/>",
+            "<wb:ball joint=\"tierod_inner\"/>\n  <wb:bushings joint=\"x\"/>",
         ),
-        &["unknown extension element wb:bushing"],
+        &["unknown extension element wb:bushings"],
     );
     rejects(
         &g.replace("wheel_rate=\"20000\"", "wheel_rat=\"20000\""),
@@ -495,4 +496,93 @@ fn hardpoints_have_one_name_each() {
         (g.tierod_c.z - (m.hardpoint_at(HardpointId::TierodC).unwrap().z + 1e-3)).abs() < 1e-15
     );
     assert!(g.point(HardpointId::SpringC).is_none());
+}
+
+/// A bushing's bad data is one line naming the file and the bushing, exit 2: a zero, negative,
+/// NaN or infinite rate, a table that does not rise, a joint that does not exist or the rig's.
+#[test]
+fn bushing_errors_name_the_element() {
+    let base = std::fs::read_to_string(root().join("urdf/quarter_car_bushed.urdf")).unwrap();
+    let front = r#"radial="5e6" axial="8e5" conical="1.7e4" torsional="60""#;
+    let with = |attrs: &str| base.replacen(front, attrs, 1);
+    assert!(base.contains(front));
+    for (attrs, needles) in [
+        (
+            r#"radial="0" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "radial = 0 is not physical", "above zero"][..],
+        ),
+        (
+            r#"radial="-5e6" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "radial = -5000000 is not physical"],
+        ),
+        (
+            r#"radial="NaN" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "radial = NaN is not physical"],
+        ),
+        (
+            r#"radial="inf" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "radial = inf is not physical"],
+        ),
+        (
+            r#"radial="5e6" axial="8e5" conical="1.7e4" torsional="0""#,
+            &["lca_front", "leave torsional out"],
+        ),
+        (
+            r#"axial="8e5" conical="1.7e4""#,
+            &["lca_front", "needs radial"],
+        ),
+        (
+            r#"radial="5e6" radial_table="0 0, 1e-3 5e3" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "not both"],
+        ),
+        (
+            r#"radial_table="0 0, 1e-3 5e3, 2e-3 4e3" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "radial_table", "F must not decrease"],
+        ),
+        (
+            r#"radial_table="0 0, 1e-3 5e3, 2e-3 5e3" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "radial_table", "must rise with every point"],
+        ),
+        (
+            r#"radial_table="1e-4 0, 1e-3 5e3" axial="8e5" conical="1.7e4""#,
+            &["lca_front", "starts at \"0 0\""],
+        ),
+    ] {
+        rejects(&with(attrs), needles);
+    }
+    for (from, to, needles) in [
+        (
+            r#"joint="lower_pivot" xyz="0.20 0.35 0.15""#,
+            r#"joint="no_such_joint" xyz="0.20 0.35 0.15""#,
+            &["lca_front", "no_such_joint", "does not exist"][..],
+        ),
+        (
+            r#"joint="lower_pivot" xyz="0.20 0.35 0.15""#,
+            r#"joint="rig""#,
+            &["lca_front", "rig", "holds the chassis to the ground"],
+        ),
+        (
+            r#"joint="lower_pivot" xyz="0.20 0.35 0.15""#,
+            r#"joint="spindle""#,
+            &["lca_front", "spin joint"],
+        ),
+        (
+            r#"joint="lower_pivot" xyz="0.20 0.35 0.15""#,
+            r#"joint="lower_pivot" xyz="0.20 0.45 0.15""#,
+            &["lca_front", "off the axis"],
+        ),
+        (
+            r#"joint="lower_pivot" xyz="0.20 0.35 0.15""#,
+            r#"joint="lower_ball""#,
+            &["lca_front", "needs axis"],
+        ),
+        (
+            r#"radial_damping="1500""#,
+            r#"radial_damping="-1""#,
+            &["lca_front", "radial_damping = -1 is not physical"],
+        ),
+    ] {
+        assert!(base.contains(from));
+        rejects(&base.replacen(from, to, 1), needles);
+    }
 }

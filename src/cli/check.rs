@@ -79,6 +79,7 @@ fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
         "antiroll_bars": m.antiroll_bars.len(),
         "elements": m.elements.len(),
         "mass_kg": m.links.iter().map(|l| l.mass).sum::<f64>(),
+        "bushings": bushings_json(&m),
         "equivalent": eq,
     });
     if json {
@@ -108,6 +109,9 @@ fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
             m.antiroll_bars.len(),
             m.elements.len()
         );
+    }
+    for line in bushing_lines(&m) {
+        say!("{line}");
     }
     if let Some(eq) = eq {
         say!(
@@ -180,4 +184,93 @@ fn scene(file: &Path, json: bool) -> Result<serde_json::Value> {
         "sweep": sc.sweep.is_some(),
         "optimize": sc.optimize.is_some(),
     }))
+}
+
+/// What a bushing joins and at what rates, a line each.
+fn bushing_lines(m: &wishbone::model::mechanism::Mechanism) -> Vec<String> {
+    use wishbone::model::bushing::{Bushed, Direction};
+    m.bushings
+        .iter()
+        .map(|b| {
+            let at = match b.at {
+                Bushed::Joint(j) => format!("joint '{}'", m.joints[j].name),
+                Bushed::Loop(l) => format!("loop '{}'", m.loops[l].name),
+            };
+            let rates: Vec<String> = Direction::ALL
+                .iter()
+                .map(|&d| {
+                    let rate = match &b.rates[d.index()] {
+                        None => "free".to_string(),
+                        Some(wishbone::model::curve::Curve::Rate(k)) => {
+                            format!("{k:.4e} {}", d.unit())
+                        }
+                        Some(c) => format!("table, {:.4e} {} at rest", c.slope(0.0), d.unit()),
+                    };
+                    let c = b.damping[d.index()];
+                    if c > 0.0 {
+                        format!("{} {rate} ({c} {})", d.name(), d.damping_unit())
+                    } else {
+                        format!("{} {rate}", d.name())
+                    }
+                })
+                .collect();
+            format!(
+                "  bushing '{}' on {at} ({} to {}) at ({:.3}, {:.3}, {:.3}) m, axis ({:.4}, {:.4}, {:.4}): {}",
+                b.name,
+                m.links[b.link1].name,
+                m.links[b.link2].name,
+                b.point.x,
+                b.point.y,
+                b.point.z,
+                b.axis.x,
+                b.axis.y,
+                b.axis.z,
+                rates.join(", ")
+            )
+        })
+        .collect()
+}
+
+/// The bushings for `check --json`: each one's joint, links, centre, axis, rates (N/m,
+/// N·m/rad at rest; null when free), whether a table gives them, and damping.
+fn bushings_json(m: &wishbone::model::mechanism::Mechanism) -> serde_json::Value {
+    use wishbone::model::bushing::{Bushed, Direction};
+    serde_json::Value::Array(
+        m.bushings
+            .iter()
+            .map(|b| {
+                let mut o = serde_json::Map::new();
+                o.insert("name".into(), json!(b.name));
+                o.insert(
+                    "joint".into(),
+                    json!(match b.at {
+                        Bushed::Joint(j) => &m.joints[j].name,
+                        Bushed::Loop(l) => &m.loops[l].name,
+                    }),
+                );
+                o.insert("link1".into(), json!(m.links[b.link1].name));
+                o.insert("link2".into(), json!(m.links[b.link2].name));
+                o.insert("xyz".into(), json!([b.point.x, b.point.y, b.point.z]));
+                o.insert("axis".into(), json!([b.axis.x, b.axis.y, b.axis.z]));
+                for d in Direction::ALL {
+                    let c = &b.rates[d.index()];
+                    let unit = if d.unit() == "N/m" {
+                        "n_per_m"
+                    } else {
+                        "nm_per_rad"
+                    };
+                    o.insert(
+                        format!("{}_{unit}", d.name()),
+                        json!(c.as_ref().map(|c| c.slope(0.0))),
+                    );
+                    o.insert(
+                        format!("{}_table", d.name()),
+                        json!(matches!(c, Some(wishbone::model::curve::Curve::Table(_)))),
+                    );
+                    o.insert(format!("{}_damping", d.name()), json!(b.damping[d.index()]));
+                }
+                serde_json::Value::Object(o)
+            })
+            .collect(),
+    )
 }
