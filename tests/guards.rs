@@ -345,7 +345,15 @@ fn bench_runs_from_an_installed_binary() {
         .collect();
     assert!(table.len() >= 10, "the manual's bench table: {table:?}");
     let mut rows: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-    rows.retain(|r| !["multibody_recorded_rrd", "ratio_to_mujoco", "design"].contains(r));
+    rows.retain(|r| {
+        ![
+            "multibody_recorded_rrd",
+            "ratio_to_mujoco",
+            "design",
+            "bushings",
+        ]
+        .contains(r)
+    });
     let mut named = table.clone();
     named.sort();
     rows.sort();
@@ -406,6 +414,30 @@ fn bench_runs_from_an_installed_binary() {
         "{}",
         d[2]
     );
+    // The bushings' rows: the manual's third table, the bushed corner's ratio to the rigid
+    // one measured in this run.
+    let bushings_table: Vec<&str> = manual
+        .lines()
+        .skip_while(|l| !l.starts_with("| bushings benchmark"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| "))
+        .map(|l| l[2..].split([' ', '|']).next().unwrap())
+        .collect();
+    let b = v["bushings"].as_array().unwrap();
+    let names: Vec<&str> = b.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names, bushings_table,
+        "bushings bench rows against the manual's table"
+    );
+    let rigid = b
+        .iter()
+        .find(|r| r["name"] == "multibody_reference_rigid")
+        .unwrap();
+    for r in b.iter().filter(|r| r["unit"] == "steps/s") {
+        let ratio = r["ratio_to_rigid"].as_f64().unwrap();
+        let want = r["value"].as_f64().unwrap() / rigid["value"].as_f64().unwrap();
+        assert!((ratio / want - 1.0).abs() < 1e-9, "{r}");
+    }
 }
 
 /// A small deterministic generator for the mutations below (no test randomness).

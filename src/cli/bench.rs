@@ -20,9 +20,21 @@ pub struct Args {
     /// Only the design benchmarks (sensitivity table, a hardpoint study), not the plants.
     #[arg(long)]
     design_only: bool,
+    /// Only the bushings' benchmarks (the K&C rig, the bushed corner against the rigid one).
+    #[arg(long)]
+    bushings_only: bool,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
+    let bushings = bench::bushings(a.reps.max(1))?;
+    if a.bushings_only {
+        if a.json {
+            super::print_json(&serde_json::json!({ "bushings": bushings }));
+        } else {
+            print_bushings(&bushings);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let design = bench::design(a.reps.max(1))?;
     if a.design_only {
         if a.json {
@@ -84,6 +96,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "design".into(),
             serde_json::to_value(&design).unwrap_or_default(),
         );
+        m.insert(
+            "bushings".into(),
+            serde_json::to_value(&bushings).unwrap_or_default(),
+        );
         super::print_json(&m.into());
         return Ok(ExitCode::SUCCESS);
     }
@@ -109,7 +125,28 @@ pub fn run(a: Args) -> Result<ExitCode> {
         say!("{name} / {against} steps per second: {ratio:.3}");
     }
     print_design(&design);
+    print_bushings(&bushings);
     Ok(ExitCode::SUCCESS)
+}
+
+fn print_bushings(b: &[bench::BushingBench]) {
+    say!(
+        "{:<28} {:>12} {:>8} {:>10}  what",
+        "bushings",
+        "value",
+        "unit",
+        "to rigid"
+    );
+    for r in b {
+        say!(
+            "{:<28} {:>12.4} {:>8} {:>10.3}  {}",
+            r.name,
+            r.value,
+            r.unit,
+            r.ratio_to_rigid,
+            r.detail
+        );
+    }
 }
 
 fn print_design(d: &[bench::DesignBench]) {

@@ -166,6 +166,9 @@ pub fn cases() -> Vec<(String, Case)> {
 /// front end without the source tree) runs anywhere.
 pub const CORNER_URDF: &str = include_str!("../../urdf/quarter_car_double_wishbone.urdf");
 
+/// The same corner with rubber in its arms' pivots (`urdf/quarter_car_bushed.urdf`), built in.
+pub const BUSHED_CORNER_URDF: &str = include_str!("../../urdf/quarter_car_bushed.urdf");
+
 /// The multibody benchmark case: the passenger-car corner (built in) at an accuracy level,
 /// optionally with `substeps` instead of the level's and the wheel's spin DoF kept; 10 s at
 /// 1 ms, a 20 mm step.
@@ -174,8 +177,25 @@ pub fn multibody_case(
     substeps: Option<usize>,
     fold_wheel: bool,
 ) -> crate::Result<Case> {
-    let path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
-    let mech = crate::model::urdf::parse(&path, CORNER_URDF)?;
+    corner_case(
+        "urdf/quarter_car_double_wishbone.urdf",
+        CORNER_URDF,
+        accuracy,
+        substeps,
+        fold_wheel,
+    )
+}
+
+/// [`multibody_case`] of a corner given as its file's name and text (built in).
+fn corner_case(
+    file: &str,
+    text: &str,
+    accuracy: crate::model::params::Accuracy,
+    substeps: Option<usize>,
+    fold_wheel: bool,
+) -> crate::Result<Case> {
+    let path = std::path::PathBuf::from(format!("{file} (built in)"));
+    let mech = crate::model::urdf::parse(&path, text)?;
     let params = crate::model::params::Multibody {
         urdf: path.display().to_string(),
         wheel_rate_n_per_m: None,
@@ -633,4 +653,91 @@ pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
         ),
         row("design_study_8x4x41", solve, detail),
     ])
+}
+
+/// A bushings benchmark: what it times, the seconds (or steps per second) and its ratio.
+#[derive(Debug, Clone, Serialize)]
+pub struct BushingBench {
+    pub name: String,
+    /// Wall seconds of a K&C report, or steps per second of a corner.
+    pub value: f64,
+    pub unit: String,
+    /// A corner's steps per second against the rigid corner's at the same level, measured in
+    /// turn in this run (0 for the K&C rows).
+    pub ratio_to_rigid: f64,
+    pub detail: String,
+}
+
+/// The bushings' benchmarks: the K&C report of the bushed corner and of the car on bushed
+/// corners (the defaults of `wishbone kc`: 33-point sweeps, 9 compliance travels), and the
+/// bushed corner's steps per second against the rigid one at the reference level on the 20 mm
+/// step, measured in turn (best of `reps`).
+pub fn bushings(reps: usize) -> crate::Result<Vec<BushingBench>> {
+    use crate::model::params::Accuracy;
+    let mut out = Vec::new();
+    let corner_path = std::path::PathBuf::from("urdf/quarter_car_bushed.urdf (built in)");
+    let corner = crate::model::urdf::parse(&corner_path, BUSHED_CORNER_URDF)?;
+    let spec: crate::model::car::CarSpec = toml::from_str(CAR_TOML)
+        .map_err(|e| crate::Error::usage(format!("cars/passenger.toml (built in): {e}")))?;
+    let car =
+        crate::kinematics::car::assemble(&spec, &corner, &corner).map_err(crate::Error::usage)?;
+    let set = super::kc::Settings::default();
+    for (name, m) in [("kc_corner_bushed", &corner), ("kc_car_bushed", &car)] {
+        let mut solves = 0;
+        let mut err = None;
+        let t = best(reps.min(3), || {
+            match super::kc::run(m, crate::model::params::G, &set) {
+                Ok(r) => solves = r.solves,
+                Err(e) => err = Some(e),
+            }
+        });
+        if let Some(e) = err {
+            return Err(crate::Error::usage(format!("bench {name}: {e}")));
+        }
+        out.push(BushingBench {
+            name: name.into(),
+            value: t,
+            unit: "s".into(),
+            ratio_to_rigid: 0.0,
+            detail: format!("{solves} equilibria"),
+        });
+    }
+    let rigid = multibody_case(Accuracy::Reference, None, true)?;
+    let bushed = corner_case(
+        "urdf/quarter_car_bushed.urdf",
+        BUSHED_CORNER_URDF,
+        Accuracy::Reference,
+        None,
+        true,
+    )?;
+    let mut plants = Vec::new();
+    for c in [&rigid, &bushed] {
+        let p = super::simulate::build_plant(c).map_err(crate::Error::usage)?;
+        let road = c.road.bind(p.wheel_sites());
+        plants.push((p, road, c.sim.steps(), c.sim.dt_s));
+    }
+    // In turn, best of each: the ratio of two rates measured side by side.
+    let mut times = [f64::INFINITY; 2];
+    for _ in 0..reps.clamp(1, 3) {
+        for (k, (p, road, n, dt)) in plants.iter_mut().enumerate() {
+            let t = Instant::now();
+            super::simulate::step_loop(p.as_mut(), road, *dt, *n, &mut [], |_, _, _, _| Ok(()))
+                .map_err(|h| crate::Error::usage(format!("bench bushed corner: stopped: {h:?}")))?;
+            times[k] = times[k].min(t.elapsed().as_secs_f64());
+        }
+    }
+    let n = rigid.sim.steps() as f64;
+    for (name, k) in [
+        ("multibody_reference_rigid", 0),
+        ("multibody_reference_bushed", 1),
+    ] {
+        out.push(BushingBench {
+            name: name.into(),
+            value: n / times[k],
+            unit: "steps/s".into(),
+            ratio_to_rigid: times[0] / times[k],
+            detail: "the reference level on the 20 mm step, 10 s at 1 ms".into(),
+        });
+    }
+    Ok(out)
 }

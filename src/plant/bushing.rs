@@ -42,6 +42,8 @@ pub(crate) struct BushedJoint {
     /// Each axis's apparent inverse inertia (1/kg or 1/(kg·m²), the others free: rapier's
     /// `dof_inverse_inertia`), at the start.
     inv_inertia: [f64; 6],
+    /// Half of every rate implicit, whatever the frequencies (see [`attach`]).
+    half: bool,
 }
 
 /// The fraction of a bushed axis's combined rate made implicit over a (sub)step `h`: none
@@ -113,6 +115,7 @@ pub(crate) fn bushed_joints(m: &Mechanism) -> Vec<BushedJoint> {
                 k,
                 c,
                 inv_inertia: [0.0; 6],
+                half: false,
             })
         })
         .collect()
@@ -130,14 +133,23 @@ pub(crate) fn check(m: &Mechanism) -> Result<(), String> {
 }
 
 /// Set each bushed joint's implicit damping (once, after the world is built) and its handle.
+///
+/// `half`: half of every bushed axis's rate implicit whatever its frequency. The car needs it:
+/// with the forces explicit, the car on its free chassis is unstable at its step (undamped, it
+/// diverges within 0.04 s) although each corner's bushed axes, their coupling through the tree
+/// included, stay below 3.3 kHz (ω·h = 0.8 over a 0.25 ms substep) and the same corner on its
+/// rig is stable; the cause is not found. Half the rate implicit damps the rubber's modes
+/// numerically (as a damper of ½·k·h).
 pub(crate) fn attach(
     joints: &mut [BushedJoint],
     world: &mut PhysicsWorld,
     named: &[(usize, MultibodyJointHandle)],
+    half: bool,
 ) {
     let (mbs, bodies) = (&mut world.multibody_joints, &world.bodies);
     for bj in joints.iter_mut() {
         bj.handle = named.iter().find(|(j, _)| *j == bj.joint).map(|(_, h)| *h);
+        bj.half = half;
         if let Some((mb, id)) = bj.handle.and_then(|h| mbs.get_mut(h)) {
             let aid = mb.link(id).map_or(0, |l| l.assembly_id());
             let inv = mb.dof_inverse_inertia(bodies);
@@ -194,6 +206,7 @@ pub(crate) fn step_loads(
         let wrel = n(b2.angvel() - b1.angvel());
         let (fd, md) = bu.damping_wrench(&m1.0, &vrel, &wrel);
         let (f, mo) = (w.force + fd, w.moment + md);
+
         out.push((bu.link2, v(&f), v(&p2), v(&mo)));
         out.push((bu.link1, v(&-f), v(&p2), v(&-mo)));
     }
@@ -208,7 +221,11 @@ pub(crate) fn step_loads(
         let qd: Vec<f64> = (0..6).map(|a| mb.generalized_velocity()[aid + a]).collect();
         if let Some(l) = mb.link_mut(id) {
             for a in 0..6 {
-                let frac = implicit_fraction(bj.k[a], bj.inv_inertia[a], h);
+                let frac = if bj.half {
+                    0.5
+                } else {
+                    implicit_fraction(bj.k[a], bj.inv_inertia[a], h)
+                };
                 l.joint.set_spring(a, frac * bj.k[a], coords[a]);
             }
         }

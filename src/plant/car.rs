@@ -395,7 +395,7 @@ impl CarPlant {
         let mech = Arc::new(mech);
         let (mut world, bodies, named) = rapier_world(&mech, &host, &start, &opts, None, 1e-3)?;
         let mut bushed = super::bushing::bushed_joints(&mech);
-        super::bushing::attach(&mut bushed, &mut world, &named);
+        super::bushing::attach(&mut bushed, &mut world, &named, true);
         let cg0 = to_world(&c0);
         let mut p = CarPlant {
             mech,
@@ -819,7 +819,7 @@ impl Plant for CarPlant {
     fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
         let (mut world, bodies, named) =
             rapier_world(&self.mech, &self.host, &self.start, &self.opts, None, dt)?;
-        super::bushing::attach(&mut self.bushed, &mut world, &named);
+        super::bushing::attach(&mut self.bushed, &mut world, &named, true);
         self.world = world;
         self.bodies = bodies;
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
@@ -1114,7 +1114,7 @@ impl Plant for CarPlant {
         };
         if let Ok((mut w, b, named)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3)
         {
-            super::bushing::attach(&mut p.bushed, &mut w, &named);
+            super::bushing::attach(&mut p.bushed, &mut w, &named, true);
             p.world = w;
             p.bodies = b;
         }

@@ -320,7 +320,7 @@ impl MultibodyPlant {
         let locked = self.opts.fixed_chassis.then_some(self.chassis);
         let (mut w, bodies, named) =
             rapier_world(&self.mech, &self.host, &self.start, &self.opts, locked, dt)?;
-        super::bushing::attach(&mut self.bushed, &mut w, &named);
+        super::bushing::attach(&mut self.bushed, &mut w, &named, false);
         if let Some(r) = self.rack.as_mut() {
             r.handle = named.iter().find(|(j, _)| *j == r.joint).map(|(_, h)| *h);
         }
