@@ -207,6 +207,46 @@ fn structural_errors_name_the_element() {
     );
 }
 
+/// A corner's chassis (the root, with a mass) is held to the inertia checks of every other
+/// link with a mass (issue 36: principal moments 10, 1, 1 kg·m² passed `check` with exit 0);
+/// a massless root, the fixed ground, carries no inertia to check.
+#[test]
+fn the_chassis_inertia_is_checked_like_every_link_with_a_mass() {
+    let g = good();
+    let chassis = "ixx=\"50\" ixy=\"0\" ixz=\"0\" iyy=\"50\" iyz=\"0\" izz=\"50\"";
+    assert!(g.contains(chassis), "the shipped corner's chassis inertia moved");
+    rejects(
+        &g.replace(
+            chassis,
+            "ixx=\"10\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"",
+        ),
+        &["<link name=\"chassis\">", "triangle inequality"],
+    );
+    rejects(
+        &g.replace(
+            chassis,
+            "ixx=\"50\" ixy=\"80\" ixz=\"0\" iyy=\"50\" iyz=\"0\" izz=\"50\"",
+        ),
+        &["<link name=\"chassis\">", "positive definite"],
+    );
+    rejects(
+        &g.replace(
+            chassis,
+            "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"",
+        ),
+        &["<link name=\"chassis\">", "positive definite"],
+    );
+    // The ground of a corner on its own rig: no mass, an inertia given or not, passes.
+    let dir = tempfile::tempdir().unwrap();
+    let rigged = with_rig_written(&g).replace(
+        "<link name=\"ground\"/>",
+        "<link name=\"ground\"><inertial><mass value=\"0\"/>\
+         <inertia ixx=\"10\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>",
+    );
+    let (code, err) = check(dir.path(), &rigged);
+    assert_eq!(code, 0, "{err}");
+}
+
 #[test]
 fn extension_errors_name_the_element() {
     let g = good();

@@ -576,8 +576,9 @@ fn read_tree<'a, 'i: 'a>(
 }
 
 /// The links at the design position: mass, inertia (world frame, about the centre of mass)
-/// and visuals, each checked (finite, a massless fixed root, positive definite inertia within
-/// the triangle inequality); `origin` and `rot` are the link frames from the tree's poses.
+/// and visuals, each checked (finite; a mass above zero, or none for the fixed root; for
+/// every link with a mass, the root too, positive definite inertia within the triangle
+/// inequality); `origin` and `rot` are the link frames from the tree's poses.
 fn read_links<'a, 'i: 'a>(
     cx: &Ctx,
     robot: &urdf_rs::Robot,
@@ -625,7 +626,9 @@ fn read_links<'a, 'i: 'a>(
         );
         let ri = rot[i] * rpy_rot(l.inertial.origin.rpy.0);
         let iw = ri.matrix() * il * ri.matrix().transpose();
-        if i != root_idx {
+        // Every link with a mass, the root too (a corner's chassis): only a massless root,
+        // the fixed ground, carries no inertia to check.
+        if i != root_idx || m > 0.0 {
             let eig = il.symmetric_eigenvalues();
             let (a, b, c) = (eig[0], eig[1], eig[2]);
             if a <= 0.0 || b <= 0.0 || c <= 0.0 {
