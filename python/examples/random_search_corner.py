@@ -3,9 +3,9 @@ Mania et al. 2018) — no GPU or deep-learning stack, about a minute on two core
 
     python python/examples/random_search_corner.py [--iterations 30] [--episode-s 1.0]
 
-The policy is u = clip(θ · o / scale), o the environment's observation (body acceleration
-and velocity, wheel velocity, deflection, tyre-load change), each scaled by a fixed typical
-size. Each iteration tries ±δ along random directions on the same road seeds and steps θ
+The policy is a = clip(θ · o / scale, −1, 1), o the environment's observation (body
+acceleration and velocity, wheel velocity, deflection, tyre-load change), each scaled by a
+fixed typical size, and a the action: the force as a fraction of the actuator's limit. Each iteration tries ±δ along random directions on the same road seeds and steps θ
 along the better ones. Prints the return of passive (θ = 0) and of the trained policy on
 roads it did not train on.
 """
@@ -25,7 +25,8 @@ def episode(env, theta, seed):
     obs, _ = env.reset(seed=seed)
     total = 0.0
     while True:
-        u = np.clip(theta @ (obs / SCALE), -1.0, 1.0) * env.unwrapped.max_force_n
+        # The action is the force as a fraction of the actuator's limit (max_force_n).
+        u = np.clip(theta @ (obs / SCALE), -1.0, 1.0)
         obs, r, term, trunc, _ = env.step(np.array([u]))
         total += r
         if term or trunc:

@@ -280,6 +280,33 @@ fn check_watch(count: usize, watch: &[usize], offsets: &[f64], copies: usize) ->
     Ok(())
 }
 
+/// `n` (a Python object) as a count of steps that `stepper` has left before its end: a whole
+/// number (an `int` or anything with `__index__`, not a bool) from 0 to its steps left, else
+/// a [`WishboneError`] naming what is wrong, before any step (10**30 too, which fits no
+/// integer type here).
+fn step_count(stepper: &ex_simulate::Stepper, n: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let whole = || usage(format!("n = {}: a whole number of steps", repr(n)));
+    if n.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(whole());
+    }
+    let i = n.call_method0("__index__").map_err(|_| whole())?;
+    if i.lt(0).unwrap_or(false) {
+        return Err(usage(format!("n = {}: a number of steps ≥ 0", repr(&i))));
+    }
+    match i.extract::<usize>() {
+        Ok(k) => {
+            stepper.check_steps(k).map_err(py_err)?;
+            Ok(k)
+        }
+        Err(_) => Err(py_err(stepper.past_end(repr(&i)))),
+    }
+}
+
+/// A Python object's `repr`, or `?`.
+fn repr(o: &Bound<'_, PyAny>) -> String {
+    o.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+}
+
 /// `n` steps of `stepper` with `forces` held (or its controllers), returning the mean over
 /// the steps of (value − offset)² of each watched signal (`offsets` empty: 0).
 fn run_watched(
@@ -339,15 +366,17 @@ impl Simulation {
 
     /// `n` steps with the same forces (or the controller); stops at the first error. With
     /// `watch` (signal indices), returns the mean over the `n` steps of (value − offset)² for
-    /// each (`offsets` default 0): a running cost without a call per step.
+    /// each (`offsets` default 0): a running cost without a call per step. `n` beyond the
+    /// steps left before the scene's end is refused before any step is taken.
     #[pyo3(signature = (n, forces=None, watch=Vec::new(), offsets=Vec::new()))]
     fn run(
         &mut self,
-        n: usize,
+        n: &Bound<'_, PyAny>,
         forces: Option<Vec<f64>>,
         watch: Vec<usize>,
         offsets: Vec<f64>,
     ) -> PyResult<Vec<f64>> {
+        let n = step_count(&self.stepper, n)?;
         check_watch(self.stepper.names().len(), &watch, &offsets, 1)?;
         run_watched(&mut self.stepper, n, forces.as_deref(), &watch, &offsets).map_err(py_err)
     }
@@ -387,10 +416,28 @@ impl Simulation {
     fn duration(&self) -> f64 {
         self.stepper.duration_s()
     }
+    /// The steps left before the scene's end.
+    #[getter]
+    fn steps_left(&self) -> usize {
+        self.stepper.steps_left()
+    }
     #[getter]
     fn case(&self) -> String {
         self.stepper.case_name().to_string()
     }
+}
+
+/// The most copies a [`Batch`] holds, checked before any is built (each its own plant and
+/// road, built and held in memory before the first step). The Gymnasium
+/// environments bound their `num_envs` lower, per plant.
+const MAX_COPIES: usize = 65536;
+
+/// How many steps a batch's copies take in one call: the same for every copy, or one count
+/// per copy (0: the copy is not stepped).
+#[derive(FromPyObject)]
+enum Counts {
+    Same(usize),
+    Each(Vec<usize>),
 }
 
 /// Many copies of one case stepped together in one call (a vectorised environment): each its
@@ -411,6 +458,12 @@ impl Batch {
         if sets.is_empty() {
             return Err(usage("a batch needs at least one copy".into()));
         }
+        if sets.len() > MAX_COPIES {
+            return Err(usage(format!(
+                "{} copies asked: a batch holds at most {MAX_COPIES}",
+                sets.len()
+            )));
+        }
         let envs = sets
             .iter()
             .map(|s| build_stepper(&scene, case.as_deref(), s, true))
@@ -430,18 +483,20 @@ impl Batch {
         Ok(())
     }
 
-    /// `n` steps of every copy, copy `i` with forces `forces[i·m .. (i+1)·m]` (m actuators)
-    /// held. Returns every copy's signals after the steps (flat, copy-major), the mean over
-    /// the steps of (value − offset)² for each watched signal index (flat, copy-major;
-    /// `offsets` one per copy and watched signal, default 0), and per copy the divergence
-    /// message or an empty string (a diverged copy stops where it diverged). Copies whose
-    /// `hold` entry is true are not stepped (a copy just reset).
+    /// `n` steps of every copy (`n` a count, or one count per copy), copy `i` with forces
+    /// `forces[i·m .. (i+1)·m]` (m actuators) held. Returns every copy's signals after the
+    /// steps (flat, copy-major), the mean over the steps of (value − offset)² for each
+    /// watched signal index (flat, copy-major; `offsets` one per copy and watched signal,
+    /// default 0), and per copy the divergence message or an empty string (a diverged copy
+    /// stops where it diverged). Copies whose `hold` entry is true, or whose count is 0, are
+    /// not stepped (a copy just reset). A count beyond a copy's steps left before the scene's
+    /// end is refused before any copy steps.
     #[pyo3(signature = (forces, n, watch=Vec::new(), offsets=Vec::new(), hold=Vec::new()))]
     fn step(
         &mut self,
         py: Python<'_>,
         forces: Vec<f64>,
-        n: usize,
+        n: Counts,
         watch: Vec<usize>,
         offsets: Vec<f64>,
         hold: Vec<bool>,
@@ -459,6 +514,21 @@ impl Batch {
         if !hold.is_empty() && hold.len() != k {
             return Err(usage(format!("hold: {} given for {k} copies", hold.len())));
         }
+        let counts: Vec<usize> = match n {
+            Counts::Same(n) => vec![n; k],
+            Counts::Each(c) if c.len() == k => c,
+            Counts::Each(c) => {
+                return Err(usage(format!("n: {} counts given for {k} copies", c.len())))
+            }
+        };
+        let held = |e: usize| hold.get(e).copied().unwrap_or(false) || counts[e] == 0;
+        for (e, stepper) in self.envs.iter().enumerate() {
+            if !held(e) {
+                stepper
+                    .check_steps(counts[e])
+                    .map_err(|err| usage(format!("copy {e}: {err}")))?;
+            }
+        }
         let w = watch.len();
         let mut values = Vec::with_capacity(k * count);
         let mut ms = vec![0.0; k * w];
@@ -466,14 +536,14 @@ impl Batch {
         let envs = &mut self.envs;
         py.detach(|| {
             for (e, stepper) in envs.iter_mut().enumerate() {
-                if !hold.get(e).copied().unwrap_or(false) {
+                if !held(e) {
                     let off = if offsets.is_empty() {
                         &[][..]
                     } else {
                         &offsets[e * w..(e + 1) * w]
                     };
                     let f = &forces[e * m..(e + 1) * m];
-                    match run_watched(stepper, n, Some(f), &watch, off) {
+                    match run_watched(stepper, counts[e], Some(f), &watch, off) {
                         Ok(acc) => ms[e * w..(e + 1) * w].copy_from_slice(&acc),
                         Err(err) => status[e] = err.to_string(),
                     }
@@ -506,6 +576,17 @@ impl Batch {
     /// The time of copy `i`, s.
     fn time(&self, i: usize) -> f64 {
         self.envs.get(i).map_or(f64::NAN, |s| s.time_s())
+    }
+
+    /// The steps copy `i` has left before the scene's end.
+    fn steps_left(&self, i: usize) -> PyResult<usize> {
+        match self.envs.get(i) {
+            Some(s) => Ok(s.steps_left()),
+            None => Err(usage(format!(
+                "copy {i}: the batch has {}",
+                self.envs.len()
+            ))),
+        }
     }
 
     #[getter]

@@ -3,6 +3,7 @@ written in Python that computes what a built-in one computes gives the built-in 
 
 import math
 import re
+import time
 
 import numpy as np
 import pytest
@@ -140,3 +141,36 @@ def test_a_diverged_run_raises_with_time_and_cause(root, cli):
     assert e.value.time_s == t_cli, err
     assert "beyond its URDF limits" in e.value.cause and e.value.cause in err
     assert err.strip() == f"error: {e.value}"
+
+
+def test_a_run_ends_at_the_scenes_duration(root):
+    """A step or run past the scene's end is refused before any step, in well under a second
+    (issue 36: ``run(10**9)`` on the default scene ran for hours past its 3 s), with the steps
+    left named; up to the end it runs, and after ``reset()`` it runs again."""
+    sim = wishbone.Simulation(root / "scenes/default.toml", overrides={"sim.duration_s": 0.05})
+    assert sim.steps_left == 50
+    for n in (10**9, 10**30, 51):
+        t0 = time.perf_counter()
+        with pytest.raises(wishbone.WishboneError, match=r"go past the run's end at sim.duration_s = 0.05 s; 50 step"):
+            sim.run(n)
+        assert time.perf_counter() - t0 < 1.0
+        assert sim.time == 0.0 and sim.steps_left == 50
+    for bad, msg in ((-1, "≥ 0"), (2.5, "whole number"), (True, "whole number"), ("3", "whole number")):
+        with pytest.raises(wishbone.WishboneError, match=msg):
+            sim.run(bad)
+    sim.run(np.int64(20))
+    sim.run(30)
+    assert sim.steps_left == 0 and sim.time == pytest.approx(sim.duration)
+    sim.run(0)
+    with pytest.raises(wishbone.WishboneError, match="0 step"):
+        sim.step()
+    with pytest.raises(wishbone.WishboneError, match="go past the run's end"):
+        sim.step([0.0])
+    sim.reset()
+    assert sim.steps_left == 50
+    sim.step()
+    assert sim.time == pytest.approx(0.001)
+    # The same bound as the CLI's run: round(duration / dt) steps.
+    whole = wishbone.simulate(root / "scenes/default.toml", {"sim.duration_s": 0.05})
+    assert whole[whole["case"] == "passive"]["time_s"].iloc[-1] == pytest.approx(0.05)
+    assert len(whole[whole["case"] == "passive"]) == 51

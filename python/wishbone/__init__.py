@@ -178,6 +178,11 @@ class Simulation:
     ``step(forces)`` applies your actuator forces (N, one per actuator, positive extends) for
     one step; ``step()`` lets the case's own controller act. ``signals`` (a dict) and
     ``values`` (a numpy array in the order of ``names``) are the state after the step.
+
+    A run ends at the scene's ``sim.duration_s`` (``duration``, after ``round(duration /
+    dt)`` steps, as the CLI's run): a ``step`` or ``run(n)`` that would go past it raises
+    :class:`WishboneError` before taking any step, naming the steps left (``steps_left``);
+    ``reset()`` starts again at t = 0, and the ``sim.duration_s`` override sets a longer run.
     """
 
     def __init__(self, scene, case: Optional[str] = None, overrides=None):
@@ -202,14 +207,17 @@ class Simulation:
             self._sim.step(_forces(forces))
 
     def run(self, n: int, forces: Optional[Sequence[float]] = None) -> None:
-        """``n`` steps with the same forces (or the case's controller)."""
+        """``n`` steps with the same forces (or the case's controller). ``n`` beyond
+        ``steps_left`` (past the scene's end) raises :class:`WishboneError` before any step:
+        ``run(sim.steps_left)`` runs to the end."""
         self.run_watch(n, forces, (), ())
 
     def run_watch(self, n: int, forces, watch: Sequence[int], offsets: Sequence[float]) -> List[float]:
         """``n`` steps with the same forces (``None``: the case's controller); returns, for each
-        signal index in ``watch``, the mean over the steps of (value − offset)²."""
+        signal index in ``watch``, the mean over the steps of (value − offset)². ``n`` must be
+        a whole number from 0 to ``steps_left``, else :class:`WishboneError` before any step."""
         with _diverged_as_ours():
-            return self._sim.run(int(n), _forces(forces), [int(i) for i in watch], [float(o) for o in offsets])
+            return self._sim.run(n, _forces(forces), [int(i) for i in watch], [float(o) for o in offsets])
 
     @property
     def values(self) -> np.ndarray:
@@ -239,7 +247,13 @@ class Simulation:
 
     @property
     def duration(self) -> float:
+        """The scene's ``sim.duration_s``, s: where the run ends."""
         return self._sim.duration
+
+    @property
+    def steps_left(self) -> int:
+        """The steps left before the scene's end (0 at the end; ``reset()`` starts again)."""
+        return self._sim.steps_left
 
     @property
     def forces(self) -> np.ndarray:

@@ -40,13 +40,13 @@ def main():
         chunk = {"quarter_car": 2000, "corner": 200, "car": 20}[model]
 
         def lib():
-            if sim.time + chunk * sim.dt > sim.duration:
+            if sim.steps_left < chunk:
                 sim.reset()
             sim.run(chunk, zero)
             return chunk
 
         def py():
-            if sim.time + chunk * sim.dt > sim.duration:
+            if sim.steps_left < chunk:
                 sim.reset()
             for _ in range(chunk):
                 sim.step(zero)

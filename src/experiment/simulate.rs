@@ -304,9 +304,41 @@ impl Stepper {
         Ok(())
     }
 
+    /// The steps left before the case's end (`sim.duration_s` over `sim.dt_s`, rounded, as
+    /// the CLI's run takes): a stepped case never runs past it.
+    pub fn steps_left(&self) -> usize {
+        self.case.sim.steps().saturating_sub(self.k)
+    }
+
+    /// Refuses `n` steps from now when they would go past the case's end (a usage error
+    /// naming the steps left), before any is taken.
+    pub fn check_steps(&self, n: usize) -> Result<()> {
+        if n <= self.steps_left() {
+            Ok(())
+        } else {
+            Err(self.past_end(n))
+        }
+    }
+
+    /// The error for `n` steps from now that go past the case's end (`n` as the caller wrote
+    /// it: a count beyond any integer type too).
+    pub fn past_end(&self, n: impl std::fmt::Display) -> Error {
+        Error::usage(format!(
+            "case '{}': {n} step(s) from t = {} s go past the run's end at sim.duration_s = {} s; \
+             {} step(s) of {} s are left (reset() starts again at t = 0)",
+            self.case.name,
+            self.time_s(),
+            self.case.sim.duration_s,
+            self.steps_left(),
+            self.case.sim.dt_s
+        ))
+    }
+
     /// One output step: with `forces` (N, one per actuator, positive extends) when given,
-    /// else the case's controllers. A diverged state stops with the time and the cause.
+    /// else the case's controllers. A diverged state stops with the time and the cause; a
+    /// step past the case's end (see [`Stepper::steps_left`]) is refused.
     pub fn step(&mut self, forces: Option<&[f64]>) -> Result<()> {
+        self.check_steps(1)?;
         let dt = self.case.sim.dt_s;
         road_covers(&self.road, (self.k + 1) as f64 * dt)
             .map_err(|e| halted(&self.case, false, Halt::Setup(e)))?;
