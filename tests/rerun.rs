@@ -1287,3 +1287,215 @@ fn the_kinematics_recording_draws_the_corner_as_its_parts() {
         assert!(text.contains(&format!("[{name}]")), "no curve named {name}");
     }
 }
+
+/// The style cells (colour, then the other columns) of the static `kind` (`SeriesLines`,
+/// `SeriesPoints`) chunk of `entity`.
+fn series_style(text: &str, entity: &str, kind: &str) -> Option<Vec<String>> {
+    let chunk = text.split("\nChunk(").find(|k| {
+        k.lines()
+            .next()
+            .unwrap_or("")
+            .contains(&format!(" - {entity} - "))
+            && k.contains(&format!("{kind}:colors"))
+    })?;
+    let row = chunk.lines().find(|l| l.contains("row_"))?;
+    Some(
+        row.split('┆')
+            .skip(1)
+            .map(|c| c.trim().trim_matches(['[', ']', ' ', '│']).to_string())
+            .collect(),
+    )
+}
+
+/// An sRGB colour as rerun prints it (0xRRGGBBAA as an integer).
+fn printed(c: [u8; 3]) -> String {
+    (u32::from(c[0]) << 24 | u32::from(c[1]) << 16 | u32::from(c[2]) << 8 | 0xff).to_string()
+}
+
+/// The (travel mm, value) rows of an entity's `Scalars` chunks logged on a sequence timeline
+/// (cells: row id, log time, travel, value).
+fn travel_rows(text: &str, entity: &str) -> Vec<(i64, f64)> {
+    let tail = format!(" - {entity} - ");
+    let mut out = Vec::new();
+    for chunk in text.split("\nChunk(").skip(1) {
+        let head = chunk.lines().next().unwrap_or("");
+        if !head.contains(&tail) || !chunk.contains("Scalars:scalars") {
+            continue;
+        }
+        for l in chunk.lines().filter(|l| l.contains("row_")) {
+            let cells: Vec<&str> = l.split('┆').map(|c| c.trim()).collect();
+            let v = cells[3].trim_matches(['[', ']', ' ', '│']);
+            out.push((cells[2].parse().unwrap(), v.parse().unwrap()));
+        }
+    }
+    out
+}
+
+/// A design study's recording puts each targeted curve in a plot of its own with the curve
+/// before and after the move and the target (issue 36: only the moved curves were drawn). On
+/// the shipped roll-centre study, checked against the study file and the run's own CSV: the
+/// before and after rows are the CSV's curves (in the plot's unit), the roll-centre target
+/// its 90 mm at 0 mm of travel, the toe band its two edges over the 41 travels, the camber
+/// slope a line of -0.019 °/mm through the moved curve's centroid; each drawn in its
+/// quantity's colour (before faded toward grey), the target as markers.
+#[test]
+fn a_design_recording_plots_each_target_with_its_curve_before_and_after() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let study = root().join("studies/roll_centre.toml");
+    let text = recorded(
+        tool,
+        dir.path(),
+        &[
+            "design",
+            study.to_str().unwrap(),
+            "--rrd",
+            "d.rrd",
+            "--csv",
+            "d.csv",
+            "-q",
+        ],
+        "d.rrd",
+    );
+    let csv = std::fs::read_to_string(dir.path().join("d.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |case: &str, name: &str| -> Vec<f64> {
+        let j = head.iter().position(|h| *h == name).unwrap();
+        csv.lines()
+            .skip(1)
+            .filter(|l| l.starts_with(&format!("{case},")))
+            .map(|l| l.split(',').nth(j).unwrap().parse().unwrap())
+            .collect()
+    };
+    let travel_mm: Vec<i64> = column("before", "travel_m")
+        .iter()
+        .map(|t| (t * 1e3).round() as i64)
+        .collect();
+    assert_eq!(travel_mm.len(), 41);
+    let origins: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains("[TimeSeries]"))
+        .filter_map(|l| l.rsplit('[').next()?.split(']').next())
+        .collect();
+    for (curve, key, scale) in [
+        ("roll_centre_z_m", "roll_centre_z_mm", 1e3),
+        ("camber_deg", "camber_deg", 1.0),
+        ("toe_deg", "toe_deg", 1.0),
+    ] {
+        assert!(
+            origins.contains(&format!("plots/kinematics/{key}").as_str()),
+            "{curve}: no plot of its own in {origins:?}"
+        );
+        for (case, entity) in [
+            ("before", format!("/plots/kinematics/{key}/before")),
+            ("after", format!("/plots/kinematics/{key}")),
+        ] {
+            let rows = travel_rows(&text, &entity);
+            let want = column(case, curve);
+            assert_eq!(rows.len(), 41, "{entity}");
+            for ((x, v), (t, w)) in rows.iter().zip(travel_mm.iter().zip(&want)) {
+                assert_eq!(x, t, "{entity}");
+                assert!(
+                    (v - w * scale).abs() <= 1e-12 * (1.0 + (w * scale).abs()),
+                    "{entity} at {x} mm: {v} against the CSV's {w}"
+                );
+            }
+        }
+        let q = wishbone::output::palette::quantity(curve);
+        let after =
+            series_style(&text, &format!("/plots/kinematics/{key}"), "SeriesLines").unwrap();
+        let before = series_style(
+            &text,
+            &format!("/plots/kinematics/{key}/before"),
+            "SeriesLines",
+        )
+        .unwrap();
+        assert_eq!(after[0], printed(q), "{curve} after: {after:?}");
+        assert_eq!(
+            before[0],
+            printed(wishbone::output::palette::before(q)),
+            "{curve}"
+        );
+        assert!(after.iter().any(|c| c.ends_with(" after")), "{after:?}");
+        assert!(before.iter().any(|c| c.ends_with(" before")), "{before:?}");
+    }
+    // The targets, from the study file: roll centre 0.090 m at 0 mm, camber slope -0.019 °/mm
+    // over the study's travel, toe within [-0.02, 0.02] over it.
+    let rc = travel_rows(&text, "/plots/kinematics/roll_centre_z_mm/target_0");
+    assert_eq!(rc.len(), 1);
+    assert_eq!(rc[0].0, 0);
+    assert!((rc[0].1 - 90.0).abs() < 1e-9, "{rc:?}");
+    for (edge, want) in [("low", -0.02), ("high", 0.02)] {
+        let rows = travel_rows(&text, &format!("/plots/kinematics/toe_deg/target_2_{edge}"));
+        let xs: Vec<i64> = rows.iter().map(|r| r.0).collect();
+        assert_eq!(xs, travel_mm, "toe {edge}");
+        assert!(rows.iter().all(|r| r.1 == want), "toe {edge}: {rows:?}");
+    }
+    let cam = travel_rows(&text, "/plots/kinematics/camber_deg/target_1");
+    assert_eq!(cam.len(), 41);
+    let xs: Vec<f64> = column("before", "travel_m")
+        .iter()
+        .map(|t| t * 1e3)
+        .collect();
+    let n = xs.len() as f64;
+    let (xm, ym) = (
+        xs.iter().sum::<f64>() / n,
+        cam.iter().map(|r| r.1).sum::<f64>() / n,
+    );
+    let slope = xs
+        .iter()
+        .zip(&cam)
+        .map(|(x, r)| (x - xm) * (r.1 - ym))
+        .sum::<f64>()
+        / xs.iter().map(|x| (x - xm).powi(2)).sum::<f64>();
+    assert!((slope + 0.019).abs() < 1e-12, "camber target slope {slope}");
+    let after_mean = column("after", "camber_deg").iter().sum::<f64>() / n;
+    assert!((ym - after_mean).abs() < 1e-12, "{ym} {after_mean}");
+    for t in [
+        "roll_centre_z_mm/target_0",
+        "camber_deg/target_1",
+        "toe_deg/target_2_low",
+    ] {
+        let style = series_style(&text, &format!("/plots/kinematics/{t}"), "SeriesPoints")
+            .unwrap_or_else(|| panic!("{t}: not drawn as markers"));
+        assert_eq!(style[0], printed(wishbone::output::palette::TARGET), "{t}");
+        assert!(
+            style.iter().any(|c| c.starts_with("target[")),
+            "{t}: {style:?}"
+        );
+    }
+}
+
+/// One quantity is one colour in every recording kind that draws curves by quantity
+/// (issue 36: camber and toe were orange and purple in a kinematics recording, blue and red in
+/// a design recording): a wheel-travel sweep, a rack sweep and a design study colour camber
+/// and toe alike, with `palette::quantity`'s colours, the two apart.
+#[test]
+fn one_quantity_is_one_colour_in_every_recording_kind() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let corner = root().join("urdf/quarter_car_double_wishbone.urdf");
+    let rack = root().join("urdf/corner_separate_damper.urdf");
+    let study = root().join("studies/bump_steer.toml");
+    let runs: [(&str, Vec<&str>); 3] = [
+        ("k.rrd", vec!["kinematics", corner.to_str().unwrap()]),
+        (
+            "r.rrd",
+            vec!["kinematics", rack.to_str().unwrap(), "--rack=-0.03:0.03"],
+        ),
+        ("d.rrd", vec!["design", study.to_str().unwrap()]),
+    ];
+    let camber = printed(wishbone::output::palette::quantity("camber_deg"));
+    let toe = printed(wishbone::output::palette::quantity("toe_deg"));
+    assert_ne!(camber, toe);
+    for (file, args) in runs {
+        let mut a = args.clone();
+        a.extend(["--rrd", file, "-q"]);
+        let text = recorded(tool, dir.path(), &a, file);
+        for (curve, want) in [("camber_deg", &camber), ("toe_deg", &toe)] {
+            let style = series_style(&text, &format!("/plots/kinematics/{curve}"), "SeriesLines")
+                .unwrap_or_else(|| panic!("{file}: {curve} has no style"));
+            assert_eq!(&style[0], want, "{file}: {curve} {style:?}");
+        }
+    }
+}

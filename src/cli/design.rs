@@ -100,14 +100,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 .collect()
         };
         let after = poses(&o.geometry)?;
-        let values: Vec<(String, Vec<f64>)> = CurveId::ALL
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (c.name().to_string(), o.after.iter().map(|v| v[i]).collect()))
-            .collect();
-        s.kinematics(&m, &after, &o.geometry, &values, "travel_mm")?;
         let before = poses(&p.base)?;
-        s.design_ghost(&before, &p.base)?;
+        s.design(&m, &study, &o, &before, &after, &p.base)?;
     }
     drop(sink);
     if a.out.json {

@@ -2,9 +2,117 @@
 //! ill-posed directions), the sensitivity table, and the before/after curves as records for
 //! the CSV and the plot.
 
-use crate::experiment::design::{Outcome, SensitivityTable};
+use crate::experiment::design::{interpolate, Goal, Outcome, SensitivityTable, Target};
 use crate::kinematics::curves::CurveId;
 use crate::record::Record;
+
+/// A target drawn beside its curve: a name for the legend and its points (x mm of wheel or
+/// rack travel, value in the curve's units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetLine {
+    /// `target[0] (toe_deg value)`, with ` low` or ` high` for a band's edges.
+    pub name: String,
+    /// The entity suffix: `target_0`, `target_0_low` …
+    pub key: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Half the span of a local slope's line around its `at_mm`, mm.
+pub const LOCAL_SLOPE_SPAN_MM: f64 = 10.0;
+
+/// Target `i` of a study (`t`) as lines to draw over its curve: at the grid's abscissae `xs_mm`
+/// (wheel travel, or rack travel for a rack target) inside the target's range, where the
+/// search evaluates it — a value or a table at each point, a band's two edges, a least-squares
+/// slope as the line of that slope through the moved curve's centroid there (`after`, the
+/// curve on `xs_mm`, is what it is held to); a value at `at_mm` as its one point, a local
+/// slope as a line through the moved curve at `at_mm` over ±[`LOCAL_SLOPE_SPAN_MM`].
+pub fn target_lines(i: usize, t: &Target, xs_mm: &[f64], after: &[f64]) -> Vec<TargetLine> {
+    let line = |suffix: &str, points: Vec<(f64, f64)>| TargetLine {
+        name: format!(
+            "{}{}",
+            t.label,
+            if suffix.is_empty() {
+                String::new()
+            } else {
+                format!(" {suffix}")
+            }
+        ),
+        key: format!(
+            "target_{i}{}",
+            if suffix.is_empty() {
+                String::new()
+            } else {
+                format!("_{suffix}")
+            }
+        ),
+        points,
+    };
+    let n = xs_mm.len().min(after.len());
+    let (xs, ys) = (&xs_mm[..n], &after[..n]);
+    if n == 0 {
+        return Vec::new();
+    }
+    // A rack target's range is its whole rack grid; at_mm holds the wheel there.
+    let (at, (lo, hi)) = match t.rack_mm {
+        Some(_) => (None, (f64::NEG_INFINITY, f64::INFINITY)),
+        None => (t.at_mm, t.range_mm),
+    };
+    let inside: Vec<usize> = (0..n)
+        .filter(|&k| xs[k] >= lo - 1e-9 && xs[k] <= hi + 1e-9)
+        .collect();
+    let curve = |x: f64| {
+        let tab: Vec<(f64, f64)> = xs.iter().copied().zip(ys.iter().copied()).collect();
+        if tab.len() < 2 {
+            ys[0]
+        } else {
+            interpolate(&tab, x)
+        }
+    };
+    match (&t.goal, at) {
+        (Goal::Value(v), Some(a)) => vec![line("", vec![(a, *v)])],
+        (Goal::Value(v), None) => vec![line("", inside.iter().map(|&k| (xs[k], *v)).collect())],
+        (Goal::Band(a, b), _) => vec![
+            line("low", inside.iter().map(|&k| (xs[k], *a)).collect()),
+            line("high", inside.iter().map(|&k| (xs[k], *b)).collect()),
+        ],
+        (Goal::Table(tab), _) => vec![line(
+            "",
+            inside
+                .iter()
+                .map(|&k| (xs[k], interpolate(tab, xs[k])))
+                .collect(),
+        )],
+        (Goal::Slope(s), Some(a)) => {
+            let (x0, x1) = (
+                (a - LOCAL_SLOPE_SPAN_MM).max(xs[0]),
+                (a + LOCAL_SLOPE_SPAN_MM).min(xs[n - 1]),
+            );
+            let y = curve(a);
+            let mut pts: Vec<f64> = vec![x0];
+            pts.extend(xs.iter().copied().filter(|&x| x > x0 && x < x1));
+            pts.push(x1);
+            vec![line(
+                "",
+                pts.iter().map(|&x| (x, y + s * (x - a))).collect(),
+            )]
+        }
+        (Goal::Slope(s), None) => {
+            if inside.is_empty() {
+                return Vec::new();
+            }
+            let m = inside.len() as f64;
+            let xm = inside.iter().map(|&k| xs[k]).sum::<f64>() / m;
+            let ym = inside.iter().map(|&k| ys[k]).sum::<f64>() / m;
+            vec![line(
+                "",
+                inside
+                    .iter()
+                    .map(|&k| (xs[k], ym + s * (xs[k] - xm)))
+                    .collect(),
+            )]
+        }
+    }
+}
 
 /// The report's lines.
 pub fn report(o: &Outcome, urdf: &str) -> Vec<String> {
@@ -175,4 +283,89 @@ pub fn table(o: &Outcome) -> (Vec<String>, Vec<Vec<String>>) {
         }
     }
     (header, rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn target(goal: Goal, range_mm: (f64, f64), at_mm: Option<f64>) -> Target {
+        Target {
+            curve: CurveId::Toe,
+            goal,
+            range_mm,
+            at_mm,
+            rack_mm: None,
+            weight: 1.0,
+            tolerance: 0.01,
+            label: "target[2] (toe_deg x)".into(),
+        }
+    }
+
+    /// Each goal drawn where the search holds it: a value and a table at the grid points of
+    /// the range, a band's two edges, a slope through the moved curve's centroid (or through
+    /// its value at `at_mm`), a value at `at_mm` as one point.
+    #[test]
+    fn targets_are_drawn_where_they_are_held() {
+        let xs = [-20.0, -10.0, 0.0, 10.0, 20.0];
+        let after = [0.4, 0.1, 0.0, 0.3, 1.0];
+        let v = target_lines(
+            2,
+            &target(Goal::Value(0.5), (-10.0, 10.0), None),
+            &xs,
+            &after,
+        );
+        assert_eq!(v.len(), 1);
+        assert_eq!(v[0].key, "target_2");
+        assert_eq!(v[0].points, vec![(-10.0, 0.5), (0.0, 0.5), (10.0, 0.5)]);
+        let p = target_lines(
+            0,
+            &target(Goal::Value(0.5), (-20.0, 20.0), Some(5.0)),
+            &xs,
+            &after,
+        );
+        assert_eq!(p[0].points, vec![(5.0, 0.5)]);
+        let b = target_lines(
+            1,
+            &target(Goal::Band(-0.1, 0.2), (-20.0, 20.0), None),
+            &xs,
+            &after,
+        );
+        assert_eq!(b.len(), 2);
+        assert_eq!(
+            (b[0].key.as_str(), b[1].key.as_str()),
+            ("target_1_low", "target_1_high")
+        );
+        assert!(b[0].points.iter().all(|p| p.1 == -0.1) && b[1].points.iter().all(|p| p.1 == 0.2));
+        assert_eq!(b[1].name, "target[2] (toe_deg x) high");
+        let tab = Goal::Table(vec![(-30.0, -3.0), (30.0, 3.0)]);
+        let t = target_lines(0, &target(tab, (0.0, 20.0), None), &xs, &after);
+        assert_eq!(t[0].points, vec![(0.0, 0.0), (10.0, 1.0), (20.0, 2.0)]);
+        // A least-squares slope of 0.05 per mm through (0, 0.36), the centroid of the five.
+        let s = target_lines(
+            0,
+            &target(Goal::Slope(0.05), (-20.0, 20.0), None),
+            &xs,
+            &after,
+        );
+        let ym = after.iter().sum::<f64>() / 5.0;
+        for (x, y) in &s[0].points {
+            assert!((y - (ym + 0.05 * x)).abs() < 1e-12, "{x} {y}");
+        }
+        // A local slope at 15 mm: through the curve's 0.65 there, from 5 to 20 mm.
+        let l = target_lines(
+            0,
+            &target(Goal::Slope(0.1), (-20.0, 20.0), Some(15.0)),
+            &xs,
+            &after,
+        );
+        assert_eq!(l[0].points.first().unwrap().0, 5.0);
+        assert_eq!(l[0].points.last().unwrap().0, 20.0);
+        let at15 = l[0]
+            .points
+            .iter()
+            .map(|p| p.1 - 0.1 * (p.0 - 15.0))
+            .collect::<Vec<_>>();
+        assert!(at15.iter().all(|y| (y - 0.65).abs() < 1e-12), "{at15:?}");
+    }
 }

@@ -360,7 +360,9 @@ fn sweep_points(
     Ok(out.into_iter().flatten().collect())
 }
 
-fn interpolate(tab: &[(f64, f64)], x: f64) -> f64 {
+/// The table's value at `x`: its rows (x increasing) joined by straight lines, the end
+/// segments carried on beyond the table.
+pub fn interpolate(tab: &[(f64, f64)], x: f64) -> f64 {
     let i = tab.partition_point(|p| p.0 <= x).clamp(1, tab.len() - 1);
     let ((x0, y0), (x1, y1)) = (tab[i - 1], tab[i]);
     y0 + (y1 - y0) / (x1 - x0) * (x - x0)

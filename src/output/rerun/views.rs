@@ -591,6 +591,7 @@ impl Sink {
         m: &Mechanism,
         g: &crate::kinematics::linkage::Geometry,
         values: &[(String, Vec<f64>)],
+        suffix: &str,
     ) -> Result<()> {
         let r = &self.rec;
         let style = |path: &str, rgb: [u8; 3], radius: f32| {
@@ -640,14 +641,14 @@ impl Sink {
             .with_fill_mode(rerun::FillMode::Solid),
         )
         .map_err(err)?;
-        // Each curve named in words, in its palette colour.
-        for (k, (name, _)) in values.iter().enumerate() {
+        // Each curve named in words, in its quantity's colour (the same in every recording).
+        for (name, _) in values {
             let axis = crate::output::units::axis_of(name);
-            let [cr, cg, cb] = crate::output::palette::case(k);
+            let [cr, cg, cb] = crate::output::palette::quantity(name);
             r.log_static(
                 format!("plots/kinematics/{}", axis.key),
                 &rerun::SeriesLines::new()
-                    .with_names([axis.name.clone()])
+                    .with_names([format!("{}{suffix}", axis.name)])
                     .with_colors([rerun::Color::from_rgb(cr, cg, cb)])
                     .with_widths([2.0]),
             )
@@ -704,51 +705,218 @@ impl Sink {
         values: &[(String, Vec<f64>)],
         timeline: &'static str,
     ) -> Result<()> {
+        let plots = kinematics_plots(values, timeline, &[]);
+        self.kinematics_drawn(m, sweep, g, values, timeline, plots, "")
+    }
+
+    /// A design study: the moved linkage as a kinematics sweep (its curves named `… after`)
+    /// with the original beside it ([`Sink::design_ghost`]), every curve before the move under
+    /// `plots/kinematics/<curve>/before`, and each target drawn in its curve's plot as markers
+    /// where the search holds it ([`crate::output::design::target_lines`]) under
+    /// `…/target_<i>`. Each targeted curve has a plot of its own, first; a target over rack
+    /// travel has one on the `rack_mm` timeline (`plots/kinematics_rack/<curve>`, its curves
+    /// before and after over the target's rack travel, the wheel at its `at_mm`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn design(
+        &self,
+        m: &Mechanism,
+        study: &crate::experiment::design::Study,
+        o: &crate::experiment::design::Outcome,
+        before: &[(f64, crate::kinematics::linkage::Pose)],
+        after: &[(f64, crate::kinematics::linkage::Pose)],
+        base: &crate::kinematics::linkage::Geometry,
+    ) -> Result<()> {
+        use crate::kinematics::curves::CurveId;
+        use crate::output::units::axis_of;
         let r = &self.rec;
-        let _ = m;
+        let values: Vec<(String, Vec<f64>)> = CurveId::ALL
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name().to_string(), o.after.iter().map(|v| v[i]).collect()))
+            .collect();
+        let mut own: Vec<&str> = Vec::new();
+        for t in study.targets.iter().filter(|t| t.rack_mm.is_none()) {
+            if !own.contains(&t.curve.name()) {
+                own.push(t.curve.name());
+            }
+        }
+        let mut plots = kinematics_plots(&values, "travel_mm", &own);
+        // The rack targets' plots, after the travel targets' own.
+        let mut racks: Vec<(usize, &crate::experiment::design::Target)> = Vec::new();
+        for (i, t) in study.targets.iter().enumerate() {
+            if t.rack_mm.is_some() {
+                let at = t.at_mm.unwrap_or(0.0);
+                let key = format!("kinematics_rack/{}", axis_of(t.curve.name()).key);
+                if !plots.iter().any(|p| p.1 == [key.clone()]) {
+                    plots.insert(
+                        own.len() + racks.len(),
+                        (
+                            format!(
+                                "{} against rack travel (mm), wheel at {at:+.0} mm: before, after and target (timeline rack_mm)",
+                                curve_title(t.curve.name())
+                            ),
+                            vec![key],
+                        ),
+                    );
+                }
+                racks.push((i, t));
+            }
+        }
+        self.kinematics_drawn(m, after, &o.geometry, &values, "travel_mm", plots, " after")?;
+        // Every curve before the move, beside the moved one.
+        for (ci, c) in CurveId::ALL.iter().enumerate() {
+            let axis = axis_of(c.name());
+            let rows: Vec<(f64, f64)> = o
+                .travel_m
+                .iter()
+                .zip(&o.before)
+                .map(|(t, v)| (t * 1e3, v[ci]))
+                .collect();
+            self.curve_before(
+                &format!("plots/kinematics/{}/before", axis.key),
+                c.name(),
+                &rows,
+                "travel_mm",
+            )?;
+        }
+        // Each travel target in its curve's plot.
+        let xs_mm: Vec<f64> = o.travel_m.iter().map(|t| t * 1e3).collect();
+        for (i, t) in study.targets.iter().enumerate() {
+            if t.rack_mm.is_some() {
+                continue;
+            }
+            let ci = CurveId::ALL.iter().position(|c| *c == t.curve).unwrap_or(0);
+            let curve: Vec<f64> = o.after.iter().map(|v| v[ci]).collect();
+            let axis = axis_of(t.curve.name());
+            for l in crate::output::design::target_lines(i, t, &xs_mm, &curve) {
+                self.target_markers(
+                    &format!("plots/kinematics/{}/{}", axis.key, l.key),
+                    &l,
+                    axis.scale,
+                    "travel_mm",
+                )?;
+            }
+        }
+        // Each rack target: its curve before and after over its rack travel, and the target.
+        for (i, t) in racks {
+            let (a, b) = t.rack_mm.unwrap_or((0.0, 0.0));
+            let xs_mm = crate::kinematics::grid(a, b, study.points);
+            let wheel_m = t.at_mm.unwrap_or(0.0) * 1e-3;
+            let ci = CurveId::ALL.iter().position(|c| *c == t.curve).unwrap_or(0);
+            let over_rack = |g: &crate::kinematics::linkage::Geometry| -> Result<Vec<f64>> {
+                let bad = |e: String| Error::usage(format!("{}: {e}", study.urdf.display()));
+                let mut sv = crate::kinematics::linkage::Solver::new(g.clone());
+                xs_mm
+                    .iter()
+                    .map(|x| {
+                        sv.set_rack(x * 1e-3).map_err(bad)?;
+                        let p = sv.solve_travel(wheel_m).map_err(bad)?;
+                        Ok(crate::kinematics::curves::values(g, &p)[ci])
+                    })
+                    .collect()
+            };
+            let (was, now) = (over_rack(base)?, over_rack(&o.geometry)?);
+            let axis = axis_of(t.curve.name());
+            let path = format!("plots/kinematics_rack/{}", axis.key);
+            if self.once(&format!("series:{path}")) {
+                let [cr, cg, cb] = crate::output::palette::quantity(t.curve.name());
+                r.log_static(
+                    path.as_str(),
+                    &rerun::SeriesLines::new()
+                        .with_names([format!("{} after", axis.name)])
+                        .with_colors([rerun::Color::from_rgb(cr, cg, cb)])
+                        .with_widths([2.0]),
+                )
+                .map_err(err)?;
+                for (x, v) in xs_mm.iter().zip(&now) {
+                    r.set_time_sequence("rack_mm", x.round() as i64);
+                    r.log(path.as_str(), &rerun::Scalars::single(v * axis.scale))
+                        .map_err(err)?;
+                }
+                let rows: Vec<(f64, f64)> = xs_mm.iter().copied().zip(was).collect();
+                self.curve_before(&format!("{path}/before"), t.curve.name(), &rows, "rack_mm")?;
+            }
+            for l in crate::output::design::target_lines(i, t, &xs_mm, &now) {
+                self.target_markers(&format!("{path}/{}", l.key), &l, axis.scale, "rack_mm")?;
+            }
+        }
+        self.design_ghost(before, base)
+    }
+
+    /// A curve before a change, `rows` (x mm on `timeline`, value in the curve's units), at
+    /// `path`: named `… before`, in its quantity's colour faded toward grey, thinner.
+    fn curve_before(
+        &self,
+        path: &str,
+        name: &str,
+        rows: &[(f64, f64)],
+        timeline: &'static str,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let axis = crate::output::units::axis_of(name);
+        let [cr, cg, cb] = crate::output::palette::before(crate::output::palette::quantity(name));
+        r.log_static(
+            path,
+            &rerun::SeriesLines::new()
+                .with_names([format!("{} before", axis.name)])
+                .with_colors([rerun::Color::from_rgb(cr, cg, cb)])
+                .with_widths([1.5]),
+        )
+        .map_err(err)?;
+        for (x, v) in rows {
+            r.set_time_sequence(timeline, x.round() as i64);
+            r.log(path, &rerun::Scalars::single(v * axis.scale))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// A target's points as markers at `path` (values times `scale`, the plot's unit).
+    fn target_markers(
+        &self,
+        path: &str,
+        l: &crate::output::design::TargetLine,
+        scale: f64,
+        timeline: &'static str,
+    ) -> Result<()> {
+        let r = &self.rec;
+        let [cr, cg, cb] = crate::output::palette::TARGET;
+        r.log_static(
+            path,
+            &rerun::SeriesPoints::new()
+                .with_names([l.name.clone()])
+                .with_colors([rerun::Color::from_rgb(cr, cg, cb)])
+                .with_markers([rerun::components::MarkerShape::Circle])
+                .with_marker_sizes([2.5]),
+        )
+        .map_err(err)?;
+        for (x, v) in &l.points {
+            r.set_time_sequence(timeline, x.round() as i64);
+            r.log(path, &rerun::Scalars::single(v * scale))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+
+    /// [`Sink::kinematics`] with its plots given (`plots`: title and entities under `plots/`)
+    /// and `suffix` after each curve's name.
+    #[allow(clippy::too_many_arguments)]
+    fn kinematics_drawn(
+        &self,
+        m: &Mechanism,
+        sweep: &[(f64, crate::kinematics::linkage::Pose)],
+        g: &crate::kinematics::linkage::Geometry,
+        values: &[(String, Vec<f64>)],
+        timeline: &'static str,
+        plots: Vec<(String, Vec<String>)>,
+        suffix: &str,
+    ) -> Result<()> {
+        let r = &self.rec;
         let what = if timeline.starts_with("rack") {
             "rack travel"
         } else {
             "travel"
         };
-        // The curves against travel on the right (those the sweep has, in this order).
-        // Curves of one unit share a plot (titled with its signs).
-        let wanted: &[(&[&str], &str)] = if timeline.starts_with("rack") {
-            &[
-                (&["steer_deg"], "steer (deg, + left)"),
-                (&["toe_deg"], "toe (deg, + in)"),
-                (&["camber_deg"], "camber (deg, + top out)"),
-                (&["rack_ratio_mm_per_deg"], "rack ratio (mm/deg)"),
-            ]
-        } else {
-            &[
-                (
-                    &["camber_deg", "toe_deg"],
-                    "camber (+ top out) and toe (+ in) (deg)",
-                ),
-                (
-                    &["caster_deg", "kpi_deg"],
-                    "caster and kingpin inclination (deg)",
-                ),
-                (
-                    &["scrub_radius_m", "caster_trail_m"],
-                    "scrub radius and caster trail (mm)",
-                ),
-                (&["roll_centre_z_m"], "roll-centre height (mm)"),
-                (&["spring_motion_ratio"], "spring motion ratio"),
-            ]
-        };
-        let plots = wanted
-            .iter()
-            .filter_map(|(keys, title)| {
-                let have: Vec<String> = keys
-                    .iter()
-                    .filter(|k| values.iter().any(|(n, _)| n == *k))
-                    .map(|k| format!("kinematics/{}", crate::output::units::axis_of(k).key))
-                    .collect();
-                (!have.is_empty()).then(|| (format!("{title} against {what} (mm)"), have))
-            })
-            .collect();
         self.layout(Some(&crate::output::blueprint::Framing {
             wheel: g.spindle.into(),
             case: "kinematics".into(),
@@ -758,7 +926,7 @@ impl Sink {
             compare: false,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
-        self.kinematics_statics(m, g, values)?;
+        self.kinematics_statics(m, g, values, suffix)?;
         for (i, (travel, p)) in sweep.iter().enumerate() {
             r.set_time_sequence(timeline, (travel * 1000.0).round() as i64);
             // The construction lines at this travel, as in a simulation's frames.
@@ -964,6 +1132,105 @@ impl crate::experiment::simulate::Live for CompareView<'_> {
             },
         }
     }
+}
+
+/// A kinematic curve's plot title: its name in words, sign and shown unit.
+fn curve_title(name: &str) -> String {
+    match name {
+        "camber_deg" => "camber (deg, + top out)".into(),
+        "toe_deg" => "toe (deg, + in)".into(),
+        "steer_deg" => "steer (deg, + left)".into(),
+        "caster_deg" => "caster (deg)".into(),
+        "kpi_deg" => "kingpin inclination (deg)".into(),
+        "scrub_radius_m" => "scrub radius (mm)".into(),
+        "caster_trail_m" => "caster trail (mm)".into(),
+        "roll_centre_z_m" => "roll-centre height (mm)".into(),
+        "spring_motion_ratio" => "spring motion ratio".into(),
+        "rack_ratio_mm_per_deg" => "rack ratio (mm/deg)".into(),
+        other => {
+            let a = crate::output::units::axis_of(other);
+            if a.unit.is_empty() {
+                a.name
+            } else {
+                format!("{} ({})", a.name, a.unit)
+            }
+        }
+    }
+}
+
+/// The plots of a kinematics recording (title, entities under `plots/`) for the curves in
+/// `values`: first a plot of its own for each curve of `own` (a design study's targeted
+/// curves: before, after and target), then the sweep's usual panels without those — curves
+/// of one unit share a plot (titled with its signs), a panel left with one curve titled as
+/// that curve.
+fn kinematics_plots(
+    values: &[(String, Vec<f64>)],
+    timeline: &str,
+    own: &[&str],
+) -> Vec<(String, Vec<String>)> {
+    let (what, wanted): (&str, &[(&[&str], &str)]) = if timeline.starts_with("rack") {
+        (
+            "rack travel",
+            &[
+                (&["steer_deg"], "steer (deg, + left)"),
+                (&["toe_deg"], "toe (deg, + in)"),
+                (&["camber_deg"], "camber (deg, + top out)"),
+                (&["rack_ratio_mm_per_deg"], "rack ratio (mm/deg)"),
+            ],
+        )
+    } else {
+        (
+            "travel",
+            &[
+                (
+                    &["camber_deg", "toe_deg"],
+                    "camber (+ top out) and toe (+ in) (deg)",
+                ),
+                (
+                    &["caster_deg", "kpi_deg"],
+                    "caster and kingpin inclination (deg)",
+                ),
+                (
+                    &["scrub_radius_m", "caster_trail_m"],
+                    "scrub radius and caster trail (mm)",
+                ),
+                (&["roll_centre_z_m"], "roll-centre height (mm)"),
+                (&["spring_motion_ratio"], "spring motion ratio"),
+            ],
+        )
+    };
+    let has = |k: &str| values.iter().any(|(n, _)| n == k);
+    let entity = |k: &str| format!("kinematics/{}", crate::output::units::axis_of(k).key);
+    let mut plots: Vec<(String, Vec<String>)> = own
+        .iter()
+        .filter(|k| has(k))
+        .map(|k| {
+            (
+                format!(
+                    "{}: before, after and target against {what} (mm)",
+                    curve_title(k)
+                ),
+                vec![entity(k)],
+            )
+        })
+        .collect();
+    for (keys, title) in wanted {
+        let left: Vec<&str> = keys
+            .iter()
+            .copied()
+            .filter(|k| has(k) && !own.contains(k))
+            .collect();
+        let title = match left.as_slice() {
+            [] => continue,
+            [one] if keys.len() > 1 => curve_title(one),
+            _ => title.to_string(),
+        };
+        plots.push((
+            format!("{title} against {what} (mm)"),
+            left.iter().map(|k| entity(k)).collect(),
+        ));
+    }
+    plots
 }
 
 /// One readout line for a curve's value: its name in words, the value rounded in its shown
