@@ -214,7 +214,10 @@ fn structural_errors_name_the_element() {
 fn the_chassis_inertia_is_checked_like_every_link_with_a_mass() {
     let g = good();
     let chassis = "ixx=\"50\" ixy=\"0\" ixz=\"0\" iyy=\"50\" iyz=\"0\" izz=\"50\"";
-    assert!(g.contains(chassis), "the shipped corner's chassis inertia moved");
+    assert!(
+        g.contains(chassis),
+        "the shipped corner's chassis inertia moved"
+    );
     rejects(
         &g.replace(
             chassis,

@@ -61,10 +61,10 @@ pub fn before(c: [u8; 3]) -> [u8; 3] {
     c.map(|v| ((u16::from(v) + 128) / 2) as u8)
 }
 
-/// The colour of a target drawn among the curves (its markers): a light neutral grey,
-/// apart from every quantity's colour and visible on the viewer's dark plots and on the line
-/// it sits on.
-pub const TARGET: [u8; 3] = [225, 225, 225];
+/// The colour of a target drawn among the curves (its markers): a neutral mid grey, apart
+/// from every quantity's colour and visible on the viewer's light and dark plots and on the
+/// line it sits on.
+pub const TARGET: [u8; 3] = [110, 110, 110];
 
 /// A sequential colour map (viridis, sampled at nine stops) at `t` in [0, 1]: dark blue (low)
 /// to yellow (high), ordered in lightness so a heat map reads in grey too.

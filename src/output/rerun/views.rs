@@ -887,7 +887,8 @@ impl Sink {
                 .with_names([l.name.clone()])
                 .with_colors([rerun::Color::from_rgb(cr, cg, cb)])
                 .with_markers([rerun::components::MarkerShape::Circle])
-                .with_marker_sizes([2.5]),
+                // One point (a value at one travel) larger than a line's.
+                .with_marker_sizes([if l.points.len() == 1 { 6.0 } else { 3.0 }]),
         )
         .map_err(err)?;
         for (x, v) in &l.points {
