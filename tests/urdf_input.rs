@@ -378,6 +378,42 @@ fn kinematics_command_and_its_bad_input() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--travel"));
+    // A count of points beyond the sweep's bound is refused at once, in one line (10**9
+    // aborted on its allocation, exit 134; a million ran for half a minute).
+    for (n, rack) in [
+        ("1000000000", false),
+        ("10002", false),
+        ("1", false),
+        ("1000000000", true),
+    ] {
+        let urdf = if rack {
+            root().join("urdf/corner_separate_damper.urdf")
+        } else {
+            u.clone()
+        };
+        let mut args = vec![
+            "kinematics".to_string(),
+            urdf.display().to_string(),
+            "--points".into(),
+            n.into(),
+        ];
+        if rack {
+            args.push("--rack=-0.03:0.03".into());
+        }
+        let t0 = std::time::Instant::now();
+        let bad = Command::new(env!("CARGO_BIN_EXE_wishbone"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{args:?}: {err}");
+        assert!(t0.elapsed().as_secs_f64() < 1.0, "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("--points") && err.contains("between 2 and 10001"),
+            "{err}"
+        );
+    }
 }
 
 /// The real corner's elements: bad tables, missing links, a stop with no clearance left.

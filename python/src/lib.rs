@@ -163,9 +163,7 @@ fn kinematics(
             )))
         }
     };
-    if points < 2 {
-        return Err(usage("points: at least 2".into()));
-    }
+    ex_kinematics::check_points(points).map_err(|e| usage(format!("points: {e}")))?;
     let columns = |names: &[&str], rows: Vec<Vec<f64>>| {
         let cols = (0..names.len())
             .map(|j| rows.iter().map(|r| r[j]).collect())

@@ -39,7 +39,7 @@ pub struct Args {
     /// Wheel travel held during a rack sweep, m.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     at_travel: f64,
-    /// Number of points.
+    /// Number of points (2 to 10001).
     #[arg(long, default_value_t = 33)]
     points: usize,
     /// CSV: the sweep; plot: the main characteristics; JSON: the design-position values and
@@ -64,8 +64,8 @@ fn range(flag: &str, text: &str, example: &str) -> Result<(f64, f64)> {
 
 pub fn run(a: Args) -> Result<ExitCode> {
     let (lo, hi) = range("--travel", &a.travel, "-0.08:0.08")?;
-    if a.points < 2 {
-        return Err(Error::usage("--points: at least 2"));
+    if let Err(e) = kinematics::check_points(a.points) {
+        return Err(Error::usage(format!("--points: {e}")));
     }
     if !a.at_travel.is_finite() {
         return Err(Error::usage("--at-travel: a finite number of metres"));

@@ -115,10 +115,24 @@ pub fn motion_ratio(s: &mut Solver, travel: f64) -> Result<f64, String> {
     }
 }
 
-/// Sweep wheel travel from `min` to `max` (m) in `n` points.
+/// The most points a sweep takes (a solve of the linkage each, a few tens of microseconds):
+/// a count beyond it is refused before anything is allocated (10**9 aborted on the
+/// allocation).
+pub const MAX_POINTS: usize = 10001;
+
+/// `n` as a sweep's number of points: from 2 to [`MAX_POINTS`].
+pub fn check_points(n: usize) -> Result<usize, String> {
+    if (2..=MAX_POINTS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!("{n} points: between 2 and {MAX_POINTS}"))
+    }
+}
+
+/// Sweep wheel travel from `min` to `max` (m) in `n` points (2 to [`MAX_POINTS`]).
 pub fn sweep(m: &Mechanism, min: f64, max: f64, n: usize) -> Result<Vec<Characteristics>, String> {
+    let n = check_points(n)?;
     let mut s = Solver::new(Geometry::from_mechanism(m)?);
-    let n = n.max(2);
     let mut out = Vec::with_capacity(n);
     let design_mr = motion_ratio(&mut s, 0.0)?;
     for travel in crate::kinematics::grid(min, max, n) {
@@ -251,9 +265,9 @@ pub fn rack_sweep(
     if m.rack.is_none() {
         return Err("the corner has no steering rack (<wb:rack joint=\"…\"/>)".into());
     }
+    let n = check_points(n)?;
     let mut s = Solver::new(Geometry::from_mechanism(m)?);
     let toe0 = toe_deg(&solve_steered(&mut s, 0.0, travel)?.spin_axis);
-    let n = n.max(2);
     crate::kinematics::grid(min, max, n)
         .into_iter()
         .map(|x| {
