@@ -594,3 +594,325 @@ fn mutated_inputs_end_in_a_clear_exit() {
     );
     assert!(by_code[2] > 0 && by_code[0] > 0, "{by_code:?}");
 }
+
+/// The design-study vocabulary: every key (with the table it sits in) and every value of the
+/// shipped studies (studies/*.toml), with the study format's other keys
+/// (docs/src/design.md) and values at the edges, to build mutants from.
+struct StudyWords {
+    /// (table header or "" for the top level, key).
+    keys: Vec<(String, String)>,
+    /// Values as TOML writes them.
+    values: Vec<String>,
+    headers: Vec<String>,
+}
+
+impl StudyWords {
+    fn of(texts: &[String]) -> StudyWords {
+        fn walk(t: &toml::Table, table: &str, w: &mut StudyWords) {
+            for (k, v) in t {
+                match v {
+                    toml::Value::Table(sub) => {
+                        let h = if table.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{table}.{k}")
+                        };
+                        w.headers.push(format!("[{h}]"));
+                        walk(sub, &h, w);
+                    }
+                    toml::Value::Array(a) if a.iter().all(|x| x.is_table()) && !a.is_empty() => {
+                        let h = if table.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{table}.{k}")
+                        };
+                        w.headers.push(format!("[[{h}]]"));
+                        for x in a {
+                            walk(x.as_table().unwrap(), &h, w);
+                        }
+                    }
+                    leaf => {
+                        w.keys.push((table.to_string(), k.clone()));
+                        w.values.push(leaf.to_string());
+                        if let toml::Value::Array(a) = leaf {
+                            w.values.extend(a.iter().map(|x| x.to_string()));
+                        }
+                    }
+                }
+            }
+        }
+        let mut w = StudyWords {
+            keys: Vec::new(),
+            values: Vec::new(),
+            headers: Vec::new(),
+        };
+        for t in texts {
+            walk(&t.parse::<toml::Table>().unwrap(), "", &mut w);
+        }
+        // The format's keys the shipped studies leave at their defaults.
+        for (table, key) in [
+            ("", "rack_mm"),
+            ("", "starts"),
+            ("", "seed"),
+            ("free", "scale"),
+            ("target", "travel_mm"),
+            ("target", "rack_mm"),
+            ("target", "weight"),
+            ("target", "table"),
+            ("target", "match"),
+            ("limits", "lower_arm_mm"),
+            ("limits", "upper_arm_mm"),
+            ("ga", "population"),
+            ("ga", "generations"),
+        ] {
+            w.keys.push((table.into(), key.into()));
+        }
+        w.headers.push("[ga]".into());
+        w.values.extend(
+            [
+                "0",
+                "-1",
+                "1",
+                "3",
+                "2",
+                "64",
+                "65",
+                "401",
+                "402",
+                "1e308",
+                "-1e308",
+                "nan",
+                "inf",
+                "-inf",
+                "1e-300",
+                "-0.5",
+                "\"\"",
+                "[]",
+                "[1]",
+                "[0, 0]",
+                "[1e308, -1e308]",
+                "[nan, 1]",
+                "[[-50, 0.1], [50, -0.1]]",
+                "[[0, 0], [0, 1]]",
+                "true",
+                "\"../urdf/corner_separate_damper.urdf\"",
+                "\"../urdf/seed002_double_wishbone.urdf\"",
+                "\"../urdf/missing.urdf\"",
+                "\"nope\"",
+                "\"LCA_U.w\"",
+                "\"SPINDLE\"",
+                "[\"LCA_F.z\", \"LCA_F.z\"]",
+                "[\"UCA_U.x\"]",
+                "{ a = 1 }",
+            ]
+            .map(String::from),
+        );
+        w.keys.sort();
+        w.keys.dedup();
+        w.values.sort();
+        w.values.dedup();
+        w.headers.sort();
+        w.headers.dedup();
+        w
+    }
+
+    /// One mutation drawn from the vocabulary: a value replaced, a key renamed, a key and
+    /// value or a table header inserted, or one of [`mutate`]'s (a number at an extreme, a
+    /// line dropped or doubled, the file cut).
+    fn mutate(&self, text: &str, rng: &mut Lcg) -> String {
+        let lines: Vec<&str> = text.lines().collect();
+        let assignments: Vec<usize> = (0..lines.len())
+            .filter(|&i| {
+                let l = lines[i].trim_start();
+                !l.starts_with('#') && !l.starts_with('[') && l.contains('=')
+            })
+            .collect();
+        let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+        let pick = |v: &[String], rng: &mut Lcg| v[rng.below(v.len())].clone();
+        // The table line `i` sits in ("" at the top), and a key for it: mostly one of that
+        // table's (a mutant the loader reads further), else any.
+        let table_at = |i: usize| {
+            lines[..i.min(lines.len())]
+                .iter()
+                .rev()
+                .find(|l| l.trim_start().starts_with('['))
+                .map_or(String::new(), |h| {
+                    h.trim().trim_matches(['[', ']']).to_string()
+                })
+        };
+        let key_for = |table: &str, rng: &mut Lcg| {
+            let mine: Vec<&(String, String)> = self.keys.iter().filter(|k| k.0 == table).collect();
+            if !mine.is_empty() && rng.below(4) != 0 {
+                mine[rng.below(mine.len())].1.clone()
+            } else {
+                self.keys[rng.below(self.keys.len())].1.clone()
+            }
+        };
+        match rng.below(5) {
+            0 if !assignments.is_empty() => {
+                let i = assignments[rng.below(assignments.len())];
+                let key = out[i].split('=').next().unwrap().trim_end().to_string();
+                out[i] = format!("{key} = {}", pick(&self.values, rng));
+            }
+            1 if !assignments.is_empty() => {
+                let i = assignments[rng.below(assignments.len())];
+                let value = out[i].split_once('=').unwrap().1.to_string();
+                let key = key_for(&table_at(i), rng);
+                out[i] = format!("{key} ={value}");
+            }
+            2 => {
+                let at = rng.below(out.len() + 1);
+                let key = key_for(&table_at(at), rng);
+                out.insert(at, format!("{key} = {}", pick(&self.values, rng)));
+            }
+            3 => {
+                // A table header, with a key and value of that table after it.
+                let h = pick(&self.headers, rng);
+                let name = h.trim_matches(['[', ']']).to_string();
+                let mine: Vec<&(String, String)> =
+                    self.keys.iter().filter(|k| k.0 == name).collect();
+                let at = rng.below(out.len() + 1);
+                let mut block = vec![h];
+                if !mine.is_empty() {
+                    let (_, key) = mine[rng.below(mine.len())];
+                    block.push(format!("{key} = {}", pick(&self.values, rng)));
+                }
+                for (k, l) in block.into_iter().enumerate() {
+                    out.insert(at + k, l);
+                }
+            }
+            _ => return mutate(text, rng),
+        }
+        out.join("\n")
+    }
+}
+
+/// Runs `wishbone args` in `dir`, killed (by its process id) and failed after `limit`:
+/// (exit code, stdout, stderr, seconds).
+fn wishbone_within(args: &[&str], dir: &Path, limit: f64) -> (i32, String, String, f64) {
+    use std::io::Read;
+    let t0 = std::time::Instant::now();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_wishbone"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Drain the pipes beside the wait (a full pipe would stall the child).
+    let mut so = child.stdout.take().unwrap();
+    let mut se = child.stderr.take().unwrap();
+    let out = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = so.read_to_string(&mut s);
+        s
+    });
+    let err = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = se.read_to_string(&mut s);
+        s
+    });
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if t0.elapsed().as_secs_f64() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?}: still running after {limit} s (killed)");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    let code = status.code().unwrap_or(-1);
+    (
+        code,
+        out.join().unwrap(),
+        err.join().unwrap(),
+        t0.elapsed().as_secs_f64(),
+    )
+}
+
+/// Mutants of the shipped design studies built from the design-study vocabulary (their own
+/// keys and values, the format's other keys, values at the edges; 400 cases, more than the
+/// 360 of the URDF and scene mutants above) never panic, hang or crash: every run ends within
+/// 30 s in exit 0, 1 or 2, a failure is one line starting `error:`, an exit 1 is a study
+/// found infeasible, and an exit 0 is a feasible outcome whose cost and target errors are
+/// finite numbers within their tolerances; every fourth mutant's sensitivity table too.
+#[test]
+fn mutated_design_studies_end_in_a_clear_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["studies", "urdf"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+    }
+    for e in std::fs::read_dir(root().join("urdf")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.path().join("urdf").join(p.file_name().unwrap())).unwrap();
+    }
+    let mut studies: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("studies"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    studies.sort();
+    let texts: Vec<String> = studies
+        .iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    let words = StudyWords::of(&texts);
+    assert!(
+        words.keys.len() > 20 && words.values.len() > 40,
+        "{} keys",
+        words.keys.len()
+    );
+    let mut rng = Lcg(20270113);
+    let mut by_code = [0usize; 3];
+    let (mut slowest, mut total) = (0.0f64, 0.0f64);
+    const CASES: usize = 400;
+    for n in 0..CASES {
+        let text = &texts[n % texts.len()];
+        let mut mutant = words.mutate(text, &mut rng);
+        if rng.below(4) == 0 {
+            mutant = words.mutate(&mutant, &mut rng);
+        }
+        let name = format!("studies/m{n}.toml");
+        std::fs::write(dir.path().join(&name), &mutant).unwrap();
+        let mut runs = vec![vec!["design", name.as_str(), "--json"]];
+        if n % 4 == 0 {
+            runs.push(vec!["design", name.as_str(), "--sensitivity", "--json"]);
+        }
+        for args in runs {
+            let (code, out, err, secs) = wishbone_within(&args, dir.path(), 30.0);
+            slowest = slowest.max(secs);
+            total += secs;
+            let show = format!("{args:?}: exit {code}\n{err}\n--- mutant ---\n{mutant}");
+            assert!((0..=2).contains(&code), "{show}");
+            assert!(!err.contains("panicked"), "{show}");
+            if code != 0 {
+                let last = err.trim_end().lines().last().unwrap_or("");
+                assert!(last.starts_with("error: "), "{show}");
+                assert_eq!(err.trim_end().lines().count(), 1, "{show}");
+                if code == 1 {
+                    assert!(err.contains("infeasible"), "{show}");
+                }
+            } else if !args.contains(&"--sensitivity") {
+                let v: serde_json::Value = serde_json::from_str(&out)
+                    .unwrap_or_else(|e| panic!("not JSON ({e}): {out}\n{show}"));
+                assert_eq!(v["feasible"], true, "exit 0 on an infeasible study\n{show}");
+                assert!(v["cost"].as_f64().is_some_and(f64::is_finite), "{show}");
+                for t in v["targets"].as_array().unwrap() {
+                    let e = t["error"].as_f64().filter(|e| e.is_finite());
+                    let tol = t["tolerance"].as_f64().unwrap();
+                    assert!(e.is_some_and(|e| e <= tol), "{t}\n{show}");
+                }
+            } else {
+                serde_json::from_str::<serde_json::Value>(&out)
+                    .unwrap_or_else(|e| panic!("not JSON ({e}): {out}\n{show}"));
+            }
+            by_code[code as usize] += 1;
+        }
+    }
+    eprintln!(
+        "design mutants: exit 0 ×{}, 1 ×{}, 2 ×{}; slowest run {slowest:.2} s, all {total:.1} s",
+        by_code[0], by_code[1], by_code[2]
+    );
+    assert!(by_code[2] > 0 && by_code[0] > 0, "{by_code:?}");
+}
