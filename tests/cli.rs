@@ -301,6 +301,21 @@ fn set_overrides_and_rejects_bad_paths() {
     );
     assert_eq!(code, 2);
     assert!(err.contains("KEY=VALUE"), "{err}");
+    // A value of the wrong type names its key, not itself (issue 36's Python fuzzing found
+    // `road.-1` and `sim.3`).
+    for (set, want) in [
+        ("road.seed=-1", "road.seed: invalid value: integer `-1`"),
+        (
+            "road.seed=2.5",
+            "road.seed: invalid type: floating point `2.5`",
+        ),
+        ("sim.dt_s=true", "sim.dt_s: invalid type: boolean `true`"),
+        ("sim=3", "sim: invalid type: integer `3`"),
+    ] {
+        let (code, _, err) = wishbone(&["simulate", s.to_str().unwrap(), "--set", set], &root());
+        assert_eq!(code, 2, "{set}: {err}");
+        assert!(err.contains(want), "{set}: {err}");
+    }
 }
 
 #[test]

@@ -509,6 +509,11 @@ impl Batch {
             )));
         }
         check_watch(count, &watch, &offsets, k)?;
+        // Bad forces refused before any copy steps (a copy's own refusal would read as its
+        // divergence).
+        if let Some(x) = forces.iter().find(|x| !x.is_finite()) {
+            return Err(usage(format!("actuator force {x}: not finite")));
+        }
         if !hold.is_empty() && hold.len() != k {
             return Err(usage(format!("hold: {} given for {k} copies", hold.len())));
         }

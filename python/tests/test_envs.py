@@ -71,6 +71,19 @@ def test_actions_are_fractions_of_the_actuator_limit_and_observations_stay_in_bo
         assert np.allclose(on, o / env.observation_scales, rtol=1e-12, atol=0.0)
         if term or trunc:
             break
+    # An action of the wrong shape or not a number is refused in one line before any step,
+    # in the vectorised form too (a NaN there read as a copy's divergence, reward -100).
+    for bad in ([0.0, 0.0], [np.nan], "x"):
+        with pytest.raises(wishbone.WishboneError, match="action"):
+            env.step(bad)
+    venv = gym.make_vec("wishbone/QuarterCar-v0", num_envs=2, vectorization_mode="vector_entry_point", duration_s=0.3)
+    venv.reset(seed=1)
+    t = venv.unwrapped._batch.time(0)
+    for bad in (np.zeros((3, 1)), np.array([[0.0], [np.nan]]), [["a"], ["b"]]):
+        with pytest.raises(wishbone.WishboneError, match="action"):
+            venv.step(bad)
+    assert venv.unwrapped._batch.time(0) == t
+    venv.close()
     # A diverged or wild state is clipped into the bounds, NaN to 0.
     wild = np.array([[np.nan, np.inf, -np.inf, 1e9, -1e9]])
     L = env._layout

@@ -65,9 +65,12 @@ def _forces(forces) -> Optional[List[float]]:
 
 
 def _sets(overrides) -> List[str]:
-    """``{"model.sprung_mass_kg": 300}`` or ``["model.sprung_mass_kg=300"]`` as ``--set`` strings."""
+    """``{"model.sprung_mass_kg": 300}``, ``["model.sprung_mass_kg=300"]`` or one such string
+    as ``--set`` strings."""
     if overrides is None:
         return []
+    if isinstance(overrides, str):
+        return [overrides]
     if isinstance(overrides, dict):
         out = []
         for k, v in overrides.items():

@@ -249,6 +249,20 @@ def _previews(preview_s):
     return ts
 
 
+def _actions(action, shape):
+    """``action`` as the array of ``shape`` (fractions of the actuator limit, clipped to ±1),
+    else a one-line :class:`WishboneError`."""
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise WishboneError(f"action {action!r}: numbers in [-1, 1], shape {shape}") from None
+    if a.size != int(np.prod(shape)):
+        raise WishboneError(f"action of shape {a.shape}: the environment takes {shape} (numbers in [-1, 1])")
+    if not np.all(np.isfinite(a)):
+        raise WishboneError(f"action {a.tolist()}: not a finite number (numbers in [-1, 1])")
+    return np.clip(a.reshape(shape), -1.0, 1.0)
+
+
 def _scene_for(env, model, road_class, speed_kmh, duration_s, decimation, max_force_n, travel_limit_m, scene=None):
     """Check the settings every environment shares, keep them on ``env`` and write its scene
     (with the built-in corner and car) into a temporary folder, unless ``scene`` is given."""
@@ -337,8 +351,7 @@ class SuspensionEnv(gym.Env):
         return self._obs(values), {"time_s": self._sim.time, "road_seed": road_seed}
 
     def step(self, action):
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
-        u = a * self.max_force_n
+        u = _actions(action, self.action_space.shape) * self.max_force_n
         L = self._layout
         # The last agent step of a run takes the plant's steps that are left (the run's end is
         # the scene's); none left: the run is over and the plant refuses (WishboneError).
@@ -427,8 +440,7 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
         return self._layout.obs(v, self._static, self._ahead), {}
 
     def step(self, actions):
-        a = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, self._n_act), -1.0, 1.0)
-        u = a * self.max_force_n
+        u = _actions(actions, (self.num_envs, self._n_act)) * self.max_force_n
         ended = self._ended.copy()
         for i in np.flatnonzero(ended):
             self._reset_one(i, int(self.np_random.integers(1, 2**31 - 1)))

@@ -225,6 +225,13 @@ fn typed<T: DeserializeOwned>(src: &Source, at: &[Seg], v: toml::Value) -> Resul
                 if let Some((name, _)) = holder {
                     p.push(key(name));
                 }
+            } else if msg.starts_with("invalid") {
+                // "invalid value: integer `-1`, expected u64": a value again, not a key (the
+                // error read `road.-1`); name the key that holds it, if one does.
+                let holder = table.iter().flatten().find(|(_, x)| x.to_string() == k);
+                if let Some((name, _)) = holder {
+                    p.push(key(name));
+                }
             } else if !msg.starts_with("missing") && !k.contains(' ') {
                 // A key of a nested table (a stop's) is named with the table that holds it.
                 let nested = table.iter().flatten().find(|(name, x)| {
