@@ -53,7 +53,9 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import shutil
 import tempfile
+import weakref
 from typing import Optional, Sequence
 
 import numpy as np
@@ -204,6 +206,19 @@ class _Layout:
         return np.any(np.abs(values[..., self.defl]) > self.travel_limit_m, axis=-1)
 
 
+class _Folder:
+    """A temporary folder for an environment's scene, removed by ``cleanup()`` (``close()``)
+    or, for an environment never closed, when it is collected or at exit — quietly, not
+    with the ResourceWarning of ``tempfile.TemporaryDirectory``."""
+
+    def __init__(self):
+        self.name = tempfile.mkdtemp(prefix="wishbone-gym-")
+        self._finalizer = weakref.finalize(self, shutil.rmtree, self.name, ignore_errors=True)
+
+    def cleanup(self):
+        self._finalizer()
+
+
 def _whole(x, what: str, lo: int, hi: Optional[int] = None) -> int:
     """``x`` as a whole number in ``[lo, hi]``, else a one-line :class:`WishboneError`."""
     if isinstance(x, bool) or not isinstance(x, numbers.Integral):
@@ -279,7 +294,7 @@ def _scene_for(env, model, road_class, speed_kmh, duration_s, decimation, max_fo
     env.decimation = int(decimation)
     env.max_force_n = float(max_force_n)
     env.travel_limit_m = float(travel_limit_m)
-    env._dir = tempfile.TemporaryDirectory(prefix="wishbone-gym-")
+    env._dir = _Folder()
     if scene is None:
         scene = os.path.join(env._dir.name, "scene.toml")
         with open(scene, "w") as f:
