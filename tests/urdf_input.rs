@@ -208,6 +208,49 @@ fn structural_errors_name_the_element() {
     );
 }
 
+/// A corner's chassis (the root, with a mass) is held to the inertia checks of every other
+/// link with a mass (issue 36: principal moments 10, 1, 1 kg·m² passed `check` with exit 0);
+/// a massless root, the fixed ground, carries no inertia to check.
+#[test]
+fn the_chassis_inertia_is_checked_like_every_link_with_a_mass() {
+    let g = good();
+    let chassis = "ixx=\"50\" ixy=\"0\" ixz=\"0\" iyy=\"50\" iyz=\"0\" izz=\"50\"";
+    assert!(
+        g.contains(chassis),
+        "the shipped corner's chassis inertia moved"
+    );
+    rejects(
+        &g.replace(
+            chassis,
+            "ixx=\"10\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"",
+        ),
+        &["<link name=\"chassis\">", "triangle inequality"],
+    );
+    rejects(
+        &g.replace(
+            chassis,
+            "ixx=\"50\" ixy=\"80\" ixz=\"0\" iyy=\"50\" iyz=\"0\" izz=\"50\"",
+        ),
+        &["<link name=\"chassis\">", "positive definite"],
+    );
+    rejects(
+        &g.replace(
+            chassis,
+            "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"",
+        ),
+        &["<link name=\"chassis\">", "positive definite"],
+    );
+    // The ground of a corner on its own rig: no mass, an inertia given or not, passes.
+    let dir = tempfile::tempdir().unwrap();
+    let rigged = with_rig_written(&g).replace(
+        "<link name=\"ground\"/>",
+        "<link name=\"ground\"><inertial><mass value=\"0\"/>\
+         <inertia ixx=\"10\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>",
+    );
+    let (code, err) = check(dir.path(), &rigged);
+    assert_eq!(code, 0, "{err}");
+}
+
 #[test]
 fn extension_errors_name_the_element() {
     let g = good();
@@ -336,6 +379,42 @@ fn kinematics_command_and_its_bad_input() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--travel"));
+    // A count of points beyond the sweep's bound is refused at once, in one line (10**9
+    // aborted on its allocation, exit 134; a million ran for half a minute).
+    for (n, rack) in [
+        ("1000000000", false),
+        ("10002", false),
+        ("1", false),
+        ("1000000000", true),
+    ] {
+        let urdf = if rack {
+            root().join("urdf/corner_separate_damper.urdf")
+        } else {
+            u.clone()
+        };
+        let mut args = vec![
+            "kinematics".to_string(),
+            urdf.display().to_string(),
+            "--points".into(),
+            n.into(),
+        ];
+        if rack {
+            args.push("--rack=-0.03:0.03".into());
+        }
+        let t0 = std::time::Instant::now();
+        let bad = Command::new(env!("CARGO_BIN_EXE_wishbone"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{args:?}: {err}");
+        assert!(t0.elapsed().as_secs_f64() < 1.0, "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("--points") && err.contains("between 2 and 10001"),
+            "{err}"
+        );
+    }
 }
 
 /// The real corner's elements: bad tables, missing links, a stop with no clearance left.
