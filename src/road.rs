@@ -392,6 +392,18 @@ pub struct WheelRoad {
     road: Road,
     sites: Vec<WheelSite>,
     jumps: Vec<Jump>,
+    /// The road fed from outside instead of `road` (an FMU's inputs), when it is.
+    fed: Option<Fed>,
+}
+
+/// A road fed from outside, one wheel at a time: from `t0_s` on, under wheel `w`, the height
+/// `z_m[w] + vz_mps[w]·(t − t0_s)` and the rate `vz_mps[w]` (a first-order hold of what a
+/// co-simulation master gives at a communication point).
+#[derive(Debug, Clone)]
+struct Fed {
+    t0_s: f64,
+    z_m: Vec<f64>,
+    vz_mps: Vec<f64>,
 }
 
 impl Road {
@@ -432,11 +444,43 @@ impl Road {
             road: self.clone(),
             sites: sites.to_vec(),
             jumps,
+            fed: None,
         }
     }
 }
 
 impl WheelRoad {
+    /// A road fed from outside under `sites` (flat, 0 m, until [`WheelRoad::feed`]): a
+    /// co-simulation master's road inputs. It has no jumps of its own; the caller applies a
+    /// change of height between two feeds as a jump (the plant's `jump`).
+    pub fn fed(sites: &[WheelSite]) -> WheelRoad {
+        WheelRoad {
+            road: Road::with_track(Mode::Time, Shape::Flat, Track::Both),
+            sites: sites.to_vec(),
+            jumps: Vec::new(),
+            fed: Some(Fed {
+                t0_s: 0.0,
+                z_m: vec![0.0; sites.len()],
+                vz_mps: vec![0.0; sites.len()],
+            }),
+        }
+    }
+
+    /// From `t0_s` on, the height `z_m[w] + vz_mps[w]·(t − t0_s)` (m, positive up) and the
+    /// rate `vz_mps[w]` (m/s) under wheel `w`, of a road made by [`WheelRoad::fed`] (a road
+    /// from a scene ignores it). Missing wheels keep what they had.
+    pub fn feed(&mut self, t0_s: f64, z_m: &[f64], vz_mps: &[f64]) {
+        if let Some(f) = self.fed.as_mut() {
+            f.t0_s = t0_s;
+            for (a, b) in f.z_m.iter_mut().zip(z_m) {
+                *a = *b;
+            }
+            for (a, b) in f.vz_mps.iter_mut().zip(vz_mps) {
+                *a = *b;
+            }
+        }
+    }
+
     pub fn wheel_count(&self) -> usize {
         self.sites.len()
     }
@@ -445,6 +489,13 @@ impl WheelRoad {
     /// values just before `t` (they differ only at a jump).
     #[inline]
     pub fn sample(&self, t: f64, left: bool, z: &mut [f64], vz: &mut [f64]) {
+        if let Some(f) = &self.fed {
+            for w in 0..self.sites.len() {
+                z[w] = f.z_m[w] + f.vz_mps[w] * (t - f.t0_s);
+                vz[w] = f.vz_mps[w];
+            }
+            return;
+        }
         for (w, site) in self.sites.iter().enumerate() {
             let shape = match site.side {
                 Side::Right => &self.road.right,
@@ -464,6 +515,9 @@ impl WheelRoad {
 
     /// Driving speed, m/s, when the road is laid out in distance.
     pub fn speed_mps(&self) -> Option<f64> {
+        if self.fed.is_some() {
+            return None;
+        }
         match self.road.mode {
             Mode::Distance { speed_mps } => Some(speed_mps),
             Mode::Time => None,
@@ -473,6 +527,9 @@ impl WheelRoad {
     /// The last time (s) at which every wheel's profile is still defined: a sampled profile
     /// ends, an analytic one does not (`None`). A run beyond it would see a made-up road.
     pub fn defined_until_s(&self) -> Option<f64> {
+        if self.fed.is_some() {
+            return None;
+        }
         self.sites
             .iter()
             .filter_map(|site| {

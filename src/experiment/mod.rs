@@ -5,6 +5,7 @@ pub mod bench;
 pub mod compare;
 pub mod constraint;
 pub mod converge;
+pub mod cosim;
 pub mod design;
 pub mod expect;
 pub mod kinematics;

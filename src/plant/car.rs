@@ -167,6 +167,51 @@ pub struct CarPlant {
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
 }
+/// A copy in the present state ([`Plant::duplicate`]): every field, rapier's world by
+/// `copy_world`.
+impl Clone for CarPlant {
+    fn clone(&self) -> Self {
+        CarPlant {
+            mech: self.mech.clone(),
+            opts: self.opts.clone(),
+            world: super::rapier::copy_world(&self.world),
+            bodies: self.bodies.clone(),
+            start: self.start.clone(),
+            wheels: self.wheels.clone(),
+            elements: self.elements.clone(),
+            arbs: self.arbs.clone(),
+            loops: self.loops.clone(),
+            names: self.names.clone(),
+            sites: self.sites.clone(),
+            road_z: self.road_z,
+            road_v: self.road_v,
+            prev_vz: self.prev_vz,
+            az: self.az,
+            cg0: self.cg0,
+            rot0: self.rot0,
+            statics: self.statics.clone(),
+            start_forces: self.start_forces.clone(),
+            pads: self.pads,
+            surfaces: self.surfaces.clone(),
+            driver: self.driver,
+            fault: self.fault.clone(),
+            chassis: self.chassis,
+            host: self.host.clone(),
+            acts: self.acts.clone(),
+            act_names: self.act_names.clone(),
+            act_n: self.act_n,
+            accel: self.accel.clone(),
+            accel_now: self.accel_now,
+            prev_rates: self.prev_rates,
+            ang_acc: self.ang_acc,
+            vel_prev: self.vel_prev.clone(),
+            vel_spare: self.vel_spare.clone(),
+            vel_lead: self.vel_lead,
+            last_h: self.last_h,
+            drawings: self.drawings.clone(),
+        }
+    }
+}
 
 impl CarPlant {
     /// Build the car from its description and its front and rear left corners.
@@ -1086,6 +1131,11 @@ impl Plant for CarPlant {
             p.bodies = b;
         }
         Box::new(p)
+    }
+
+    fn duplicate(&self) -> Option<Box<dyn Plant>> {
+        // rapier's world is plain data: its copy steps as the original does.
+        Some(Box::new(self.clone()))
     }
 
     fn state(&self) -> Vec<f64> {

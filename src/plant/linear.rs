@@ -500,6 +500,10 @@ impl<const N: usize> Plant for LinearPlant<N> {
         Box::new(self.clone())
     }
 
+    fn duplicate(&self) -> Option<Box<dyn Plant>> {
+        Some(Box::new(self.clone()))
+    }
+
     fn state(&self) -> Vec<f64> {
         self.x.to_vec()
     }

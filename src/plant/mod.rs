@@ -111,6 +111,12 @@ pub trait Plant: Send {
     /// A likely cause when the state has diverged.
     fn divergence(&self) -> Option<String>;
     fn boxed_clone(&self) -> Box<dyn Plant>;
+    /// A copy of this plant in its present state, whose every later step repeats the
+    /// original's bit for bit (a co-simulation master saves and restores states); `None`
+    /// where the plant cannot be copied. [`Plant::boxed_clone`] builds a fresh plant instead.
+    fn duplicate(&self) -> Option<Box<dyn Plant>> {
+        None
+    }
     /// The raw state vector (for tests and diagnostics).
     fn state(&self) -> Vec<f64>;
 }

@@ -15,7 +15,7 @@ use nalgebra::{Rotation3, Vector3};
 use rapier3d_f64::prelude::*;
 
 use super::rapier::{
-    bodies_energy, carriers, element_drawing, n, quat, rapier_world, v, Ends, Frame, V,
+    bodies_energy, carriers, copy_world, element_drawing, n, quat, rapier_world, v, Ends, Frame, V,
 };
 pub use super::rapier::{
     tyre_width, wheel_merge, wheel_merge_link, Contact, Options, LOOP_GAP_LIMIT_M,
@@ -99,6 +99,50 @@ pub struct MultibodyPlant {
     tyre_width: f64,
     /// The steering rack, when the corner has one.
     rack: Option<Rack>,
+}
+/// A copy in the present state ([`Plant::duplicate`]): every field, rapier's world by
+/// [`copy_world`].
+impl Clone for MultibodyPlant {
+    fn clone(&self) -> Self {
+        MultibodyPlant {
+            mech: self.mech.clone(),
+            opts: self.opts.clone(),
+            eq: self.eq.clone(),
+            world: copy_world(&self.world),
+            bodies: self.bodies.clone(),
+            loops: self.loops.clone(),
+            spring: self.spring,
+            actuator: self.actuator,
+            spring_l0: self.spring_l0,
+            tire: self.tire.clone(),
+            tire_axis_local: self.tire_axis_local,
+            chassis: self.chassis,
+            post_z0: self.post_z0,
+            design_body_z: self.design_body_z,
+            design_wheel_z: self.design_wheel_z,
+            names: self.names.clone(),
+            sites: self.sites.clone(),
+            acts: self.acts.clone(),
+            road_z: self.road_z,
+            road_v: self.road_v,
+            u: self.u,
+            prev_vz: self.prev_vz,
+            az: self.az,
+            surface: self.surface.clone(),
+            fault: self.fault.clone(),
+            limited: self.limited.clone(),
+            host: self.host.clone(),
+            offset: self.offset.clone(),
+            wheel_centre_local: self.wheel_centre_local,
+            wheel_spin_kept: self.wheel_spin_kept.clone(),
+            drawing: self.drawing.clone(),
+            elements: self.elements.clone(),
+            spring_d0: self.spring_d0,
+            start: self.start.clone(),
+            tyre_width: self.tyre_width,
+            rack: self.rack.clone(),
+        }
+    }
 }
 
 /// The steering rack: its joint held on the rack-travel input by a stiff implicit spring
@@ -843,6 +887,11 @@ impl Plant for MultibodyPlant {
             MultibodyPlant::new(self.mech.clone(), self.opts.clone()).expect("built before");
         p.eq = self.eq.clone();
         Box::new(p)
+    }
+
+    fn duplicate(&self) -> Option<Box<dyn Plant>> {
+        // rapier's world is plain data: its copy steps as the original does.
+        Some(Box::new(self.clone()))
     }
 
     fn state(&self) -> Vec<f64> {

@@ -305,6 +305,10 @@ impl Plant for NonlinearQuarterCar {
         Box::new(self.clone())
     }
 
+    fn duplicate(&self) -> Option<Box<dyn Plant>> {
+        Some(Box::new(self.clone()))
+    }
+
     fn state(&self) -> Vec<f64> {
         self.x.to_vec()
     }

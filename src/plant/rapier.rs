@@ -443,6 +443,27 @@ pub(crate) fn step_world(w: &mut PhysicsWorld) {
     }
 }
 
+/// A copy of `w` that steps as `w` does: every set of bodies, colliders, joints and contacts
+/// copied (rapier keeps its warm-start impulses there), the pipelines (workspaces rebuilt at
+/// every step) new.
+pub(crate) fn copy_world(w: &PhysicsWorld) -> PhysicsWorld {
+    PhysicsWorld {
+        gravity: w.gravity,
+        integration_parameters: w.integration_parameters,
+        physics_pipeline: PhysicsPipeline::new(),
+        collision_pipeline: CollisionPipeline::new(),
+        islands: w.islands.clone(),
+        broad_phase: w.broad_phase.clone(),
+        narrow_phase: w.narrow_phase.clone(),
+        bodies: w.bodies.clone(),
+        colliders: w.colliders.clone(),
+        impulse_joints: w.impulse_joints.clone(),
+        multibody_joints: w.multibody_joints.clone(),
+        soft_bodies: w.soft_bodies.clone(),
+        ccd_solver: w.ccd_solver.clone(),
+    }
+}
+
 /// A link frame in the world: origin (m) and rotation.
 pub(crate) type Frame = (Vector3<f64>, Rotation3<f64>);
 
