@@ -563,6 +563,7 @@ pub fn read_profile_csv(path: &Path) -> Result<(Table, bool)> {
         .trim(csv::Trim::All)
         .from_path(path)
         .map_err(|e| Error::input(loc(), format!("cannot read profile: {e}")))?;
+    crate::inputs::note(path);
     let headers = rdr
         .headers()
         .map_err(|e| Error::input(loc(), format!("cannot read header: {e}")))?

@@ -29,6 +29,7 @@ pub mod check;
 pub mod compare;
 pub mod converge;
 pub mod design;
+pub mod fmu;
 pub mod kinematics;
 pub mod merge;
 pub mod optimize;
@@ -78,6 +79,7 @@ pub enum Cmd {
     Design(design::Args),
     Bench(bench::Args),
     Assemble(assemble::Args),
+    Fmu(fmu::Args),
 }
 
 impl Cmd {
@@ -96,6 +98,7 @@ impl Cmd {
             Cmd::Design(a) => design::run(a),
             Cmd::Bench(a) => bench::run(a),
             Cmd::Assemble(a) => assemble::run(a),
+            Cmd::Fmu(a) => fmu::run(a),
         }
     }
 }
