@@ -190,3 +190,43 @@ fn a_fixed_parameter_rebuilds_the_plant() {
         assert_eq!(rows[k].1[o], body[r], "at {t} s");
     }
 }
+
+#[test]
+fn the_car_fed_its_post_rig_repeats_simulate() {
+    let scene = "tests/scenes/fmu_car_step.toml";
+    let i = Arc::new(Interface::load(&common::root().join(scene), None, &[]).unwrap());
+    let reference = common::run_case(scene, "skyhook", &[]).record;
+    let (inputs, params) = i.starts();
+    let mut sim = CoSim::start(i.clone(), &params, &inputs).unwrap();
+    let left: Vec<u32> = ["in.fl_road_z_m", "in.rl_road_z_m"]
+        .iter()
+        .map(|n| vr(&i, n))
+        .collect();
+    let outs = i.n_outputs as u32;
+    let mut rows = vec![(1..=outs).map(|o| sim.get(o).unwrap()).collect::<Vec<_>>()];
+    for k in 0..500 {
+        let t = k as f64 * i.dt_s;
+        if t >= 0.201 - 1e-9 {
+            for &w in &left {
+                sim.set(w, 0.02).unwrap();
+            }
+        }
+        sim.do_step(t, i.dt_s).unwrap();
+        rows.push((1..=outs).map(|o| sim.get(o).unwrap()).collect());
+    }
+    for (j, name) in reference.names.iter().enumerate() {
+        let o = vr(&i, name) as usize - 1;
+        let col = &reference.columns[j];
+        let peak = col.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+        for (r, t) in reference.time.iter().enumerate() {
+            let k = (t / i.dt_s).round() as usize;
+            let e = (rows[k][o] - col[r]).abs() / peak;
+            assert!(
+                e <= 1e-12,
+                "{name} at {t} s: {} against {}",
+                rows[k][o],
+                col[r]
+            );
+        }
+    }
+}

@@ -410,12 +410,14 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     state: FmuState,
     size: *mut usize,
 ) -> Fmi2Status {
-    with(c, |i| match ((state as *const Saved).as_ref(), size.as_mut()) {
-        (Some(s), Some(size)) => {
-            *size = i.serialize(s).len();
-            Status::Ok
+    with(c, |i| {
+        match ((state as *const Saved).as_ref(), size.as_mut()) {
+            (Some(s), Some(size)) => {
+                *size = i.serialize(s).len();
+                Status::Ok
+            }
+            _ => i.error("fmi2SerializedFMUstateSize: a null pointer"),
         }
-        _ => i.error("fmi2SerializedFMUstateSize: a null pointer"),
     })
 }
 
@@ -512,7 +514,9 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const c_int,
     _value: *mut f64,
 ) -> Fmi2Status {
-    with(c, |i| i.error("output derivatives are not provided (maxOutputDerivativeOrder is 0)"))
+    with(c, |i| {
+        i.error("output derivatives are not provided (maxOutputDerivativeOrder is 0)")
+    })
 }
 
 /// # Safety
@@ -524,27 +528,41 @@ pub unsafe extern "C" fn fmi2DoStep(
     communication_step_size: f64,
     _no_set_fmu_state_prior: Boolean,
 ) -> Fmi2Status {
-    with(c, |i| i.do_step(current_communication_point, communication_step_size))
+    with(c, |i| {
+        i.do_step(current_communication_point, communication_step_size)
+    })
 }
 
 /// # Safety
 /// `c` as fmi2CancelStep takes it.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Fmi2Status {
-    with(c, |i| i.error("fmi2CancelStep: steps are never pending (doStep returns when done)"))
+    with(c, |i| {
+        i.error("fmi2CancelStep: steps are never pending (doStep returns when done)")
+    })
 }
 
 /// # Safety
 /// The arguments as fmi2GetStatus takes them.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: Component, _kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
-    with(c, |i| i.error("fmi2GetStatus: steps are never asynchronous"))
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: Component,
+    _kind: c_int,
+    _value: *mut Fmi2Status,
+) -> Fmi2Status {
+    with(c, |i| {
+        i.error("fmi2GetStatus: steps are never asynchronous")
+    })
 }
 
 /// # Safety
 /// The arguments as fmi2GetRealStatus takes them.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
     with(c, |i| {
         // fmi2LastSuccessfulTime.
         if kind == 2 && !value.is_null() {
@@ -558,14 +576,24 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 /// # Safety
 /// The arguments as fmi2GetIntegerStatus takes them.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, _kind: c_int, _value: *mut c_int) -> Fmi2Status {
-    with(c, |i| i.error("fmi2GetIntegerStatus: no integer status is provided"))
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Component,
+    _kind: c_int,
+    _value: *mut c_int,
+) -> Fmi2Status {
+    with(c, |i| {
+        i.error("fmi2GetIntegerStatus: no integer status is provided")
+    })
 }
 
 /// # Safety
 /// The arguments as fmi2GetBooleanStatus takes them.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut Boolean) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut Boolean,
+) -> Fmi2Status {
     with(c, |i| {
         // fmi2Terminated: the run stopped (diverged).
         if kind == 3 && !value.is_null() {
@@ -584,5 +612,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     _kind: c_int,
     _value: *mut *const c_char,
 ) -> Fmi2Status {
-    with(c, |i| i.error("fmi2GetStringStatus: no string status is provided"))
+    with(c, |i| {
+        i.error("fmi2GetStringStatus: no string status is provided")
+    })
 }

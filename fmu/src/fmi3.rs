@@ -20,16 +20,8 @@ pub type LogMessageCallback =
     unsafe extern "C" fn(InstanceEnvironment, Fmi3Status, *const c_char, *const c_char);
 
 /// `fmi3IntermediateUpdateCallback` (not called: no intermediate updates are provided).
-pub type IntermediateUpdateCallback = unsafe extern "C" fn(
-    InstanceEnvironment,
-    f64,
-    bool,
-    bool,
-    bool,
-    bool,
-    *mut bool,
-    *mut f64,
-);
+pub type IntermediateUpdateCallback =
+    unsafe extern "C" fn(InstanceEnvironment, f64, bool, bool, bool, bool, *mut bool, *mut f64);
 
 const ERROR: Fmi3Status = Status::Error as c_int;
 
@@ -105,7 +97,10 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             std::ptr::null_mut()
         };
         let Some(dir) = text(resource_path) else {
-            return fail(logger, "no resource path: this FMU steps the scene in its resources/".into());
+            return fail(
+                logger,
+                "no resource path: this FMU steps the scene in its resources/".into(),
+            );
         };
         let iface = match super::load(&PathBuf::from(dir)) {
             Ok(i) => i,
@@ -140,7 +135,11 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     log_message: Option<LogMessageCallback>,
 ) -> Fmi3Instance {
     guard(None, std::ptr::null_mut(), || {
-        Logger::V3 { cb: log_message, env }.log(
+        Logger::V3 {
+            cb: log_message,
+            env,
+        }
+        .log(
             logging_on,
             &[],
             Status::Error,
@@ -166,7 +165,11 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _unlock_preemption: *const c_void,
 ) -> Fmi3Instance {
     guard(None, std::ptr::null_mut(), || {
-        Logger::V3 { cb: log_message, env }.log(
+        Logger::V3 {
+            cb: log_message,
+            env,
+        }
+        .log(
             logging_on,
             &[],
             Status::Error,
@@ -271,7 +274,13 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
             return i.error("fmi3UpdateDiscreteStates outside Event Mode");
         }
         // A road jump set in Event Mode applies as it is set: nothing is left to update.
-        for p in [need_update, terminate, nominals_changed, values_changed, next_event_time_defined] {
+        for p in [
+            need_update,
+            terminate,
+            nominals_changed,
+            values_changed,
+            next_event_time_defined,
+        ] {
             if let Some(p) = p.as_mut() {
                 *p = false;
             }
@@ -461,7 +470,9 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     _vr: ValueReference,
     _n: *mut usize,
 ) -> Fmi3Status {
-    with(c, |i| i.error("variable dependencies are not given (each output depends on every input)"))
+    with(c, |i| {
+        i.error("variable dependencies are not given (each output depends on every input)")
+    })
 }
 
 /// # Safety
@@ -476,7 +487,9 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
     _dependency_kinds: *mut c_int,
     _n: usize,
 ) -> Fmi3Status {
-    with(c, |i| i.error("variable dependencies are not given (each output depends on every input)"))
+    with(c, |i| {
+        i.error("variable dependencies are not given (each output depends on every input)")
+    })
 }
 
 /// # Safety
@@ -534,12 +547,14 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     state: FmuState,
     size: *mut usize,
 ) -> Fmi3Status {
-    with(c, |i| match ((state as *const Saved).as_ref(), size.as_mut()) {
-        (Some(s), Some(size)) => {
-            *size = i.serialize(s).len();
-            Status::Ok
+    with(c, |i| {
+        match ((state as *const Saved).as_ref(), size.as_mut()) {
+            (Some(s), Some(size)) => {
+                *size = i.serialize(s).len();
+                Status::Ok
+            }
+            _ => i.error("fmi3SerializedFMUStateSize: a null pointer"),
         }
-        _ => i.error("fmi3SerializedFMUStateSize: a null pointer"),
     })
 }
 

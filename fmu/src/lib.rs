@@ -81,18 +81,14 @@ impl Logger {
                 env,
                 name,
             } => {
-                // SAFETY: the importer's logger, called as fmi2CallbackLogger with a format
-                // that takes exactly the one string given.
-                unsafe {
-                    cb(
-                        *env,
-                        name.as_ptr(),
-                        status as i32,
-                        cat.as_ptr(),
-                        c"%s".as_ptr(),
-                        m.as_ptr(),
-                    )
-                }
+                // The message is the format itself, its '%' doubled: an importer in C formats
+                // it to the message, one in Python (ctypes cannot read variadic arguments)
+                // reads it as it is.
+                let f =
+                    CString::new(msg.replace('\0', " ").replace('%', "%%")).expect("NULs replaced");
+                // SAFETY: the importer's fmi2CallbackLogger, with a format that takes no
+                // arguments.
+                unsafe { cb(*env, name.as_ptr(), status as i32, cat.as_ptr(), f.as_ptr()) }
             }
             Logger::V3 { cb: Some(cb), env } => {
                 // SAFETY: the importer's fmi3LogMessageCallback.
@@ -159,7 +155,10 @@ fn guard<T>(inst: Option<*mut Instance>, on_panic: T, f: impl FnOnce() -> T) -> 
                 // SAFETY: a non-null instance pointer comes from our instantiate.
                 let i = unsafe { &mut *i };
                 i.mode = Mode::Error;
-                i.log(Status::Error, &format!("internal error (please report it): {msg}"));
+                i.log(
+                    Status::Error,
+                    &format!("internal error (please report it): {msg}"),
+                );
             }
             on_panic
         }
@@ -168,7 +167,9 @@ fn guard<T>(inst: Option<*mut Instance>, on_panic: T, f: impl FnOnce() -> T) -> 
 
 /// The file path of a `file:` URI (FMI 2.0's resource location), percent-decoded.
 pub(crate) fn uri_path(uri: &str) -> Option<PathBuf> {
-    let rest = uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:"))?;
+    let rest = uri
+        .strip_prefix("file://")
+        .or_else(|| uri.strip_prefix("file:"))?;
     let rest = rest.strip_prefix("localhost").unwrap_or(rest);
     if !rest.starts_with('/') {
         return None;
@@ -195,8 +196,7 @@ pub(crate) fn load(resources: &Path) -> Result<Interface, String> {
     let mp = resources.join(MANIFEST);
     let text = std::fs::read_to_string(&mp)
         .map_err(|e| format!("{}: cannot read the FMU's manifest: {e}", mp.display()))?;
-    let m: Manifest =
-        toml::from_str(&text).map_err(|e| format!("{}: {e}", mp.display()))?;
+    let m: Manifest = toml::from_str(&text).map_err(|e| format!("{}: {e}", mp.display()))?;
     let iface = Interface::load(&resources.join(&m.scene), Some(&m.case), &m.sets)
         .map_err(|e| e.to_string())?;
     if iface.token != m.token {
@@ -241,7 +241,8 @@ impl Instance {
 
     /// Log `msg` with `status` when logging is on (and its category is asked for).
     fn log(&self, status: Status, msg: &str) {
-        self.logger.log(self.logging_on, &self.categories, status, msg);
+        self.logger
+            .log(self.logging_on, &self.categories, status, msg);
     }
 
     /// An error: logged, and the status to return.
@@ -277,7 +278,11 @@ impl Instance {
         if self.sim.is_some() && self.built_with.as_ref() == Some(&want) {
             return Ok(());
         }
-        self.sim = Some(CoSim::start(self.iface.clone(), &self.params, &self.inputs)?);
+        self.sim = Some(CoSim::start(
+            self.iface.clone(),
+            &self.params,
+            &self.inputs,
+        )?);
         self.built_with = Some(want);
         Ok(())
     }

@@ -103,7 +103,9 @@ fn library_token(lib: &Path, resources: &Path) -> Result<String> {
         for f in ["fmi2DoStep", "fmi3DoStep"] {
             let name = CString::new(f).expect("no NUL");
             if libc::dlsym(h, name.as_ptr()).is_null() {
-                return Err(bad(format!("it exports no {f}: not a Wishbone FMU library")));
+                return Err(bad(format!(
+                    "it exports no {f}: not a Wishbone FMU library"
+                )));
             }
         }
         let name = CString::new("wishbone_fmu_token").expect("no NUL");

@@ -332,7 +332,8 @@ impl<W: Write> Zip<W> {
     fn add(&mut self, name: &str, data: &[u8]) -> std::io::Result<()> {
         let too_big = || std::io::Error::other("an FMU entry over 4 GiB (zip64 is not written)");
         let crc = crc32fast::hash(data);
-        let mut enc = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::default());
+        let mut enc =
+            flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::default());
         enc.write_all(data)?;
         let packed = enc.finish()?;
         let (size, csize) = (
@@ -371,7 +372,11 @@ impl<W: Write> Zip<W> {
         c.extend_from_slice(&size.to_le_bytes());
         c.extend_from_slice(&(n.len() as u16).to_le_bytes());
         c.extend_from_slice(&[0; 8]); // extra, comment, disk, internal attributes
-        let mode: u32 = if name.ends_with(".so") { 0o100755 } else { 0o100644 };
+        let mode: u32 = if name.ends_with(".so") {
+            0o100755
+        } else {
+            0o100644
+        };
         c.extend_from_slice(&(mode << 16).to_le_bytes());
         c.extend_from_slice(&offset.to_le_bytes());
         c.extend_from_slice(n);
