@@ -20,9 +20,71 @@ pub struct Args {
     /// Only the design benchmarks (sensitivity table, a hardpoint study), not the plants.
     #[arg(long)]
     design_only: bool,
+    /// Only the FMU rows: the corner as an FMU steps it (in process and through the FMI 3.0
+    /// functions of the built library) against the library loop's step in this run.
+    #[arg(long, conflicts_with = "design_only")]
+    fmu_only: bool,
+}
+
+/// The FMU rows: the corner stepped as an FMU steps it, in process and through the built
+/// library's FMI 3.0 functions, each against the library loop's step of the same corner at the
+/// same level, the three measured in turn `reps` times (at most 3; best of each) so that the
+/// machine's load falls on all alike. Returns the library loop's step (s) and the rows.
+fn fmu_rows(reps: usize) -> Result<(f64, Vec<bench::BenchResult>)> {
+    let lib = super::fmu::find_library();
+    if lib.is_none() {
+        eprintln!(
+            "bench: fmu_corner_reference skipped: no {} beside wishbone (cargo build --release)",
+            super::fmu::LIBRARY
+        );
+    }
+    let (mut step, mut rows): (f64, Vec<bench::BenchResult>) = (f64::INFINITY, Vec::new());
+    for _ in 0..reps.clamp(1, 3) {
+        step = step.min(bench::library_step_s(1)?);
+        let mut these = vec![bench::cosim_corner(1, 1.0)?];
+        if let Some(l) = &lib {
+            these.push(super::fmu::bench_library(l, 1, 1.0)?);
+        }
+        for r in these {
+            match rows.iter_mut().find(|x| x.name == r.name) {
+                Some(x) if x.run_10s_s <= r.run_10s_s => {}
+                Some(x) => *x = r,
+                None => rows.push(r),
+            }
+        }
+    }
+    for r in &mut rows {
+        r.ratio_to_quarter_car_rk4 = (1.0 / r.steps_per_s) / step;
+    }
+    Ok((step, rows))
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
+    if a.fmu_only {
+        let (step, rows) = fmu_rows(a.reps)?;
+        if a.json {
+            let mut m = serde_json::Map::new();
+            m.insert("multibody_reference_step_s".into(), serde_json::json!(step));
+            for r in &rows {
+                m.insert(r.name.clone(), serde_json::to_value(r).unwrap_or_default());
+            }
+            super::print_json(&m.into());
+        } else {
+            say!(
+                "multibody_reference (the library loop): {:.2} us per step",
+                step * 1e6
+            );
+            for r in &rows {
+                say!(
+                    "{}: {:.2} us per step, {:.3}× the library loop's (goal ≤ 1.1)",
+                    r.name,
+                    1e6 / r.steps_per_s,
+                    r.ratio_to_quarter_car_rk4
+                );
+            }
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let design = bench::design(a.reps.max(1))?;
     if a.design_only {
         if a.json {
@@ -33,6 +95,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let mut res = bench::run(a.reps.max(1))?;
+    // The corner as an FMU steps it, against the library loop's step of the same corner at the
+    // same level measured beside it: the co-simulation core in process, and the FMU library
+    // through its FMI 3.0 functions (when it is built: cargo build --release).
+    let (_, fmu_rows) = fmu_rows(a.reps)?;
     // Recording overhead: 100 Hz frames of the multibody logged to an .rrd.
     let dir = tempfile::tempdir().map_err(|e| Error::usage(e.to_string()))?;
     res.push(bench::recording_overhead(|case| {
@@ -64,6 +130,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ratios.push((r.name.clone(), against, r.steps_per_s / m.steps_per_s));
         }
     }
+    let fmu_ratios: Vec<(String, f64)> = fmu_rows
+        .iter()
+        .map(|r| (r.name.clone(), r.ratio_to_quarter_car_rk4))
+        .collect();
+    res.extend(fmu_rows);
     for (name, e) in engines {
         match e {
             Ok(m) => res.push(m),
@@ -80,6 +151,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .map(|(k, _, v)| (k.clone(), serde_json::json!(v)))
             .collect();
         m.insert("ratio_to_mujoco".into(), r.into());
+        let f: serde_json::Map<String, serde_json::Value> = fmu_ratios
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect();
+        m.insert("ratio_to_library_step".into(), f.into());
         m.insert(
             "design".into(),
             serde_json::to_value(&design).unwrap_or_default(),
@@ -107,6 +183,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     for (name, against, ratio) in &ratios {
         say!("{name} / {against} steps per second: {ratio:.3}");
+    }
+    for (name, ratio) in &fmu_ratios {
+        say!("{name} / multibody_reference time per step: {ratio:.3} (goal ≤ 1.1)");
     }
     print_design(&design);
     Ok(ExitCode::SUCCESS)

@@ -229,3 +229,163 @@ pub fn run(a: Args) -> Result<ExitCode> {
     );
     Ok(ExitCode::SUCCESS)
 }
+
+/// The FMU library found as `wishbone fmu` finds it, if it is there.
+pub fn find_library() -> Option<PathBuf> {
+    library(None).ok()
+}
+
+/// The bench row of the FMU through its FMI 3.0 C functions: the library at `lib` loaded
+/// (dlopen), the co-simulation benchmark's corner (`bench::cosim_scene`) instantiated from
+/// resources of its own, and per 1 ms communication step fmi3SetFloat64 (the road),
+/// fmi3DoStep and fmi3GetFloat64 (every output); 10 s, best of `reps` (at most 2). Its ratio
+/// column is against `library_step_s`, the library loop's step measured in this run.
+pub fn bench_library(
+    lib: &Path,
+    reps: usize,
+    library_step_s: f64,
+) -> Result<wishbone::experiment::bench::BenchResult> {
+    use std::ffi::c_void;
+    let tmp = tempfile::tempdir().map_err(|e| Error::usage(e.to_string()))?;
+    let dir = tmp.path().join("resources");
+    let scene = wishbone::experiment::bench::cosim_scene(&dir)?;
+    let iface = Interface::load(&scene, None, &[])?;
+    let manifest = Manifest {
+        scene: "cosim_bench.toml".into(),
+        case: iface.case.clone(),
+        sets: vec![],
+        token: iface.token.clone(),
+    };
+    let text = toml::to_string(&manifest).map_err(|e| Error::usage(e.to_string()))?;
+    std::fs::write(dir.join(fmu::MANIFEST), text).map_err(|e| Error::output(&dir, e))?;
+    let road = iface
+        .variables
+        .iter()
+        .find(|v| v.name == "in.road_z_m")
+        .map(|v| v.value_reference)
+        .ok_or_else(|| Error::usage("bench: the corner has no road input"))?;
+    let outs: Vec<u32> = (1..=iface.n_outputs as u32).collect();
+    let bad = |m: String| Error::usage(format!("bench: {}: {m}", lib.display()));
+    type Instantiate = unsafe extern "C" fn(
+        *const c_char,
+        *const c_char,
+        *const c_char,
+        bool,
+        bool,
+        bool,
+        bool,
+        *const u32,
+        usize,
+        *mut c_void,
+        *const c_void,
+        *const c_void,
+    ) -> *mut c_void;
+    type Init = unsafe extern "C" fn(*mut c_void, bool, f64, f64, bool, f64) -> i32;
+    type One = unsafe extern "C" fn(*mut c_void) -> i32;
+    type Free = unsafe extern "C" fn(*mut c_void);
+    type SetF = unsafe extern "C" fn(*mut c_void, *const u32, usize, *const f64, usize) -> i32;
+    type GetF = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut f64, usize) -> i32;
+    type Step = unsafe extern "C" fn(
+        *mut c_void,
+        f64,
+        f64,
+        bool,
+        *mut bool,
+        *mut bool,
+        *mut bool,
+        *mut f64,
+    ) -> i32;
+    let cpath = CString::new(lib.as_os_str().as_encoded_bytes()).map_err(|e| bad(e.to_string()))?;
+    // SAFETY: the FMI 3.0 functions, called with the standard's signatures and arguments;
+    // the instance is freed before the library's handle is dropped (never: it stays open).
+    unsafe {
+        let h = libc::dlopen(cpath.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
+        if h.is_null() {
+            return Err(bad("cannot load it".into()));
+        }
+        let sym = |n: &str| -> Result<*mut c_void> {
+            let c = CString::new(n).expect("no NUL");
+            let p = libc::dlsym(h, c.as_ptr());
+            if p.is_null() {
+                Err(bad(format!("no {n}")))
+            } else {
+                Ok(p)
+            }
+        };
+        let instantiate: Instantiate = std::mem::transmute(sym("fmi3InstantiateCoSimulation")?);
+        let init: Init = std::mem::transmute(sym("fmi3EnterInitializationMode")?);
+        let exit: One = std::mem::transmute(sym("fmi3ExitInitializationMode")?);
+        let free: Free = std::mem::transmute(sym("fmi3FreeInstance")?);
+        let set: SetF = std::mem::transmute(sym("fmi3SetFloat64")?);
+        let get: GetF = std::mem::transmute(sym("fmi3GetFloat64")?);
+        let step: Step = std::mem::transmute(sym("fmi3DoStep")?);
+        let (name, token) = (
+            CString::new("bench").expect("no NUL"),
+            CString::new(iface.token.clone()).expect("no NUL"),
+        );
+        let res = CString::new(format!("{}/", dir.display())).map_err(|e| bad(e.to_string()))?;
+        let (n, dt) = (10_000usize, iface.dt_s);
+        let mut values = vec![0.0; outs.len()];
+        let mut best = f64::INFINITY;
+        for _ in 0..reps.clamp(1, 2) {
+            let inst = instantiate(
+                name.as_ptr(),
+                token.as_ptr(),
+                res.as_ptr(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                std::ptr::null(),
+                std::ptr::null(),
+            );
+            if inst.is_null() {
+                return Err(bad("fmi3InstantiateCoSimulation failed".into()));
+            }
+            if init(inst, false, 0.0, 0.0, false, 0.0) != 0 || exit(inst) != 0 {
+                free(inst);
+                return Err(bad("initialisation failed".into()));
+            }
+            let (mut a, mut b, mut c, mut last) = (false, false, false, 0.0);
+            let t0 = std::time::Instant::now();
+            for k in 0..n {
+                let z = if k >= 1000 { 0.02 } else { 0.0 };
+                let ok = set(inst, &road, 1, &z, 1) == 0
+                    && step(
+                        inst,
+                        k as f64 * dt,
+                        dt,
+                        true,
+                        &mut a,
+                        &mut b,
+                        &mut c,
+                        &mut last,
+                    ) == 0
+                    && get(
+                        inst,
+                        outs.as_ptr(),
+                        outs.len(),
+                        values.as_mut_ptr(),
+                        outs.len(),
+                    ) == 0;
+                if !ok {
+                    free(inst);
+                    return Err(bad(format!("a step failed at {} s", k as f64 * dt)));
+                }
+            }
+            best = best.min(t0.elapsed().as_secs_f64());
+            std::hint::black_box(&values);
+            free(inst);
+        }
+        Ok(wishbone::experiment::bench::BenchResult {
+            name: "fmu_corner_reference".into(),
+            steps_per_s: n as f64 / best,
+            run_10s_s: best,
+            s_per_sim_s: best / 10.0,
+            ratio_to_quarter_car_rk4: (best / n as f64) / library_step_s,
+        })
+    }
+}

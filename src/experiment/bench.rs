@@ -369,6 +369,96 @@ pub fn recording_overhead(
     })
 }
 
+/// The co-simulation benchmark's scene: the built-in corner of [`multibody_case`] at the
+/// reference level, 10 s at 1 ms, written with its URDF into `dir` (an FMU's resources).
+/// Returns the scene's path. Its road is the scene's 20 mm step; a master feeds it through
+/// the road input instead.
+pub fn cosim_scene(dir: &std::path::Path) -> crate::Result<std::path::PathBuf> {
+    let io = |e: std::io::Error| crate::Error::usage(format!("bench: {}: {e}", dir.display()));
+    std::fs::create_dir_all(dir).map_err(io)?;
+    std::fs::write(dir.join("corner.urdf"), CORNER_URDF).map_err(io)?;
+    let scene = dir.join("cosim_bench.toml");
+    std::fs::write(
+        &scene,
+        "name = \"cosim_bench\"\n[model]\ntype = \"multibody\"\nurdf = \"corner.urdf\"\n\
+         accuracy = \"reference\"\n[sim]\nduration_s = 10.0\ndt_s = 0.001\n[road]\n\
+         type = \"step\"\nheight_m = 0.02\nat_s = 1.0\n",
+    )
+    .map_err(io)?;
+    Ok(scene)
+}
+
+/// The library loop's step of the corner at the reference level (the `multibody_reference`
+/// row's stepping: [`super::simulate::step_loop`], nothing recorded), s, best of `reps` (at
+/// most 2).
+pub fn library_step_s(reps: usize) -> crate::Result<f64> {
+    let c = multibody_case(crate::model::params::Accuracy::Reference, None, true)?;
+    let mut plant = super::simulate::build_plant(&c).map_err(crate::Error::usage)?;
+    let road = c.road.bind(plant.wheel_sites());
+    let (n, dt) = (c.sim.steps(), c.sim.dt_s);
+    let mut err = None;
+    let t = best(reps.clamp(1, 2), || {
+        if let Err(h) =
+            super::simulate::step_loop(plant.as_mut(), &road, dt, n, &mut [], |_, _, _, _| Ok(()))
+        {
+            err = Some(crate::Error::usage(format!("bench: stopped: {h:?}")));
+        }
+        std::hint::black_box(plant.signal(0));
+    });
+    match err {
+        Some(e) => Err(e),
+        None => Ok(t / n as f64),
+    }
+}
+
+/// The co-simulation core on [`cosim_scene`], as an FMU steps it: per 1 ms communication
+/// step the road input set (the 20 mm step at 1 s), one step, every output read; 10 s, best
+/// of `reps`. Its ratio column is against `library_step_s`, the library loop's step of the
+/// same corner at the same level measured in this run (`multibody_reference`).
+pub fn cosim_corner(reps: usize, library_step_s: f64) -> crate::Result<BenchResult> {
+    use super::cosim::{CoSim, Interface};
+    let dir = tempfile::tempdir().map_err(|e| crate::Error::usage(e.to_string()))?;
+    let scene = cosim_scene(dir.path())?;
+    let iface = std::sync::Arc::new(Interface::load(&scene, None, &[])?);
+    let (inputs, params) = iface.starts();
+    let road = iface
+        .variables
+        .iter()
+        .find(|v| v.name == "in.road_z_m")
+        .map(|v| v.value_reference)
+        .ok_or_else(|| crate::Error::usage("bench: the corner has no road input"))?;
+    let (n, dt) = (10_000usize, iface.dt_s);
+    let mut out = vec![0.0; iface.n_outputs];
+    let mut err = None;
+    let t = best(reps.min(2), || {
+        let mut run = || -> std::result::Result<(), String> {
+            let mut sim = CoSim::start(iface.clone(), &params, &inputs)?;
+            for k in 0..n {
+                sim.set(road, if k >= 1000 { 0.02 } else { 0.0 })?;
+                sim.do_step(k as f64 * dt, dt)?;
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = sim.get(i as u32 + 1)?;
+                }
+            }
+            Ok(())
+        };
+        if let Err(e) = run() {
+            err = Some(crate::Error::usage(format!("bench cosim: {e}")));
+        }
+        std::hint::black_box(&out);
+    });
+    if let Some(e) = err {
+        return Err(e);
+    }
+    Ok(BenchResult {
+        name: "cosim_corner_reference".into(),
+        steps_per_s: n as f64 / t,
+        run_10s_s: t,
+        s_per_sim_s: t / 10.0,
+        ratio_to_quarter_car_rk4: (t / n as f64) / library_step_s,
+    })
+}
+
 /// The independent engine's script, built in (it builds the corner from the URDF).
 const MUJOCO_SCRIPT: &str = include_str!("../../tests/reference/mujoco_corner.py");
 

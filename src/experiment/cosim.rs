@@ -847,6 +847,10 @@ impl CoSim {
         if i < self.iface.n_outputs {
             if !self.fresh {
                 self.refresh();
+                if let Some(j) = self.out.iter().position(|x| !x.is_finite()) {
+                    let what = format!("{} is not finite", self.iface.variables[j].name);
+                    return Err(self.fail(what));
+                }
             }
             Ok(self.out[i])
         } else if i < self.iface.first_parameter() {
@@ -995,14 +999,12 @@ impl CoSim {
                 return Err(self.fail(what));
             }
         }
-        let mut vz = vec![0.0; nw];
+        // Where the road has got to under each wheel (the rates land in `vz_in`, unchanged).
+        let t = self.time_s();
         self.road
-            .sample(self.time_s(), true, &mut self.road_now, &mut vz);
-        self.refresh();
-        if let Some(i) = self.out.iter().position(|x| !x.is_finite()) {
-            let what = format!("{} is not finite", self.iface.variables[i].name);
-            return Err(self.fail(what));
-        }
+            .sample(t, true, &mut self.road_now, &mut self.vz_in);
+        // The outputs are computed when first read.
+        self.fresh = false;
         Ok(())
     }
 
