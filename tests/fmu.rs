@@ -9,52 +9,10 @@
 mod common;
 use common::*;
 
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn wishbone() -> Command {
     Command::new(env!("CARGO_BIN_EXE_wishbone"))
-}
-
-/// The FMU library beside the wishbone executable, built by cargo with the same profile and
-/// build directory (`cargo build --release -p wishbone-fmu`, what `cargo build --release`
-/// builds too).
-fn library() -> PathBuf {
-    let mut cargo = Command::new(env!("CARGO"));
-    cargo
-        .args(["build", "--release", "--quiet", "-p", "wishbone-fmu"])
-        .current_dir(root());
-    // Not the variables cargo sets for running a test: build scripts (ring's) that read
-    // CARGO_MANIFEST_DIR would see a change and rebuild half the graph.
-    for (k, _) in std::env::vars_os() {
-        let k = k.to_string_lossy();
-        let ours = ["CARGO_PKG_", "CARGO_BIN_EXE_", "CARGO_MANIFEST_"]
-            .iter()
-            .any(|p| k.starts_with(p))
-            || [
-                "CARGO_CRATE_NAME",
-                "CARGO_PRIMARY_PACKAGE",
-                "CARGO_TARGET_TMPDIR",
-                "CARGO_BIN_NAME",
-                "OUT_DIR",
-            ]
-            .contains(&k.as_ref());
-        if ours {
-            cargo.env_remove(k.as_ref());
-        }
-    }
-    let out = cargo.output().expect("cargo runs");
-    assert!(
-        out.status.success(),
-        "building the FMU library failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let lib = Path::new(env!("CARGO_BIN_EXE_wishbone"))
-        .parent()
-        .unwrap()
-        .join("libwishbone_fmu.so");
-    assert!(lib.is_file(), "{} was not built", lib.display());
-    lib
 }
 
 /// Whether fmpy can be run; under CI its absence fails the test.
@@ -95,7 +53,7 @@ fn fmpy_figures(
     height: f64,
     stop: f64,
 ) -> serde_json::Value {
-    let lib = library();
+    let lib = fmu_library();
     let dir = tempfile::tempdir().unwrap();
     let f2 = dir.path().join("x2.fmu");
     let f3 = dir.path().join("x3.fmu");
@@ -242,7 +200,7 @@ fn a_missing_library_is_one_line_and_exit_2() {
 
 #[test]
 fn scenes_an_fmu_cannot_carry_are_refused() {
-    let lib = library();
+    let lib = fmu_library();
     let dir = tempfile::tempdir().unwrap();
     let out_path = dir.path().join("x.fmu");
     // The tyre on the scene's road as a surface: the road comes from the inputs instead.
@@ -292,4 +250,51 @@ fn scenes_an_fmu_cannot_carry_are_refused() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("outside its own tree"), "{err}");
     assert!(!out_path.exists());
+}
+
+/// The manual's fmpy example (docs/src/fmu.md, "## In fmpy") runs as written, on the FMU the
+/// chapter's first commands write.
+#[test]
+fn the_chapter_s_fmpy_example_runs() {
+    if !have_fmpy() {
+        return;
+    }
+    fmu_library();
+    let text = std::fs::read_to_string(root().join("docs/src/fmu.md")).unwrap();
+    let block = |from: usize, fence: &str| -> String {
+        let a = from + text[from..].find(fence).unwrap() + fence.len();
+        let b = a + text[a..].find("```").unwrap();
+        text[a..b].to_string()
+    };
+    let sh = block(0, "```sh\n");
+    let at = text.find("## In fmpy").expect("an fmpy section");
+    let py = block(at, "```python\n");
+    let dir = tempfile::tempdir().unwrap();
+    for d in ["scenes", "urdf", "cars"] {
+        let to = dir.path().join(d);
+        std::fs::create_dir_all(&to).unwrap();
+        for e in std::fs::read_dir(root().join(d)).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_file() {
+                std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+            }
+        }
+    }
+    std::fs::create_dir_all(dir.path().join("out")).unwrap();
+    let fmu_lines: Vec<&str> = sh.lines().filter(|l| l.starts_with("$W fmu ")).collect();
+    assert!(fmu_lines.len() >= 2, "{sh}");
+    for line in fmu_lines {
+        let line = line.split(" #").next().unwrap();
+        run(Command::new("sh")
+            .arg("-c")
+            .arg(format!("W='{}'; {line}", env!("CARGO_BIN_EXE_wishbone")))
+            .current_dir(dir.path()));
+    }
+    let out = run(Command::new("python3")
+        .args(["-c", &py])
+        .current_dir(dir.path()));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("[]"), "validate_fmu: {text}");
+    assert!(text.contains("peak body travel"), "{text}");
+    println!("{text}");
 }

@@ -151,6 +151,8 @@ fn check(line: &str, code: i32, err: &str) {
 
 #[test]
 fn the_quick_tour_runs_as_written() {
+    // `wishbone fmu` packs the FMU library beside the binary.
+    fmu_library();
     let dir = scratch();
     let lines = tour();
     assert!(lines.len() >= 25, "{lines:?}");
@@ -204,6 +206,7 @@ fn the_quick_tour_runs_as_written() {
 
 #[test]
 fn every_help_example_runs() {
+    fmu_library();
     let dir = scratch();
     std::fs::create_dir_all(dir.path().join("out")).unwrap();
     let lines = help_examples();

@@ -279,3 +279,44 @@ pub fn nrmse_std(reference: &[f64], x: &[f64]) -> f64 {
     let mean = reference.iter().sum::<f64>() / n;
     rms / (reference.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
 }
+
+/// The FMU library beside the wishbone executable, built by cargo with the same profile and
+/// build directory (`cargo build --release -p wishbone-fmu`, what `cargo build --release`
+/// builds too).
+pub fn fmu_library() -> PathBuf {
+    let mut cargo = std::process::Command::new(env!("CARGO"));
+    cargo
+        .args(["build", "--release", "--quiet", "-p", "wishbone-fmu"])
+        .current_dir(root());
+    // Not the variables cargo sets for running a test: build scripts (ring's) that read
+    // CARGO_MANIFEST_DIR would see a change and rebuild half the graph.
+    for (k, _) in std::env::vars_os() {
+        let k = k.to_string_lossy();
+        let ours = ["CARGO_PKG_", "CARGO_BIN_EXE_", "CARGO_MANIFEST_"]
+            .iter()
+            .any(|p| k.starts_with(p))
+            || [
+                "CARGO_CRATE_NAME",
+                "CARGO_PRIMARY_PACKAGE",
+                "CARGO_TARGET_TMPDIR",
+                "CARGO_BIN_NAME",
+                "OUT_DIR",
+            ]
+            .contains(&k.as_ref());
+        if ours {
+            cargo.env_remove(k.as_ref());
+        }
+    }
+    let out = cargo.output().expect("cargo runs");
+    assert!(
+        out.status.success(),
+        "building the FMU library failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lib = Path::new(env!("CARGO_BIN_EXE_wishbone"))
+        .parent()
+        .unwrap()
+        .join("libwishbone_fmu.so");
+    assert!(lib.is_file(), "{} was not built", lib.display());
+    lib
+}
