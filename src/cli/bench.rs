@@ -28,7 +28,7 @@ pub struct Args {
 
 /// The FMU rows: the corner stepped as an FMU steps it, in process and through the built
 /// library's FMI 3.0 functions, each against the library loop's step of the same corner at the
-/// same level, the three measured in turn `reps` times (at most 3; best of each) so that the
+/// same level, the three measured in turn `reps` times (at most 5; best of each) so that the
 /// machine's load falls on all alike. Returns the library loop's step (s) and the rows.
 fn fmu_rows(reps: usize) -> Result<(f64, Vec<bench::BenchResult>)> {
     let lib = super::fmu::find_library();
@@ -39,7 +39,7 @@ fn fmu_rows(reps: usize) -> Result<(f64, Vec<bench::BenchResult>)> {
         );
     }
     let (mut step, mut rows): (f64, Vec<bench::BenchResult>) = (f64::INFINITY, Vec::new());
-    for _ in 0..reps.clamp(1, 3) {
+    for _ in 0..reps.clamp(1, 5) {
         step = step.min(bench::library_step_s(1)?);
         let mut these = vec![bench::cosim_corner(1, 1.0)?];
         if let Some(l) = &lib {
