@@ -24,7 +24,7 @@ pub const LIBRARY_ENV: &str = "WISHBONE_FMU_LIB";
 /// executable.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  cargo build --release -p wishbone-fmu\n  wishbone fmu scenes/seed002_wishbone_bump.toml --out corner.fmu\n  wishbone fmu scenes/seed002_wishbone_bump.toml --case active --fmi 3 --out corner3.fmu\n  wishbone fmu scenes/car_bump_one_side.toml --out car.fmu"
+    after_help = "Examples:\n  wishbone fmu scenes/seed002_wishbone_bump.toml --out out/corner.fmu\n  wishbone fmu scenes/seed002_wishbone_bump.toml --case active --fmi 3 --out out/corner3.fmu\n  wishbone fmu scenes/car_bump_one_side.toml --out out/car.fmu"
 )]
 pub struct Args {
     /// Scene file (TOML).
