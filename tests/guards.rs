@@ -327,6 +327,8 @@ fn bench_runs_from_an_installed_binary() {
     let dir = tempfile::tempdir().unwrap();
     let bin = dir.path().join("wishbone");
     std::fs::copy(env!("CARGO_BIN_EXE_wishbone"), &bin).unwrap();
+    // Installed with its FMU library beside it (the fmu_corner_reference row loads it).
+    std::fs::copy(fmu_library(), dir.path().join("libwishbone_fmu.so")).unwrap();
     let out = std::process::Command::new(&bin)
         .args(["bench", "--reps", "1", "--json"])
         .current_dir(dir.path())
@@ -345,7 +347,15 @@ fn bench_runs_from_an_installed_binary() {
         .collect();
     assert!(table.len() >= 10, "the manual's bench table: {table:?}");
     let mut rows: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-    rows.retain(|r| !["multibody_recorded_rrd", "ratio_to_mujoco", "design"].contains(r));
+    rows.retain(|r| {
+        ![
+            "multibody_recorded_rrd",
+            "ratio_to_mujoco",
+            "ratio_to_library_step",
+            "design",
+        ]
+        .contains(r)
+    });
     let mut named = table.clone();
     named.sort();
     rows.sort();

@@ -53,10 +53,19 @@ fn fmu_rows(reps: usize) -> Result<(f64, Vec<bench::BenchResult>)> {
             }
         }
     }
+    // The ratio column is the quarter car's (set by the whole bench); the ratio to the
+    // library loop is the rows' own (`ratio_to_library_step`).
     for r in &mut rows {
-        r.ratio_to_quarter_car_rk4 = (1.0 / r.steps_per_s) / step;
+        r.ratio_to_quarter_car_rk4 = f64::NAN;
     }
     Ok((step, rows))
+}
+
+/// Each FMU row's time per step against the library loop's `step` (s).
+fn library_ratios(step: f64, rows: &[bench::BenchResult]) -> Vec<(String, f64)> {
+    rows.iter()
+        .map(|r| (r.name.clone(), (1.0 / r.steps_per_s) / step))
+        .collect()
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
@@ -68,18 +77,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
             for r in &rows {
                 m.insert(r.name.clone(), serde_json::to_value(r).unwrap_or_default());
             }
+            let f: serde_json::Map<String, serde_json::Value> = library_ratios(step, &rows)
+                .into_iter()
+                .map(|(k, v)| (k, serde_json::json!(v)))
+                .collect();
+            m.insert("ratio_to_library_step".into(), f.into());
             super::print_json(&m.into());
         } else {
             say!(
                 "multibody_reference (the library loop): {:.2} us per step",
                 step * 1e6
             );
-            for r in &rows {
+            for (r, (_, ratio)) in rows.iter().zip(library_ratios(step, &rows)) {
                 say!(
-                    "{}: {:.2} us per step, {:.3}× the library loop's (goal ≤ 1.1)",
+                    "{}: {:.2} us per step, {ratio:.3}× the library loop's (goal ≤ 1.1)",
                     r.name,
                     1e6 / r.steps_per_s,
-                    r.ratio_to_quarter_car_rk4
                 );
             }
         }
@@ -98,7 +111,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     // The corner as an FMU steps it, against the library loop's step of the same corner at the
     // same level measured beside it: the co-simulation core in process, and the FMU library
     // through its FMI 3.0 functions (when it is built: cargo build --release).
-    let (_, fmu_rows) = fmu_rows(a.reps)?;
+    let (step, mut fmu_rows) = fmu_rows(a.reps.min(3))?;
+    let base = res.first().map_or(f64::NAN, |b| b.run_10s_s);
+    for r in &mut fmu_rows {
+        r.ratio_to_quarter_car_rk4 = r.run_10s_s / base;
+    }
     // Recording overhead: 100 Hz frames of the multibody logged to an .rrd.
     let dir = tempfile::tempdir().map_err(|e| Error::usage(e.to_string()))?;
     res.push(bench::recording_overhead(|case| {
@@ -130,10 +147,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ratios.push((r.name.clone(), against, r.steps_per_s / m.steps_per_s));
         }
     }
-    let fmu_ratios: Vec<(String, f64)> = fmu_rows
-        .iter()
-        .map(|r| (r.name.clone(), r.ratio_to_quarter_car_rk4))
-        .collect();
+    let fmu_ratios = library_ratios(step, &fmu_rows);
     res.extend(fmu_rows);
     for (name, e) in engines {
         match e {

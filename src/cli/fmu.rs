@@ -239,7 +239,7 @@ pub fn find_library() -> Option<PathBuf> {
 /// (dlopen), the co-simulation benchmark's corner (`bench::cosim_scene`) instantiated from
 /// resources of its own, and per 1 ms communication step fmi3SetFloat64 (the road),
 /// fmi3DoStep and fmi3GetFloat64 (every output); 10 s, best of `reps` (at most 2). Its ratio
-/// column is against `library_step_s`, the library loop's step measured in this run.
+/// column is its time per step over `library_step_s` (the library loop's, measured beside it).
 pub fn bench_library(
     lib: &Path,
     reps: usize,

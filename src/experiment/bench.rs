@@ -413,8 +413,8 @@ pub fn library_step_s(reps: usize) -> crate::Result<f64> {
 
 /// The co-simulation core on [`cosim_scene`], as an FMU steps it: per 1 ms communication
 /// step the road input set (the 20 mm step at 1 s), one step, every output read; 10 s, best
-/// of `reps`. Its ratio column is against `library_step_s`, the library loop's step of the
-/// same corner at the same level measured in this run (`multibody_reference`).
+/// of `reps`. Its ratio column is its time per step over `library_step_s` (the library loop's
+/// step of the same corner at the same level measured beside it).
 pub fn cosim_corner(reps: usize, library_step_s: f64) -> crate::Result<BenchResult> {
     use super::cosim::{CoSim, Interface};
     let dir = tempfile::tempdir().map_err(|e| crate::Error::usage(e.to_string()))?;
