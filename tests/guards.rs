@@ -327,6 +327,8 @@ fn bench_runs_from_an_installed_binary() {
     let dir = tempfile::tempdir().unwrap();
     let bin = dir.path().join("wishbone");
     std::fs::copy(env!("CARGO_BIN_EXE_wishbone"), &bin).unwrap();
+    // Installed with its FMU library beside it (the fmu_corner_reference row loads it).
+    std::fs::copy(fmu_library(), dir.path().join("libwishbone_fmu.so")).unwrap();
     let out = std::process::Command::new(&bin)
         .args(["bench", "--reps", "1", "--json"])
         .current_dir(dir.path())
@@ -349,6 +351,7 @@ fn bench_runs_from_an_installed_binary() {
         ![
             "multibody_recorded_rrd",
             "ratio_to_mujoco",
+            "ratio_to_library_step",
             "design",
             "bushings",
         ]

@@ -23,11 +23,86 @@ pub struct Args {
     /// Only the bushings' benchmarks (the K&C rig, the bushed corner against the rigid one).
     #[arg(long)]
     bushings_only: bool,
+    /// Only the FMU rows: the corner as an FMU steps it (in process and through the FMI 3.0
+    /// functions of the built library) against the library loop's step in this run.
+    #[arg(long, conflicts_with = "design_only")]
+    fmu_only: bool,
+}
+
+/// The FMU rows: the corner stepped as an FMU steps it, in process and through the built
+/// library's FMI 3.0 functions, each against the library loop's step of the same corner at the
+/// same level, the three measured in turn `reps` times (at most 5; best of each) so that the
+/// machine's load falls on all alike. Returns the library loop's step (s) and the rows.
+fn fmu_rows(reps: usize) -> Result<(f64, Vec<bench::BenchResult>)> {
+    let lib = super::fmu::find_library();
+    if lib.is_none() {
+        eprintln!(
+            "bench: fmu_corner_reference skipped: no {} beside wishbone (cargo build --release)",
+            super::fmu::LIBRARY
+        );
+    }
+    let (mut step, mut rows): (f64, Vec<bench::BenchResult>) = (f64::INFINITY, Vec::new());
+    for _ in 0..reps.clamp(1, 5) {
+        step = step.min(bench::library_step_s(1)?);
+        let mut these = vec![bench::cosim_corner(1, 1.0)?];
+        if let Some(l) = &lib {
+            these.push(super::fmu::bench_library(l, 1, 1.0)?);
+        }
+        for r in these {
+            match rows.iter_mut().find(|x| x.name == r.name) {
+                Some(x) if x.run_10s_s <= r.run_10s_s => {}
+                Some(x) => *x = r,
+                None => rows.push(r),
+            }
+        }
+    }
+    // The ratio column is the quarter car's (set by the whole bench); the ratio to the
+    // library loop is the rows' own (`ratio_to_library_step`).
+    for r in &mut rows {
+        r.ratio_to_quarter_car_rk4 = f64::NAN;
+    }
+    Ok((step, rows))
+}
+
+/// Each FMU row's time per step against the library loop's `step` (s).
+fn library_ratios(step: f64, rows: &[bench::BenchResult]) -> Vec<(String, f64)> {
+    rows.iter()
+        .map(|r| (r.name.clone(), (1.0 / r.steps_per_s) / step))
+        .collect()
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
-    let bushings = bench::bushings(a.reps.max(1))?;
+    if a.fmu_only {
+        let (step, rows) = fmu_rows(a.reps)?;
+        if a.json {
+            let mut m = serde_json::Map::new();
+            m.insert("multibody_reference_step_s".into(), serde_json::json!(step));
+            for r in &rows {
+                m.insert(r.name.clone(), serde_json::to_value(r).unwrap_or_default());
+            }
+            let f: serde_json::Map<String, serde_json::Value> = library_ratios(step, &rows)
+                .into_iter()
+                .map(|(k, v)| (k, serde_json::json!(v)))
+                .collect();
+            m.insert("ratio_to_library_step".into(), f.into());
+            super::print_json(&m.into());
+        } else {
+            say!(
+                "multibody_reference (the library loop): {:.2} us per step",
+                step * 1e6
+            );
+            for (r, (_, ratio)) in rows.iter().zip(library_ratios(step, &rows)) {
+                say!(
+                    "{}: {:.2} us per step, {ratio:.3}× the library loop's (goal ≤ 1.1)",
+                    r.name,
+                    1e6 / r.steps_per_s,
+                );
+            }
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     if a.bushings_only {
+        let bushings = bench::bushings(a.reps.max(1))?;
         if a.json {
             super::print_json(&serde_json::json!({ "bushings": bushings }));
         } else {
@@ -44,7 +119,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
+    let bushings = bench::bushings(a.reps.max(1))?;
     let mut res = bench::run(a.reps.max(1))?;
+    // The corner as an FMU steps it, against the library loop's step of the same corner at the
+    // same level measured beside it: the co-simulation core in process, and the FMU library
+    // through its FMI 3.0 functions (when it is built: cargo build --release).
+    let (step, mut fmu_rows) = fmu_rows(a.reps.min(3))?;
+    let base = res.first().map_or(f64::NAN, |b| b.run_10s_s);
+    for r in &mut fmu_rows {
+        r.ratio_to_quarter_car_rk4 = r.run_10s_s / base;
+    }
     // Recording overhead: 100 Hz frames of the multibody logged to an .rrd.
     let dir = tempfile::tempdir().map_err(|e| Error::usage(e.to_string()))?;
     res.push(bench::recording_overhead(|case| {
@@ -76,6 +160,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ratios.push((r.name.clone(), against, r.steps_per_s / m.steps_per_s));
         }
     }
+    let fmu_ratios = library_ratios(step, &fmu_rows);
+    res.extend(fmu_rows);
     for (name, e) in engines {
         match e {
             Ok(m) => res.push(m),
@@ -92,6 +178,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
             .map(|(k, _, v)| (k.clone(), serde_json::json!(v)))
             .collect();
         m.insert("ratio_to_mujoco".into(), r.into());
+        let f: serde_json::Map<String, serde_json::Value> = fmu_ratios
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect();
+        m.insert("ratio_to_library_step".into(), f.into());
         m.insert(
             "design".into(),
             serde_json::to_value(&design).unwrap_or_default(),
@@ -123,6 +214,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     for (name, against, ratio) in &ratios {
         say!("{name} / {against} steps per second: {ratio:.3}");
+    }
+    for (name, ratio) in &fmu_ratios {
+        say!("{name} / multibody_reference time per step: {ratio:.3} (goal ≤ 1.1)");
     }
     print_design(&design);
     print_bushings(&bushings);

@@ -29,6 +29,7 @@ pub mod check;
 pub mod compare;
 pub mod converge;
 pub mod design;
+pub mod fmu;
 pub mod kc;
 pub mod kinematics;
 pub mod merge;
@@ -80,6 +81,7 @@ pub enum Cmd {
     Design(design::Args),
     Bench(bench::Args),
     Assemble(assemble::Args),
+    Fmu(fmu::Args),
 }
 
 impl Cmd {
@@ -99,6 +101,7 @@ impl Cmd {
             Cmd::Design(a) => design::run(a),
             Cmd::Bench(a) => bench::run(a),
             Cmd::Assemble(a) => assemble::run(a),
+            Cmd::Fmu(a) => fmu::run(a),
         }
     }
 }
