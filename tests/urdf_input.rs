@@ -192,7 +192,7 @@ fn structural_errors_name_the_element() {
     );
     rejects(
         &g.replace(
-            "<axis xyz=\"0.99689 -0.07477 -0.02492\"/>",
+            "<axis xyz=\"0.996889572558454 -0.074766717941884 -0.024922239313961\"/>",
             "<axis xyz=\"0 0 0\"/>",
         ),
         &["<joint name=\"lower_pivot\">", "axis is zero"],

@@ -40,7 +40,7 @@
     <parent link="chassis"/>
     <child link="lower_arm"/>
     <origin xyz="0.2 0.35 0.15"/>
-    <axis xyz="0.99689 -0.07477 -0.02492"/>
+    <axis xyz="0.996889572558454 -0.074766717941884 -0.024922239313961"/>
     <limit lower="-0.6" upper="0.6" effort="10000" velocity="50"/>
   </joint>
 
@@ -60,7 +60,7 @@
     <parent link="chassis"/>
     <child link="upper_arm"/>
     <origin xyz="0.12 0.45 0.5"/>
-    <axis xyz="0.99913 -0.04163 0"/>
+    <axis xyz="0.999133073092352 -0.041630544712181 0"/>
     <limit lower="-0.6" upper="0.6" effort="10000" velocity="50"/>
   </joint>
 

@@ -12,7 +12,7 @@ pub struct Equivalent {
     /// Total moving mass, kg.
     pub total_mass_kg: f64,
     /// Unsprung mass from the kinetic energy of the moving links per unit wheel-centre
-    /// velocity (chassis held), kg.
+    /// velocity (chassis held; a wheel's inertia about its free spin axis left out), kg.
     pub unsprung_mass_kg: f64,
     /// Σ m_i dz_i/dz_wheel, kg. The linkage's kinetic energy is ½M ż_b² + m_c ż_b q̇ + ½m_u q̇²
     /// (q the wheel's travel); a 2-DOF has m_c = m_u, so the difference is what it cannot hold.
@@ -28,11 +28,14 @@ pub struct Equivalent {
     pub wheel_rate_n_per_m: f64,
     pub wheel_damping_ns_per_m: f64,
     /// The suspension's linearised stiffness at the wheel with the chassis held: k·MR² plus
-    /// the preload and gravity terms F_s·dMR/dz + Σ m_i g d²z_i/dz², N/m. This, not k·MR²,
-    /// is what the small-amplitude dynamics see.
+    /// the preload and gravity terms F_s·dMR/dz + Σ m_i g d²z_i/dz² and the tyre load's
+    /// −F_t·d²z_contact/dz², N/m. This, not k·MR², is what the small-amplitude dynamics see.
+    /// The tyre load's term belongs here, not to the tyre: the contact point's height over the
+    /// chassis is a function of the travel, so its curvature under the load acts between body
+    /// and wheel (for seed 002's soft spring −79 N/m, 6 % of the rate; in the 20 kN/m tyre it
+    /// was lost in series and the body mode came out 2.9 % high).
     pub effective_wheel_rate_n_per_m: f64,
-    /// Tyre stiffness and damping at the wheel centre: k_t·(dz_contact/dz_wheel)² less the
-    /// load term F_t·d²z_contact/dz².
+    /// Tyre stiffness and damping at the wheel centre: k_t·(dz_contact/dz_wheel)².
     pub tire_n_per_m: f64,
     pub tire_damping_ns_per_m: f64,
     /// Coilover force at design for static equilibrium (compression), N.
@@ -44,6 +47,26 @@ pub struct Equivalent {
     /// What the 2-DOF holds only approximately or not at all (separate dampers linearised,
     /// stops left out), in words.
     pub notes: Vec<String>,
+}
+
+/// A link's inertia about its centre of mass in world axes at a pose turned by `rot` from
+/// design, kg·m², less the part about a wheel's spin axis: a wheel spins freely on its
+/// bearing (no torque about that axis), so its spin momentum stays zero and its inertia about
+/// the axis takes no part in the suspension's motion (the multibody folds it out the same way).
+pub fn spinless_inertia(
+    m: &Mechanism,
+    link: usize,
+    rot: &nalgebra::Rotation3<f64>,
+) -> nalgebra::Matrix3<f64> {
+    let l = &m.links[link];
+    let mut i = l.inertia;
+    if m.tires.iter().any(|t| t.link == link) {
+        if let Some(j) = m.parent_joint(link) {
+            let a = j.axis.normalize();
+            i -= a * a.transpose() * a.dot(&(l.inertia * a));
+        }
+    }
+    rot.matrix() * i * rot.matrix().transpose()
 }
 
 /// Derive the equivalent parameters of a double-wishbone mechanism by central differences
@@ -84,7 +107,7 @@ pub fn equivalent_at(
         let v = (a.apply(&l.com) - b.apply(&l.com)) / (2.0 * h);
         let dr = a.rot * b.rot.inverse();
         let w = dr.scaled_axis() / (2.0 * h);
-        mu += l.mass * v.norm_squared() + w.dot(&(l.inertia * w));
+        mu += l.mass * v.norm_squared() + w.dot(&(spinless_inertia(m, i, &c.rot) * w));
         mc += l.mass * v.z;
         let z2 = (a.apply(&l.com).z - 2.0 * c.apply(&l.com).z + b.apply(&l.com).z) / (h * h);
         grav2 += l.mass * gravity * z2;
@@ -113,9 +136,10 @@ pub fn equivalent_at(
         Rate::AtWheel { damping, .. } => damping / eqm.design_motion_ratio.powi(2),
     };
     // Second derivatives of the potential with the chassis held: spring, gravity Σ m g z_i,
-    // tyre ½k_t(post − z_c)², and every further spring or engaged stop.
-    let mut k_eff = k * dl * dl - preload * d2l + grav2;
-    let kt_eff = tire.stiffness * dzc * dzc - ft * d2zc;
+    // the tyre's load through the contact point's curvature (½k_t(post − z_c)²'s second term),
+    // and every further spring or engaged stop; the tyre's own rate at the wheel centre.
+    let mut k_eff = k * dl * dl - preload * d2l + grav2 - ft * d2zc;
+    let kt_eff = tire.stiffness * dzc * dzc;
     let (mut c_extra, mut k_extra, mut notes) = (0.0, 0.0, Vec::new());
     for e in &m.elements {
         let (len, dl_e, d2l_e) = derivs(&e.line);

@@ -113,7 +113,8 @@ pub fn nonlinear_quarter_car(
             .fold((0.0, 0.0), |(x, y), (a, b)| (x + a, y + b));
         (a - b) / (2.0 * H)
     };
-    // What the effective rate holds beyond the springs' own wheel forces (gravity's term).
+    // What the effective rate holds beyond the springs' own wheel forces (gravity's and the
+    // tyre load's terms).
     let extra_k = eq.effective_wheel_rate_n_per_m
         - spring_k
         - m.elements
