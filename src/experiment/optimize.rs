@@ -95,7 +95,7 @@ fn with_params(case: &Case, keys: &[(String, f64, f64)], x: &[f64]) -> Result<Ca
             ModelSpec::FullCar(f)
         }
         // Unreachable from `run`, which rebuilds multibody cases from their scene.
-        ModelSpec::Multibody(_) | ModelSpec::Car(_) => {
+        ModelSpec::Multibody(_) | ModelSpec::Car(_) | ModelSpec::Linearised(_) => {
             return Err(Error::usage("a multibody case is set up through its scene"))
         }
     };
@@ -190,7 +190,10 @@ fn run_one(
         }
         // A multibody case is rebuilt from its scene with the keys set (its force elements come
         // from the URDF and the derived preload); a lumped one has its parameters replaced.
-        let multibody = matches!(base.model, ModelSpec::Multibody(_) | ModelSpec::Car(_));
+        let multibody = matches!(
+            base.model,
+            ModelSpec::Multibody(_) | ModelSpec::Car(_) | ModelSpec::Linearised(_)
+        );
         let make = |x: &[f64]| -> Result<Case> {
             if multibody {
                 let mut s2 = s.clone();

@@ -76,6 +76,7 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
             }
             Ok(Built::Drawn(Box::new(p)))
         }
+        ModelSpec::Linearised(l) => plain(plant::linearised::build(&l.model, l.effects, integ)),
         ModelSpec::Multibody(m) => {
             let (steps, pgs) = m.params.solver();
             let opts = plant::multibody::Options {

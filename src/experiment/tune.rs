@@ -156,6 +156,7 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
         ModelSpec::FullCar(f) => 0.25 * f.body_mass_kg,
         ModelSpec::Car(c) => 0.25 * c.spec.chassis_mass_kg,
         ModelSpec::Multibody(_) => compare::equivalent_case(&work_case)?.1.sprung_mass_kg,
+        ModelSpec::Linearised(l) => l.model.equivalent.sprung_mass_kg,
     };
     let x0 = vec![
         (mass * 0.1).log10(),

@@ -4,9 +4,11 @@
 
 pub mod car;
 pub mod frame;
+pub mod frozen_corner;
 pub mod full_car;
 pub mod half_car;
 pub mod linear;
+pub mod linearised;
 pub mod lumped;
 pub mod multibody;
 pub mod quarter_car;

@@ -23,8 +23,8 @@ mod study;
 
 use model::resolve_model;
 pub use model::{
-    CarModel, ModelSpec, MultibodySpec, Preset, CAR_KEYS, DEFAULT_PATCH_STIFFNESS, MODEL_TYPES,
-    PRESETS,
+    CarModel, LinearisedSpec, ModelSpec, MultibodySpec, Preset, CAR_KEYS, DEFAULT_PATCH_STIFFNESS,
+    EFFECT_KEYS, MODEL_TYPES, PRESETS,
 };
 use road_spec::{resolve_road, shape, RoadSpec};
 use study::{parse_optimize, parse_sweep};

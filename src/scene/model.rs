@@ -16,6 +16,40 @@ pub enum ModelSpec {
     Multibody(Box<MultibodySpec>),
     /// The whole car in rapier, from a car file and its corners.
     Car(Box<CarModel>),
+    /// A multibody corner's exact linearisation about its static position (or a rung between
+    /// it and the classic 2-DOF: its [`crate::plant::linearised::Effects`]).
+    Linearised(Box<LinearisedSpec>),
+}
+
+/// A lumped corner derived from a multibody corner's URDF and overrides.
+#[derive(Debug, Clone)]
+pub struct LinearisedSpec {
+    /// The corner it is derived from.
+    pub corner: MultibodySpec,
+    pub effects: crate::plant::linearised::Effects,
+    /// Its parameters, from the Newton kinematics at the static position.
+    pub model: std::sync::Arc<crate::reduce::linearised::Linearised>,
+}
+
+impl PartialEq for LinearisedSpec {
+    fn eq(&self, o: &Self) -> bool {
+        self.corner == o.corner && self.effects == o.effects
+    }
+}
+
+impl LinearisedSpec {
+    /// The lumped corner with effects `fx` of a multibody corner.
+    pub fn of(corner: &MultibodySpec, fx: crate::plant::linearised::Effects) -> Result<Self> {
+        let l = crate::reduce::linearised::linearise(&corner.mechanism, corner.params.gravity_mps2)
+            .map_err(|e| {
+                crate::error::Error::input(crate::error::Location::file(&corner.urdf_path), e)
+            })?;
+        Ok(LinearisedSpec {
+            corner: corner.clone(),
+            effects: fx,
+            model: std::sync::Arc::new(l),
+        })
+    }
 }
 
 /// A car model: its description, its corners and the solver's settings.
@@ -78,13 +112,15 @@ impl ModelSpec {
             ModelSpec::FullCar(_) => "full_car",
             ModelSpec::Multibody(_) => "multibody",
             ModelSpec::Car(_) => "car",
+            ModelSpec::Linearised(_) => "linearised",
         }
     }
 }
 
 /// Model types a scene can name.
-pub const MODEL_TYPES: [&str; 6] = [
+pub const MODEL_TYPES: [&str; 7] = [
     "multibody",
+    "linearised",
     "car",
     "quarter_car",
     "half_car",
@@ -171,6 +207,9 @@ pub(super) fn resolve_model(
     }
     if ty == "car" {
         return resolve_car(src, &table, locate);
+    }
+    if ty == "linearised" {
+        return resolve_linearised(src, &table, locate);
     }
     let mut params = toml::Table::new();
     if let Some(p) = table.get("preset") {
@@ -408,6 +447,71 @@ fn resolve_car(
         patch,
         surface,
     })))
+}
+
+/// The keys of a `linearised` model's effects (booleans), with their defaults: the exact
+/// linearisation keeps the contact point and the coupling mass.
+pub const EFFECT_KEYS: [(&str, bool); 5] = [
+    ("contact_point", true),
+    ("coupling_mass", true),
+    ("element_laws", false),
+    ("stops", false),
+    ("tyre_lift_off", false),
+];
+
+/// `[model] type = "linearised"`: the multibody's keys (`urdf` and its overrides) without its
+/// solver's, and the effects kept ([`EFFECT_KEYS`]).
+fn resolve_linearised(
+    src: &Source,
+    table: &toml::Table,
+    locate: &dyn Fn(Vec<Seg>) -> Vec<Seg>,
+) -> Result<ModelSpec> {
+    let at = |k: &str| locate(vec![key("model"), key(k)]);
+    let mut t = table.clone();
+    for k in [
+        "accuracy",
+        "solver_iterations",
+        "pgs_iterations",
+        "fold_wheel",
+        "road_contact",
+    ] {
+        if t.contains_key(k) {
+            return Err(src.error(
+                &at(k),
+                format!("a linearised corner is not stepped by rapier and stands on a post: '{k}' is the multibody's"),
+            ));
+        }
+    }
+    let mut flags = [false; 5];
+    for (i, (k, default)) in EFFECT_KEYS.iter().enumerate() {
+        flags[i] = match t.remove(*k) {
+            None => *default,
+            Some(toml::Value::Boolean(b)) => b,
+            Some(v) => {
+                return Err(src.error(&at(k), format!("{v}: true or false")));
+            }
+        };
+    }
+    let fx = crate::plant::linearised::Effects {
+        contact_point: flags[0],
+        coupling_mass: flags[1],
+        element_laws: flags[2],
+        stops: flags[3],
+        tyre_lift_off: flags[4],
+    };
+    let ModelSpec::Multibody(m) = resolve_multibody(src, &t, locate)? else {
+        unreachable!("resolve_multibody returns a multibody")
+    };
+    if m.mechanism.tire.is_none() || m.mechanism.coilover.is_none() {
+        return Err(src.error(
+            &at("urdf"),
+            format!(
+                "{}: a linearised corner needs a <wb:tire> and a main spring",
+                m.urdf_path.display()
+            ),
+        ));
+    }
+    Ok(ModelSpec::Linearised(Box::new(LinearisedSpec::of(&m, fx)?)))
 }
 
 pub(super) fn resolve_multibody(
