@@ -30,6 +30,14 @@ pub struct Args {
     set: SetArgs,
     #[command(flatten)]
     view: ViewArgs,
+    /// Explain the gap: a ladder of models from the multibody down to the lumped one, one
+    /// effect taken out per rung (kinematic nonlinearity, tyre lift-off, stops, element laws,
+    /// the tyre's contact point, the coupling mass), each rung's NRMSE against the multibody
+    /// and its share of the whole gap, with the modes of each; in the table, the JSON (under
+    /// `explain`), the CSV (every rung, column `model`) and the recording's NRMSE panel; with a
+    /// file name, a PNG of the ladder too.
+    #[arg(long, num_args = 0..=1, value_name = "LADDER.png")]
+    explain: Option<Option<PathBuf>>,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
@@ -49,7 +57,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 for (c, r) in sc.cases.iter().zip(&cmp) {
                     s.road_strips(c, &c.name, &r.multibody.frames)?;
                 }
-                s.car_comparison_after(&cmp)?;
+                s.car_comparison_after(&cmp, "")?;
                 cmp
             }
             None => compare::run_car(&sc, None, None)?,
@@ -59,30 +67,83 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return super::finish(sink_err);
     }
     // With a viewer, both models stream into it while they run.
-    let cmp = match &sink {
+    let (cmp, ladders) = match &sink {
         Some(s) => {
             let (mb, qc) = s.comparison_before(&sc)?;
             let cmp = compare::run_live(&sc, Some(visual_dt(&sc)), Some((&mb, &qc)))?;
             for (c, r) in sc.cases.iter().zip(&cmp) {
                 s.road_strips(c, &c.name, &r.multibody.frames)?;
             }
-            s.comparison_after(&cmp)?;
-            cmp
+            let ladders = ladders(&a, &sc, &cmp)?;
+            let appendix = ladders
+                .as_deref()
+                .map(output::explain::markdown)
+                .unwrap_or_default();
+            s.comparison_after(&cmp, &appendix)?;
+            (cmp, ladders)
         }
-        None => compare::run(&sc, None)?,
+        None => {
+            let cmp = compare::run(&sc, None)?;
+            let ladders = ladders(&a, &sc, &cmp)?;
+            (cmp, ladders)
+        }
     };
     drop(sink);
-    let recs: Vec<&wishbone::record::Record> = cmp
+    let mut recs: Vec<&wishbone::record::Record> = cmp
         .iter()
         .flat_map(|c| [&c.multibody.record, &c.quarter_car.record])
         .collect();
-    write_files(&a.out, &format!("{}: multibody vs 2-DOF", sc.name), &recs)?;
+    if let Some(ls) = &ladders {
+        // Every rung in the CSV (the classic 2-DOF is the quarter car already there).
+        recs = cmp.iter().map(|c| &c.multibody.record).collect();
+        for l in ls {
+            recs.extend(l.rungs.iter().map(|r| &r.result.record));
+        }
+    }
+    let plot_recs: Vec<&wishbone::record::Record> = cmp
+        .iter()
+        .flat_map(|c| [&c.multibody.record, &c.quarter_car.record])
+        .collect();
+    if let Some(p) = &a.out.csv {
+        output::csv::write(p, &recs)?;
+    }
+    write_plot(
+        &a.out,
+        &format!("{}: multibody vs 2-DOF", sc.name),
+        &plot_recs,
+    )?;
+    if let (Some(ls), Some(Some(p))) = (&ladders, &a.explain) {
+        output::explain::plot(
+            p,
+            &format!("{}: why the multibody and its 2-DOF part", sc.name),
+            ls,
+        )?;
+    }
     if a.out.json {
-        super::print_json(&output::compare::json(&cmp));
+        let mut v = output::compare::json(&cmp);
+        if let (Some(ls), Some(o)) = (&ladders, v.as_object_mut()) {
+            o.insert("explain".into(), output::explain::json(ls));
+        }
+        super::print_json(&v);
     } else {
         say_part!("{}", output::compare::report(&sc.name, &cmp));
+        if let Some(ls) = &ladders {
+            say_part!("{}", output::explain::report(ls));
+        }
     }
     super::finish(sink_err)
+}
+
+/// The ladders of `compare --explain`, when asked for.
+fn ladders(
+    a: &Args,
+    sc: &Scene,
+    cmp: &[compare::CaseComparison],
+) -> Result<Option<Vec<wishbone::experiment::explain::Ladder>>> {
+    match a.explain {
+        None => Ok(None),
+        Some(_) => Ok(Some(wishbone::experiment::explain::corner(cmp, &sc.cases)?)),
+    }
 }
 
 fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()> {
@@ -109,6 +170,11 @@ fn write_files(out: &OutputArgs, title: &str, recs: &[&wishbone::record::Record]
     if let Some(p) = &out.csv {
         output::csv::write(p, recs)?;
     }
+    write_plot(out, title, recs)
+}
+
+/// The plot of [`write_files`].
+fn write_plot(out: &OutputArgs, title: &str, recs: &[&wishbone::record::Record]) -> Result<()> {
     if let Some(p) = &out.plot {
         let sigs = output::plot::choose_signals(recs, &[]);
         output::plot::time_series(p, title, recs, &sigs)?;

@@ -102,9 +102,42 @@ fn run_pairs<'a, E: Sync>(
         .collect()
 }
 
-/// A signal of a run, empty when it has none.
+/// A signal of a run, empty when it has none; an acceleration as the mean over each output
+/// interval ([`interval_mean`]).
 fn column(r: &CaseResult, s: &str) -> Vec<f64> {
-    r.record.get(s).map(|c| c.to_vec()).unwrap_or_default()
+    interval_mean(&r.record, s)
+}
+
+/// Each acceleration signal and the velocity it is the rate of.
+pub const RATES: [(&str, &str); 4] = [
+    ("body_az_mps2", "body_vz_mps"),
+    ("cg_az_mps2", "heave_vz_mps"),
+    ("pitch_acc_radps2", "pitch_rate_radps"),
+    ("roll_acc_radps2", "roll_rate_radps"),
+];
+
+/// Signal `s` of a record as two models are compared on it: an acceleration of [`RATES`] as
+/// its velocity's change over each output interval (the first sample its own), any other
+/// signal as it stands; empty when the record has none. The multibody reports accelerations
+/// so already (its velocity's change over a step: at dt = the output interval, the same
+/// numbers), a lumped model the instantaneous value, which leads that mean by half an
+/// interval: held against each other as they stand, a 1 ms interval costs about ω·dt/2 of
+/// each mode's share (1 % of a 3.7 Hz wheel hop's), and at a road jump one sample compares the
+/// acceleration after the jump with the mean over the interval before it.
+pub fn interval_mean(r: &crate::record::Record, s: &str) -> Vec<f64> {
+    let own = r.get(s).map(|c| c.to_vec()).unwrap_or_default();
+    let Some((_, v)) = RATES.iter().find(|(a, _)| *a == s) else {
+        return own;
+    };
+    let (Some(v), false) = (r.get(v), own.is_empty()) else {
+        return own;
+    };
+    let t = &r.time;
+    let mut out = own;
+    for i in 1..out.len().min(v.len()) {
+        out[i] = (v[i] - v[i - 1]) / (t[i] - t[i - 1]);
+    }
+    out
 }
 
 /// [`run`], handing each model's batches to its own live view (multibody, 2-DOF) as they

@@ -7,6 +7,8 @@ pub mod constraint;
 pub mod converge;
 pub mod design;
 pub mod expect;
+pub mod explain;
+pub mod identify;
 pub mod kinematics;
 pub mod optimize;
 pub mod simulate;

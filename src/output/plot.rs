@@ -54,6 +54,11 @@ const PREFERRED: [&str; 22] = [
 
 pub use super::units::{axis_of, Axis};
 
+/// Register the plots' font (for a plot drawn outside this module).
+pub fn register_font_public() {
+    register_font();
+}
+
 /// Tick labels for an axis spanning `lo..hi` with at most `n` ticks: every label with the
 /// decimals the tick step needs, and a tick computed as 1e-18 shown as 0.
 fn ticks(lo: f64, hi: f64, n: usize) -> impl Fn(&f64) -> String {

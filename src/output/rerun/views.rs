@@ -359,10 +359,11 @@ impl Sink {
 
     /// A comparison's results beside the runs: each case's body-acceleration difference
     /// (multibody − 2-DOF) under `plots/difference/<case>`, and the NRMSE table in
-    /// `readout/nrmse`.
+    /// `readout/nrmse`, `appendix` (markdown: `compare --explain`'s ladder) below it.
     pub fn comparison_after(
         &self,
         cmp: &[crate::experiment::compare::CaseComparison],
+        appendix: &str,
     ) -> Result<()> {
         let mut table = String::from(
             "**NRMSE, multibody against 2-DOF** (RMS of the difference over the multibody's range)\n\n\
@@ -385,6 +386,7 @@ impl Sink {
                 c.worst_time_s
             ));
         }
+        table.push_str(appendix);
         self.nrmse_table(&table)
     }
 
@@ -393,6 +395,7 @@ impl Sink {
     pub fn car_comparison_after(
         &self,
         cmp: &[crate::experiment::compare::CarComparison],
+        appendix: &str,
     ) -> Result<()> {
         let mut table = String::from("**NRMSE, multibody car against 7-DOF**\n\n| case | signal | NRMSE | largest gap |\n|---|---|---|---|\n");
         for c in cmp {
@@ -411,15 +414,21 @@ impl Sink {
                 ));
             }
         }
+        table.push_str(appendix);
         self.nrmse_table(&table)
     }
 
     /// One case's `a` signal of run `mb` less the `b` signal of run `lumped` (sample by
     /// sample: both share the scene's output times), plotted in the case's colour.
     fn difference(&self, case: &str, mb: &Record, lumped: &Record, a: &str, b: &str) -> Result<()> {
-        let (Some(x), Some(y)) = (mb.get(a), lumped.get(b)) else {
+        // As the NRMSE compares them: accelerations as their mean over each interval.
+        let (x, y) = (
+            crate::experiment::compare::interval_mean(mb, a),
+            crate::experiment::compare::interval_mean(lumped, b),
+        );
+        if x.is_empty() || y.is_empty() {
             return Ok(());
-        };
+        }
         let mut d = Record::new(case, "difference", Vec::new());
         let n = x.len().min(y.len());
         d.time = mb.time[..n].to_vec();
