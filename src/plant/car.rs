@@ -160,6 +160,10 @@ pub struct CarPlant {
     /// that takes the last step's velocity to the state's time (see [`Self::vel_at`]); empty
     /// at the start and after a jump. `vel_spare` is the buffer the next step fills.
     vel_prev: Vec<(V, V)>,
+    /// Each tyre damper's impulse of a road jump not yet delivered, N·s (up): on the tree it
+    /// goes as a force over the next rapier step (an impulse on a link's rigid body is lost:
+    /// rapier writes a tree's link velocities from its generalized ones).
+    pending_impulse: [f64; 4],
     vel_spare: Vec<(V, V)>,
     vel_lead: f64,
     /// The last rapier step, s (0 after a jump or at the start).
@@ -410,6 +414,7 @@ impl CarPlant {
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
             vel_prev: Vec::new(),
+            pending_impulse: [0.0; 4],
             vel_spare: Vec::new(),
             vel_lead: 0.0,
             last_h: 0.0,
@@ -628,7 +633,8 @@ impl CarPlant {
             let (fv, at, f) = self.tire_push(k, lead);
             let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
-            self.push(link, fv, at);
+            let kick = std::mem::take(&mut self.pending_impulse[k]) / h;
+            self.push(link, fv + V::new(0.0, 0.0, kick), at);
             if self.pads.is_some() {
                 let [fx, fy] = self.pad_force(k, f);
                 let fh = V::new(fx, fy, 0.0);
@@ -794,6 +800,7 @@ impl Plant for CarPlant {
         self.world = world;
         self.bodies = bodies;
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
+        self.pending_impulse = [0.0; 4];
         self.surfaces.clear();
         self.driver = None;
         self.fault = None;
@@ -871,9 +878,13 @@ impl Plant for CarPlant {
         let w = &self.wheels[wheel];
         let (_, _, cp) = self.wheel_geometry(w);
         if self.road_z[wheel] + dz > cp.z && w.damping > 0.0 {
-            let hd = self.bodies[w.link];
-            let imp = V::new(0.0, 0.0, w.damping * dz);
-            self.world.bodies[hd].apply_impulse_at_point(imp, cp, false);
+            if self.opts.multibody_tree {
+                self.pending_impulse[wheel] += w.damping * dz;
+            } else {
+                let hd = self.bodies[w.link];
+                let imp = V::new(0.0, 0.0, w.damping * dz);
+                self.world.bodies[hd].apply_impulse_at_point(imp, cp, false);
+            }
         }
         self.road_z[wheel] += dz;
     }
@@ -1076,6 +1087,7 @@ impl Plant for CarPlant {
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
             vel_prev: Vec::new(),
+            pending_impulse: [0.0; 4],
             vel_spare: Vec::new(),
             vel_lead: 0.0,
             last_h: 0.0,

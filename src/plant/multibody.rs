@@ -99,6 +99,8 @@ pub struct MultibodyPlant {
     tyre_width: f64,
     /// The steering rack, when the corner has one.
     rack: Option<Rack>,
+    /// The tyre damper's impulse of a road jump not yet delivered, N·s (up).
+    pending_impulse: f64,
 }
 
 /// The steering rack: its joint held on the rack-travel input by a stiff implicit spring
@@ -289,6 +291,7 @@ impl MultibodyPlant {
             wheel_spin_kept,
             drawing: None,
             elements,
+            pending_impulse: 0.0,
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
@@ -487,7 +490,9 @@ impl MultibodyPlant {
         } else {
             let ft = self.tire_force_at(lead);
             let (_, _, cp) = self.wheel_geometry();
-            self.push(self.tire.link, V::new(0.0, 0.0, ft), cp);
+            // A road jump's damper impulse, over this step.
+            let kick = std::mem::take(&mut self.pending_impulse) / h;
+            self.push(self.tire.link, V::new(0.0, 0.0, ft + kick), cp);
         }
     }
 
@@ -617,6 +622,7 @@ impl Plant for MultibodyPlant {
         self.u = 0.0;
         self.prev_vz = 0.0;
         self.az = 0.0;
+        self.pending_impulse = 0.0;
         self.surface = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
             let r = self.tire.radius;
@@ -682,13 +688,14 @@ impl Plant for MultibodyPlant {
             self.road_z += dz;
             return;
         }
-        // The post's velocity is dz·δ(t): the tyre damper gives the wheel an impulse c_t·dz.
+        // The post's velocity is dz·δ(t): the tyre damper gives the wheel an impulse c_t·dz,
+        // delivered as a force over the next rapier step (an impulse on a link's rigid body
+        // is lost: rapier writes a tree's link velocities from its generalized ones).
         let ct = self.tire.damping;
         let (_, _, cp) = self.wheel_geometry();
         let in_contact = self.post_z0 + self.road_z + dz > cp.z;
         if in_contact && ct > 0.0 {
-            let h = self.bodies[self.tire.link];
-            self.world.bodies[h].apply_impulse_at_point(V::new(0.0, 0.0, ct * dz), cp, false);
+            self.pending_impulse += ct * dz;
         }
         self.road_z += dz;
     }
