@@ -363,6 +363,10 @@ fn tune_lowers_body_acceleration_within_the_limits() {
             "800",
             "--max-defl",
             "0.1",
+            // Comfort alone (the wheel's hop is held by default: 0.79 of passive then; the
+            // test below holds the wheel).
+            "--max-wheel-hop",
+            "none",
             "--json",
         ],
         dir.path(),
@@ -377,6 +381,73 @@ fn tune_lowers_body_acceleration_within_the_limits() {
     assert!(a["peak_susp_defl_m"].as_f64().unwrap() <= 0.1);
     let (code, _, err) = wishbone(&["tune", "t.toml", "--max-force", "nan"], dir.path());
     assert_eq!(code, 2, "{err}");
+}
+
+/// `tune` holds the wheel: by default the tuned gains' RMS dynamic tyre load is no more than
+/// the passive case's (seed 002 tuned on its 2-DOF and checked on the multibody); without the
+/// limit Nelder–Mead finds the shipped scene's old gains again, which hold the body still
+/// while the wheel hops (its tyre load varies more than passive's), and the report flags it.
+#[test]
+fn tune_holds_the_wheel_hop_to_the_passive_case_s() {
+    let scene = root().join("scenes/seed002_wishbone_bump.toml");
+    let s = scene.to_str().unwrap();
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "tune",
+            s,
+            "--case",
+            "active",
+            "--max-force",
+            "500",
+            "--max-defl",
+            "0.1",
+            "--on-equivalent",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |a: Vec<&str>| {
+        let (code, out, err) = wishbone(&a, dir.path());
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()
+    };
+    let hop = |v: &serde_json::Value, k: &str| v[k]["rms_dyn_tire_force_n"].as_f64().unwrap();
+    let held = run(args(&[]));
+    let free = run(args(&["--max-wheel-hop", "none"]));
+    eprintln!(
+        "seed 002 tuned: RMS dynamic tyre load {:.1} N held, {:.1} N free, passive {:.1} N; body acceleration {:.4} / {:.4} m/s²",
+        hop(&held, "after"),
+        hop(&free, "after"),
+        hop(&held, "passive"),
+        held["after"]["objective"].as_f64().unwrap(),
+        free["after"]["objective"].as_f64().unwrap()
+    );
+    assert!(hop(&held, "after") <= hop(&held, "passive"));
+    assert_eq!(held["wheel_hop_grew"], false);
+    let c = held["constraints"].as_array().unwrap();
+    assert!(
+        c.iter()
+            .any(|c| c["name"] == "rms_dyn_tire_force_n" && c["holds"] == true),
+        "{c:?}"
+    );
+    assert!(
+        held["after"]["objective"].as_f64().unwrap()
+            < held["passive"]["objective"].as_f64().unwrap()
+    );
+    assert!(hop(&free, "after") > hop(&free, "passive"));
+    assert_eq!(free["wheel_hop_grew"], true);
+    let text: Vec<&str> = args(&["--max-wheel-hop", "none"])
+        .into_iter()
+        .filter(|a| *a != "--json")
+        .collect();
+    let (code, out, _) = wishbone(&text, dir.path());
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("FLAG: the tuned gains' wheel hops more than passive's"),
+        "{out}"
+    );
 }
 
 const OPT: &str = r#"

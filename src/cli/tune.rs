@@ -14,7 +14,8 @@ use super::{OutputArgs, SetArgs};
 /// `--csv` and `--plot` hold the case's runs passive, at the starting gains and tuned.
 ///
 /// The deflection limit holds at every corner of a half or full car; a model that reports no
-/// suspension deflection is refused.
+/// suspension deflection is refused. The wheel's hop (RMS dynamic tyre load) is held to the
+/// passive case's by default, and a tuned case whose wheel hops more than passive is flagged.
 #[derive(clap::Args)]
 #[command(
     after_help = "Example:\n  wishbone tune scenes/seed002_wishbone_bump.toml --case active --max-force 500 --max-defl 0.1\n  wishbone tune scenes/seed002_wishbone_bump.toml --case active --on-equivalent --csv out/tune.csv --plot out/tune.png"
@@ -25,7 +26,8 @@ pub struct Args {
     /// Case to tune (default: the first with a controller, else the first).
     #[arg(long)]
     case: Option<String>,
-    /// rms_body_az_mps2 or wk_rms_body_az_mps2.
+    /// rms_body_az_mps2, wk_rms_body_az_mps2 or rms_dyn_tire_force_n (the wheel's hop: the
+    /// largest corner's RMS dynamic tyre load).
     #[arg(long, default_value = "rms_body_az_mps2")]
     objective: String,
     /// Largest suspension deflection allowed at any corner, m.
@@ -38,8 +40,16 @@ pub struct Args {
     #[arg(long, default_value_t = 60)]
     iterations: u64,
     /// Tune a multibody case on its equivalent 2-DOF (fast), then verify on the multibody.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "on_linearised")]
     on_equivalent: bool,
+    /// Tune a multibody case on its exact linearisation (fast; the coupling mass and tyre
+    /// geometry the 2-DOF lacks held), then verify on the multibody.
+    #[arg(long)]
+    on_linearised: bool,
+    /// The wheel's hop allowed: the largest RMS dynamic tyre load as a multiple of the passive
+    /// case's (default 1: road holding no worse than passive), or `none`.
+    #[arg(long, default_value = "1", value_parser = wheel_hop)]
+    max_wheel_hop: WheelHop,
     #[command(flatten)]
     out: OutputArgs,
     #[command(flatten)]
@@ -56,6 +66,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         max_force_n: a.max_force,
         max_iters: a.iterations,
         on_equivalent: a.on_equivalent,
+        on_linearised: a.on_linearised,
+        max_wheel_hop: a.max_wheel_hop.0,
     };
     let r = tune::run_scene(&sc, a.case.as_deref(), &goal)?;
     if a.out.csv.is_some() || a.out.plot.is_some() {
@@ -101,6 +113,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         row(&goal.objective, |o| o.objective, None),
         row("peak_susp_defl_m", |o| o.peak_susp_defl_m, None),
         row("peak_actuator_force_n", |o| o.peak_actuator_force_n, None),
+        row("rms_dyn_tire_force_n", |o| o.rms_dyn_tire_force_n, None),
+        row("rms_susp_defl_m", |o| o.rms_susp_defl_m, None),
     ];
     say_part!(
         "{}",
@@ -116,6 +130,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for c in &r.constraints {
         say!("limit {}", c.describe());
     }
+    if let (true, Some(p)) = (r.wheel_hop_grew, p) {
+        say!(
+            "FLAG: the tuned gains' wheel hops more than passive's: RMS dynamic tyre load {} N against {} N (body comfort bought with road holding)",
+            output::fmt_num(t.rms_dyn_tire_force_n, 4),
+            output::fmt_num(p.rms_dyn_tire_force_n, 4)
+        );
+    }
     if !r.improved {
         say!(
             "the tuned gains are no better than the starting ones ({} {} against {})",
@@ -125,6 +146,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     verdict(&r)
+}
+
+/// `--max-wheel-hop`: a multiple above zero, or `none`.
+#[derive(Debug, Clone, Copy)]
+pub struct WheelHop(Option<f64>);
+
+fn wheel_hop(s: &str) -> std::result::Result<WheelHop, String> {
+    if s == "none" {
+        return Ok(WheelHop(None));
+    }
+    match s.parse::<f64>() {
+        Ok(k) if k.is_finite() && k > 0.0 => Ok(WheelHop(Some(k))),
+        _ => Err(format!(
+            "{s}: a multiple above zero of the passive case's RMS dynamic tyre load, or none"
+        )),
+    }
 }
 
 /// Exit 0 when every limit holds at the tuned gains, else exit 1 naming what misses.

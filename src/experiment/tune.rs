@@ -1,6 +1,9 @@
 //! PID tuning: Nelder–Mead (argmin) over log10 of Kp, Ki, Kd, minimising RMS or ISO 2631
-//! Wk-weighted body acceleration with the actuator saturated at a force limit and a penalty
-//! on suspension deflection beyond its limit. A run that diverges costs 1e6.
+//! Wk-weighted body acceleration (or the tyre's load variation) with the actuator saturated at
+//! a force limit and penalties on suspension deflection beyond its limit and on the wheel's
+//! hop — the RMS dynamic tyre load — beyond a multiple of the passive case's (by default the
+//! passive's own: a tune cannot buy body comfort with an undamped wheel). A run that diverges
+//! costs 1e6.
 
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
@@ -24,7 +27,20 @@ pub struct Goal {
     pub max_iters: u64,
     /// Tune on the equivalent 2-DOF of a multibody case (fast), then verify on the multibody.
     pub on_equivalent: bool,
+    /// Tune on the multibody case's exact linearisation (fast; its coupling mass and tyre
+    /// geometry held), then verify on the multibody.
+    pub on_linearised: bool,
+    /// The largest RMS dynamic tyre load (the largest corner's) allowed, as a multiple of the
+    /// passive case's; `None`: no limit.
+    pub max_wheel_hop: Option<f64>,
 }
+
+/// The objectives `tune` takes.
+pub const OBJECTIVES: [&str; 3] = [
+    "rms_body_az_mps2",
+    "wk_rms_body_az_mps2",
+    "rms_dyn_tire_force_n",
+];
 
 /// Gains and what they achieve.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -36,6 +52,20 @@ pub struct Outcome {
     /// The largest suspension deflection of any corner, m.
     pub peak_susp_defl_m: f64,
     pub peak_actuator_force_n: f64,
+    /// The wheel's hop: the largest corner's RMS dynamic tyre load (about its static load), N.
+    pub rms_dyn_tire_force_n: f64,
+    /// The largest corner's RMS suspension deflection (wheel travel), m.
+    pub rms_susp_defl_m: f64,
+}
+
+/// The largest of a record's `<stat>_<…suffix>` metrics over its corners.
+fn worst_corner(r: &simulate::CaseResult, stat: &str, suffix: &str) -> f64 {
+    r.record
+        .names
+        .iter()
+        .filter(|n| n.ends_with(suffix))
+        .filter_map(|n| metrics::evaluate(&format!("{stat}_{n}"), &r.record, &r.ctx))
+        .fold(f64::NAN, f64::max)
 }
 
 fn with_gains(case: &Case, g: [f64; 3], limit: f64) -> Case {
@@ -87,13 +117,21 @@ fn evaluate_or_divergence(
                 ))
             })?;
             let force = metrics::peak_over_corners(&r.record, "actuator_force_n").unwrap_or(0.0);
+            let hop = worst_corner(&r, "rms_dyn", "tire_force_n");
+            let objective = if goal.objective == "rms_dyn_tire_force_n" {
+                hop
+            } else {
+                m(&goal.objective)
+            };
             Ok(Ok(Outcome {
                 kp: g[0],
                 ki: g[1],
                 kd: g[2],
-                objective: m(&goal.objective),
+                objective,
                 peak_susp_defl_m: defl,
                 peak_actuator_force_n: force,
+                rms_dyn_tire_force_n: hop,
+                rms_susp_defl_m: worst_corner(&r, "rms", "susp_defl_m"),
             }))
         }
         Err(Error::Diverged { time_s, .. }) => Ok(Err(time_s)),
@@ -104,6 +142,9 @@ fn evaluate_or_divergence(
 struct Problem {
     case: Case,
     goal: Goal,
+    /// The wheel-hop limit, N (the passive case's RMS dynamic tyre load times the goal's
+    /// multiple).
+    hop_limit: Option<f64>,
 }
 
 impl CostFunction for Problem {
@@ -119,19 +160,28 @@ impl CostFunction for Problem {
             Ok(o) if !(o.objective.is_finite() && o.peak_susp_defl_m.is_finite()) => 1e6,
             Ok(o) => {
                 let excess = (o.peak_susp_defl_m / self.goal.max_defl_m - 1.0).max(0.0);
-                o.objective * (1.0 + 100.0 * excess)
+                let hop = self.hop_limit.map_or(0.0, |l| {
+                    if o.rms_dyn_tire_force_n.is_finite() {
+                        (o.rms_dyn_tire_force_n / l - 1.0).max(0.0)
+                    } else {
+                        1.0
+                    }
+                });
+                o.objective * (1.0 + 100.0 * (excess + hop))
             }
         })
     }
 }
 
 /// Tune the gains of `case`; returns (before, after) outcomes and evaluations used. `before`
-/// uses the case's own gains when it has a PID (or PI), else passive.
-pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
-    if !["rms_body_az_mps2", "wk_rms_body_az_mps2"].contains(&goal.objective.as_str()) {
+/// uses the case's own gains when it has a PID (or PI), else passive. `hop_limit` (N) bounds
+/// the RMS dynamic tyre load of the model tuned on.
+pub fn tune(case: &Case, goal: &Goal, hop_limit: Option<f64>) -> Result<(Outcome, Outcome)> {
+    if !OBJECTIVES.contains(&goal.objective.as_str()) {
         return Err(Error::usage(format!(
-            "--objective {}: expected rms_body_az_mps2 or wk_rms_body_az_mps2",
-            goal.objective
+            "--objective {}: expected one of {}",
+            goal.objective,
+            OBJECTIVES.join(", ")
         )));
     }
     let start = match &case.controller {
@@ -142,8 +192,16 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
     };
     let before = evaluate(case, start, goal)?
         .ok_or_else(|| Error::usage(format!("case '{}': the starting gains diverge", case.name)))?;
-    let work_case = match (&case.model, goal.on_equivalent) {
-        (ModelSpec::Multibody(_), true) => compare::equivalent_case(case)?.0,
+    let work_case = match (&case.model, goal.on_equivalent, goal.on_linearised) {
+        (ModelSpec::Multibody(_), true, _) => compare::equivalent_case(case)?.0,
+        (ModelSpec::Multibody(m), _, true) => {
+            let mut c = case.clone();
+            c.model = ModelSpec::Linearised(Box::new(crate::scene::LinearisedSpec::of(
+                m,
+                crate::plant::linearised::Effects::LINEAR,
+            )?));
+            c
+        }
         _ => case.clone(),
     };
     // On body acceleration, Kp adds apparent mass (N per m/s²), Ki is a skyhook damper
@@ -176,6 +234,7 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
         Problem {
             case: work_case,
             goal: goal.clone(),
+            hop_limit,
         },
         solver,
     )
@@ -205,6 +264,9 @@ pub struct Report {
     pub constraints: Vec<Constraint>,
     /// Whether the tuned objective is below the starting gains'.
     pub improved: bool,
+    /// Whether the tuned gains' wheel hop (RMS dynamic tyre load) grows past the passive
+    /// case's: a tune that buys body comfort with the wheel.
+    pub wheel_hop_grew: bool,
 }
 
 impl Report {
@@ -246,13 +308,52 @@ pub fn run_scene(scene: &crate::scene::Scene, case: Option<&str>, goal: &Goal) -
             c.model.type_name()
         )));
     }
+    if let Some(k) = goal.max_wheel_hop {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(Error::usage(format!(
+                "--max-wheel-hop {k}: a finite multiple above zero of the passive case's, or none"
+            )));
+        }
+    }
     let passive = {
         let mut p = c.clone();
         p.controller = ControllerSpec::Passive;
         evaluate(&p, [0.0, 0.0, 0.0], goal)?
     };
-    let (before, after) = tune(c, goal)?;
-    let constraints = vec![
+    let hop = |o: &Outcome| o.rms_dyn_tire_force_n;
+    let hop_limit = match (goal.max_wheel_hop, &passive) {
+        (Some(k), Some(p)) if hop(p).is_finite() => Some(k * hop(p)),
+        (Some(_), Some(_)) => {
+            return Err(Error::usage(format!(
+                "case '{}': --max-wheel-hop: the model reports no tyre force (give --max-wheel-hop none)",
+                c.name
+            )))
+        }
+        _ => None,
+    };
+    // On the lumped model the limit is the lumped model's passive hop times the multiple.
+    let work_limit = match (goal.max_wheel_hop, goal.on_equivalent || goal.on_linearised) {
+        (Some(k), true) if matches!(c.model, ModelSpec::Multibody(_)) => {
+            let mut p = c.clone();
+            p.controller = ControllerSpec::Passive;
+            p.model = match goal.on_equivalent {
+                true => compare::equivalent_case(&p)?.0.model,
+                false => match &c.model {
+                    ModelSpec::Multibody(m) => {
+                        ModelSpec::Linearised(Box::new(crate::scene::LinearisedSpec::of(
+                            m,
+                            crate::plant::linearised::Effects::LINEAR,
+                        )?))
+                    }
+                    other => other.clone(),
+                },
+            };
+            evaluate(&p, [0.0, 0.0, 0.0], goal)?.map(|o| k * hop(&o))
+        }
+        _ => hop_limit,
+    };
+    let (before, after) = tune(c, goal, work_limit)?;
+    let mut constraints = vec![
         Constraint::at_most("peak_susp_defl_m", after.peak_susp_defl_m, goal.max_defl_m),
         // The actuator saturates at the limit; checked all the same.
         Constraint::at_most(
@@ -261,8 +362,18 @@ pub fn run_scene(scene: &crate::scene::Scene, case: Option<&str>, goal: &Goal) -
             goal.max_force_n * (1.0 + 1e-9),
         ),
     ];
+    if let Some(l) = hop_limit {
+        constraints.push(Constraint::at_most(
+            "rms_dyn_tire_force_n",
+            hop(&after),
+            l * (1.0 + 1e-9),
+        ));
+    }
     Ok(Report {
         case: c.name.clone(),
+        wheel_hop_grew: passive
+            .as_ref()
+            .is_some_and(|p| hop(&after) > hop(p) * (1.0 + 1e-9)),
         passive,
         improved: after.objective < before.objective,
         before,

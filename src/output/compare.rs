@@ -40,7 +40,7 @@ pub fn report(scene: &str, cmp: &[compare::CaseComparison]) -> String {
         let eq = &c.equivalent;
         let _ = writeln!(
             o,
-            "\ncase {}: equivalent 2-DOF from the URDF: m_s {:.2} kg, m_u {:.2} kg (coupling {:.2} kg), k_eq {:.1} N/m (k·MR² {:.1} with preload and gravity terms), c_eq {:.2} N·s/m, k_t {:.1} N/m, c_t {:.2} N·s/m, motion ratio {:.4}",
+            "\ncase {}: equivalent 2-DOF from the URDF: m_s {:.2} kg, m_u {:.2} kg (coupling {:.2} kg), k_eq {:.1} N/m (k·MR² {:.1} with the preload, gravity and tyre-load terms), c_eq {:.2} N·s/m, k_t {:.1} N/m, c_t {:.2} N·s/m, motion ratio {:.4}",
             c.multibody.record.case,
             eq.sprung_mass_kg,
             eq.unsprung_mass_kg,
