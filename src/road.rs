@@ -277,6 +277,25 @@ impl Shape {
         }
     }
 
+    /// The same profile with every height times `k` (its shape and timing kept).
+    pub fn scaled(&self, k: f64) -> Shape {
+        let mut s = self.clone();
+        match &mut s {
+            Shape::Flat => {}
+            Shape::Step { height, .. }
+            | Shape::HalfSine { height, .. }
+            | Shape::Cosine { height, .. }
+            | Shape::Ramp { height, .. } => *height *= k,
+            Shape::Sine { amplitude, .. } | Shape::Chirp { amplitude, .. } => *amplitude *= k,
+            Shape::Table(t) => {
+                let z: Vec<f64> = t.z.iter().map(|z| z * k).collect();
+                *t = Table::new(t.xi.clone(), z);
+            }
+            Shape::Pothole { depth, .. } => *depth *= k,
+        }
+        s
+    }
+
     /// Exact jumps of this profile, as (ξ, Δz).
     pub fn jumps(&self) -> Vec<(f64, f64)> {
         match *self {
@@ -395,6 +414,15 @@ pub struct WheelRoad {
 }
 
 impl Road {
+    /// The same road with every height times `k`.
+    pub fn scaled(&self, k: f64) -> Road {
+        Road {
+            mode: self.mode,
+            left: self.left.scaled(k),
+            right: self.right.scaled(k),
+        }
+    }
+
     /// A road with one profile under the chosen track(s).
     pub fn with_track(mode: Mode, shape: Shape, track: Track) -> Road {
         let (left, right) = match track {

@@ -50,20 +50,33 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .iter()
         .any(|c| matches!(c.model, wishbone::scene::ModelSpec::Car(_)))
     {
-        let cmp = match &sink {
+        let explain = |cmp: &[compare::CarComparison]| match a.explain {
+            None => Ok(None),
+            Some(_) => wishbone::experiment::explain::car(cmp, &sc.cases).map(Some),
+        };
+        let (cmp, ladders) = match &sink {
             Some(s) => {
                 let (mb, fc) = s.comparison_before(&sc)?;
                 let cmp = compare::run_car(&sc, Some(visual_dt(&sc)), Some((&mb, &fc)))?;
                 for (c, r) in sc.cases.iter().zip(&cmp) {
                     s.road_strips(c, &c.name, &r.multibody.frames)?;
                 }
-                s.car_comparison_after(&cmp, "")?;
-                cmp
+                let ladders = explain(&cmp)?;
+                let appendix = ladders
+                    .as_deref()
+                    .map(output::explain::markdown)
+                    .unwrap_or_default();
+                s.car_comparison_after(&cmp, &appendix)?;
+                (cmp, ladders)
             }
-            None => compare::run_car(&sc, None, None)?,
+            None => {
+                let cmp = compare::run_car(&sc, None, None)?;
+                let ladders = explain(&cmp)?;
+                (cmp, ladders)
+            }
         };
         drop(sink);
-        car_report(&a, &sc, &cmp)?;
+        car_report(&a, &sc, &cmp, ladders.as_deref())?;
         return super::finish(sink_err);
     }
     // With a viewer, both models stream into it while they run.
@@ -146,34 +159,60 @@ fn ladders(
     }
 }
 
-fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()> {
+fn car_report(
+    a: &Args,
+    sc: &Scene,
+    cmp: &[compare::CarComparison],
+    ladders: Option<&[wishbone::experiment::explain::Ladder]>,
+) -> Result<()> {
     let recs: Vec<&wishbone::record::Record> = cmp
         .iter()
         .flat_map(|c| [&c.multibody.record, &c.full_car.record])
         .collect();
-    write_files(
+    let mut csv = recs.clone();
+    if let Some(ls) = ladders {
+        // The car's own linear response beside the two (the 7-DOF under its own names).
+        for l in ls {
+            csv.extend(
+                l.rungs
+                    .iter()
+                    .filter(|r| r.key != "seven_dof")
+                    .map(|r| &r.result.record),
+            );
+        }
+    }
+    if let Some(p) = &a.out.csv {
+        output::csv::write(p, &csv)?;
+    }
+    write_plot(
         &a.out,
         &format!("{}: multibody car vs 7-DOF", sc.name),
         &recs,
     )?;
+    if let (Some(ls), Some(Some(p))) = (ladders, &a.explain) {
+        output::explain::plot(
+            p,
+            &format!("{}: why the multibody car and its 7-DOF part", sc.name),
+            ls,
+        )?;
+    }
     if a.out.json {
-        super::print_json(&output::compare::car_json(cmp));
+        let mut v = output::compare::car_json(cmp);
+        if let (Some(ls), Some(o)) = (ladders, v.as_object_mut()) {
+            o.insert("explain".into(), output::explain::json(ls));
+        }
+        super::print_json(&v);
     } else {
         say_part!("{}", output::compare::car_report(&sc.name, cmp));
+        if let Some(ls) = ladders {
+            say_part!("{}", output::explain::report(ls));
+        }
     }
     Ok(())
 }
 
-/// Both models' records as tidy CSV (column `model`) and as a plot of the preferred panels
-/// (as for simulate: road, body, acceleration, deflection, tyre, actuator), when asked for.
-fn write_files(out: &OutputArgs, title: &str, recs: &[&wishbone::record::Record]) -> Result<()> {
-    if let Some(p) = &out.csv {
-        output::csv::write(p, recs)?;
-    }
-    write_plot(out, title, recs)
-}
-
-/// The plot of [`write_files`].
+/// Both models' records as a plot of the preferred panels (as for simulate: road, body,
+/// acceleration, deflection, tyre, actuator), when asked for.
 fn write_plot(out: &OutputArgs, title: &str, recs: &[&wishbone::record::Record]) -> Result<()> {
     if let Some(p) = &out.plot {
         let sigs = output::plot::choose_signals(recs, &[]);

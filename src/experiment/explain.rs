@@ -22,10 +22,17 @@
 //! the classic 2-DOF. Beside them the multibody against itself at half its step (its own
 //! time-step error, which the first rung's step holds too) and the modes of every rung (the
 //! multibody's identified from its free response, [`super::identify`]).
+//!
+//! A car's rungs: the multibody car; its own linear response, by finite differences in the
+//! road's amplitude ((y(εr) − y(0))/ε with ε = 1/100, added to the unkicked run: every
+//! nonlinearity out — tyre lift-off, the geometry's and the rates' change with travel, stops);
+//! the 7-DOF derived from it. The 7-DOF's linear gap (wheel masses and the arms' inertia, roll
+//! centres and anti-geometry, the bars' linkage, the chassis inertia about the real CG) is one
+//! step: the car's exact linearisation, which would part it effect by effect, is not built.
 
 use rayon::prelude::*;
 
-use super::compare::{interval_mean, CaseComparison};
+use super::compare::{interval_mean, CarComparison, CaseComparison, CAR_SIGNALS};
 use super::identify;
 use super::simulate::{self, CaseResult};
 use crate::error::{Error, Result};
@@ -345,6 +352,127 @@ pub fn corner(cmp: &[CaseComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
                 multibody_dt_s: case.sim.dt_s,
                 multibody_half_step: gaps(&signals, &h, reference, reference),
                 multibody_modes: mb_modes,
+                rungs: out,
+                whole,
+                step_sum,
+            })
+        })
+        .collect()
+}
+
+/// Amplitude of the car's finite difference in the road's heights.
+const CAR_EPS: f64 = 0.01;
+
+/// A record's every column as y0 + (y_eps − y0)/eps (the same samples).
+fn linear_response(
+    y0: &crate::record::Record,
+    ye: &crate::record::Record,
+    eps: f64,
+) -> crate::record::Record {
+    let mut r = crate::record::Record::new(&y0.case, "linear_response", Vec::new());
+    r.time = y0.time.clone();
+    for (name, c0) in y0.names.iter().zip(&y0.columns) {
+        if let Some(ce) = ye.get(name) {
+            r.add_column(
+                name,
+                c0.iter().zip(ce).map(|(a, b)| a + (b - a) / eps).collect(),
+            );
+        }
+    }
+    r
+}
+
+/// A 7-DOF record under the multibody car's names ([`CAR_SIGNALS`]; its body velocity as the
+/// car's heave rate).
+fn as_car(r: &crate::record::Record) -> crate::record::Record {
+    let mut out = r.clone();
+    for n in &mut out.names {
+        if let Some((m, _)) = CAR_SIGNALS.iter().find(|(m, f)| f == n && m != n) {
+            *n = m.to_string();
+        } else if n == "body_vz_mps" {
+            *n = "heave_vz_mps".into();
+        }
+    }
+    out.model = "seven_dof".into();
+    out
+}
+
+/// The ladder of each compared case of a car scene.
+pub fn car(cmp: &[CarComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
+    let signals: Vec<&str> = CAR_SIGNALS.iter().map(|s| s.0).collect();
+    cases
+        .par_iter()
+        .zip(cmp)
+        .map(|(case, cc)| {
+            let scaled = |k: f64| -> Result<CaseResult> {
+                let mut c = case.clone();
+                c.road = case.road.scaled(k);
+                c.step = case.step.map(|(t, h)| (t, k * h));
+                simulate::run_case(&c)
+            };
+            let half = || -> Result<CaseResult> {
+                let mut c = case.clone();
+                c.sim.dt_s = case.sim.dt_s / 2.0;
+                c.sim.output_dt_s = Some(case.sim.dt_s * case.sim.decimation() as f64);
+                simulate::run_case(&c)
+            };
+            let ((y0, ye), h) = rayon::join(|| rayon::join(|| scaled(0.0), || scaled(CAR_EPS)), half);
+            let (y0, ye, h) = (y0?, ye?, h?);
+            let reference = &cc.multibody;
+            let mut lin = y0.clone();
+            lin.record = linear_response(&y0.record, &ye.record, CAR_EPS);
+            let mut seven = cc.full_car.clone();
+            seven.record = as_car(&cc.full_car.record);
+            let specs = [
+                (
+                    "linear_response",
+                    "nonlinearity",
+                    "the multibody car's own linear response: (y(εr) − y(0))/ε on the road scaled by ε = 1/100, added to the unkicked run",
+                    "nonlinearity: tyre lift-off, the geometry's and the rates' change with travel, stops",
+                    lin,
+                ),
+                (
+                    "seven_dof",
+                    "7-DOF's linear model",
+                    "the 7-DOF derived from the car",
+                    "the 7-DOF's linear model: wheel masses and the arms' inertia, roll centres and anti-geometry, the bars' linkage, the chassis inertia about the real CG (one step: the car's exact linearisation is not built)",
+                    seven,
+                ),
+            ];
+            let mut out: Vec<Rung> = Vec::new();
+            for (key, label, model, effect, r) in specs {
+                let above = out.last().map_or(reference, |p| &p.result);
+                out.push(Rung {
+                    key: key.into(),
+                    label: label.into(),
+                    model: model.into(),
+                    effect: effect.into(),
+                    nrmse: gaps(&signals, &r, reference, reference),
+                    step: gaps(&signals, &r, above, reference),
+                    share: Vec::new(),
+                    modes: r.modes.clone(),
+                    result: r,
+                });
+            }
+            let whole = out.last().map(|r| r.nrmse.clone()).unwrap_or_default();
+            let shares = {
+                let results: Vec<&CaseResult> = std::iter::once(reference)
+                    .chain(out.iter().map(|r| &r.result))
+                    .collect();
+                projections(&signals, &results)
+            };
+            for (r, sh) in out.iter_mut().zip(shares) {
+                r.share = sh;
+            }
+            let step_sum = (0..signals.len())
+                .map(|k| out.iter().map(|r| r.step[k]).sum::<f64>() / whole[k])
+                .collect();
+            Ok(Ladder {
+                case: case.name.clone(),
+                signals: signals.iter().map(|s| s.to_string()).collect(),
+                multibody_dt_s: case.sim.dt_s,
+                multibody_half_step: gaps(&signals, &h, reference, reference),
+                multibody_modes: Vec::new(),
                 rungs: out,
                 whole,
                 step_sum,

@@ -91,7 +91,10 @@ pub fn report(ladders: &[Ladder]) -> String {
         rows.push(sum);
         o.push_str(&grid(&heads, &rows));
         // Modes: the multibody's (identified) and each linear rung's.
-        let mut modes = vec![("multibody (identified)".to_string(), &l.multibody_modes)];
+        let mut modes = Vec::new();
+        if !l.multibody_modes.is_empty() {
+            modes.push(("multibody (identified)".to_string(), &l.multibody_modes));
+        }
         for r in &l.rungs {
             if !r.modes.is_empty() {
                 modes.push((r.key.clone(), &r.modes));
