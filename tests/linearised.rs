@@ -308,3 +308,41 @@ fn with_massless_arms_the_coupling_rung_goes_to_zero() {
         "{s0} {s1} {sh0} {sh1}"
     );
 }
+
+/// The car's ladder (`compare --explain` on a car): on the one-side 40 mm bump, where the front
+/// left tyre leaves the road, its nonlinearity rung (the car's own linear response, by finite
+/// differences in the road's amplitude) holds most of the gap to the 7-DOF; on a 4 mm bump,
+/// where nothing lifts off, that step is a small fraction of it while the 7-DOF's linear step
+/// stays what it was (a linear model's relative gap does not depend on the amplitude); at 40 mm
+/// the two steps add to the whole gap within 10 %.
+#[test]
+fn the_car_ladder_parts_nonlinearity_from_the_seven_dof_s_linear_gap() {
+    let ladder = |h: f64| {
+        let sc = Scene::load(
+            &root().join("scenes/car_bump_one_side.toml"),
+            &[format!("road.height_m={h}")],
+        )
+        .unwrap();
+        let cmp = wishbone::experiment::compare::run_car(&sc, None, None).unwrap();
+        explain::car(&cmp, &sc.cases).unwrap().remove(0)
+    };
+    let (big, small) = (ladder(0.04), ladder(0.004));
+    let step =
+        |l: &explain::Ladder, key: &str| l.rungs.iter().find(|r| r.key == key).unwrap().step[0];
+    for (h, l) in [("40 mm", &big), ("4 mm", &small)] {
+        eprintln!(
+            "{h}: cg_az gap {:.3} %: nonlinearity step {:.3} % (share {:.0} %), 7-DOF step {:.3} % (share {:.0} %); steps over the gap {:.0} %",
+            100.0 * l.whole[0],
+            100.0 * step(l, "linear_response"),
+            100.0 * l.rungs[0].share[0],
+            100.0 * step(l, "seven_dof"),
+            100.0 * l.rungs[1].share[0],
+            100.0 * l.step_sum[0]
+        );
+    }
+    assert!(big.rungs[0].share[0] > 0.5, "{:?}", big.rungs[0].share);
+    assert!(step(&small, "linear_response") < 0.2 * step(&big, "linear_response"));
+    let (a, b) = (step(&big, "seven_dof"), step(&small, "seven_dof"));
+    assert!((a / b - 1.0).abs() < 0.3, "{a} {b}");
+    assert!((big.step_sum[0] - 1.0).abs() < 0.1, "{:?}", big.step_sum);
+}

@@ -20,9 +20,21 @@ pub struct Args {
     /// Only the design benchmarks (sensitivity table, a hardpoint study), not the plants.
     #[arg(long)]
     design_only: bool,
+    /// Only `compare` and `compare --explain` on seed 002's scene (built in).
+    #[arg(long, conflicts_with = "design_only")]
+    explain_only: bool,
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
+    let explain = bench::explain(a.reps.clamp(1, 3))?;
+    if a.explain_only {
+        if a.json {
+            super::print_json(&serde_json::json!({ "explain": explain }));
+        } else {
+            print_explain(&explain);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let design = bench::design(a.reps.max(1))?;
     if a.design_only {
         if a.json {
@@ -84,6 +96,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "design".into(),
             serde_json::to_value(&design).unwrap_or_default(),
         );
+        m.insert(
+            "explain".into(),
+            serde_json::to_value(&explain).unwrap_or_default(),
+        );
         super::print_json(&m.into());
         return Ok(ExitCode::SUCCESS);
     }
@@ -109,7 +125,20 @@ pub fn run(a: Args) -> Result<ExitCode> {
         say!("{name} / {against} steps per second: {ratio:.3}");
     }
     print_design(&design);
+    print_explain(&explain);
     Ok(ExitCode::SUCCESS)
+}
+
+fn print_explain(e: &[bench::ExplainBench]) {
+    say!("{:<28} {:>12} {:>10}", "explain", "seconds", "ratio");
+    for r in e {
+        say!(
+            "{:<28} {:>12.3} {:>10.2}",
+            r.name,
+            r.seconds,
+            r.ratio_to_compare
+        );
+    }
 }
 
 fn print_design(d: &[bench::DesignBench]) {

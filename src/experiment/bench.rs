@@ -634,3 +634,65 @@ pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
         row("design_study_8x4x41", solve, detail),
     ])
 }
+
+/// Seed 002's scene and corner, built in for the `compare --explain` benchmark.
+const SEED002_SCENE: &str = include_str!("../../scenes/seed002_wishbone_bump.toml");
+const SEED002_URDF: &str = include_str!("../../urdf/seed002_double_wishbone.urdf");
+
+/// One row of the explain benchmark.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExplainBench {
+    pub name: String,
+    /// Wall-clock seconds, best of the repetitions.
+    pub seconds: f64,
+    /// Against `compare` alone on the same scene in this run.
+    pub ratio_to_compare: f64,
+}
+
+/// `compare` on seed 002's scene (its four cases, 5 s each, multibody and 2-DOF) and
+/// `compare --explain` on it (the ladder's rungs, the multibody at half its step and its
+/// identified modes too), wall time best of `reps`.
+pub fn explain(reps: usize) -> crate::Result<Vec<ExplainBench>> {
+    let dir = tempfile::tempdir().map_err(|e| crate::Error::usage(e.to_string()))?;
+    let io = |e: std::io::Error| crate::Error::usage(format!("bench explain: {e}"));
+    std::fs::create_dir_all(dir.path().join("scenes")).map_err(io)?;
+    std::fs::create_dir_all(dir.path().join("urdf")).map_err(io)?;
+    let scene = dir.path().join("scenes/seed002_wishbone_bump.toml");
+    std::fs::write(&scene, SEED002_SCENE).map_err(io)?;
+    std::fs::write(
+        dir.path().join("urdf/seed002_double_wishbone.urdf"),
+        SEED002_URDF,
+    )
+    .map_err(io)?;
+    let sc = crate::scene::Scene::load(&scene, &[])?;
+    let mut err = None;
+    let compare = best(reps, || {
+        if let Err(e) = super::compare::run(&sc, None) {
+            err = Some(e);
+        }
+    });
+    let explain = best(reps, || {
+        match super::compare::run(&sc, None).and_then(|cmp| super::explain::corner(&cmp, &sc.cases))
+        {
+            Ok(l) => {
+                std::hint::black_box(l);
+            }
+            Err(e) => err = Some(e),
+        }
+    });
+    if let Some(e) = err {
+        return Err(e);
+    }
+    Ok(vec![
+        ExplainBench {
+            name: "compare_seed002".into(),
+            seconds: compare,
+            ratio_to_compare: 1.0,
+        },
+        ExplainBench {
+            name: "compare_explain_seed002".into(),
+            seconds: explain,
+            ratio_to_compare: explain / compare,
+        },
+    ])
+}

@@ -78,9 +78,11 @@ pub struct Ladder {
     /// The signals measured (names), in the order of every per-signal list.
     pub signals: Vec<String>,
     /// The multibody's time step and its change at half that step (its own time-step error
-    /// on the same normalisation), per signal.
+    /// on the same normalisation), per signal, measured on `half_step_case` (the first case
+    /// of this model: once per model, not per controller).
     pub multibody_dt_s: f64,
     pub multibody_half_step: Vec<f64>,
+    pub half_step_case: String,
     /// The multibody's modes, identified from its free response about its static position.
     pub multibody_modes: Vec<Mode>,
     /// Rungs from the multibody's first neighbour down to the classic lumped model.
@@ -261,13 +263,34 @@ pub fn multibody_modes(case: &Case) -> Result<Vec<Mode>> {
 /// The ladder of each compared case of a corner scene.
 pub fn corner(cmp: &[CaseComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
     let signals: Vec<&str> = CORNER_SIGNALS.iter().map(|s| s.0).collect();
-    // The multibody's modes once per distinct model (its cases differ by controller).
-    let mut models: Vec<(&ModelSpec, Vec<Mode>)> = Vec::new();
-    for c in cases {
-        if !models.iter().any(|(m, _)| *m == &c.model) {
-            models.push((&c.model, multibody_modes(c)?));
+    // The multibody's modes and its change at half its step once per distinct model (its
+    // cases differ by controller), on the first case with it.
+    let mut firsts: Vec<usize> = Vec::new();
+    for (i, c) in cases.iter().enumerate() {
+        if !firsts.iter().any(|&j| cases[j].model == c.model) {
+            firsts.push(i);
         }
     }
+    let models: Vec<(&ModelSpec, Vec<Mode>, Vec<f64>, String)> = firsts
+        .par_iter()
+        .map(|&i| {
+            let case = &cases[i];
+            let half = || -> Result<CaseResult> {
+                let mut c = case.clone();
+                c.sim.dt_s = case.sim.dt_s / 2.0;
+                c.sim.output_dt_s = Some(case.sim.dt_s * case.sim.decimation() as f64);
+                simulate::run_case(&c)
+            };
+            let (modes, h) = rayon::join(|| multibody_modes(case), half);
+            let reference = &cmp[i].multibody;
+            Ok((
+                &case.model,
+                modes?,
+                gaps(&signals, &h?, reference, reference),
+                case.name.clone(),
+            ))
+        })
+        .collect::<Result<_>>()?;
     cases
         .par_iter()
         .zip(cmp)
@@ -278,18 +301,12 @@ pub fn corner(cmp: &[CaseComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
                     case.name
                 )));
             };
-            let mb_modes = models
+            let (_, mb_modes, half_step, half_case) = models
                 .iter()
-                .find(|(m, _)| *m == &case.model)
-                .map(|(_, v)| v.clone())
-                .unwrap_or_default();
+                .find(|(m, ..)| *m == &case.model)
+                .cloned()
+                .ok_or_else(|| Error::usage("a case's model was not among the scene's"))?;
             let lin = LinearisedSpec::of(mb, Effects::LINEAR)?;
-            let half = || -> Result<CaseResult> {
-                let mut c = case.clone();
-                c.sim.dt_s = case.sim.dt_s / 2.0;
-                c.sim.output_dt_s = Some(case.sim.dt_s * case.sim.decimation() as f64);
-                simulate::run_case(&c)
-            };
             let rungs = || -> Result<Vec<(usize, CaseResult)>> {
                 corner_rungs()
                     .par_iter()
@@ -316,8 +333,7 @@ pub fn corner(cmp: &[CaseComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
                     })
                     .collect()
             };
-            let (h, rs) = rayon::join(half, rungs);
-            let (h, mut rs) = (h?, rs?);
+            let mut rs = rungs()?;
             rs.sort_by_key(|(i, _)| *i);
             let reference = &cc.multibody;
             let mut out: Vec<Rung> = Vec::new();
@@ -350,7 +366,8 @@ pub fn corner(cmp: &[CaseComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
                 case: case.name.clone(),
                 signals: signals.iter().map(|s| s.to_string()).collect(),
                 multibody_dt_s: case.sim.dt_s,
-                multibody_half_step: gaps(&signals, &h, reference, reference),
+                multibody_half_step: half_step,
+                half_step_case: half_case,
                 multibody_modes: mb_modes,
                 rungs: out,
                 whole,
@@ -472,6 +489,7 @@ pub fn car(cmp: &[CarComparison], cases: &[Case]) -> Result<Vec<Ladder>> {
                 signals: signals.iter().map(|s| s.to_string()).collect(),
                 multibody_dt_s: case.sim.dt_s,
                 multibody_half_step: gaps(&signals, &h, reference, reference),
+                half_step_case: case.name.clone(),
                 multibody_modes: Vec::new(),
                 rungs: out,
                 whole,

@@ -69,10 +69,14 @@ pub fn report(ladders: &[Ladder]) -> String {
             heads.extend([format!("{s} NRMSE"), "step".into(), "share".into()]);
         }
         let mut rows: Vec<Vec<String>> = Vec::new();
-        let mut first = vec![format!(
-            "multibody (dt {} s; its change at dt/2)",
-            l.multibody_dt_s
-        )];
+        let mut first = vec![if l.half_step_case == l.case {
+            format!("multibody (dt {} s; its change at dt/2)", l.multibody_dt_s)
+        } else {
+            format!(
+                "multibody (dt {} s; its change at dt/2 on case {})",
+                l.multibody_dt_s, l.half_step_case
+            )
+        }];
         for &k in &cols {
             first.extend([pct(l.multibody_half_step[k]), String::new(), String::new()]);
         }
