@@ -115,8 +115,8 @@ fn seed002_multibody_against_its_equivalent_two_dof() {
     assert!((eq["total_mass_kg"].as_f64().unwrap() - 245.5).abs() < 1e-9);
     let mu = eq["unsprung_mass_kg"].as_f64().unwrap();
     assert!((38.0..41.0).contains(&mu), "m_u {mu}");
-    // The soft seed-002 spring loses 12 % of its rate to its preload acting through the
-    // falling motion ratio.
+    // The soft seed-002 spring loses 17 % of its rate to its preload acting through the
+    // falling motion ratio and the tyre load through the contact point's curvature.
     let (k, keff) = (
         eq["wheel_rate_n_per_m"].as_f64().unwrap(),
         eq["effective_wheel_rate_n_per_m"].as_f64().unwrap(),
@@ -136,8 +136,10 @@ fn seed002_multibody_against_its_equivalent_two_dof() {
             100.0 * az,
             100.0 * z
         );
-        // Measured 3.96 % and 5.28 %: hold them with a margin (the goal is 3 %).
-        assert!(az < 0.045 && z < 0.06, "{case}: {az} {z}");
+        // Measured 3.17 % and 1.21 % passive, 3.21 % and 1.23 % active (3.96 % and 5.28 %
+        // before the accelerations were compared as interval means and the tyre load's term
+        // moved into the wheel rate): hold them with a margin.
+        assert!(az < 0.035 && z < 0.015, "{case}: {az} {z}");
         assert!(c["multibody"]["rms_body_az_mps2"].as_f64().unwrap() > 0.0);
         assert!(c["quarter_car"]["mode1_freq_hz"].as_f64().unwrap() > 0.0);
     }

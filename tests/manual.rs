@@ -165,6 +165,11 @@ fn the_scene_reference_lists_every_key_the_parser_accepts() {
         &[],
     );
     check(
+        "[model] type = \"linearised\"",
+        accepted_by_set("seed002_linearised.toml", "model"),
+        &[],
+    );
+    check(
         "[model] type = \"car\"",
         accepted_by_set("car_bump_one_side.toml", "model"),
         &[],

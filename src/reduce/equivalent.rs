@@ -33,7 +33,7 @@ pub struct Equivalent {
     /// The tyre load's term belongs here, not to the tyre: the contact point's height over the
     /// chassis is a function of the travel, so its curvature under the load acts between body
     /// and wheel (for seed 002's soft spring −79 N/m, 6 % of the rate; in the 20 kN/m tyre it
-    /// was lost in series and the body mode came out 2.9 % high).
+    /// was lost in series and the 2-DOF's body mode came out 2.5 % high).
     pub effective_wheel_rate_n_per_m: f64,
     /// Tyre stiffness and damping at the wheel centre: k_t·(dz_contact/dz_wheel)².
     pub tire_n_per_m: f64,

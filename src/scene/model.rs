@@ -459,6 +459,17 @@ pub const EFFECT_KEYS: [(&str, bool); 5] = [
     ("tyre_lift_off", false),
 ];
 
+/// The multibody's keys a linearised corner takes: its URDF and the overrides of its elements.
+pub const LINEARISED_KEYS: [&str; 7] = [
+    "urdf",
+    "wheel_rate_n_per_m",
+    "wheel_damping_ns_per_m",
+    "tire_n_per_m",
+    "tire_damping_ns_per_m",
+    "chassis_mass_kg",
+    "gravity_mps2",
+];
+
 /// `[model] type = "linearised"`: the multibody's keys (`urdf` and its overrides) without its
 /// solver's, and the effects kept ([`EFFECT_KEYS`]).
 fn resolve_linearised(
@@ -468,17 +479,31 @@ fn resolve_linearised(
 ) -> Result<ModelSpec> {
     let at = |k: &str| locate(vec![key("model"), key(k)]);
     let mut t = table.clone();
-    for k in [
-        "accuracy",
-        "solver_iterations",
-        "pgs_iterations",
-        "fold_wheel",
-        "road_contact",
-    ] {
-        if t.contains_key(k) {
+    t.remove("type");
+    for k in t.keys() {
+        if [
+            "accuracy",
+            "solver_iterations",
+            "pgs_iterations",
+            "fold_wheel",
+            "road_contact",
+        ]
+        .contains(&k.as_str())
+        {
             return Err(src.error(
                 &at(k),
                 format!("a linearised corner is not stepped by rapier and stands on a post: '{k}' is the multibody's"),
+            ));
+        }
+        if !LINEARISED_KEYS.contains(&k.as_str()) && !EFFECT_KEYS.iter().any(|e| e.0 == k) {
+            let mut all: Vec<&str> = LINEARISED_KEYS.to_vec();
+            all.extend(EFFECT_KEYS.iter().map(|e| e.0));
+            return Err(src.error(
+                &at(k),
+                format!(
+                    "unknown key '{k}' for a linearised corner; expected one of {}",
+                    all.join(", ")
+                ),
             ));
         }
     }
