@@ -1068,13 +1068,22 @@ fn compare_shows_the_difference_and_nrmse_in_reading_units() {
         .find("NRMSE, multibody against 2-DOF")
         .expect("no NRMSE table")..];
     for (name, c) in cases {
-        let mb = csv_column(&csv, name, "multibody", "body_az_mps2");
-        let qc = csv_column(&csv, name, "quarter_car", "body_az_mps2");
+        // Accelerations as compare holds them: each model's velocity's change over each 1 ms
+        // output interval (the first sample its own).
+        let mean = |model: &str| {
+            let a = csv_column(&csv, name, model, "body_az_mps2");
+            let v = csv_column(&csv, name, model, "body_vz_mps");
+            move |k: i64| match v.get(&(k - 1)) {
+                Some(p) => (v[&k] - p) / 1e-3,
+                None => a[&k],
+            }
+        };
+        let (mb, qc) = (mean("multibody"), mean("quarter_car"));
         let diff = scalar_rows(&text, &format!("/plots/difference/{name}"));
         assert!(diff.len() > 100, "{name}: {} difference rows", diff.len());
         for (t, v) in &diff {
             let k = (t * 1e3).round() as i64;
-            let want = mb[&k] - qc[&k];
+            let want = mb(k) - qc(k);
             assert!(
                 (v - want).abs() <= 1e-9 * (1.0 + want.abs()),
                 "{name} at {t}: {v} vs {want}"
@@ -1142,6 +1151,50 @@ fn compare_shows_the_difference_and_nrmse_in_reading_units() {
     }
     let st = stats(tool, &file);
     assert!(st.contains("/world/passive/upright/urdf/visual_0:"), "{st}");
+}
+
+/// `compare --explain` puts its ladder below the NRMSE table: every case's rungs with the
+/// NRMSE, step and share the JSON reports.
+#[test]
+fn compare_explain_puts_the_ladder_in_the_nrmse_panel() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/default.toml");
+    let (code, out, err) = wishbone(
+        &[
+            "compare",
+            scene.to_str().unwrap(),
+            "--explain",
+            "--rrd",
+            "e.rrd",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let file = dir.path().join("e.rrd");
+    verify(tool, &file);
+    let docs = documents(&file);
+    let at = docs
+        .find("Why they part: the ladder")
+        .expect("no ladder in the panel");
+    let table = &docs[at..];
+    let pct = |v: &serde_json::Value| format!("{:.3} %", 100.0 * v.as_f64().unwrap());
+    let ladders = json["explain"].as_object().unwrap();
+    assert!(!ladders.is_empty());
+    for (case, l) in ladders {
+        for r in l["rungs"].as_array().unwrap() {
+            let row = format!(
+                "| {case} | {} | {} | {} | {} |",
+                r["key"].as_str().unwrap(),
+                r["effect"].as_str().unwrap(),
+                pct(&r["nrmse"][0]),
+                pct(&r["step"][0])
+            );
+            assert!(table.contains(&row), "{row} not in the panel");
+        }
+    }
 }
 
 /// The car's attitude view: its body turned by 20 × the roll and pitch the run wrote (about
