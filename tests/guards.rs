@@ -345,7 +345,15 @@ fn bench_runs_from_an_installed_binary() {
         .collect();
     assert!(table.len() >= 10, "the manual's bench table: {table:?}");
     let mut rows: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-    rows.retain(|r| !["multibody_recorded_rrd", "ratio_to_mujoco", "design"].contains(r));
+    rows.retain(|r| {
+        ![
+            "multibody_recorded_rrd",
+            "ratio_to_mujoco",
+            "design",
+            "explain",
+        ]
+        .contains(r)
+    });
     let mut named = table.clone();
     named.sort();
     rows.sort();
@@ -406,6 +414,28 @@ fn bench_runs_from_an_installed_binary() {
         "{}",
         d[2]
     );
+    // The explain rows: the manual's third table, each ratio to compare in this run.
+    let explain_table: Vec<&str> = manual
+        .lines()
+        .skip_while(|l| !l.starts_with("| benchmark | seconds | ratio to compare"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| "))
+        .map(|l| l[2..].split([' ', '|']).next().unwrap())
+        .collect();
+    let e = v["explain"].as_array().unwrap();
+    let names: Vec<&str> = e.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names, explain_table,
+        "explain bench rows against the manual's table"
+    );
+    let base = e[0]["seconds"].as_f64().unwrap();
+    for r in e {
+        let ratio = r["ratio_to_compare"].as_f64().unwrap();
+        assert!(
+            (ratio * base / r["seconds"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+            "{r}"
+        );
+    }
 }
 
 /// A small deterministic generator for the mutations below (no test randomness).

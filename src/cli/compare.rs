@@ -13,10 +13,11 @@ use super::{OutputArgs, SetArgs, ViewArgs};
 /// Run a multibody scene on the multibody and on its equivalent 2-DOF; report how far they part.
 ///
 /// Each case is compared with the 2-DOF derived from its own URDF and overrides (masses by
-/// kinetic energy, rates through the motion ratio with the preload and gravity terms).
+/// kinetic energy, rates through the motion ratio with the preload, gravity and tyre-load
+/// terms); `--explain` walks the ladder from the one to the other.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  wishbone compare scenes/seed002_wishbone_bump.toml --plot cmp.png --csv cmp.csv"
+    after_help = "Examples:\n  wishbone compare scenes/seed002_wishbone_bump.toml --plot cmp.png --csv cmp.csv\n  wishbone compare scenes/seed002_wishbone_bump.toml --explain ladder.png"
 )]
 pub struct Args {
     /// Scene file (TOML) with a multibody model.

@@ -3,8 +3,9 @@
 //! Each corner is linearised where it sits in the car (its travel and tyre load from
 //! [`crate::kinematics::car::statics`], its spring keeping the free length of its rig), by the
 //! corner's own derivation ([`crate::reduce::equivalent::equivalent_at`]): unsprung mass from the kinetic
-//! energy per unit wheel-centre velocity, the effective wheel rate with the preload and
-//! gravity terms, the damping through the motion ratio, the tyre with its load term. The
+//! energy per unit wheel-centre velocity, the effective wheel rate with the preload, gravity
+//! and tyre-load terms, the damping through the motion ratio, the tyre's rate at the wheel
+//! centre. The
 //! sprung body is what is left: its mass the car's less the four unsprung masses, its centre
 //! of gravity the car's less the unsprung masses at the wheel centres, its inertia the car
 //! locked rigid less the unsprung masses' vertical motion (the wheels ride with the body fore,

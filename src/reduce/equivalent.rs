@@ -1,6 +1,6 @@
 //! The equivalent 2-DOF of a double-wishbone corner: masses from the linkage's kinetic energy,
-//! rates at the wheel through the motion ratios, the preload and gravity terms of the
-//! linearised stiffness, the tyre at the wheel centre — all about a static position.
+//! rates at the wheel through the motion ratios, the preload, gravity and tyre-load terms of
+//! the linearised stiffness, the tyre at the wheel centre — all about a static position.
 
 use crate::kinematics::linkage::{contact_point, Geometry, Pose, Roles, Solver};
 use crate::model::mechanism::{Mechanism, Rate};
