@@ -354,6 +354,7 @@ fn bench_runs_from_an_installed_binary() {
             "ratio_to_library_step",
             "design",
             "bushings",
+            "explain",
         ]
         .contains(r)
     });
@@ -440,6 +441,28 @@ fn bench_runs_from_an_installed_binary() {
         let ratio = r["ratio_to_rigid"].as_f64().unwrap();
         let want = r["value"].as_f64().unwrap() / rigid["value"].as_f64().unwrap();
         assert!((ratio / want - 1.0).abs() < 1e-9, "{r}");
+    }
+    // The explain rows: the manual's third table, each ratio to compare in this run.
+    let explain_table: Vec<&str> = manual
+        .lines()
+        .skip_while(|l| !l.starts_with("| benchmark | seconds | ratio to compare"))
+        .skip(2)
+        .take_while(|l| l.starts_with("| "))
+        .map(|l| l[2..].split([' ', '|']).next().unwrap())
+        .collect();
+    let e = v["explain"].as_array().unwrap();
+    let names: Vec<&str> = e.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names, explain_table,
+        "explain bench rows against the manual's table"
+    );
+    let base = e[0]["seconds"].as_f64().unwrap();
+    for r in e {
+        let ratio = r["ratio_to_compare"].as_f64().unwrap();
+        assert!(
+            (ratio * base / r["seconds"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+            "{r}"
+        );
     }
 }
 

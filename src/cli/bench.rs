@@ -27,6 +27,9 @@ pub struct Args {
     /// functions of the built library) against the library loop's step in this run.
     #[arg(long, conflicts_with = "design_only")]
     fmu_only: bool,
+    /// Only `compare` and `compare --explain` on seed 002's scene (built in).
+    #[arg(long, conflicts_with = "design_only")]
+    explain_only: bool,
 }
 
 /// The FMU rows: the corner stepped as an FMU steps it, in process and through the built
@@ -110,6 +113,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
+    if a.explain_only {
+        let explain = bench::explain(a.reps.clamp(1, 3))?;
+        if a.json {
+            super::print_json(&serde_json::json!({ "explain": explain }));
+        } else {
+            print_explain(&explain);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let design = bench::design(a.reps.max(1))?;
     if a.design_only {
         if a.json {
@@ -120,6 +132,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let bushings = bench::bushings(a.reps.max(1))?;
+    let explain = bench::explain(a.reps.clamp(1, 3))?;
     let mut res = bench::run(a.reps.max(1))?;
     // The corner as an FMU steps it, against the library loop's step of the same corner at the
     // same level measured beside it: the co-simulation core in process, and the FMU library
@@ -191,6 +204,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "bushings".into(),
             serde_json::to_value(&bushings).unwrap_or_default(),
         );
+        m.insert(
+            "explain".into(),
+            serde_json::to_value(&explain).unwrap_or_default(),
+        );
         super::print_json(&m.into());
         return Ok(ExitCode::SUCCESS);
     }
@@ -220,6 +237,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     print_design(&design);
     print_bushings(&bushings);
+    print_explain(&explain);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -239,6 +257,18 @@ fn print_bushings(b: &[bench::BushingBench]) {
             r.unit,
             r.ratio_to_rigid,
             r.detail
+        );
+    }
+}
+
+fn print_explain(e: &[bench::ExplainBench]) {
+    say!("{:<28} {:>12} {:>10}", "explain", "seconds", "ratio");
+    for r in e {
+        say!(
+            "{:<28} {:>12.3} {:>10.2}",
+            r.name,
+            r.seconds,
+            r.ratio_to_compare
         );
     }
 }

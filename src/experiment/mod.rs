@@ -9,6 +9,8 @@ pub mod cosim;
 pub mod design;
 pub mod expect;
 pub mod kc;
+pub mod explain;
+pub mod identify;
 pub mod kinematics;
 pub mod optimize;
 pub mod simulate;

@@ -10,6 +10,7 @@ pub mod decimate;
 pub mod design;
 pub mod drawing;
 pub mod fmu;
+pub mod explain;
 pub mod json;
 pub mod junit;
 pub mod kc;

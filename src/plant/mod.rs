@@ -5,9 +5,11 @@
 pub(crate) mod bushing;
 pub mod car;
 pub mod frame;
+pub mod frozen_corner;
 pub mod full_car;
 pub mod half_car;
 pub mod linear;
+pub mod linearised;
 pub mod lumped;
 pub mod multibody;
 pub mod quarter_car;

@@ -101,6 +101,8 @@ pub struct MultibodyPlant {
     rack: Option<Rack>,
     /// The bushed joints (their implicit parts; the bushings' forces are the mechanism's).
     bushed: Vec<super::bushing::BushedJoint>,
+    /// The tyre damper's impulse of a road jump not yet delivered, N·s (up).
+    pending_impulse: f64,
 }
 /// A copy in the present state ([`Plant::duplicate`]): every field, rapier's world by
 /// [`copy_world`].
@@ -144,6 +146,7 @@ impl Clone for MultibodyPlant {
             tyre_width: self.tyre_width,
             rack: self.rack.clone(),
             bushed: self.bushed.clone(),
+            pending_impulse: self.pending_impulse,
         }
     }
 }
@@ -343,6 +346,7 @@ impl MultibodyPlant {
             drawing: None,
             elements,
             bushed,
+            pending_impulse: 0.0,
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
@@ -548,7 +552,9 @@ impl MultibodyPlant {
         } else {
             let ft = self.tire_force_at(lead);
             let (_, _, cp) = self.wheel_geometry();
-            self.push(self.tire.link, V::new(0.0, 0.0, ft), cp);
+            // A road jump's damper impulse, over this step.
+            let kick = std::mem::take(&mut self.pending_impulse) / h;
+            self.push(self.tire.link, V::new(0.0, 0.0, ft + kick), cp);
         }
     }
 
@@ -707,6 +713,7 @@ impl Plant for MultibodyPlant {
         self.u = 0.0;
         self.prev_vz = 0.0;
         self.az = 0.0;
+        self.pending_impulse = 0.0;
         self.surface = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
             let r = self.tire.radius;
@@ -772,13 +779,14 @@ impl Plant for MultibodyPlant {
             self.road_z += dz;
             return;
         }
-        // The post's velocity is dz·δ(t): the tyre damper gives the wheel an impulse c_t·dz.
+        // The post's velocity is dz·δ(t): the tyre damper gives the wheel an impulse c_t·dz,
+        // delivered as a force over the next rapier step (an impulse on a link's rigid body
+        // is lost: rapier writes a tree's link velocities from its generalized ones).
         let ct = self.tire.damping;
         let (_, _, cp) = self.wheel_geometry();
         let in_contact = self.post_z0 + self.road_z + dz > cp.z;
         if in_contact && ct > 0.0 {
-            let h = self.bodies[self.tire.link];
-            self.world.bodies[h].apply_impulse_at_point(V::new(0.0, 0.0, ct * dz), cp, false);
+            self.pending_impulse += ct * dz;
         }
         self.road_z += dz;
     }
