@@ -9,15 +9,15 @@ use wishbone::experiment::simulate;
 use wishbone::scene::Scene;
 use wishbone::{Error, Result};
 
-/// Validate a scene (.toml), a car file (.toml with front and rear corners) or a URDF (.urdf)
-/// and print a summary: a URDF's links, loops and static position, a car's static position,
-/// a scene's cases.
+/// Validate a scene (.toml), a car file (.toml with front and rear corners), a URDF (.urdf) or
+/// a tyre property file (.tir) and print a summary: a URDF's links, loops and static position,
+/// a car's static position, a scene's cases, a tyre's stiffnesses and grip at its nominal load.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone check urdf/quarter_car_double_wishbone.urdf\n  wishbone check cars/passenger.toml --json"
+    after_help = "Examples:\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone check urdf/quarter_car_double_wishbone.urdf\n  wishbone check cars/passenger.toml --json\n  wishbone check tires/205_60R15_mf61.tir"
 )]
 pub struct Args {
-    /// Scene or car file (TOML), or URDF file.
+    /// Scene or car file (TOML), URDF file, or tyre property file (.tir).
     file: PathBuf,
     /// Print the summary as JSON instead.
     #[arg(long)]
@@ -39,6 +39,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let file = a.file;
     let v = if file.extension().is_some_and(|e| e == "urdf") {
         urdf(&file, a.json)?
+    } else if file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("tir"))
+    {
+        tire(&file, a.json)?
     } else if is_car_file(&file) {
         car(&file, a.json)?
     } else {
@@ -139,6 +144,66 @@ fn urdf(file: &Path, json: bool) -> Result<serde_json::Value> {
         for n in &eq.notes {
             say!("  {n}");
         }
+    }
+    Ok(v)
+}
+
+/// A Magic Formula tyre at its nominal load: slip stiffnesses, grip and relaxation lengths.
+fn tire(file: &Path, json: bool) -> Result<serde_json::Value> {
+    use wishbone::plant::tire::magic_formula::{evaluate, MfInput};
+    let p = wishbone::model::tire::read_tir(file)?;
+    let fz = p.fnomin * p.lfzo;
+    let at = |kappa: f64, alpha: f64| {
+        evaluate(
+            &p,
+            &MfInput {
+                fz,
+                kappa,
+                alpha,
+                gamma: 0.0,
+                vcx: 20.0,
+                vc: 20.0,
+            },
+        )
+    };
+    let o = at(0.0, 0.0);
+    // The peaks over pure slip: 0.1 % steps of κ to ±1, 0.01° steps of α to ±30°.
+    let peak_fx = (-1000..=1000)
+        .map(|i| at(i as f64 * 1e-3, 0.0).fx.abs())
+        .fold(0.0, f64::max);
+    let peak_fy = (-3000..=3000)
+        .map(|i| at(0.0, (i as f64 * 0.01).to_radians()).fy.abs())
+        .fold(0.0, f64::max);
+    let v = json!({
+        "file": file,
+        "kind": "tir",
+        "model": "MF 6.1",
+        "unloaded_radius_m": p.unloaded_radius,
+        "nominal_load_n": fz,
+        "measured_left": p.measured_left,
+        "longitudinal_stiffness_n": o.kxk,
+        "cornering_stiffness_n_per_rad": o.kya,
+        "peak_fx_n": peak_fx,
+        "peak_fy_n": peak_fy,
+        "relaxation_length_kappa_m": o.sigma_kappa,
+        "relaxation_length_alpha_m": o.sigma_alpha,
+    });
+    if !json {
+        say!(
+            "{}: ok: Magic Formula 6.1, unloaded radius {} m, measured on the {}; at its nominal load {fz:.0} N: cornering stiffness {:.0} N/rad ({:.0} N/deg), longitudinal stiffness {:.0} N, peak forces {:.0} N (μ {:.3}) and {:.0} N (μ {:.3}), relaxation lengths {:.3} m (κ) and {:.3} m (α)",
+            file.display(),
+            p.unloaded_radius,
+            if p.measured_left { "left" } else { "right" },
+            o.kya,
+            o.kya.to_radians(),
+            o.kxk,
+            peak_fx,
+            peak_fx / fz,
+            peak_fy,
+            peak_fy / fz,
+            o.sigma_kappa,
+            o.sigma_alpha
+        );
     }
     Ok(v)
 }

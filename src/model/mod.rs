@@ -5,5 +5,6 @@ pub mod car;
 pub mod mechanism;
 pub mod params;
 pub mod source;
+pub mod tire;
 pub mod urdf;
 pub mod urdf_edit;

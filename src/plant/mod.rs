@@ -13,6 +13,7 @@ pub mod quarter_car;
 pub mod quarter_car_nl;
 pub mod rapier;
 pub mod road_surface;
+pub mod tire;
 
 pub(crate) use frame::CornerDrawing;
 pub use frame::{BodyAttitude, Draw3d, DrawnPlant, Frame3d, LineKind, LinkagePoints};
