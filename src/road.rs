@@ -96,6 +96,15 @@ pub enum Shape {
         at: f64,
         length: f64,
     },
+    /// Sine with dwell (UN R140, FMVSS 126): from `at`, a sine of `amplitude` and
+    /// `frequency` through three quarters of its period (up to +A, down to −A), held at −A for
+    /// `dwell`, then its last quarter back to zero, and zero after.
+    SineDwell {
+        amplitude: f64,
+        frequency: f64,
+        at: f64,
+        dwell: f64,
+    },
 }
 
 /// A sampled profile (ξ ascending, non-decreasing).
@@ -274,6 +283,42 @@ impl Shape {
                     (0.0, 0.0)
                 }
             }
+            Shape::SineDwell {
+                amplitude,
+                frequency,
+                at,
+                dwell,
+            } => {
+                let w = 2.0 * PI * frequency;
+                let three_quarters = 0.75 / frequency;
+                let tau = x - at;
+                let sine = |t: f64| (amplitude * (w * t).sin(), amplitude * w * (w * t).cos());
+                if tau <= 0.0 || tau >= 1.0 / frequency + dwell {
+                    (0.0, 0.0)
+                } else if tau <= three_quarters {
+                    sine(tau)
+                } else if tau <= three_quarters + dwell {
+                    (-amplitude, 0.0)
+                } else {
+                    sine(tau - dwell)
+                }
+            }
+        }
+    }
+
+    /// When a shape that starts and ends at zero is over (`None` for one that goes on).
+    pub fn end(&self) -> Option<f64> {
+        match *self {
+            Shape::SineDwell {
+                frequency,
+                at,
+                dwell,
+                ..
+            } => Some(at + 1.0 / frequency + dwell),
+            Shape::HalfSine { at, length, .. } | Shape::Cosine { at, length, .. } => {
+                Some(at + length)
+            }
+            _ => None,
         }
     }
 

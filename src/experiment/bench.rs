@@ -39,6 +39,8 @@ fn case(model: ModelSpec, integrator: Integrator, road: Road) -> Case {
         accel_x: Shape::Flat,
         accel_y: Shape::Flat,
         steer: Shape::Flat,
+        steer_wheel: None,
+        speed: None,
         controller: ControllerSpec::Passive,
     }
 }
@@ -240,6 +242,10 @@ fn builtin_car(reduced: bool) -> crate::Result<crate::scene::CarModel> {
         gravity_mps2: crate::model::params::G,
         patch: None,
         surface: false,
+        tire: None,
+        linear_tires: false,
+        road_friction: 1.0,
+        rigid_kinematics: false,
     })
 }
 

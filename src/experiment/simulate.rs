@@ -54,7 +54,9 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
             integ,
         )),
         ModelSpec::Car(c) => {
-            let base = if c.reduced {
+            let base = if c.reduced && c.tire.is_some() {
+                plant::car::handling_options(c.gravity_mps2)
+            } else if c.reduced {
                 plant::car::tree_options(c.gravity_mps2)
             } else {
                 plant::car::maximal_options(c.gravity_mps2)
@@ -70,7 +72,20 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
                 },
                 ..base
             };
-            let mut p = plant::car::CarPlant::new(&c.spec, &c.front, &c.rear, opts)?;
+            let handling = c.tire.as_ref().map(|t| plant::car::HandlingSpec {
+                tire: t.clone(),
+                linearised: c.linear_tires,
+                road_friction: c.road_friction,
+                rigid_kinematics: c.rigid_kinematics,
+                steering: case
+                    .steer_wheel
+                    .clone()
+                    .unwrap_or(plant::car::Steering::None),
+                speed: case.speed.clone().unwrap_or(crate::road::Shape::Flat),
+                drive: c.spec.drive_axle(),
+            });
+            let mut p =
+                plant::car::CarPlant::with_handling(&c.spec, &c.front, &c.rear, opts, handling)?;
             if let Some(k) = c.patch {
                 p.hold_patches(k, [case.accel_x.clone(), case.accel_y.clone()]);
             }

@@ -8,6 +8,7 @@ pub mod curves;
 pub mod linkage;
 pub mod sensitivity;
 pub mod statics;
+pub mod steering;
 pub mod step;
 
 /// `n` evenly spaced values from `lo` to `hi`, both included (`n` ≥ 2): a sweep's travels.

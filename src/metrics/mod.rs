@@ -10,6 +10,7 @@
 //! `steady_state_error_m` (|z(end) − h|). Modes of a linear plant: `mode<k>_freq_hz`,
 //! `mode<k>_damping_ratio` (k from 1, ascending frequency).
 
+pub mod handling;
 pub mod iso2631;
 
 use std::collections::BTreeMap;
@@ -57,9 +58,14 @@ pub fn check_name(name: &str, signals: &[String]) -> std::result::Result<(), Str
             "unknown metric '{name}': '{sig}' is not a signal here; its signals: {}",
             signals.join(", ")
         )),
+        None if handling::METRICS.contains(&name) => Err(format!(
+            "'{name}' is a handling metric: it needs a car whose tyres grip in the road's plane (signals {})",
+            handling::SIGNALS.join(", ")
+        )),
         None => Err(format!(
-            "unknown metric '{name}'; a metric is <statistic>_<signal> with a statistic of {}, or one of {step}, mode<k>_freq_hz, mode<k>_damping_ratio",
-            STATS.join(", ")
+            "unknown metric '{name}'; a metric is <statistic>_<signal> with a statistic of {}, or one of {step}, {}, mode<k>_freq_hz, mode<k>_damping_ratio",
+            STATS.join(", "),
+            handling::METRICS.join(", ")
         )),
     }
 }
@@ -74,6 +80,11 @@ const STEP_METRICS: [&str; 4] = [
 fn is_known_name(name: &str, signals: &[String]) -> bool {
     if STEP_METRICS.contains(&name) {
         return true;
+    }
+    if handling::METRICS.contains(&name) {
+        return handling::SIGNALS
+            .iter()
+            .all(|s| signals.iter().any(|n| n == s));
     }
     if let Some(rest) = name.strip_prefix("mode") {
         let (k, tail) = rest.split_at(rest.find('_').unwrap_or(rest.len()));
@@ -138,6 +149,9 @@ pub fn evaluate(name: &str, rec: &Record, ctx: &Context) -> Option<f64> {
             return step_metric(name, &rec.time, z, t0, h);
         }
         _ => {}
+    }
+    if handling::METRICS.contains(&name) {
+        return handling::evaluate(name, rec);
     }
     if let Some(rest) = name.strip_prefix("mode") {
         let i = rest.find('_')?;
@@ -271,6 +285,14 @@ pub fn standard_names(rec: &Record, ctx: &Context) -> Vec<String> {
     for k in 1..=ctx.modes.len() {
         out.push(format!("mode{k}_freq_hz"));
         out.push(format!("mode{k}_damping_ratio"));
+    }
+    // The handling metrics of the manoeuvre the record drove.
+    if handling::SIGNALS.iter().all(|s| has(s)) {
+        for m in handling::METRICS {
+            if handling::evaluate(m, rec).is_some() {
+                out.push(m.into());
+            }
+        }
     }
     out
 }

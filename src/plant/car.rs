@@ -21,6 +21,12 @@
 //! contact point and the force's moment about the spin axis goes through the drive shaft to
 //! the chassis (all four wheels driven, inboard): the wheel does not spin under it.
 
+mod driver;
+mod handling;
+
+pub use driver::{Path, PathDriver};
+pub use handling::{linearised, HandlingSpec, Steering};
+
 use std::sync::Arc;
 
 use nalgebra::{Rotation3, Vector3};
@@ -34,7 +40,7 @@ use super::road_surface::RoadSurface;
 use super::{Plant, WheelSite};
 use crate::kinematics::car::CarStatics;
 use crate::kinematics::linkage::{camber_deg, toe_deg};
-use crate::model::car::{mirror, CarSpec, CORNERS};
+use crate::model::car::{mirror, CarSpec, SteeringSpec, CORNERS};
 use crate::model::mechanism::{Element, Mechanism};
 use crate::road::{Shape, Side, WheelRoad};
 
@@ -79,6 +85,17 @@ pub fn tree_options(gravity: f64) -> Options {
         predict_velocity: true,
         stabilization_iterations: Some(0),
         ..Options::default()
+    }
+}
+
+/// The tree for a car whose tyres grip in the road's plane ([`tree_options`] with 8
+/// Gauss–Seidel iterations): its loops close to 1e-9 m instead of 5e-7 m, which the tyres'
+/// slip angles need (a loop gap turns a wheel by gap/arm: at 2 iterations a left and a right
+/// step steer mirror to 5e-6 of their peaks, at 8 to 1e-10), for about 7 % more time.
+pub fn handling_options(gravity: f64) -> Options {
+    Options {
+        pgs_iterations: 8,
+        ..tree_options(gravity)
     }
 }
 
@@ -166,6 +183,11 @@ pub struct CarPlant {
     last_h: f64,
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
+    /// Tyres in the road's plane, steering and speed control, when the car handles.
+    handling: Option<handling::Handling>,
+    /// The car's steering and its front corner (the rack's kinematics), when it steers.
+    steering: Option<SteeringSpec>,
+    front_template: Option<Mechanism>,
 }
 
 impl CarPlant {
@@ -175,6 +197,18 @@ impl CarPlant {
         front: &Mechanism,
         rear: &Mechanism,
         opts: Options,
+    ) -> Result<Self, String> {
+        Self::with_handling(spec, front, rear, opts, None)
+    }
+
+    /// [`CarPlant::new`], with tyres that grip in the road's plane, steering and speed
+    /// control when `handling` is given (the wheels then keep their spin joints).
+    pub fn with_handling(
+        spec: &CarSpec,
+        front: &Mechanism,
+        rear: &Mechanism,
+        opts: Options,
+        handling: Option<HandlingSpec>,
     ) -> Result<Self, String> {
         let mech = crate::kinematics::car::assemble(spec, front, rear)?;
         let st = crate::kinematics::car::statics(spec, front, rear, opts.gravity)?;
@@ -240,7 +274,7 @@ impl CarPlant {
         // Each wheel folded into its upright when that is exact (`wheel_merge`: no torque
         // about its spin axis acts on it; the pads' moments about it go elsewhere).
         let mut host: Vec<usize> = (0..mech.links.len()).collect();
-        if opts.merge_wheel {
+        if opts.merge_wheel && handling.is_none() {
             for t in &mech.tires {
                 if let Ok((w, up)) = super::rapier::wheel_merge_link(&mech, t.link) {
                     host[w] = up;
@@ -363,6 +397,14 @@ impl CarPlant {
             names.push(format!("{}_force_n", e.line.name));
         }
         names.push("loop_error_m".into());
+        if handling.is_some() {
+            names.extend(handling::SIGNALS.iter().map(|s| s.to_string()));
+            for p in CORNERS {
+                for s in handling::CORNER_SIGNALS {
+                    names.push(format!("{p}_{s}"));
+                }
+            }
+        }
         // Measured from the front axle, as the lumped models' are: a road feature reaches the
         // front wheels of the car and of its 7-DOF at the same time.
         let front_axle = 0.5 * (st.contact_m[0][0] + st.contact_m[1][0]);
@@ -414,7 +456,13 @@ impl CarPlant {
             vel_lead: 0.0,
             last_h: 0.0,
             drawings,
+            handling: None,
+            steering: spec.steering.clone(),
+            front_template: spec.steering.as_ref().map(|_| front.clone()),
         };
+        if let Some(h) = handling {
+            p.handling = Some(handling::Handling::new(&p, h)?);
+        }
         p.start_forces = p
             .elements
             .iter()
@@ -624,8 +672,10 @@ impl CarPlant {
             self.push(b.l1, up * f, pb);
             self.push(b.l2, -up * f, pb);
         }
+        let mut fz = [0.0; 4];
         for k in 0..4 {
             let (fv, at, f) = self.tire_push(k, lead);
+            fz[k] = f;
             let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
             self.push(link, fv, at);
@@ -647,6 +697,7 @@ impl CarPlant {
                 }
             }
         }
+        self.apply_handling(fz);
         if let Some(i_zz) = self.driver {
             let w = 2.0 * std::f64::consts::PI * DRIVER_HZ;
             let m = self.statics.mass_kg;
@@ -789,7 +840,7 @@ impl Plant for CarPlant {
     }
 
     fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
-        let (world, bodies, _) =
+        let (world, bodies, named) =
             rapier_world(&self.mech, &self.host, &self.start, &self.opts, None, dt)?;
         self.world = world;
         self.bodies = bodies;
@@ -816,6 +867,7 @@ impl Plant for CarPlant {
         self.act_n = [0.0; 4];
         self.vel_prev.clear();
         self.last_h = 0.0;
+        self.reset_handling(&named)?;
         Ok(())
     }
 
@@ -829,12 +881,14 @@ impl Plant for CarPlant {
             (w.x - self.prev_rates[1]) / dt,
         ];
         self.prev_rates = [w.y, w.x];
+        self.end_handling_step(dt);
     }
 
     fn step(&mut self, t: f64, h: f64, road: &WheelRoad, actuator_n: &[f64]) {
         for (k, f) in self.act_n.iter_mut().enumerate() {
             *f = actuator_n.get(k).copied().unwrap_or(0.0);
         }
+        self.handling_inputs(t, h);
         // Each rapier step with the forces and the road where the state is at its start.
         let n = self.opts.force_steps.max(1);
         let hs = h / n as f64;
@@ -848,6 +902,7 @@ impl Plant for CarPlant {
             ];
             self.apply_forces(hs);
             self.rapier_step(hs);
+            self.advance_tires(hs);
             for k in 0..self.surfaces.len() {
                 let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
                 if let Err(e) = self.surfaces[k].advance(road, ts + hs, hs, c, a) {
@@ -908,7 +963,10 @@ impl Plant for CarPlant {
             let heading = Rotation3::from_axis_angle(&Vector3::z_axis(), -yaw) * n(a);
             let axis = if wh.right { mirror(&heading) } else { heading };
             let fz = self.tire_force(k, 0.0);
-            let [fx, fy] = self.pad_force(k, fz);
+            let [fx, fy] = match &self.handling {
+                Some(h) => [h.forces[k].fx, h.forces[k].fy],
+                None => self.pad_force(k, fz),
+            };
             // The body's vertical velocity over the wheel's start position.
             let over = chp.transform_point(v(&wh.start_local));
             let body_vz = ch.velocity_at_point(over).z;
@@ -931,6 +989,7 @@ impl Plant for CarPlant {
             vals.push(el.force(l0 - len, -rate).0);
         }
         vals.push(self.loop_error());
+        self.handling_outputs(&mut vals);
         out[..vals.len()].copy_from_slice(&vals);
     }
 
@@ -1080,6 +1139,9 @@ impl Plant for CarPlant {
             vel_lead: 0.0,
             last_h: 0.0,
             drawings: self.drawings.clone(),
+            handling: self.handling.clone(),
+            steering: self.steering.clone(),
+            front_template: self.front_template.clone(),
         };
         if let Ok((w, b, _)) = rapier_world(&p.mech, &p.host, &p.start, &p.opts, None, 1e-3) {
             p.world = w;

@@ -127,8 +127,8 @@ impl Rack {
 }
 
 /// Stiffness (N/m) and damping (N·s/m) holding the rack on its input: 50 µm per kN.
-const RACK_K: f64 = 2e7;
-const RACK_C: f64 = 5e3;
+pub(crate) const RACK_K: f64 = 2e7;
+pub(crate) const RACK_C: f64 = 5e3;
 
 impl MultibodyPlant {
     /// Build the plant from a validated mechanism (a double wishbone with its hardpoints).

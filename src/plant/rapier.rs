@@ -426,6 +426,13 @@ pub(crate) fn rapier_world(
 /// rigid body's). Impulse-joint bodies are left as rapier leaves them (already current).
 pub(crate) fn step_world(w: &mut PhysicsWorld) {
     w.step();
+    sync_link_velocities(w);
+}
+
+/// Every multibody link's rigid-body velocity set from the tree's generalized velocities
+/// (its body Jacobian at the current pose times them): after a step, or after the
+/// generalized velocities were set (a car started at speed).
+pub(crate) fn sync_link_velocities(w: &mut PhysicsWorld) {
     let (mbs, bodies) = (&w.multibody_joints, &mut w.bodies);
     for mb in mbs.multibodies() {
         let qd = mb.generalized_velocity();

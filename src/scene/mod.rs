@@ -17,6 +17,7 @@ use crate::model::source::{parse_path, render, Seg, Source};
 use crate::plant::Integrator;
 use crate::road::{self, Mode, Road, Shape, Track};
 
+mod driver_spec;
 mod model;
 mod road_spec;
 mod study;
@@ -114,6 +115,12 @@ pub struct Case {
     /// Steering-rack travel against time (m from design along the rack's axis), for a
     /// multibody corner with a rack.
     pub steer: Shape,
+    /// A car's steering: the steering-wheel angle against time (rad, left positive) or a
+    /// path driver, when it steers.
+    pub steer_wheel: Option<crate::plant::car::Steering>,
+    /// The speed a car's driver holds against time (m/s), when its tyres grip in the road's
+    /// plane.
+    pub speed: Option<Shape>,
     pub controller: ControllerSpec,
 }
 
@@ -131,7 +138,8 @@ pub struct Scene {
 }
 
 /// The keys of a scene's top level.
-pub const TOP_KEYS: [&str; 13] = [
+pub const TOP_KEYS: [&str; 14] = [
+    "speed",
     "optimize",
     "lateral",
     "steering",
@@ -340,10 +348,11 @@ impl Scene {
                 flatten("", set, &mut flat);
                 for (k, v) in flat {
                     let top = k.split('.').next().unwrap_or_default();
-                    if !["model", "sim", "road", "longitudinal", "steering"].contains(&top) {
+                    if !["model", "sim", "road", "longitudinal", "steering", "speed"].contains(&top)
+                    {
                         return Err(src.error(
                             &[at.clone(), vec![key("set")]].concat(),
-                            format!("'{k}': a case may set model, sim, road, longitudinal or steering keys"),
+                            format!("'{k}': a case may set model, sim, road, longitudinal, steering or speed keys"),
                         ));
                     }
                     set_path(&mut scene, &k, v)
@@ -424,8 +433,57 @@ impl Scene {
             };
             let accel_x = inertial("longitudinal")?;
             let accel_y = inertial("lateral")?;
+            // A car that handles: its steering wheel and its speed.
+            let handles = matches!(&model, ModelSpec::Car(c) if c.tire.is_some());
+            let car = matches!(&model, ModelSpec::Car(_));
+            // A car steers only with tyres that grip and a steering of its own.
+            if let (Some(_), ModelSpec::Car(c)) = (scene.get("steering"), &model) {
+                if !handles {
+                    return Err(src.error(
+                        &[key("steering")],
+                        "the car steers only with tyres that grip in the road's plane: a [tire] in its car file or tire = \"….tir\" in [model]",
+                    ));
+                }
+                if c.spec.steering.is_none() {
+                    return Err(src.error(
+                        &[key("steering")],
+                        format!(
+                            "the car has no steering: give {} a [steering] table (ratio)",
+                            c.car_path.display()
+                        ),
+                    ));
+                }
+            }
+            let speed = match scene.get("speed") {
+                Some(v) if handles => Some(driver_spec::speed(&src, v)?),
+                Some(_) => {
+                    return Err(src.error(
+                        &[key("speed")],
+                        "a speed is held by a car whose tyres grip in the road's plane ([model] type = \"car\" with a tyre)",
+                    ))
+                }
+                None if handles => Some(Shape::Flat),
+                None => None,
+            };
+            // A path driver's path reaches as far as the fastest speed takes the car.
+            let steer_wheel = match scene.get("steering") {
+                Some(v) if handles => {
+                    let top = speed.as_ref().map_or(0.0, |s| {
+                        (0..=100)
+                            .map(|i| s.eval(sim.duration_s * i as f64 / 100.0, false).0)
+                            .fold(0.0, f64::max)
+                    });
+                    Some(driver_spec::steering(
+                        &src,
+                        v,
+                        top * sim.duration_s + 200.0,
+                    )?)
+                }
+                _ => None,
+            };
             let steer = match scene.get("steering") {
                 None => Shape::Flat,
+                Some(_) if car => Shape::Flat,
                 Some(v) => {
                     let has_rack =
                         matches!(&model, ModelSpec::Multibody(m) if m.mechanism.rack.is_some());
@@ -465,6 +523,8 @@ impl Scene {
                 accel_x,
                 accel_y,
                 steer,
+                steer_wheel,
+                speed,
                 controller,
             });
         }

@@ -38,6 +38,15 @@ pub struct CarModel {
     pub patch: Option<f64>,
     /// Each tyre on the road as a surface (enveloping it by the tyre's radius), not a post.
     pub surface: bool,
+    /// The tyres' law in the road's plane (none: they push only along the road's normal).
+    pub tire: Option<crate::model::tire::TireModel>,
+    /// The law linearised at each wheel's static load (`tire = "linear"`).
+    pub linear_tires: bool,
+    /// The road's friction, times the one the tyres were measured on.
+    pub road_friction: f64,
+    /// Slip and inclination read from the chassis's heading and the nominal steer
+    /// (`tire_kinematics = "rigid"`): no roll steer, bump steer, toe, camber or Ackermann.
+    pub rigid_kinematics: bool,
 }
 
 /// The horizontal stiffness of a held contact patch (a tyre's lateral stiffness), N/m.
@@ -52,6 +61,10 @@ impl PartialEq for CarModel {
             && self.reduced == o.reduced
             && self.patch == o.patch
             && self.surface == o.surface
+            && self.tire == o.tire
+            && self.linear_tires == o.linear_tires
+            && self.road_friction == o.road_friction
+            && self.rigid_kinematics == o.rigid_kinematics
     }
 }
 
@@ -246,9 +259,17 @@ pub(super) fn resolve_model(
 /// `"held"` (pads hold each patch in x and y through the tyre's horizontal stiffness
 /// `patch_stiffness_n_per_m`, default 200 kN/m, as on a kinematics-and-compliance rig), and
 /// `road_contact`: `"post"` (default) or `"surface"` (each tyre a ball on its track of the road
-/// as a surface, driven at the road's speed; the drive holds each patch along the road).
+/// as a surface, driven at the road's speed; the drive holds each patch along the road);
+/// `tire`: the tyres in the road's plane — `"car"` (default: the car file's `[tire]`, if it
+/// has one), `"none"`, `"linear"` (the car's tyre linearised at each wheel's static load) or a
+/// `.tir` file (relative to the scene); `road_friction` (times the tyres' measured friction,
+/// default 1), and `tire_kinematics`: `"linkage"` (default: each wheel's own axis) or
+/// `"rigid"` (the chassis's heading and the nominal steer: no roll steer, camber or toe).
 /// The keys of a car's `[model]` (besides `type`).
-pub const CAR_KEYS: [&str; 14] = [
+pub const CAR_KEYS: [&str; 17] = [
+    "tire",
+    "road_friction",
+    "tire_kinematics",
     "car",
     "formulation",
     "force_steps",
@@ -392,6 +413,74 @@ fn resolve_car(
         };
     }
     let reduced = !second("formulation", ["reduced", "maximal"])?;
+    // The tyres in the road's plane: the car file's, none, linearised, or a .tir of the scene's.
+    let (tire, linear_tires) = match table.get("tire") {
+        None => (spec.tire_model.clone(), false),
+        Some(toml::Value::String(t)) => match t.as_str() {
+            "car" => (spec.tire_model.clone(), false),
+            "none" => (None, false),
+            "linear" => match &spec.tire_model {
+                Some(m) => (Some(m.clone()), true),
+                None => {
+                    return Err(src.error(
+                        &at("tire"),
+                        format!(
+                            "\"linear\" linearises the car's tyre, and {} has no [tire]",
+                            car_path.display()
+                        ),
+                    ))
+                }
+            },
+            f => {
+                let p = base.join(f);
+                let m = crate::model::tire::read_tir(&p)?;
+                (
+                    Some(crate::model::tire::TireModel::MagicFormula(Box::new(m))),
+                    false,
+                )
+            }
+        },
+        Some(_) => {
+            return Err(src.error(&at("tire"), "\"car\", \"none\", \"linear\" or a .tir file"))
+        }
+    };
+    let road_friction = match table.get("road_friction") {
+        None => 1.0,
+        Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
+            Some(m) if m.is_finite() && (0.0..=3.0).contains(&m) => m,
+            _ => return Err(src.error(&at("road_friction"), "a number from 0 to 3")),
+        },
+    };
+    let rigid_kinematics = second("tire_kinematics", ["linkage", "rigid"])?;
+    if tire.is_none() {
+        for k in ["road_friction", "tire_kinematics"] {
+            if table.contains_key(k) {
+                return Err(src.error(
+                    &at(k),
+                    "applies to tyres in the road's plane, and the car has none",
+                ));
+            }
+        }
+    } else {
+        if patch.is_some() {
+            return Err(src.error(
+                &at("contact_patch"),
+                "tyres in the road's plane hold the patches themselves: no held pads",
+            ));
+        }
+        if surface {
+            return Err(src.error(
+                &at("road_contact"),
+                "tyres in the road's plane drive on the posts' level road, not on surfaces",
+            ));
+        }
+        if !reduced && spec.steering.is_some() {
+            return Err(src.error(
+                &at("formulation"),
+                "a car that steers needs the multibody tree (formulation = \"reduced\"): its racks are servos on tree joints",
+            ));
+        }
+    }
     // The static position must exist.
     crate::kinematics::car::statics(&spec, &front, &rear, gravity_mps2)
         .map_err(|e| crate::error::Error::input(crate::error::Location::file(&car_path), e))?;
@@ -407,6 +496,10 @@ fn resolve_car(
         gravity_mps2,
         patch,
         surface,
+        tire,
+        linear_tires,
+        road_friction,
+        rigid_kinematics,
     })))
 }
 

@@ -109,7 +109,8 @@ pub fn assemble(
             if j.child == chassis {
                 continue;
             }
-            let locked = corner.rack == Some(ji);
+            // A rack slides when the car steers with it (the front's), else it is locked.
+            let locked = corner.rack == Some(ji) && !(k < 2 && spec.steering.is_some());
             let axis = match (flip, j.kind) {
                 // A rotation mirrors into the opposite rotation about the mirrored axis.
                 (true, JointKind::Revolute) => -mirror(&j.axis),

@@ -7,7 +7,9 @@
 //! links, joints, loops and force elements; its rig (root and chassis slide) is replaced by the
 //! car's chassis, its main spring becomes a spring with the free length its own static
 //! position gives (so the car's ride height can follow from the car's weight), its damper a
-//! damper on the same line. Not carried over yet: actuators; a steering rack is locked.
+//! damper on the same line. Not carried over yet: actuators. A steering rack is locked unless
+//! the car steers (`[steering]`): then the front racks slide (a front corner without a rack of
+//! its own is given one), the rear ones stay locked.
 
 use std::path::{Path, PathBuf};
 
@@ -18,6 +20,7 @@ use crate::error::{Error, Location};
 use crate::model::mechanism::*;
 
 mod assembly;
+mod steering;
 mod urdf_writer;
 pub use assembly::assemble;
 pub use urdf_writer::write_urdf;
@@ -55,6 +58,101 @@ pub struct CarSpec {
     pub front_antiroll: Option<AntiRollSpec>,
     #[serde(default)]
     pub rear_antiroll: Option<AntiRollSpec>,
+    /// The steering: the front corners' racks driven from a steering-wheel angle.
+    #[serde(default)]
+    pub steering: Option<SteeringSpec>,
+    /// The tyres in the road's plane (none: the tyres push only along the road's normal).
+    #[serde(default)]
+    pub tire: Option<TireSpec>,
+    /// Which wheels the speed controller drives.
+    #[serde(default)]
+    pub drive: Option<DriveSpec>,
+    /// The tyre law of [`CarSpec::tire`], read when the car file is (`read`).
+    #[serde(skip)]
+    pub tire_model: Option<crate::model::tire::TireModel>,
+}
+
+/// A car's steering (`[steering]`): the steering wheel turns both front racks through an
+/// overall ratio.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringSpec {
+    /// Overall steering ratio at straight ahead: the steering-wheel angle over the mean of
+    /// the two front wheels' steer angles (each corner's rack travel follows from its own
+    /// kinematics at the static position).
+    pub ratio: f64,
+    /// The rack's mass, kg, when the front corner has no rack of its own: the car adds one
+    /// sliding across the car at TIEROD_C, the tie rod's inner ball on it, half the mass a
+    /// side (default 3 kg).
+    #[serde(default)]
+    pub rack_mass_kg: Option<f64>,
+}
+
+/// A car's tyres in the road's plane (`[tire]`): a Magic Formula 6.1 `.tir` file, or a
+/// linear tyre.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TireSpec {
+    /// A `.tir` file (relative to the car file): Magic Formula 6.1.
+    #[serde(default)]
+    pub file: Option<PathBuf>,
+    /// `"linear"` for a linear tyre (with the three keys below).
+    #[serde(default)]
+    pub model: Option<String>,
+    /// The linear tyre's cornering stiffness (N/rad), longitudinal slip stiffness (N) at
+    /// its nominal load (N), relaxation length (m) and friction coefficient.
+    #[serde(default)]
+    pub cornering_stiffness_n_per_rad: Option<f64>,
+    #[serde(default)]
+    pub longitudinal_stiffness_n: Option<f64>,
+    #[serde(default)]
+    pub nominal_load_n: Option<f64>,
+    #[serde(default)]
+    pub relaxation_length_m: Option<f64>,
+    #[serde(default)]
+    pub friction: Option<f64>,
+}
+
+/// Which wheels drive (`[drive]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// `"front"`, `"rear"` or `"all"` (default `"all"`): the speed controller's drive torque
+    /// is shared equally by these wheels (an open differential); its brake torque by all
+    /// four in proportion to their static loads.
+    #[serde(default)]
+    pub axle: Option<String>,
+}
+
+/// The driven wheels: front, rear or all four.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DriveAxle {
+    Front,
+    Rear,
+    #[default]
+    All,
+}
+
+impl DriveAxle {
+    /// Whether corner `k` (fl, fr, rl, rr) is driven.
+    pub fn drives(self, k: usize) -> bool {
+        match self {
+            DriveAxle::Front => k < 2,
+            DriveAxle::Rear => k >= 2,
+            DriveAxle::All => true,
+        }
+    }
+}
+
+impl CarSpec {
+    /// The driven wheels.
+    pub fn drive_axle(&self) -> DriveAxle {
+        match self.drive.as_ref().and_then(|d| d.axle.as_deref()) {
+            Some("front") => DriveAxle::Front,
+            Some("rear") => DriveAxle::Rear,
+            _ => DriveAxle::All,
+        }
+    }
 }
 
 /// The corners' prefixes, in order: front left, front right, rear left, rear right.
@@ -166,9 +264,116 @@ pub fn read(path: &Path) -> Result<(CarSpec, Mechanism, Mechanism), Error> {
         }
     }
     let base = path.parent().unwrap_or(Path::new("."));
-    let front = crate::model::urdf::load(&base.join(&spec.front))?;
+    let mut front = crate::model::urdf::load(&base.join(&spec.front))?;
     let rear = crate::model::urdf::load(&base.join(&spec.rear))?;
+    let mut spec = spec;
+    if let Some(st) = &spec.steering {
+        if let Some(e) = range("steering.ratio", st.ratio, 2.0, 100.0, "") {
+            return Err(e);
+        }
+        let m = st.rack_mass_kg.unwrap_or(DEFAULT_RACK_MASS_KG);
+        if let Some(e) = range("steering.rack_mass_kg", m, 0.1, 100.0, "kg") {
+            return Err(e);
+        }
+        if front.rack.is_none() {
+            front = steering::with_rack(&front, 0.5 * m)
+                .map_err(|e| at_key("steering", format!("{}: {e}", spec.front.display())))?;
+        }
+    }
+    if let Some(d) = spec.drive.as_ref().and_then(|d| d.axle.as_deref()) {
+        if !["front", "rear", "all"].contains(&d) {
+            return Err(at_key(
+                "drive.axle",
+                format!("'{d}': \"front\", \"rear\" or \"all\""),
+            ));
+        }
+    }
+    if let Some(t) = &spec.tire {
+        spec.tire_model = Some(tire_model(t, base, &at_key)?);
+    }
     Ok((spec, front, rear))
+}
+
+/// The rack mass a car's steering adds when its front corner has no rack, kg.
+pub const DEFAULT_RACK_MASS_KG: f64 = 3.0;
+
+/// The tyre law a `[tire]` table names: a `.tir` file or a linear tyre.
+fn tire_model(
+    t: &TireSpec,
+    base: &Path,
+    at_key: &dyn Fn(&str, String) -> Error,
+) -> Result<crate::model::tire::TireModel, Error> {
+    use crate::model::tire::{LinearTire, TireModel};
+    let linear_keys = [
+        (
+            "cornering_stiffness_n_per_rad",
+            t.cornering_stiffness_n_per_rad,
+        ),
+        ("longitudinal_stiffness_n", t.longitudinal_stiffness_n),
+        ("nominal_load_n", t.nominal_load_n),
+        ("relaxation_length_m", t.relaxation_length_m),
+        ("friction", t.friction),
+    ];
+    match (&t.file, t.model.as_deref()) {
+        (Some(f), None) => {
+            if let Some((k, _)) = linear_keys.iter().find(|(_, v)| v.is_some()) {
+                return Err(at_key(
+                    &format!("tire.{k}"),
+                    "a .tir file gives its own stiffnesses: this key is for model = \"linear\""
+                        .into(),
+                ));
+            }
+            Ok(TireModel::MagicFormula(Box::new(
+                crate::model::tire::read_tir(&base.join(f))?,
+            )))
+        }
+        (None, Some("linear")) => {
+            let mut v = [0.0; 5];
+            for (i, (k, x)) in linear_keys.iter().enumerate() {
+                let (lo, hi, default) = match i {
+                    3 => (1e-3, 5.0, Some(0.5)),
+                    4 => (0.0, 5.0, Some(1.0)),
+                    _ => (1.0, 1e7, None),
+                };
+                let x = match (x, default) {
+                    (Some(x), _) => *x,
+                    (None, Some(d)) => d,
+                    (None, None) => {
+                        return Err(at_key(
+                            &format!("tire.{k}"),
+                            "missing: a linear tyre needs cornering_stiffness_n_per_rad, longitudinal_stiffness_n and nominal_load_n".into(),
+                        ))
+                    }
+                };
+                if !(x.is_finite() && x >= lo && x <= hi) {
+                    return Err(at_key(
+                        &format!("tire.{k}"),
+                        format!("{x} must lie in [{lo}, {hi}]"),
+                    ));
+                }
+                v[i] = x;
+            }
+            Ok(TireModel::Linear(LinearTire {
+                cornering_stiffness_n_per_rad: v[0],
+                longitudinal_stiffness_n: v[1],
+                nominal_load_n: v[2],
+                relaxation_length_m: v[3],
+                friction: v[4],
+            }))
+        }
+        (None, Some(m)) => Err(at_key(
+            "tire.model",
+            format!("'{m}': \"linear\" (or give file = \"….tir\" for a Magic Formula tyre)"),
+        )),
+        (Some(_), Some(_)) => Err(at_key(
+            "tire",
+            "either file (a .tir) or model = \"linear\", not both".into(),
+        )),
+        (None, None) => Err(at_key(
+            "tire",
+            "needs file = \"….tir\" (Magic Formula 6.1) or model = \"linear\"".into(),
+        )),
+    }
 }
 
 /// The chassis's rotation from its design attitude (ISO 8855): roll about x (rad, left side

@@ -1,0 +1,139 @@
+//! The car that handles (cars/passenger_handling.toml: tyres in the road's plane, steering,
+//! speed control), as the issue's Verify asks: a left and a right step steer mirror each
+//! other; straight ahead it keeps its lane and its speed; at standstill nothing drifts; on a
+//! frictionless road it slides without NaN.
+
+mod common;
+use common::*;
+
+use wishbone::record::Record;
+
+fn col<'a>(r: &'a Record, s: &str) -> &'a [f64] {
+    r.get(s).unwrap_or_else(|| panic!("no signal {s}"))
+}
+
+fn peak(x: &[f64]) -> f64 {
+    x.iter().fold(0.0, |m, v| m.max(v.abs()))
+}
+
+#[test]
+fn a_left_and_a_right_step_steer_mirror_each_other() {
+    let l = run_case("scenes/handling_step_steer.toml", "left", &[]).record;
+    let r = run_case("scenes/handling_step_steer.toml", "right", &[]).record;
+    // Each signal of the left turn against its mirror image in the right turn (a left
+    // corner's against the right corner's).
+    let pairs = [
+        ("yaw_rate_radps", "yaw_rate_radps"),
+        ("lat_accel_mps2", "lat_accel_mps2"),
+        ("sideslip_rad", "sideslip_rad"),
+        ("roll_rad", "roll_rad"),
+        ("fl_slip_angle_deg", "fr_slip_angle_deg"),
+        ("fr_slip_angle_deg", "fl_slip_angle_deg"),
+        ("rl_slip_angle_deg", "rr_slip_angle_deg"),
+        ("rr_slip_angle_deg", "rl_slip_angle_deg"),
+    ];
+    for (a, b) in pairs {
+        let (x, y) = (col(&l, a), col(&r, b));
+        let err = x
+            .iter()
+            .zip(y)
+            .map(|(p, q)| (p + q).abs())
+            .fold(0.0, f64::max);
+        let rel = err / peak(x);
+        println!(
+            "{a} (left) vs -{b} (right): {err:.3e}, {rel:.3e} of its peak {:.4e}",
+            peak(x)
+        );
+        assert!(rel <= 1e-9, "{a}: {rel:.3e} of its peak");
+    }
+    // The same wheel loads on mirrored corners.
+    let (x, y) = (col(&l, "fl_tire_force_n"), col(&r, "fr_tire_force_n"));
+    let err = x
+        .iter()
+        .zip(y)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    assert!(err <= 1e-9 * peak(x), "tyre loads: {err:.3e} N");
+}
+
+/// A car scene of its own, in a temporary folder beside the repository's cars.
+fn scene_text(body: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("s.toml");
+    let car = root().join("cars/passenger_handling.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "[model]\ntype = \"car\"\ncar = \"{}\"\n{body}",
+            car.display().to_string().replace('\\', "/")
+        ),
+    )
+    .unwrap();
+    (dir, p)
+}
+
+fn run(body: &str) -> Record {
+    let (_dir, p) = scene_text(body);
+    let sc = wishbone::scene::Scene::load(&p, &[]).unwrap();
+    wishbone::experiment::simulate::run_case(&sc.cases[0])
+        .unwrap()
+        .record
+}
+
+#[test]
+fn straight_ahead_the_car_keeps_its_lane_and_its_speed_over_100_m() {
+    // 100 m at 80 km/h: 4.6 s, the wheels free to steer through their racks and linkages.
+    let r =
+        run("[sim]\nduration_s = 4.6\ndt_s = 0.001\noutput_dt_s = 0.01\n[speed]\nspeed_kmh = 80\n");
+    let (x, y, v) = (col(&r, "x_m"), col(&r, "y_m"), col(&r, "speed_mps"));
+    let drift = peak(y);
+    let dv = v.iter().map(|s| (s - 80.0 / 3.6).abs()).fold(0.0, f64::max);
+    println!(
+        "{:.2} m driven: lateral drift {drift:.3e} m, heading {:.3e} rad, speed within {dv:.3e} m/s of 80 km/h",
+        x.last().unwrap(),
+        peak(col(&r, "yaw_rad"))
+    );
+    assert!(*x.last().unwrap() >= 100.0);
+    assert!(drift <= 1e-3, "{drift} m");
+    assert!(dv <= 1e-3, "{dv} m/s");
+}
+
+#[test]
+fn at_standstill_nothing_drifts_or_turns_nan() {
+    let r = run("[sim]\nduration_s = 3.0\ndt_s = 0.001\noutput_dt_s = 0.01\n");
+    for s in ["x_m", "y_m"] {
+        let d = peak(col(&r, s));
+        println!("{s}: largest {d:.3e} m in 3 s parked");
+        assert!(d <= 1e-6, "{s}: {d} m");
+    }
+    let yaw = peak(col(&r, "yaw_rad"));
+    assert!(yaw <= 1e-9, "yaw {yaw} rad");
+    assert!(r.columns.iter().flatten().all(|v| v.is_finite()));
+}
+
+#[test]
+fn on_a_frictionless_road_the_car_slides_straight_on_without_nan() {
+    // A step of the steering wheel at speed on ice: the tyres give nothing in the road's
+    // plane, so the car goes straight on at its speed (nothing turns or holds it back: the
+    // chassis only sways and yaws a little against the wheels it steers), and nothing turns
+    // NaN.
+    let r = run(
+        "road_friction = 0.0\n[sim]\nduration_s = 2.0\ndt_s = 0.001\noutput_dt_s = 0.01\n\
+         [speed]\nspeed_kmh = 80\n[steering]\ntype = \"step\"\nangle_deg = 90\nat_s = 0.5\nrise_s = 0.1\n",
+    );
+    assert!(r.columns.iter().flatten().all(|v| v.is_finite()));
+    for c in ["fl", "fr", "rl", "rr"] {
+        for f in ["tire_fx_n", "tire_fy_n", "aligning_nm"] {
+            assert_eq!(peak(col(&r, &format!("{c}_{f}"))), 0.0, "{c}_{f}");
+        }
+    }
+    let (y, yaw) = (peak(col(&r, "y_m")), peak(col(&r, "yaw_rad")));
+    let v = col(&r, "speed_mps");
+    println!(
+        "on ice, the wheels steered 5.6°: |y| ≤ {y:.3e} m, |yaw| ≤ {yaw:.3e} rad, speed {:.6} → {:.6} m/s",
+        v[0],
+        v.last().unwrap()
+    );
+    assert!(y <= 0.01 && yaw <= 0.01, "{y} m, {yaw} rad");
+    assert!((v.last().unwrap() - v[0]).abs() <= 1e-3);
+}
