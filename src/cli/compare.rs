@@ -36,6 +36,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
     a.out.check(&a.view)?;
+    // A car that handles: against its single-track models.
+    if sc
+        .cases
+        .iter()
+        .any(|c| matches!(&c.model, wishbone::scene::ModelSpec::Car(m) if m.tire.is_some()))
+    {
+        return handling(&a, &sc);
+    }
     let (sink, sink_err) = a.view.open()?;
     if sc
         .cases
@@ -83,6 +91,31 @@ pub fn run(a: Args) -> Result<ExitCode> {
         say_part!("{}", output::compare::report(&sc.name, &cmp));
     }
     super::finish(sink_err)
+}
+
+/// A car that handles against its bicycle models, case by case (the cases in parallel).
+fn handling(a: &Args, sc: &Scene) -> Result<ExitCode> {
+    use rayon::prelude::*;
+    let cmp: Vec<wishbone::experiment::handling::HandlingComparison> = sc
+        .cases
+        .par_iter()
+        .map(wishbone::experiment::handling::compare)
+        .collect::<Result<_>>()?;
+    let recs: Vec<&wishbone::record::Record> = cmp
+        .iter()
+        .flat_map(|c| [&c.car.record, &c.plain.record, &c.with_roll.record])
+        .collect();
+    write_files(
+        &a.out,
+        &format!("{}: the car vs its bicycle models", sc.name),
+        &recs,
+    )?;
+    if a.out.json {
+        super::print_json(&output::handling::json(&cmp));
+    } else {
+        say_part!("{}", output::handling::report(&sc.name, &cmp));
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn car_report(a: &Args, sc: &Scene, cmp: &[compare::CarComparison]) -> Result<()> {

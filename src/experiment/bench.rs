@@ -264,6 +264,63 @@ pub fn multibody_car_case(reduced: bool) -> crate::Result<Case> {
     Ok(case(ModelSpec::Car(Box::new(model)), Integrator::Rk4, bump))
 }
 
+/// The handling car (cars/passenger_handling.toml) and its tyre, built in.
+pub const HANDLING_CAR_TOML: &str = include_str!("../../cars/passenger_handling.toml");
+pub const TIRE_TIR: &str = include_str!("../../tires/205_60R15_mf61.tir");
+
+/// The handling benchmark: [`HANDLING_CAR_TOML`] (the built-in corner front and rear, a rack
+/// added at the front, the built-in Magic Formula tyre) through ISO 7401's step steer of
+/// 27° at 80 km/h, 5 s at 1 ms (scenes/handling_step_steer.toml's left case, a second longer).
+pub fn car_step_steer_case() -> crate::Result<Case> {
+    let path = std::path::PathBuf::from("cars/passenger_handling.toml (built in)");
+    let mut spec: crate::model::car::CarSpec = toml::from_str(HANDLING_CAR_TOML)
+        .map_err(|e| crate::Error::usage(format!("{}: {e}", path.display())))?;
+    let tir = crate::model::tire::parse_tir(
+        std::path::Path::new("tires/205_60R15_mf61.tir (built in)"),
+        TIRE_TIR,
+    )?;
+    spec.tire_model = Some(crate::model::tire::TireModel::MagicFormula(Box::new(tir)));
+    let corner_path = std::path::PathBuf::from("urdf/quarter_car_double_wishbone.urdf (built in)");
+    let corner = crate::model::urdf::parse(&corner_path, CORNER_URDF)?;
+    let front =
+        crate::model::car::with_rack(&corner, 0.5 * crate::model::car::DEFAULT_RACK_MASS_KG)
+            .map_err(crate::Error::usage)?;
+    let model = crate::scene::CarModel {
+        car_path: path,
+        tire: spec.tire_model.clone(),
+        spec,
+        front: std::sync::Arc::new(front),
+        rear: std::sync::Arc::new(corner),
+        solver_iterations: None,
+        pgs_iterations: None,
+        force_steps: None,
+        reduced: true,
+        gravity_mps2: crate::model::params::G,
+        patch: None,
+        surface: false,
+        linear_tires: false,
+        road_friction: 1.0,
+        rigid_kinematics: false,
+    };
+    let mut c = case(
+        ModelSpec::Car(Box::new(model)),
+        Integrator::Rk4,
+        Road::with_track(Mode::Time, Shape::Flat, Track::Both),
+    );
+    c.sim.duration_s = 5.0;
+    c.steer_wheel = Some(crate::plant::car::Steering::Wheel(Shape::Step {
+        height: 27f64.to_radians(),
+        at: 1.0,
+        rise: 0.1,
+    }));
+    let v = 80.0 / 3.6;
+    c.speed = Some((
+        Shape::Table(crate::road::Table::new(vec![0.0, 1.0], vec![v, v])),
+        false,
+    ));
+    Ok(c)
+}
+
 /// Run the benchmarks; `reps` repetitions each (best taken).
 pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
     let mut out: Vec<BenchResult> = Vec::new();
@@ -274,6 +331,7 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
         multibody_case(Accuracy::Reference, None, true)?,
     ));
     all.push(("multibody_full_car".into(), multibody_car_case(true)?));
+    all.push(("car_step_steer".into(), car_step_steer_case()?));
     all.push((
         "multibody_full_car_maximal".into(),
         multibody_car_case(false)?,
@@ -295,7 +353,7 @@ pub fn run(reps: usize) -> crate::Result<Vec<BenchResult>> {
         multibody_case(Accuracy::Reference, Some(8), true)?,
     ));
     for (name, c) in all {
-        let reps = if name.starts_with("multibody") {
+        let reps = if name.starts_with("multibody") || name.starts_with("car_") {
             reps.min(2)
         } else {
             reps

@@ -7,6 +7,7 @@ pub mod constraint;
 pub mod converge;
 pub mod design;
 pub mod expect;
+pub mod handling;
 pub mod kinematics;
 pub mod optimize;
 pub mod simulate;

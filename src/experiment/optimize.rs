@@ -98,6 +98,11 @@ fn with_params(case: &Case, keys: &[(String, f64, f64)], x: &[f64]) -> Result<Ca
         ModelSpec::Multibody(_) | ModelSpec::Car(_) => {
             return Err(Error::usage("a multibody case is set up through its scene"))
         }
+        ModelSpec::Bicycle(_) => {
+            return Err(Error::usage(
+                "the bicycle model has no suspension to optimise",
+            ))
+        }
     };
     Ok(c)
 }

@@ -81,7 +81,11 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
                     .steer_wheel
                     .clone()
                     .unwrap_or(plant::car::Steering::None),
-                speed: case.speed.clone().unwrap_or(crate::road::Shape::Flat),
+                speed: case
+                    .speed
+                    .as_ref()
+                    .map_or(crate::road::Shape::Flat, |s| s.0.clone()),
+                coast: case.speed.as_ref().is_some_and(|s| s.1),
                 drive: c.spec.drive_axle(),
             });
             let mut p =
@@ -91,6 +95,18 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
             }
             Ok(Built::Drawn(Box::new(p)))
         }
+        ModelSpec::Bicycle(b) => plain(
+            plant::bicycle::BicyclePlant::new(
+                (**b).clone(),
+                case.steer_wheel
+                    .as_ref()
+                    .unwrap_or(&plant::car::Steering::None),
+                case.speed
+                    .as_ref()
+                    .map_or(crate::road::Shape::Flat, |s| s.0.clone()),
+            )
+            .map(|p| Box::new(p) as Box<dyn Plant>),
+        ),
         ModelSpec::Multibody(m) => {
             let (steps, pgs) = m.params.solver();
             let opts = plant::multibody::Options {

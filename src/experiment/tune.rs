@@ -156,6 +156,9 @@ pub fn tune(case: &Case, goal: &Goal) -> Result<(Outcome, Outcome)> {
         ModelSpec::FullCar(f) => 0.25 * f.body_mass_kg,
         ModelSpec::Car(c) => 0.25 * c.spec.chassis_mass_kg,
         ModelSpec::Multibody(_) => compare::equivalent_case(&work_case)?.1.sprung_mass_kg,
+        ModelSpec::Bicycle(_) => {
+            return Err(Error::usage("the bicycle model has no actuator to tune"))
+        }
     };
     let x0 = vec![
         (mass * 0.1).log10(),

@@ -4,7 +4,8 @@
 //!
 //! - Steady-state circular driving (ISO 4138, any of its three methods: constant radius,
 //!   constant steering-wheel angle, constant speed): least-squares slopes against the lateral
-//!   acceleration in g over the quasi-steady samples with 0.05 g ≤ |a_y| ≤ 0.4 g —
+//!   acceleration in g over the quasi-steady samples (the yaw rate changing by less than
+//!   0.05 rad/s²) with 0.05 g ≤ |a_y| ≤ 0.4 g —
 //!   `understeer_gradient_deg_per_g` of δ_sw/i_s − L·r/V (the steer beyond the Ackermann
 //!   angle), `roll_gradient_deg_per_g` (roll, left side up positive), and
 //!   `sideslip_gradient_deg_per_g` (the CG's sideslip).
@@ -51,6 +52,10 @@ pub const SIGNALS: [&str; 8] = [
 
 const G: f64 = 9.80665;
 
+/// The largest yaw acceleration of a quasi-steady sample, rad/s² (a slow ramp's is a tenth
+/// of it; a step steer's transient ten times it).
+const QUASI_STEADY_RADPS2: f64 = 0.05;
+
 /// A handling metric of `rec`; `None` when the record's manoeuvre is not the metric's.
 pub fn evaluate(name: &str, rec: &Record) -> Option<f64> {
     match name {
@@ -89,13 +94,22 @@ pub fn evaluate(name: &str, rec: &Record) -> Option<f64> {
     }
 }
 
-/// The least-squares slope of `y` against a_y/g over the quasi-steady samples.
+/// The least-squares slope of `y` against a_y/g over the quasi-steady samples: 0.05 g ≤
+/// |a_y| ≤ 0.4 g, the yaw rate changing by less than [`QUASI_STEADY_RADPS2`] (its slope over
+/// ±0.25 s).
 fn steady_slope(rec: &Record, y: &[f64]) -> Option<f64> {
     let ay = rec.get("lat_accel_mps2")?;
-    let pts: Vec<(f64, f64)> = ay
-        .iter()
-        .zip(y)
-        .map(|(a, y)| (a / G, *y))
+    let r = rec.get("yaw_rate_radps")?;
+    let t = &rec.time;
+    let n = t.len();
+    let half = ((0.25 * rec.sample_rate()).round() as usize).max(1);
+    let steady = |i: usize| {
+        let (a, b) = (i.saturating_sub(half), (i + half).min(n - 1));
+        b > a && ((r[b] - r[a]) / (t[b] - t[a])).abs() <= QUASI_STEADY_RADPS2
+    };
+    let pts: Vec<(f64, f64)> = (0..n)
+        .filter(|&i| steady(i))
+        .map(|i| (ay[i] / G, y[i]))
         .filter(|(x, _)| (0.05..=0.4).contains(&x.abs()))
         .collect();
     // At least a tenth of a g covered by a hundred samples.

@@ -586,3 +586,70 @@ impl Multibody {
         positive("gravity_mps2", self.gravity_mps2, true)
     }
 }
+
+/// The linear single-track (bicycle) model: the car's two axles each one tyre on the
+/// centreline, at the car's speed (given in time), its sideslip and yaw; with `roll`, a third
+/// degree of freedom: the sprung body rolling about the roll axis, turning the wheels (roll
+/// steer) and leaning them (roll camber). ISO 8855 signs: a slip angle α pushes an axle by
+/// −C·α, yaw and roll (left side up) positive in a left turn.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Bicycle {
+    /// The whole car's mass, kg, and its yaw inertia about the CG, kg·m².
+    pub mass_kg: f64,
+    pub yaw_inertia_kgm2: f64,
+    /// CG to the front and rear axles, m.
+    pub front_axle_m: f64,
+    pub rear_axle_m: f64,
+    /// Each axle's cornering stiffness (both tyres), N/rad, positive.
+    pub front_cornering_n_per_rad: f64,
+    pub rear_cornering_n_per_rad: f64,
+    /// Each axle's tyres' relaxation length, m (0: forces without lag).
+    pub front_relaxation_m: f64,
+    pub rear_relaxation_m: f64,
+    /// Steering-wheel angle per front-wheel angle.
+    pub steering_ratio: f64,
+    /// The roll degree of freedom, when modelled.
+    pub roll: Option<BicycleRoll>,
+}
+
+/// The roll of the single-track model with roll.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BicycleRoll {
+    /// The sprung mass (kg), its CG above the roll axis (m), its roll inertia about its CG
+    /// (kg·m²).
+    pub sprung_mass_kg: f64,
+    pub roll_arm_m: f64,
+    pub roll_inertia_kgm2: f64,
+    /// Roll stiffness (suspension and anti-roll bars in series with the tyres, N·m/rad) and
+    /// damping (N·m·s/rad).
+    pub roll_stiffness_nm_per_rad: f64,
+    pub roll_damping_nms_per_rad: f64,
+    /// Each axle's wheels' steer angle per roll angle (rad/rad, left positive): roll steer.
+    pub front_roll_steer: f64,
+    pub rear_roll_steer: f64,
+    /// Each axle's lateral force per roll angle through its wheels' inclination
+    /// (N/rad, ISO: the inclination per roll times the axle's camber stiffness).
+    pub front_roll_camber_n_per_rad: f64,
+    pub rear_roll_camber_n_per_rad: f64,
+}
+
+impl Bicycle {
+    /// The wheelbase, m.
+    pub fn wheelbase_m(&self) -> f64 {
+        self.front_axle_m + self.rear_axle_m
+    }
+
+    /// The understeer gradient m/L·(b/C_f − a/C_r), rad per m/s² (the textbook's, without
+    /// roll).
+    pub fn understeer_gradient(&self) -> f64 {
+        self.mass_kg / self.wheelbase_m()
+            * (self.rear_axle_m / self.front_cornering_n_per_rad
+                - self.front_axle_m / self.rear_cornering_n_per_rad)
+    }
+
+    /// The steady-state yaw-rate gain r/δ at speed `v` (m/s) of the front wheels' angle,
+    /// 1/s: V/(L + K·V²), without roll.
+    pub fn yaw_rate_gain(&self, v: f64) -> f64 {
+        v / (self.wheelbase_m() + self.understeer_gradient() * v * v)
+    }
+}

@@ -9,6 +9,7 @@ pub mod csv;
 pub mod decimate;
 pub mod design;
 pub mod drawing;
+pub mod handling;
 pub mod json;
 pub mod junit;
 pub mod palette;

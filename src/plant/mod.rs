@@ -2,6 +2,7 @@
 //! named signals. The lumped models and (later) the rapier multibody implement [`Plant`], so
 //! every experiment runs on any of them.
 
+pub mod bicycle;
 pub mod car;
 pub mod frame;
 pub mod full_car;

@@ -2,6 +2,7 @@
 //! its force elements at the wheel (the nonlinear 2-DOF's map), the 7-DOF from a car.
 //! Depends on `model` and `kinematics`.
 
+pub mod bicycle;
 pub mod car_equivalent;
 pub mod equivalent;
 pub mod wheel_map;

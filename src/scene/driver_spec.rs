@@ -30,7 +30,7 @@ pub(super) struct SteeringSpec {
     /// its first section starts (m ahead of the CG's start, default 20).
     offset_m: Option<f64>,
     start_m: Option<f64>,
-    /// A path driver's preview time, s (default 1.0 on a circle, 0.6 in the lane change).
+    /// A path driver's preview time, s (default 1.0 on a circle, 0.15 in the lane change).
     preview_s: Option<f64>,
 }
 
@@ -81,10 +81,13 @@ pub(super) fn steering(
             if !(start.is_finite() && start >= 0.0) {
                 return Err(src.error(&[key(sec), key("start_m")], "must be zero or more, m"));
             }
-            Ok(Steering::Path(PathDriver::new(
+            // No integral on a lane change: the path turns away before an offset could settle.
+            let mut d = PathDriver::new(
                 Path::lane_change(start, off, length.max(start + 150.0)),
-                preview(0.6)?,
-            )))
+                preview(0.15)?,
+            );
+            d.integral_gain = 0.0;
+            Ok(Steering::Path(d))
         }
         _ => Ok(Steering::Wheel(wheel_angle(src, &s)?)),
     }
@@ -176,8 +179,8 @@ fn wheel_angle(src: &Source, s: &SteeringSpec) -> Result<Shape> {
     })
 }
 
-/// `[speed]`: `speed_kmh` held, or `type = "ramp"` from `from_kmh` to `to_kmh` over
-/// `length_s` from `at_s`.
+/// `[speed]`: `speed_kmh` held, `type = "coast"` from `speed_kmh` (no drive or brake), or
+/// `type = "ramp"` from `from_kmh` to `to_kmh` over `length_s` from `at_s`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct SpeedSpec {
@@ -190,8 +193,8 @@ pub(super) struct SpeedSpec {
     length_s: Option<f64>,
 }
 
-/// The speed the driver holds against time, m/s.
-pub(super) fn speed(src: &Source, v: &toml::Value) -> Result<Shape> {
+/// The speed the driver holds against time (m/s), and whether the car coasts instead.
+pub(super) fn speed(src: &Source, v: &toml::Value) -> Result<(Shape, bool)> {
     let sec = "speed";
     let at = |k: &str| vec![key(sec), key(k)];
     let s: SpeedSpec = typed(src, &[key(sec)], v.clone())?;
@@ -203,10 +206,13 @@ pub(super) fn speed(src: &Source, v: &toml::Value) -> Result<Shape> {
         Ok(x / 3.6)
     };
     match s.kind.as_deref() {
-        None | Some("hold") => {
+        None | Some("hold") | Some("coast") => {
             let v = kmh(s.speed_kmh, "speed_kmh")?;
             // A ramp of zero rise from v at t = 0: a constant.
-            Ok(Shape::Table(road::Table::new(vec![0.0, 1.0], vec![v, v])))
+            Ok((
+                Shape::Table(road::Table::new(vec![0.0, 1.0], vec![v, v])),
+                s.kind.as_deref() == Some("coast"),
+            ))
         }
         Some("ramp") => {
             let (v0, v1) = (kmh(s.from_kmh, "from_kmh")?, kmh(s.to_kmh, "to_kmh")?);
@@ -215,14 +221,17 @@ pub(super) fn speed(src: &Source, v: &toml::Value) -> Result<Shape> {
                 return Err(src.error(&at("at_s"), "must be zero or more, s"));
             }
             let len = road_spec::positive(src, sec, s.length_s, "length_s")?;
-            Ok(Shape::Table(road::Table::new(
-                vec![0.0, t0.max(1e-9), t0 + len],
-                vec![v0, v0, v1],
-            )))
+            Ok((
+                Shape::Table(road::Table::new(
+                    vec![0.0, t0.max(1e-9), t0 + len],
+                    vec![v0, v0, v1],
+                )),
+                false,
+            ))
         }
         Some(other) => Err(src.error(
             &at("type"),
-            format!("unknown speed '{other}'; expected hold (speed_kmh) or ramp"),
+            format!("unknown speed '{other}'; expected hold (speed_kmh), coast or ramp"),
         )),
     }
 }

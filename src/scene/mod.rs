@@ -118,9 +118,9 @@ pub struct Case {
     /// A car's steering: the steering-wheel angle against time (rad, left positive) or a
     /// path driver, when it steers.
     pub steer_wheel: Option<crate::plant::car::Steering>,
-    /// The speed a car's driver holds against time (m/s), when its tyres grip in the road's
-    /// plane.
-    pub speed: Option<Shape>,
+    /// The speed a car's driver holds against time (m/s), and whether it coasts from its
+    /// start instead, when its tyres grip in the road's plane.
+    pub speed: Option<(Shape, bool)>,
     pub controller: ControllerSpec,
 }
 
@@ -462,13 +462,13 @@ impl Scene {
                         "a speed is held by a car whose tyres grip in the road's plane ([model] type = \"car\" with a tyre)",
                     ))
                 }
-                None if handles => Some(Shape::Flat),
+                None if handles => Some((Shape::Flat, false)),
                 None => None,
             };
             // A path driver's path reaches as far as the fastest speed takes the car.
             let steer_wheel = match scene.get("steering") {
                 Some(v) if handles => {
-                    let top = speed.as_ref().map_or(0.0, |s| {
+                    let top = speed.as_ref().map_or(0.0, |(s, _)| {
                         (0..=100)
                             .map(|i| s.eval(sim.duration_s * i as f64 / 100.0, false).0)
                             .fold(0.0, f64::max)

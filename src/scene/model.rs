@@ -16,6 +16,8 @@ pub enum ModelSpec {
     Multibody(Box<MultibodySpec>),
     /// The whole car in rapier, from a car file and its corners.
     Car(Box<CarModel>),
+    /// The single-track (bicycle) model derived from a car (`compare` on a car that handles).
+    Bicycle(Box<crate::model::params::Bicycle>),
 }
 
 /// A car model: its description, its corners and the solver's settings.
@@ -91,6 +93,7 @@ impl ModelSpec {
             ModelSpec::FullCar(_) => "full_car",
             ModelSpec::Multibody(_) => "multibody",
             ModelSpec::Car(_) => "car",
+            ModelSpec::Bicycle(_) => "bicycle",
         }
     }
 }

@@ -23,6 +23,7 @@ mod assembly;
 mod steering;
 mod urdf_writer;
 pub use assembly::assemble;
+pub use steering::with_rack;
 pub use urdf_writer::write_urdf;
 
 /// An anti-roll bar of an axle: its rate and lever, and where its drop links meet the arms.

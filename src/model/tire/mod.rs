@@ -12,7 +12,7 @@
 
 mod tir;
 
-pub use tir::{read_tir, TIR_KEYS};
+pub use tir::{parse_tir, read_tir, TIR_KEYS};
 
 /// A tyre's law in the road's plane.
 #[derive(Debug, Clone, PartialEq)]

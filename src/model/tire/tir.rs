@@ -172,10 +172,11 @@ struct Entry {
 pub fn read_tir(path: &Path) -> Result<Mf61, Error> {
     let text = crate::inputs::read_to_string(path)
         .map_err(|e| Error::input(Location::file(path), format!("cannot read: {e}")))?;
-    parse(path, &text)
+    parse_tir(path, &text)
 }
 
-fn parse(path: &Path, text: &str) -> Result<Mf61, Error> {
+/// [`read_tir`] on a file's text already read (`path` names it in messages).
+pub fn parse_tir(path: &Path, text: &str) -> Result<Mf61, Error> {
     let at = |line: usize, key: &str| {
         Location::file(path)
             .with_line(Some(line))
@@ -385,7 +386,7 @@ mod tests {
     fn comments_strings_and_tables_are_read_around() {
         let text = "[UNITS]\nLENGTH = 'meter' $ c\nFORCE='newton'\nANGLE = 'radians'\n\
                     MASS = 'kg'\nTIME = 'second'\n[MODEL]\nFITTYP = 61\n[SHAPE]\n{radial width}\n 1.0 0.0\n";
-        let e = parse(Path::new("x.tir"), text).unwrap_err().to_string();
+        let e = parse_tir(Path::new("x.tir"), text).unwrap_err().to_string();
         assert!(e.contains("UNLOADED_RADIUS"), "{e}");
     }
 }

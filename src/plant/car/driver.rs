@@ -1,8 +1,8 @@
-//! A path-following driver: pure pursuit (the road-wheel angle that puts the rear axle's
-//! centre on an arc through a point of the path one preview distance ahead,
-//! δ = atan(2 L sin η / L_d)) with an integral of the lateral error that takes out the offset
-//! an understeering car leaves on a steady curve. Paths: a circle (ISO 4138's constant
-//! radius) and ISO 3888-1's double lane change.
+//! A path-following driver: the front axle held on the path by Stanley's controller (the
+//! heading error plus atan(k·e/V) of the front axle's lateral error e) with the path's
+//! curvature a preview ahead as a feed-forward (its Ackermann angle) and an integral of the
+//! lateral error that takes out the offset an understeering car leaves on a steady curve.
+//! Paths: a circle (ISO 4138's constant radius) and ISO 3888-1's double lane change.
 
 /// Spacing of a path's points, m.
 const DS: f64 = 0.05;
@@ -58,11 +58,11 @@ impl Path {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathDriver {
     pub path: Path,
-    /// Preview time, s (the preview distance is the speed times it, at least 5 m).
+    /// Preview time of the curvature feed-forward, s.
     pub preview_s: f64,
     /// Integral gain on the lateral error, rad/(m·s).
     pub integral_gain: f64,
-    /// The path point nearest the rear axle last time, and the error's integral (m·s).
+    /// The path point nearest the front axle last time, and the error's integral (m·s).
     near: usize,
     integral: f64,
 }
@@ -85,32 +85,49 @@ impl PathDriver {
     }
 
     /// The road-wheel angle (rad, left positive) and the lateral error (m, the path to the
-    /// left positive) for the rear axle's centre at `p` (m), the car heading `psi` (rad) at
-    /// `speed` (m/s) with wheelbase `l` (m), over a step of `dt` s.
-    pub fn steer(&mut self, p: [f64; 2], psi: f64, speed: f64, l: f64, dt: f64) -> (f64, f64) {
+    /// left positive) for the car's front axle centre at `front` (m), heading `psi` (rad) at
+    /// `speed` (m/s) with wheelbase `l` (m), over a step of `dt` s: the path's curvature a
+    /// preview ahead turned into its Ackermann angle, plus the heading error and
+    /// atan(k·e/V) of the front axle's lateral error (Stanley's controller, k = 2 1/s), plus
+    /// the error's integral.
+    pub fn steer(&mut self, front: [f64; 2], psi: f64, speed: f64, l: f64, dt: f64) -> (f64, f64) {
         let pts = &self.path.pts;
-        let d2 = |i: usize| (pts[i][0] - p[0]).powi(2) + (pts[i][1] - p[1]).powi(2);
+        let n = self.path.len();
+        let d2 = |i: usize| (pts[i][0] - front[0]).powi(2) + (pts[i][1] - front[1]).powi(2);
         // The nearest point, searched forward from the last one.
         let mut i = self.near;
-        while i + 1 < self.path.len() && d2(i + 1) <= d2(i) {
+        while i + 1 < n && d2(i + 1) <= d2(i) {
             i += 1;
         }
         self.near = i;
+        let (i0, i1) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        let tangent = (pts[i1][1] - pts[i0][1]).atan2(pts[i1][0] - pts[i0][0]);
         let (c, s) = (psi.cos(), psi.sin());
-        let to_car = |q: [f64; 2]| {
-            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-            (dx * c + dy * s, -dx * s + dy * c)
-        };
-        let error = to_car(pts[i]).1;
+        let error = -(pts[i][0] - front[0]) * s + (pts[i][1] - front[1]) * c;
         self.integral += error * dt;
-        let ld = (speed.abs() * self.preview_s).max(5.0);
-        let j = (i..self.path.len())
-            .find(|&j| d2(j) >= ld * ld)
-            .unwrap_or(self.path.len() - 1);
-        let (fx, fy) = to_car(pts[j]);
-        let eta = fy.atan2(fx);
-        let ld_now = fx.hypot(fy).max(1e-6);
-        let delta = (2.0 * l * eta.sin() / ld_now).atan() + self.integral_gain * self.integral;
+        // The path's curvature a preview ahead (over ±1 m).
+        let ahead = ((speed.abs() * self.preview_s / DS) as usize).max(1);
+        let k = (i + ahead).min(n - 1);
+        let w = (1.0 / DS) as usize;
+        let (a, b) = (k.saturating_sub(w), (k + w).min(n - 1));
+        let heading = |j: usize, jj: usize| (pts[jj][1] - pts[j][1]).atan2(pts[jj][0] - pts[j][0]);
+        let kappa = if b > a + 1 {
+            let m = (a + b) / 2;
+            let turn = heading(m, b) - heading(a, m);
+            let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            turn / ((b - a) as f64 * DS * 0.5)
+        } else {
+            0.0
+        };
+        let mut dpsi = tangent - psi;
+        dpsi =
+            (dpsi + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let v = speed.abs().max(1.0);
+        let delta = (l * kappa).atan()
+            + dpsi
+            + (2.0 * error / v).atan()
+            + self.integral_gain * self.integral;
         (delta, error)
     }
 }

@@ -38,6 +38,9 @@ pub struct HandlingSpec {
     pub steering: Steering,
     /// The speed the driver holds, m/s, against time (the car starts at its value at 0).
     pub speed: Shape,
+    /// Coast from the start speed instead: no drive or brake torque (FMVSS 126's sine with
+    /// dwell is driven so).
+    pub coast: bool,
     /// The driven wheels.
     pub drive: DriveAxle,
 }
@@ -430,10 +433,10 @@ impl CarPlant {
         let m = self.statics.mass_kg;
         let g = self.opts.gravity.max(1.0);
         let psi = self.heading();
-        let rear = {
+        let front = {
             let (a, b) = (
-                self.wheel_geometry(&self.wheels[2]).0,
-                self.wheel_geometry(&self.wheels[3]).0,
+                self.wheel_geometry(&self.wheels[0]).0,
+                self.wheel_geometry(&self.wheels[1]).0,
             );
             [0.5 * (a.x + b.x), 0.5 * (a.y + b.y)]
         };
@@ -446,7 +449,11 @@ impl CarPlant {
         // PI, critically damped on the car's mass, its integral bounded to 0.8 g.
         let cap = 0.8 * m * g;
         h.integral = (h.integral + e * dt).clamp(-cap / (m * w * w), cap / (m * w * w));
-        h.drive_n = (m * (2.0 * w * e + w * w * h.integral)).clamp(-cap, cap);
+        h.drive_n = if h.spec.coast {
+            0.0
+        } else {
+            (m * (2.0 * w * e + w * w * h.integral)).clamp(-cap, cap)
+        };
         let driven: Vec<usize> = (0..4).filter(|&k| h.spec.drive.drives(k)).collect();
         for k in 0..4 {
             h.torque[k] = if h.drive_n >= 0.0 {
@@ -464,7 +471,7 @@ impl CarPlant {
         if let Steering::Path(d) = &mut h.spec.steering {
             let x0 = [h.x0.x, h.x0.y];
             let (delta, err) = d.steer(
-                [rear[0] - x0[0], rear[1] - x0[1]],
+                [front[0] - x0[0], front[1] - x0[1]],
                 psi,
                 speed,
                 wheelbase,
