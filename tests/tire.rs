@@ -64,6 +64,16 @@ fn the_magic_formula_equals_an_implementation_written_apart() {
         for (k, v) in ours.iter().enumerate() {
             worst[k] = worst[k].max((v - r[col(outs[k])]).abs() / scale[k]);
         }
+        // The stiffnesses alone, as the relaxed law reads them, are the formula's.
+        let (kxk, kya, sk, sa) = wishbone::plant::tire::magic_formula::stiffness(
+            &p,
+            r[col("fz_n")],
+            if r[col("left")] == 1.0 { 1.0 } else { -1.0 } * r[col("gamma_rad")],
+        );
+        assert_eq!(
+            [kxk, kya, sk, sa],
+            [o.kxk, o.kya, o.sigma_kappa, o.sigma_alpha]
+        );
     }
     for (k, o) in outs.iter().enumerate() {
         println!(

@@ -202,7 +202,7 @@ impl CarPlant {
     }
 
     /// [`CarPlant::new`], with tyres that grip in the road's plane, steering and speed
-    /// control when `handling` is given (the wheels then keep their spin joints).
+    /// control when `handling` is given.
     pub fn with_handling(
         spec: &CarSpec,
         front: &Mechanism,
@@ -274,7 +274,7 @@ impl CarPlant {
         // Each wheel folded into its upright when that is exact (`wheel_merge`: no torque
         // about its spin axis acts on it; the pads' moments about it go elsewhere).
         let mut host: Vec<usize> = (0..mech.links.len()).collect();
-        if opts.merge_wheel && handling.is_none() {
+        if opts.merge_wheel {
             for t in &mech.tires {
                 if let Ok((w, up)) = super::rapier::wheel_merge_link(&mech, t.link) {
                     host[w] = up;

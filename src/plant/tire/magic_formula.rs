@@ -223,6 +223,39 @@ pub fn evaluate(p: &Mf61, inp: &MfInput) -> MfOutput {
     }
 }
 
+/// The slip stiffnesses Kxκ (N) and Kyα (N/rad) and the relaxation lengths σκ, σα (m) at
+/// load `fz` and inclination `gamma` (rad): [`evaluate`]'s, without the forces.
+pub fn stiffness(p: &Mf61, fz: f64, gamma: f64) -> (f64, f64, f64, f64) {
+    if fz <= 0.0 || !fz.is_finite() {
+        return (0.0, 0.0, 0.0, 0.0);
+    }
+    let fz0p = p.fnomin * p.lfzo;
+    let dfz = fz / fz0p - 1.0;
+    let dpi = p.inflpres / p.nompres - 1.0;
+    let gs = gamma.sin();
+    let kxk = fz
+        * (p.pkx1 + p.pkx2 * dfz)
+        * (p.pkx3 * dfz).exp()
+        * (1.0 + p.ppx1 * dpi + p.ppx2 * dpi * dpi)
+        * p.lkx;
+    let kya = p.pky1
+        * fz0p
+        * (1.0 + p.ppy1 * dpi)
+        * (1.0 - p.pky3 * gs.abs())
+        * (p.pky4 * ((fz / fz0p) / ((p.pky2 + p.pky5 * gs * gs) * (1.0 + p.ppy2 * dpi))).atan())
+            .sin()
+        * p.lky;
+    let sigma_kappa =
+        fz * (p.ptx1 + p.ptx2 * dfz) * (-p.ptx3 * dfz).exp() * (p.unloaded_radius / fz0p) * p.lsgkp;
+    let sigma_alpha = p.pty1
+        * (2.0 * (fz / (p.pty2 * fz0p)).atan()).sin()
+        * (1.0 - p.pky3 * gs.abs())
+        * p.unloaded_radius
+        * p.lfzo
+        * p.lsgal;
+    (kxk, kya, sigma_kappa, sigma_alpha)
+}
+
 /// [`evaluate`] for a tyre mounted on the left (`left`) or right side of a car: a tyre
 /// measured on the other side is mirrored (α, γ → −α, −γ in; Fy, Mz, Kyα's sign kept → −Fy,
 /// −Mz out), so that a car with one `.tir` on all four wheels is mirror-symmetric.

@@ -135,19 +135,9 @@ impl Tire {
     fn relaxation(&self, fz: f64, gamma: f64) -> ((f64, f64), (f64, f64)) {
         match &self.law {
             Law::Mf(p) => {
-                let o = magic_formula::evaluate(
-                    p,
-                    &MfInput {
-                        fz,
-                        kappa: 0.0,
-                        alpha: 0.0,
-                        gamma,
-                        vcx: 1.0,
-                        vc: 1.0,
-                    },
-                );
-                let (sk, sa) = (o.sigma_kappa.max(MIN_SIGMA), o.sigma_alpha.max(MIN_SIGMA));
-                ((sk, sa), (o.kxk.abs() / sk, o.kya.abs() / sa))
+                let (kxk, kya, sk, sa) = magic_formula::stiffness(p, fz, gamma);
+                let (sk, sa) = (sk.max(MIN_SIGMA), sa.max(MIN_SIGMA));
+                ((sk, sa), (kxk.abs() / sk, kya.abs() / sa))
             }
             Law::Linear(l) => {
                 let s = l.relaxation_length_m.max(MIN_SIGMA);
