@@ -45,6 +45,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let sc = Scene::load(&a.scene, &a.set.sets)?;
     simulate::validate(&sc)?;
     a.out.check(&a.view)?;
+    // A car that handles: against its single-track models.
+    if sc
+        .cases
+        .iter()
+        .any(|c| matches!(&c.model, wishbone::scene::ModelSpec::Car(m) if m.tire.is_some()))
+    {
+        return handling(&a, &sc);
+    }
     let (sink, sink_err) = a.view.open()?;
     if sc
         .cases
@@ -146,6 +154,34 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
     }
     super::finish(sink_err)
+}
+
+/// A car that handles against its bicycle models, case by case (the cases in parallel).
+fn handling(a: &Args, sc: &Scene) -> Result<ExitCode> {
+    use rayon::prelude::*;
+    let cmp: Vec<wishbone::experiment::handling::HandlingComparison> = sc
+        .cases
+        .par_iter()
+        .map(wishbone::experiment::handling::compare)
+        .collect::<Result<_>>()?;
+    let recs: Vec<&wishbone::record::Record> = cmp
+        .iter()
+        .flat_map(|c| [&c.car.record, &c.plain.record, &c.with_roll.record])
+        .collect();
+    if let Some(p) = &a.out.csv {
+        output::csv::write(p, &recs)?;
+    }
+    write_plot(
+        &a.out,
+        &format!("{}: the car vs its bicycle models", sc.name),
+        &recs,
+    )?;
+    if a.out.json {
+        super::print_json(&output::handling::json(&cmp));
+    } else {
+        say_part!("{}", output::handling::report(&sc.name, &cmp));
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// The ladders of `compare --explain`, when asked for.

@@ -11,6 +11,7 @@ pub mod expect;
 pub mod kc;
 pub mod explain;
 pub mod identify;
+pub mod handling;
 pub mod kinematics;
 pub mod optimize;
 pub mod simulate;

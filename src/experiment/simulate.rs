@@ -54,7 +54,9 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
             integ,
         )),
         ModelSpec::Car(c) => {
-            let base = if c.reduced {
+            let base = if c.reduced && c.tire.is_some() {
+                plant::car::handling_options(c.gravity_mps2)
+            } else if c.reduced {
                 plant::car::tree_options(c.gravity_mps2)
             } else {
                 plant::car::maximal_options(c.gravity_mps2)
@@ -70,13 +72,42 @@ pub fn build(case: &Case) -> std::result::Result<Built, String> {
                 },
                 ..base
             };
-            let mut p = plant::car::CarPlant::new(&c.spec, &c.front, &c.rear, opts)?;
+            let handling = c.tire.as_ref().map(|t| plant::car::HandlingSpec {
+                tire: t.clone(),
+                linearised: c.linear_tires,
+                road_friction: c.road_friction,
+                rigid_kinematics: c.rigid_kinematics,
+                steering: case
+                    .steer_wheel
+                    .clone()
+                    .unwrap_or(plant::car::Steering::None),
+                speed: case
+                    .speed
+                    .as_ref()
+                    .map_or(crate::road::Shape::Flat, |s| s.0.clone()),
+                coast: case.speed.as_ref().is_some_and(|s| s.1),
+                drive: c.spec.drive_axle(),
+            });
+            let mut p =
+                plant::car::CarPlant::with_handling(&c.spec, &c.front, &c.rear, opts, handling)?;
             if let Some(k) = c.patch {
                 p.hold_patches(k, [case.accel_x.clone(), case.accel_y.clone()]);
             }
             Ok(Built::Drawn(Box::new(p)))
         }
         ModelSpec::Linearised(l) => plain(plant::linearised::build(&l.model, l.effects, integ)),
+        ModelSpec::Bicycle(b) => plain(
+            plant::bicycle::BicyclePlant::new(
+                (**b).clone(),
+                case.steer_wheel
+                    .as_ref()
+                    .unwrap_or(&plant::car::Steering::None),
+                case.speed
+                    .as_ref()
+                    .map_or(crate::road::Shape::Flat, |s| s.0.clone()),
+            )
+            .map(|p| Box::new(p) as Box<dyn Plant>),
+        ),
         ModelSpec::Multibody(m) => {
             let (steps, pgs) = m.params.solver();
             let opts = plant::multibody::Options {

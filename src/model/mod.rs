@@ -7,5 +7,6 @@ pub mod curve;
 pub mod mechanism;
 pub mod params;
 pub mod source;
+pub mod tire;
 pub mod urdf;
 pub mod urdf_edit;

@@ -11,6 +11,7 @@ pub mod design;
 pub mod drawing;
 pub mod fmu;
 pub mod explain;
+pub mod handling;
 pub mod json;
 pub mod junit;
 pub mod kc;

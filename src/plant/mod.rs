@@ -3,6 +3,7 @@
 //! every experiment runs on any of them.
 
 pub(crate) mod bushing;
+pub mod bicycle;
 pub mod car;
 pub mod frame;
 pub mod frozen_corner;
@@ -16,6 +17,7 @@ pub mod quarter_car;
 pub mod quarter_car_nl;
 pub mod rapier;
 pub mod road_surface;
+pub mod tire;
 
 pub(crate) use frame::CornerDrawing;
 pub use frame::{BodyAttitude, Draw3d, DrawnPlant, Frame3d, LineKind, LinkagePoints};

@@ -3,6 +3,7 @@
 //! linearisation in its own coordinates, the 7-DOF from a car.
 //! Depends on `model` and `kinematics`.
 
+pub mod bicycle;
 pub mod car_equivalent;
 pub mod equivalent;
 pub mod linearised;
