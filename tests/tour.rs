@@ -113,7 +113,7 @@ fn scratch() -> tempfile::TempDir {
             }
         }
     }
-    for d in ["scenes", "urdf", "cars", "studies"] {
+    for d in ["scenes", "urdf", "cars", "studies", "tires"] {
         copy(&root().join(d), &dir.path().join(d));
     }
     dir
@@ -197,7 +197,7 @@ fn the_quick_tour_runs_as_written() {
     let mut stray: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| !["scenes", "urdf", "cars", "studies", "out"].contains(&n.as_str()))
+        .filter(|n| !["scenes", "urdf", "cars", "studies", "tires", "out"].contains(&n.as_str()))
         .collect();
     stray.sort();
     assert!(stray.is_empty(), "the tour left {stray:?} outside out/");

@@ -207,7 +207,9 @@ fn a_jump_anywhere_in_a_step_changes_no_metric() {
                         f = rows.iter().map(|r| (r[col] - f0).abs()).fold(f, f64::max);
                         n = rows.len() as f64;
                     }
-                    if (v * v - v0 * v0).abs() > f * f / n && (v - v0).abs() > tol {
+                    // The sampling's share and the 1 % together: a jump on a sample
+                    // moves the RMS by the whole share, and the physics after it by a little.
+                    if (v * v - v0 * v0).abs() > f * f / n + 2.0 * v0.abs() * tol {
                         bad.push(format!(
                             "jump at +{off:e} s: {k} = {v}, at +0: {v0} (one sample's share: \
                              {:.1})",

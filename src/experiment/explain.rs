@@ -17,7 +17,7 @@
 //!
 //! A corner's rungs ([`crate::plant::linearised::Effects`]): the multibody; its kinematics
 //! frozen at the static position with everything else kept (element laws, stops, tyre lift-off:
-//! [`crate::plant::frozen_corner`]); the tyre held to the road; the stops out; the element laws
+//! [`crate::plant::linearised::frozen_corner`]); the tyre held to the road; the stops out; the element laws
 //! at their slopes — the exact linearisation; the tyre moved to the wheel centre; m_c = m_u —
 //! the classic 2-DOF. Beside them the multibody against itself at half its step (its own
 //! time-step error, which the first rung's step holds too) and the modes of every rung (the

@@ -8,7 +8,7 @@
 //! [`Effects`] take the multibody's effects out one at a time (the rungs of `compare
 //! --explain`): the tyre at the wheel centre with the classic 2-DOF's rate, and m_c = m_u,
 //! give the classic 2-DOF exactly; the element laws, stops and tyre lift-off put the
-//! nonlinear characteristics back on the frozen kinematics ([`super::frozen_corner`]).
+//! nonlinear characteristics back on the frozen kinematics ([`frozen_corner`]).
 //! Signals as the multibody's where it has them (spring and damper forces at the spring),
 //! displacements from the static position, forces totals (static preload included).
 
@@ -20,6 +20,8 @@ use super::linear::{boxed, Description, LinearSystem, OutputRow};
 use super::{Integrator, Plant};
 use crate::reduce::linearised::Linearised;
 use crate::road::{Side, WheelSite};
+
+pub mod frozen_corner;
 
 /// Which of the multibody's effects a lumped corner keeps. The exact linearisation keeps the
 /// contact point and the coupling mass; the classic 2-DOF keeps neither.
@@ -66,7 +68,7 @@ impl Effects {
         tyre_lift_off: true,
     };
 
-    /// Whether the model is nonlinear (stepped by RK4 on [`super::frozen_corner`]).
+    /// Whether the model is nonlinear (stepped by RK4 on [`frozen_corner`]).
     pub fn nonlinear(&self) -> bool {
         self.element_laws || self.stops || self.tyre_lift_off
     }
@@ -163,7 +165,7 @@ pub fn build(
         if integrator != Integrator::Rk4 {
             return Err("a lumped corner with element laws, stops or tyre lift-off integrates by RK4: set sim.integrator = \"rk4\"".into());
         }
-        return Ok(Box::new(super::frozen_corner::FrozenCorner::new(l, fx)?));
+        return Ok(Box::new(frozen_corner::FrozenCorner::new(l, fx)?));
     }
     let (sys, energy) = system(l, fx)?;
     let desc = Description {

@@ -6,7 +6,6 @@ pub mod bicycle;
 pub(crate) mod bushing;
 pub mod car;
 pub mod frame;
-pub mod frozen_corner;
 pub mod full_car;
 pub mod half_car;
 pub mod linear;

@@ -3,7 +3,8 @@
 `mujoco`) steps the URDF's tree as nested MJCF bodies (prismatic → slide, revolute and
 continuous → hinge, a floating joint marked <wb:ball> → ball), its <wb:loop> closures as
 `connect` equalities, the coilover as a spatial tendon spring-damper between its two points,
-and the tyre as a vertical tendon spring to a post (a mocap body) that steps 20 mm at t = 1 s.
+and the tyre as a vertical tendon spring-damper to a post (a mocap body) that steps 20 mm at
+t = 1 s (the damper's impulse of the jump applied to the wheel).
 Spring rate, preload, damping and the tyre's static load come from wishbone (the arguments),
 so both engines step the same mechanism. Written from the URDF and MuJoCo's documentation,
 not from wishbone's code.
@@ -190,6 +191,7 @@ def main():
     best = math.inf
     chassis = m.body(1)
     wheel = m.body(root_wheel(a.urdf))
+    tire_c = float(ET.parse(a.urdf).getroot().find(WB + "tire").get("damping") or 0)
     rows = []
     for _ in range(a.reps):
         mujoco.mj_resetData(m, d)
@@ -205,8 +207,14 @@ def main():
         for i in range(a.steps):
             if i == 1000:
                 d.mocap_pos[0][2] += 0.02
-            for _ in range(sub):
+                # The tyre damper's impulse c_t * 0.02 m of the jump (a teleported mocap
+                # post has no velocity, so MuJoCo's damper would not see it): a force on the
+                # wheel over the next MuJoCo step.
+                d.xfrc_applied[wheel.id][2] = tire_c * 0.02 / a.dt
+            for k in range(sub):
                 mujoco.mj_step(m, d)
+                if k == 0:
+                    d.xfrc_applied[wheel.id][2] = 0.0
             if record:
                 mujoco.mj_kinematics(m, d)
                 rows.append(((i + 1) * 0.001, d.xpos[chassis.id][2] - z0[0], d.xpos[wheel.id][2] - z0[1]))

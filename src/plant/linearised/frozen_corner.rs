@@ -12,8 +12,8 @@
 //! coilover's damper). Classic RK4, the road at the
 //! start, middle and end of each step.
 
-use super::linearised::{Effects, Matrices, SIGNALS};
-use super::{Plant, WheelSite};
+use super::{Effects, Matrices, SIGNALS};
+use crate::plant::{Plant, WheelSite};
 use crate::model::mechanism::ElementKind;
 use crate::reduce::linearised::{ElementAtRest, Linearised};
 use crate::road::{Side, WheelRoad};
