@@ -12,15 +12,17 @@ use wishbone::{Error, Result};
 
 use super::{OutputArgs, ViewArgs};
 
-/// Move hardpoints within bounds so that kinematic curves meet targets.
+/// Move hardpoints and bushing rates within bounds so that kinematic curves and compliance
+/// gradients meet targets.
 ///
-/// The study file names the corner's URDF, the free coordinates and their bounds (mm), the
-/// targets (values, slopes, bands, tables or another corner's curve over a travel range) and
-/// the limits (reach beyond the range, ball-joint swing, link lengths, packaging boxes).
-/// Exit 1 when the targets cannot all be met.
+/// The study file names the corner's URDF, the free coordinates and their bounds (mm) and the
+/// free bushing rates (N/m, N·m/rad or a factor), the targets (values, slopes, bands, tables or
+/// another corner's curve over a travel range; K&C compliance gradients such as compliance
+/// steer in deg/kN and lateral stiffness in N/mm) and the limits (reach beyond the range,
+/// ball-joint swing, link lengths, packaging boxes). Exit 1 when the targets cannot all be met.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  wishbone design studies/bump_steer.toml --urdf out/designed.urdf --plot out/curves.png\n  wishbone design studies/roll_centre.toml --sensitivity --json"
+    after_help = "Examples:\n  wishbone design studies/bump_steer.toml --urdf out/designed.urdf --plot out/curves.png\n  wishbone design studies/roll_centre.toml --sensitivity --json\n  wishbone design studies/compliance_steer.toml --urdf out/bushed.urdf"
 )]
 pub struct Args {
     /// Design study file (TOML).
@@ -29,7 +31,8 @@ pub struct Args {
     /// target curves over its travel range), and do not solve.
     #[arg(long)]
     sensitivity: bool,
-    /// Write the corner's URDF with the moved hardpoints (nothing else changed).
+    /// Write the corner's URDF with the moved hardpoints and the free bushing rates (nothing
+    /// else changed).
     #[arg(long, value_name = "FILE.urdf")]
     urdf: Option<PathBuf>,
     /// CSV: the curves before and after; plot: the target curves before and after; JSON:

@@ -763,7 +763,9 @@ pub fn design(reps: usize) -> crate::Result<Vec<DesignBench>> {
         points: 41,
         rack_m: 0.0,
         free,
+        rates: vec![],
         targets,
+        compliance: vec![],
         limits: Limits {
             travel_margin_m: 0.01,
             ball_cone_deg: None,

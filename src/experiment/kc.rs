@@ -112,6 +112,19 @@ pub struct Gradients {
 }
 
 impl Gradients {
+    /// The gradient a name of [`Gradients::named`] gives.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.named()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| v)
+    }
+
+    /// Every gradient's name, in [`Gradients::named`]'s order.
+    pub fn names() -> [&'static str; 14] {
+        Gradients::default().named().map(|(n, _)| n)
+    }
+
     /// Every gradient with its name, in this order (the CSV's and the table's).
     pub fn named(&self) -> [(&'static str, f64); 14] {
         [
@@ -499,6 +512,34 @@ fn roll_centre(
     }
     let t = ((q1.0 - p1.0) * d2.1 - (q1.1 - p1.1) * d2.0) / den;
     Some((p1.0 + t * d1.0, p1.1 + t * d1.1))
+}
+
+/// The compliance gradients of wheel `k` (a corner's only wheel is 0) at wheel travels from
+/// its static position on the rig (m, bump +), by the nonlinear statics: at 0 the report's
+/// `compliance` at static ([`run`]), elsewhere its `compliance_sweep`'s at that travel — the
+/// same rig, loads and central differences, without the report's sweeps (a design study's
+/// compliance targets).
+pub fn compliance_at(
+    m: &Mechanism,
+    gravity: f64,
+    set: &Settings,
+    k: usize,
+    travels_m: &[f64],
+) -> Result<Vec<Gradients>, String> {
+    let mut st = setup(m, gravity, set.loaded)?;
+    if k >= st.static_wheels.len() {
+        return Err(format!("no wheel {k} on the rig"));
+    }
+    let base = st.base.clone();
+    travels_m
+        .iter()
+        .map(|&z| {
+            let b = raised(&base, &[(k, z)]);
+            st.rig.reset();
+            let s = st.solve(&b)?;
+            gradients(&mut st, &b, &s, k, set, false)
+        })
+        .collect()
 }
 
 /// The K&C report of a corner or a car mechanism.

@@ -58,6 +58,10 @@ impl Direction {
     pub fn index(self) -> usize {
         self as usize
     }
+    /// The direction an attribute name (`radial` …) gives.
+    pub fn from_name(name: &str) -> Option<Direction> {
+        Direction::ALL.into_iter().find(|d| d.name() == name)
+    }
 }
 
 /// What a bushing makes compliant.
@@ -267,14 +271,32 @@ impl Bushing {
     /// The same with every rate and damping scaled by `s` (a design study's free variable, a
     /// property test's halving).
     pub fn scaled(&self, s: f64) -> Bushing {
-        let scale = |c: &Curve| match c {
-            Curve::Rate(k) => Curve::Rate(k * s),
-            Curve::Table(t) => Curve::Table(t.iter().map(|&(x, f)| (x, f * s)).collect()),
-        };
         Bushing {
-            rates: self.rates.clone().map(|c| c.as_ref().map(scale)),
+            rates: self
+                .rates
+                .clone()
+                .map(|c| c.as_ref().map(|c| scale_curve(c, s))),
             damping: self.damping.map(|c| c * s),
             ..self.clone()
         }
+    }
+
+    /// The same with one direction's rate (its whole curve: a table's forces) and its damping
+    /// scaled by `s` (a design study's free rate: the rubber's loss factor kept); a free
+    /// direction stays free.
+    pub fn scaled_direction(&self, dir: Direction, s: f64) -> Bushing {
+        let mut b = self.clone();
+        let i = dir.index();
+        b.rates[i] = self.rates[i].as_ref().map(|c| scale_curve(c, s));
+        b.damping[i] *= s;
+        b
+    }
+}
+
+/// A rate's curve with its forces (moments) scaled by `s`.
+fn scale_curve(c: &Curve, s: f64) -> Curve {
+    match c {
+        Curve::Rate(k) => Curve::Rate(k * s),
+        Curve::Table(t) => Curve::Table(t.iter().map(|&(x, f)| (x, f * s)).collect()),
     }
 }

@@ -218,3 +218,89 @@ fn triple(v: &Vector3<f64>, quantum: f64) -> String {
         .collect::<Vec<_>>()
         .join(" ")
 }
+
+/// The URDF text with the bushings' rates and damping written in where they differ from those
+/// of `m` (the mechanism read from `text`): a direction's `radial="…"` or `radial_table="…"`
+/// and its `radial_damping="…"`, each number written so that it reads back exactly; every
+/// other byte stays as written. A bushing is found by the name the reader gives it.
+pub fn set_bushing_rates(
+    text: &str,
+    m: &Mechanism,
+    bushings: &[super::bushing::Bushing],
+) -> Result<String, String> {
+    use super::bushing::Direction;
+    use super::curve::Curve;
+    let doc = Document::parse(text).map_err(|e| format!("malformed XML: {e}"))?;
+    // The <wb:bushing> elements by the reader's names: its own, or `<joint>_bushing`,
+    // `<joint>_bushing2` … in the file's order.
+    let mut per_joint: Vec<(String, usize)> = Vec::new();
+    let mut nodes: Vec<(String, Node)> = Vec::new();
+    for n in doc.descendants().filter(|n| {
+        n.tag_name().namespace() == Some(super::urdf::WB_NS) && n.tag_name().name() == "bushing"
+    }) {
+        let joint = n.attribute("joint").unwrap_or_default().to_string();
+        let k = match per_joint.iter_mut().find(|(j, _)| *j == joint) {
+            Some((_, k)) => {
+                *k += 1;
+                *k - 1
+            }
+            None => {
+                per_joint.push((joint.clone(), 1));
+                0
+            }
+        };
+        let name = match n.attribute("name") {
+            Some(s) if !s.is_empty() => s.to_string(),
+            _ if k == 0 => format!("{joint}_bushing"),
+            _ => format!("{joint}_bushing{}", k + 1),
+        };
+        nodes.push((name, n));
+    }
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    for b in bushings {
+        let old = m
+            .bushings
+            .iter()
+            .find(|o| o.name == b.name)
+            .ok_or_else(|| format!("no bushing '{}'", b.name))?;
+        let node = nodes
+            .iter()
+            .find(|(n, _)| *n == b.name)
+            .map(|(_, n)| *n)
+            .ok_or_else(|| format!("no <wb:bushing> for '{}'", b.name))?;
+        let attr = |k: &str| {
+            node.attribute_node(k)
+                .map(|a| a.range_value())
+                .ok_or_else(|| format!("<wb:bushing name=\"{}\"> has no {k} to change", b.name))
+        };
+        for d in Direction::ALL {
+            let i = d.index();
+            if old.rates[i] != b.rates[i] {
+                match &b.rates[i] {
+                    Some(Curve::Rate(k)) => edits.push((attr(d.name())?, format!("{k}"))),
+                    Some(Curve::Table(t)) => {
+                        let pts: Vec<String> = t.iter().map(|(x, f)| format!("{x} {f}")).collect();
+                        edits.push((attr(&format!("{}_table", d.name()))?, pts.join(", ")));
+                    }
+                    None => {
+                        return Err(format!(
+                            "bushing '{}': its {} direction cannot be made free here",
+                            b.name,
+                            d.name()
+                        ))
+                    }
+                }
+            }
+            if old.damping[i] != b.damping[i] {
+                let k = format!("{}_damping", d.name());
+                edits.push((attr(&k)?, format!("{}", b.damping[i])));
+            }
+        }
+    }
+    edits.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
+    let mut out = text.to_string();
+    for (r, s) in edits {
+        out.replace_range(r, &s);
+    }
+    Ok(out)
+}

@@ -150,26 +150,60 @@ pub fn report(o: &Outcome, urdf: &str) -> Vec<String> {
             p.to_m[2] * 1e3
         ));
     }
-    out.push("  free groups (mm):".into());
+    out.push(if o.groups.iter().any(|g| g.rate.is_some()) {
+        "  free groups (mm; a bushing rate: its factor on the design rate):".into()
+    } else {
+        "  free groups (mm):".into()
+    });
     for g in &o.groups {
         let bound = g
             .at_bound
             .map(|b| format!("  at its {b} bound"))
             .unwrap_or_default();
-        out.push(format!(
-            "    {:<28} {:+8.3} in [{:+.1}, {:+.1}]{bound}",
-            g.name, g.moved_mm, g.bounds_mm.0, g.bounds_mm.1
-        ));
+        match &g.rate {
+            None => out.push(format!(
+                "    {:<28} {:+8.3} in [{:+.1}, {:+.1}]{bound}",
+                g.name, g.moved_mm, g.bounds_mm.0, g.bounds_mm.1
+            )),
+            Some(r) => out.push(format!(
+                "    {:<28} ×{:.4} in [×{:.3}, ×{:.3}]{}{bound}",
+                g.name,
+                r.factor,
+                r.factor_bounds.0,
+                r.factor_bounds.1,
+                match (r.design_rate, r.rate) {
+                    (Some(a), Some(b)) => format!(": {a:.4e} → {b:.4e} {}", r.unit),
+                    _ => String::new(),
+                }
+            )),
+        }
     }
-    out.push("  targets (worst error, curve units; per mm for slopes):".into());
+    out.push(if o.targets.iter().any(|t| t.values.is_some()) {
+        "  targets (worst error, curve units; per mm for slopes; a compliance gradient's own unit):"
+            .into()
+    } else {
+        "  targets (worst error, curve units; per mm for slopes):".into()
+    });
     for t in &o.targets {
         out.push(format!(
-            "    {:<36} {} error {:.3e} (was {:.3e}), tolerance {:.1e}",
+            "    {:<36} {} error {:.3e} (was {:.3e}), tolerance {:.1e}{}",
             t.target,
             if t.met { "met   " } else { "MISSED" },
             t.error,
             t.error_before,
-            t.tolerance
+            t.tolerance,
+            match (&t.values_before, &t.values) {
+                (Some(a), Some(b)) => {
+                    let f = |v: &[f64]| {
+                        v.iter()
+                            .map(|x| format!("{x:.5}"))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    };
+                    format!("; {} → {}", f(a), f(b))
+                }
+                _ => String::new(),
+            }
         ));
     }
     if !o.limits.is_empty() {
@@ -223,6 +257,11 @@ pub fn report(o: &Outcome, urdf: &str) -> Vec<String> {
 /// The sensitivity table's lines: one block per curve, one row per coordinate.
 pub fn sensitivity(t: &SensitivityTable) -> Vec<String> {
     let mut out = Vec::new();
+    if t.curves.is_empty() {
+        out.push(
+            "no curve target: the sensitivity table is of the kinematic curves (a compliance target's gradients come from the K&C rig)".into(),
+        );
+    }
     for (ci, c) in t.curves.iter().enumerate() {
         let unit = if c.ends_with("_deg") { "deg" } else { "mm" };
         let scale = if unit == "mm" { 1e3 } else { 1.0 };

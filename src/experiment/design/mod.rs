@@ -14,7 +14,7 @@ use crate::kinematics::curves::{self, CurveId, BALL_JOINTS};
 use crate::kinematics::linkage::{Geometry, Pose};
 use crate::kinematics::sensitivity::{self, Coord};
 use crate::model::mechanism::{HardpointId, Mechanism};
-pub use study::{Free, Goal, Limits, PointBox, Study, Target};
+pub use study::{ComplianceTarget, Free, FreeRate, Goal, Limits, PointBox, Study, Target};
 
 /// Weight of a limit's excess (per degree or per mm) against a target's error (per
 /// tolerance): stiff enough that a limit yields less than 0.01 (deg or mm) to any target.
@@ -41,9 +41,20 @@ pub struct Problem<'a> {
     travels: Vec<(f64, f64)>,
     coords: Vec<(Coord, usize, f64)>,
     quantities: Vec<(usize, Quantity)>,
+    /// The corner read from its URDF (its text beside it), when a compliance target or a free
+    /// rate needs its bushings.
+    corner: Option<(Mechanism, String)>,
+    /// Every variable's name: the hardpoint groups (mm), then the free rates (the natural
+    /// logarithm of their factor on the design rates).
+    pub names: Vec<String>,
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
 }
+
+/// The steps of the compliance targets' central differences: per hardpoint group (mm) and
+/// per free rate (its factor's logarithm).
+const COMPLIANCE_STEP_MM: f64 = 0.05;
+const COMPLIANCE_STEP_LN: f64 = 1e-3;
 
 /// One evaluation at a point of the search.
 pub struct Eval {
@@ -208,20 +219,192 @@ impl<'a> Problem<'a> {
                 ));
             }
         }
+        for r in &study.rates {
+            lo.push(r.lo.ln());
+            hi.push(r.hi.ln());
+        }
+        let names = study
+            .free
+            .iter()
+            .map(|f| f.name())
+            .chain(study.rates.iter().map(|r| r.name()))
+            .collect();
+        let corner = if study.compliance.is_empty() && study.rates.is_empty() {
+            None
+        } else {
+            let m = crate::model::urdf::load(&study.urdf).map_err(|e| e.to_string())?;
+            let text = crate::inputs::read_to_string(&study.urdf)
+                .map_err(|e| format!("{}: cannot read: {e}", study.urdf.display()))?;
+            Some((m, text))
+        };
         Ok(Problem {
             study,
             base,
             travels,
             coords,
             quantities,
+            corner,
+            names,
             lo,
             hi,
         })
     }
 
-    /// The number of free groups.
+    /// The number of free groups: hardpoint groups, then free rates.
     pub fn dim(&self) -> usize {
-        self.study.free.len()
+        self.study.free.len() + self.study.rates.len()
+    }
+
+    /// The hardpoints moved at group moves `v` (mm), world at design, m.
+    pub fn moves(&self, v: &[f64]) -> Vec<(HardpointId, Vector3<f64>)> {
+        let g = self.geometry(v);
+        sensitivity::LINKAGE_POINTS
+            .iter()
+            .filter_map(|&h| {
+                let (a, b) = (self.base.point(h)?, g.point(h)?);
+                ((b - a).norm() > 1e-12).then_some((h, b))
+            })
+            .collect()
+    }
+
+    /// Each free rate's factor on its design rates at `v`.
+    pub fn factors(&self, v: &[f64]) -> Vec<f64> {
+        let n = self.study.free.len();
+        (0..self.study.rates.len())
+            .map(|i| v[n + i].exp())
+            .collect()
+    }
+
+    /// The corner's bushings with the free rates at `v` (the design's when none is free).
+    pub fn bushings(&self, v: &[f64]) -> Vec<crate::model::bushing::Bushing> {
+        let Some((m, _)) = &self.corner else {
+            return Vec::new();
+        };
+        let mut out = m.bushings.clone();
+        for (r, s) in self.study.rates.iter().zip(self.factors(v)) {
+            for b in out.iter_mut().filter(|b| r.bushings.contains(&b.name)) {
+                *b = match r.direction {
+                    Some(d) => b.scaled_direction(d, s),
+                    None => b.scaled(s),
+                };
+            }
+        }
+        // Nine significant digits: the rates as `design --urdf` writes them (a design rate
+        // keeps its own value).
+        let round = |x: f64| format!("{x:.8e}").parse::<f64>().unwrap_or(x);
+        for b in out.iter_mut() {
+            for c in b.rates.iter_mut().flatten() {
+                *c = match &*c {
+                    crate::model::curve::Curve::Rate(k) => {
+                        crate::model::curve::Curve::Rate(round(*k))
+                    }
+                    crate::model::curve::Curve::Table(t) => crate::model::curve::Curve::Table(
+                        t.iter().map(|&(x, f)| (x, round(f))).collect(),
+                    ),
+                };
+            }
+            b.damping = b.damping.map(round);
+        }
+        out
+    }
+
+    /// The corner as `design --urdf` writes it at `v`: its moved hardpoints (the URDF re-read
+    /// after [`crate::model::urdf_edit::move_hardpoints`]) and its free rates.
+    pub fn mechanism(&self, v: &[f64]) -> Result<Mechanism, String> {
+        let (m0, text) = self.corner.as_ref().ok_or("the corner was not read")?;
+        let moves = self.moves(v);
+        let mut m = if moves.is_empty() {
+            m0.clone()
+        } else {
+            let t = crate::model::urdf_edit::move_hardpoints(text, m0, &moves)?;
+            crate::model::urdf::parse(&self.study.urdf, &t).map_err(|e| e.to_string())?
+        };
+        let bushings = self.bushings(v);
+        for b in m.bushings.iter_mut() {
+            if let Some(n) = bushings.iter().find(|n| n.name == b.name) {
+                b.rates = n.rates.clone();
+                b.damping = n.damping;
+            }
+        }
+        Ok(m)
+    }
+
+    /// Each compliance target's values at its travels at `v`, on the K&C rig
+    /// ([`crate::experiment::kc::compliance_at`], its default settings and gravity).
+    pub fn compliance_values(&self, v: &[f64]) -> Result<Vec<Vec<f64>>, String> {
+        if self.study.compliance.is_empty() {
+            return Ok(Vec::new());
+        }
+        let m = self.mechanism(v)?;
+        let mut travels: Vec<f64> = self
+            .study
+            .compliance
+            .iter()
+            .flat_map(|c| c.travels_m.iter().copied())
+            .collect();
+        travels.sort_by(f64::total_cmp);
+        travels.dedup();
+        let set = crate::experiment::kc::Settings::default();
+        let g =
+            crate::experiment::kc::compliance_at(&m, crate::model::params::G, &set, 0, &travels)
+                .map_err(|e| format!("the K&C rig: {e}"))?;
+        self.study
+            .compliance
+            .iter()
+            .map(|c| {
+                c.travels_m
+                    .iter()
+                    .map(|t| {
+                        let i = travels.partition_point(|x| x < t);
+                        let x = g[i].get(c.quantity).unwrap_or(f64::NAN);
+                        if x.is_finite() {
+                            Ok(x)
+                        } else {
+                            Err(format!("{}: {} is not finite", c.label, c.quantity))
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The residual rows of target `ti` (curve targets, then compliance targets).
+    fn rows_of(&self, ti: usize) -> Vec<usize> {
+        let nt = self.study.targets.len();
+        if ti < nt {
+            return (0..self.quantities.len())
+                .filter(|&r| self.quantities[r].0 == ti)
+                .collect();
+        }
+        let mut r = self.quantities.len();
+        for (ci, c) in self.study.compliance.iter().enumerate() {
+            let n = c.travels_m.len();
+            if nt + ci == ti {
+                return (r..r + n).collect();
+            }
+            r += n;
+        }
+        Vec::new()
+    }
+
+    /// Every target's tolerance, curve targets then compliance targets.
+    fn tolerances(&self) -> Vec<f64> {
+        self.study
+            .targets
+            .iter()
+            .map(|t| t.tolerance)
+            .chain(self.study.compliance.iter().map(|c| c.tolerance))
+            .collect()
+    }
+
+    /// Every target's label, curve targets then compliance targets.
+    fn labels(&self) -> Vec<String> {
+        self.study
+            .targets
+            .iter()
+            .map(|t| t.label.clone())
+            .chain(self.study.compliance.iter().map(|c| c.label.clone()))
+            .collect()
     }
 
     /// The geometry at group moves `v` (mm).
@@ -255,7 +438,7 @@ impl<'a> Problem<'a> {
             .collect();
         let mut r = Vec::new();
         let mut rows: Vec<Vec<f64>> = Vec::new();
-        let mut errors = vec![0.0f64; nt];
+        let mut errors = vec![0.0f64; nt + self.study.compliance.len()];
         for (ti, q) in &self.quantities {
             let t = &self.study.targets[*ti];
             let ci = CurveId::ALL.iter().position(|c| *c == t.curve).unwrap_or(0);
@@ -273,6 +456,55 @@ impl<'a> Problem<'a> {
                     }
                 }
                 rows.push(row);
+            }
+        }
+        if !self.study.compliance.is_empty() {
+            let vals = self.compliance_values(v)?;
+            // Forward differences of the rig's gradients, one variable at a time, stepped
+            // inward at an upper bound (the search needs their direction, the residuals are
+            // exact).
+            let mut d: Vec<Vec<Vec<f64>>> = Vec::new();
+            if jacobian {
+                let nh = self.study.free.len();
+                for grp in 0..k {
+                    let mut h = if grp < nh {
+                        COMPLIANCE_STEP_MM
+                    } else {
+                        COMPLIANCE_STEP_LN
+                    };
+                    if v[grp] + h > self.hi[grp] {
+                        h = -h;
+                    }
+                    let mut w = v.to_vec();
+                    w[grp] += h;
+                    let a = self.compliance_values(&w)?;
+                    d.push(
+                        a.iter()
+                            .zip(&vals)
+                            .map(|(a, b)| a.iter().zip(b).map(|(a, b)| (a - b) / h).collect())
+                            .collect(),
+                    );
+                }
+            }
+            for (ci, c) in self.study.compliance.iter().enumerate() {
+                let s = c.weight / c.tolerance / (c.travels_m.len() as f64).sqrt();
+                for (ti, &val) in vals[ci].iter().enumerate() {
+                    let off = val - val.clamp(c.goal.0, c.goal.1);
+                    errors[nt + ci] = errors[nt + ci].max(off.abs());
+                    r.push(s * off);
+                    if jacobian {
+                        let row = (0..k)
+                            .map(|grp| {
+                                if off != 0.0 || c.goal.0 == c.goal.1 {
+                                    s * d[grp][ci][ti]
+                                } else {
+                                    0.0
+                                }
+                            })
+                            .collect();
+                        rows.push(row);
+                    }
+                }
             }
         }
         let n_targets = r.len();
@@ -378,7 +610,19 @@ pub fn least_squares(p: &Problem, v0: &[f64]) -> Result<(Vec<f64>, Eval, usize, 
     let mut evals = 1;
     let mut lambda = 1e-3;
     let mut it = 0;
+    // Compliance targets come from the rig's equilibria and their differences: their search
+    // stops once every target is met to a hundredth of its tolerance, or when an iteration
+    // gains less than 1e-6 of the cost.
+    let compliance = !p.study.compliance.is_empty();
+    let stall = if compliance { 1e-6 } else { 1e-15 };
+    let tol = p.tolerances();
     while it < 200 {
+        if compliance
+            && e.errors.iter().zip(&tol).all(|(x, t)| *x <= 0.01 * t)
+            && e.limits.iter().all(|l| l.2 <= 0.0)
+        {
+            break;
+        }
         it += 1;
         let j = e.j.as_ref().ok_or("no Jacobian")?;
         let grad = j.transpose() * &e.r;
@@ -425,7 +669,7 @@ pub fn least_squares(p: &Problem, v0: &[f64]) -> Result<(Vec<f64>, Eval, usize, 
                     e = en;
                     lambda = (lambda / 3.0).max(1e-12);
                     accepted = true;
-                    if rel < 1e-15 {
+                    if rel < stall {
                         accepted = false;
                     }
                     break;
@@ -444,10 +688,26 @@ pub fn least_squares(p: &Problem, v0: &[f64]) -> Result<(Vec<f64>, Eval, usize, 
 #[derive(Debug, Clone, Serialize)]
 pub struct GroupResult {
     pub name: String,
+    /// A hardpoint group's move and bounds, mm (0 for a free rate).
     pub moved_mm: f64,
     pub bounds_mm: (f64, f64),
     /// "lower" or "upper" when it ends on a bound.
     pub at_bound: Option<&'static str>,
+    /// A free rate's result.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate: Option<RateResult>,
+}
+
+/// A free rate's factor on the design rates and, for one direction, its rate.
+#[derive(Debug, Clone, Serialize)]
+pub struct RateResult {
+    pub factor: f64,
+    pub factor_bounds: (f64, f64),
+    /// The first bushing's small-deflection rate at design and now, `unit`.
+    pub design_rate: Option<f64>,
+    pub rate: Option<f64>,
+    /// N/m or N·m/rad; empty for every direction.
+    pub unit: &'static str,
 }
 
 /// A hardpoint that moved.
@@ -472,6 +732,12 @@ pub struct TargetResult {
     /// What holds a missed target back: the groups on a bound it pushes against, and the
     /// limits at their edge.
     pub held_by: Vec<String>,
+    /// A compliance target's gradient at its travels, at the design and at the answer (its
+    /// unit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub values_before: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -516,6 +782,9 @@ pub struct Outcome {
     pub after: Vec<[f64; 10]>,
     #[serde(skip)]
     pub geometry: Geometry,
+    /// The corner's bushings at the answer (empty when the study reads none).
+    #[serde(skip)]
+    pub bushings: Vec<crate::model::bushing::Bushing>,
 }
 
 /// Solve a study from the design and its starts; the best answer found.
@@ -585,53 +854,78 @@ pub fn solve(p: &Problem) -> Result<Outcome, String> {
         }
     }
     let (v, e) = best.ok_or("no start closed the linkage over the travel")?;
-    let groups = p
-        .study
-        .free
-        .iter()
-        .enumerate()
-        .map(|(i, f)| GroupResult {
-            name: f.name(),
-            moved_mm: v[i],
-            bounds_mm: (p.lo[i], p.hi[i]),
-            at_bound: if v[i] <= p.lo[i] + 1e-6 && p.lo[i] < 0.0 {
+    let nh = p.study.free.len();
+    let groups = (0..k)
+        .map(|i| {
+            let at_bound = if v[i] <= p.lo[i] + 1e-6 && p.lo[i] < 0.0 {
                 Some("lower")
             } else if v[i] >= p.hi[i] - 1e-6 && p.hi[i] > 0.0 {
                 Some("upper")
             } else {
                 None
-            },
+            };
+            if i < nh {
+                return GroupResult {
+                    name: p.names[i].clone(),
+                    moved_mm: v[i],
+                    bounds_mm: (p.lo[i], p.hi[i]),
+                    at_bound,
+                    rate: None,
+                };
+            }
+            let r = &p.study.rates[i - nh];
+            GroupResult {
+                name: p.names[i].clone(),
+                moved_mm: 0.0,
+                bounds_mm: (0.0, 0.0),
+                at_bound,
+                rate: Some(RateResult {
+                    factor: v[i].exp(),
+                    factor_bounds: (r.lo, r.hi),
+                    design_rate: r.design_rate,
+                    rate: r.design_rate.map(|k0| k0 * v[i].exp()),
+                    unit: r.unit(),
+                }),
+            }
         })
         .collect();
     let g = p.geometry(&v);
-    let points = sensitivity::LINKAGE_POINTS
-        .iter()
-        .filter_map(|&h| {
-            let (a, b) = (p.base.point(h)?, g.point(h)?);
-            let d = b - a;
-            (d.norm() > 1e-12).then(|| PointMove {
+    let points = p
+        .moves(&v)
+        .into_iter()
+        .filter_map(|(h, b)| {
+            let a = p.base.point(h)?;
+            Some(PointMove {
                 point: h.name().into(),
                 id: h,
                 from_m: a.into(),
                 to_m: b.into(),
-                moved_mm: (d * 1e3).into(),
+                moved_mm: ((b - a) * 1e3).into(),
             })
         })
         .collect();
+    let (c0, c1) = if p.study.compliance.is_empty() {
+        (Vec::new(), Vec::new())
+    } else {
+        (p.compliance_values(&zero)?, p.compliance_values(&v)?)
+    };
+    let nt = p.study.targets.len();
     let targets = p
-        .study
-        .targets
-        .iter()
+        .labels()
+        .into_iter()
+        .zip(p.tolerances())
         .enumerate()
-        .map(|(i, t)| {
-            let met = e.errors[i] <= t.tolerance;
+        .map(|(i, (label, tolerance))| {
+            let met = e.errors[i] <= tolerance;
             TargetResult {
-                target: t.label.clone(),
+                target: label,
                 met,
                 error: e.errors[i],
                 error_before: e0.errors[i],
-                tolerance: t.tolerance,
+                tolerance,
                 held_by: if met { vec![] } else { held_by(p, &e, i, &v) },
+                values_before: (i >= nt).then(|| c0[i - nt].clone()),
+                values: (i >= nt).then(|| c1[i - nt].clone()),
             }
         })
         .collect();
@@ -663,6 +957,7 @@ pub fn solve(p: &Problem) -> Result<Outcome, String> {
         before: p.grid_curves(&zero)?,
         after: p.grid_curves(&v)?,
         geometry: g,
+        bushings: p.bushings(&v),
     })
 }
 
@@ -671,27 +966,22 @@ pub fn solve(p: &Problem) -> Result<Outcome, String> {
 fn held_by(p: &Problem, e: &Eval, ti: usize, v: &[f64]) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(j) = &e.j {
-        for (g, f) in p.study.free.iter().enumerate() {
+        let rows = p.rows_of(ti);
+        let nh = p.study.free.len();
+        for (g, name) in p.names.iter().enumerate() {
             // d(½ Σ r²)/dv over this target's residuals.
-            let grad: f64 = p
-                .quantities
-                .iter()
-                .enumerate()
-                .filter(|(_, q)| q.0 == ti)
-                .map(|(r, _)| j[(r, g)] * e.r[r])
-                .sum();
+            let grad: f64 = rows.iter().map(|&r| j[(r, g)] * e.r[r]).sum();
+            let bound = |x: f64| {
+                if g < nh {
+                    format!("{x:+.1} mm")
+                } else {
+                    format!("×{:.3}", x.exp())
+                }
+            };
             if v[g] >= p.hi[g] - 1e-6 && grad < 0.0 {
-                out.push(format!(
-                    "{} at its upper bound {:+.1} mm",
-                    f.name(),
-                    p.hi[g]
-                ));
+                out.push(format!("{name} at its upper bound {}", bound(p.hi[g])));
             } else if v[g] <= p.lo[g] + 1e-6 && grad > 0.0 {
-                out.push(format!(
-                    "{} at its lower bound {:+.1} mm",
-                    f.name(),
-                    p.lo[g]
-                ));
+                out.push(format!("{name} at its lower bound {}", bound(p.lo[g])));
             }
         }
     }
@@ -706,11 +996,10 @@ fn held_by(p: &Problem, e: &Eval, ti: usize, v: &[f64]) -> Vec<String> {
 
 /// Every target within its tolerance and every limit kept (within [`BINDING`]).
 fn met(p: &Problem, e: &Eval) -> bool {
-    p.study
-        .targets
+    p.tolerances()
         .iter()
         .zip(&e.errors)
-        .all(|(t, err)| *err <= t.tolerance)
+        .all(|(t, err)| err <= t)
         && e.limits.iter().all(|l| l.2 <= BINDING)
 }
 
@@ -741,12 +1030,11 @@ fn ill_posed(p: &Problem, e: &Eval) -> Vec<IllPosed> {
             out.push(IllPosed {
                 ratio,
                 direction: p
-                    .study
-                    .free
+                    .names
                     .iter()
                     .zip(v.iter())
                     .filter(|(_, c)| c.abs() > 1e-3)
-                    .map(|(f, c)| (f.name(), sign * c))
+                    .map(|(f, c)| (f.clone(), sign * c))
                     .collect(),
             });
         }
@@ -822,8 +1110,8 @@ pub fn corner(study: &Study) -> crate::Result<(Mechanism, Geometry)> {
     Ok((m, g))
 }
 
-/// The study's URDF text with the outcome's moved hardpoints written in (only the attributes
-/// that place a moved point change).
+/// The study's URDF text with the outcome's moved hardpoints and its free bushing rates written
+/// in (only the attributes that place a moved point or give a changed rate change).
 pub fn moved_urdf(study: &Study, m: &Mechanism, o: &Outcome) -> crate::Result<String> {
     let text = crate::inputs::read_to_string(&study.urdf)
         .map_err(|e| crate::Error::usage(format!("{}: cannot read: {e}", study.urdf.display())))?;
@@ -832,7 +1120,13 @@ pub fn moved_urdf(study: &Study, m: &Mechanism, o: &Outcome) -> crate::Result<St
         .iter()
         .map(|p| (p.id, Vector3::from(p.to_m)))
         .collect();
-    crate::model::urdf_edit::move_hardpoints(&text, m, &moves).map_err(|e| urdf_error(study, e))
+    let moved = crate::model::urdf_edit::move_hardpoints(&text, m, &moves)
+        .map_err(|e| urdf_error(study, e))?;
+    if o.bushings.is_empty() {
+        return Ok(moved);
+    }
+    crate::model::urdf_edit::set_bushing_rates(&moved, m, &o.bushings)
+        .map_err(|e| urdf_error(study, e))
 }
 
 fn urdf_error(study: &Study, e: String) -> crate::Error {

@@ -8,7 +8,8 @@ use serde::Deserialize;
 use crate::error::{Error, Result};
 use crate::kinematics::curves::CurveId;
 use crate::kinematics::sensitivity::{Coord, LINKAGE_POINTS};
-use crate::model::mechanism::HardpointId;
+use crate::model::bushing::Direction;
+use crate::model::mechanism::{HardpointId, Mechanism};
 use crate::model::source::{parse_path, Source};
 
 /// A group of coordinates moved together by one amount (times each one's scale), mm.
@@ -39,6 +40,77 @@ impl Free {
             })
             .collect()
     }
+}
+
+/// Bushing rates scaled together by one factor: one direction (its rate or table, and its
+/// damping) or every direction of each bushing named.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeRate {
+    /// The bushings, by their names in the URDF.
+    pub bushings: Vec<String>,
+    /// One direction, or every direction the bushing has a rate in (`None`, `rate = "all"`).
+    pub direction: Option<Direction>,
+    /// The factor's range on the design rates (`lo ≤ 1 ≤ hi`).
+    pub lo: f64,
+    pub hi: f64,
+    /// The first bushing's small-deflection design rate in its direction (N/m or N·m/rad),
+    /// for reports; `None` for every direction.
+    pub design_rate: Option<f64>,
+}
+
+impl FreeRate {
+    /// `lca_front.radial`, `lca_front+lca_rear.all`.
+    pub fn name(&self) -> String {
+        format!(
+            "{}.{}",
+            self.bushings.join("+"),
+            self.direction.map_or("all", |d| d.name())
+        )
+    }
+
+    /// The unit of the rate it reports (none for every direction).
+    pub fn unit(&self) -> &'static str {
+        self.direction.map_or("", |d| d.unit())
+    }
+}
+
+/// The K&C gradients a compliance target may set ([`crate::experiment::kc::Gradients`]'s
+/// names): per kN of lateral, braking or traction force, per kN·m of aligning moment, and the
+/// lateral stiffness at the contact patch (N/mm).
+pub fn compliance_quantities() -> [&'static str; 14] {
+    crate::experiment::kc::Gradients::names()
+}
+
+/// The default tolerance of a compliance target: 0.001 in deg per kN (kN·m), 0.01 mm/kN,
+/// 1 N/mm.
+pub fn default_compliance_tolerance(quantity: &str) -> f64 {
+    if quantity.ends_with("_n_per_mm") {
+        1.0
+    } else if quantity.ends_with("_mm_per_kn") {
+        0.01
+    } else {
+        0.001
+    }
+}
+
+/// How many travels a compliance target over a travel range is taken at (ends included).
+pub const COMPLIANCE_TRAVELS: usize = 5;
+
+/// A target on a compliance gradient of the K&C rig ([`crate::experiment::kc`]), at the
+/// static position or at wheel travels from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComplianceTarget {
+    /// A name of [`compliance_quantities`].
+    pub quantity: &'static str,
+    /// Between these two values (equal for a value), the quantity's unit.
+    pub goal: (f64, f64),
+    /// Wheel travels from the static position on the rig, m (bump +): `[0]` by default.
+    pub travels_m: Vec<f64>,
+    pub weight: f64,
+    /// What counts as met, the quantity's unit.
+    pub tolerance: f64,
+    /// `target[1] (lateral_steer_deg_per_kn value)`.
+    pub label: String,
 }
 
 /// What a target asks of its curve.
@@ -106,7 +178,11 @@ pub struct Study {
     /// Rack travel held, m.
     pub rack_m: f64,
     pub free: Vec<Free>,
+    /// Free bushing rates, after the hardpoint groups in the search's variables.
+    pub rates: Vec<FreeRate>,
     pub targets: Vec<Target>,
+    /// Compliance targets, after the curve targets in the outcome.
+    pub compliance: Vec<ComplianceTarget>,
     pub limits: Limits,
     /// Starts besides the design for the least-squares search.
     pub starts: usize,
@@ -167,16 +243,28 @@ fn default_starts() -> usize {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFree {
-    coords: Vec<String>,
+    coords: Option<Vec<String>>,
     #[serde(default)]
     scale: Option<Vec<f64>>,
-    bounds_mm: [f64; 2],
+    bounds_mm: Option<[f64; 2]>,
+    bushing: Option<OneOrMany>,
+    rate: Option<String>,
+    bounds: Option<[f64; 2]>,
+    factor: Option<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(String),
+    Many(Vec<String>),
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawTarget {
-    curve: String,
+    curve: Option<String>,
+    compliance: Option<String>,
     value: Option<f64>,
     slope: Option<f64>,
     band: Option<[f64; 2]>,
@@ -269,14 +357,42 @@ impl Study {
             return Err(at("free", "no [[free]] group: nothing may move".into()));
         }
         let mut free = Vec::new();
+        let mut rates = Vec::new();
         let mut seen = Vec::new();
+        // The corner, read when a bushing rate is free or a compliance target asks for it.
+        let mut corner: Option<Mechanism> = None;
+        let mut seen_rates: Vec<(String, Option<Direction>)> = Vec::new();
         for (i, f) in raw.free.iter().enumerate() {
             let key = |k: &str| format!("free[{i}].{k}");
-            if f.coords.is_empty() {
+            if let Some(b) = &f.bushing {
+                if f.coords.is_some() || f.scale.is_some() || f.bounds_mm.is_some() {
+                    return Err(at(
+                        &key("bushing"),
+                        "a bushing's free rate takes bushing, rate and bounds (or factor): drop coords, scale and bounds_mm".into(),
+                    ));
+                }
+                let m = loaded(&mut corner, &urdf)?;
+                rates.push(free_rate(m, &urdf, b, f, &mut seen_rates, &|k, msg| {
+                    at(&key(k), msg)
+                })?);
+                continue;
+            }
+            if f.rate.is_some() || f.bounds.is_some() || f.factor.is_some() {
+                return Err(at(
+                    &key("rate"),
+                    "rate, bounds and factor go with bushing = \"NAME\"".into(),
+                ));
+            }
+            let (Some(f_coords), Some(bounds_mm)) = (&f.coords, f.bounds_mm) else {
+                return Err(at(
+                    &key(if f.coords.is_none() { "coords" } else { "bounds_mm" }),
+                    "a free group needs coords and bounds_mm (hardpoint coordinates), or bushing, rate and bounds (a bushing's rate)".into(),
+                ));
+            };
+            if f_coords.is_empty() {
                 return Err(at(&key("coords"), "no coordinates".into()));
             }
-            let coords = f
-                .coords
+            let coords = f_coords
                 .iter()
                 .map(|c| {
                     let c2 = Coord::from_name(c);
@@ -311,7 +427,7 @@ impl Study {
                     "one non-zero factor (within ±10) per coordinate".into(),
                 ));
             }
-            let [b0, b1] = f.bounds_mm;
+            let [b0, b1] = bounds_mm;
             if !(b0.is_finite()
                 && b1.is_finite()
                 && b0 <= 0.0
@@ -334,14 +450,41 @@ impl Study {
         let n = raw.points;
         let grid = crate::kinematics::grid(lo, hi, n);
         let mut targets = Vec::new();
+        let mut compliance = Vec::new();
         for (i, t) in raw.target.iter().enumerate() {
             let key = |k: &str| format!("target[{i}].{k}");
-            let curve = CurveId::from_name(&t.curve).ok_or_else(|| {
+            if let Some(q) = &t.compliance {
+                if t.curve.is_some() {
+                    return Err(at(
+                        &key("compliance"),
+                        "give curve (a kinematic curve) or compliance (a K&C gradient), not both"
+                            .into(),
+                    ));
+                }
+                let m = loaded(&mut corner, &urdf)?;
+                compliance.push(compliance_target(
+                    m,
+                    &urdf,
+                    i,
+                    q,
+                    t,
+                    (lo, hi),
+                    &|k, msg| at(&key(k), msg),
+                )?);
+                continue;
+            }
+            let Some(curve_name) = &t.curve else {
+                return Err(at(
+                    &key("curve"),
+                    "a target needs curve = \"…\" (a kinematic curve) or compliance = \"…\" (a K&C gradient)".into(),
+                ));
+            };
+            let curve = CurveId::from_name(curve_name).ok_or_else(|| {
                 at(
                     &key("curve"),
                     format!(
                         "unknown curve '{}'; expected one of {}",
-                        t.curve,
+                        curve_name,
                         CurveId::ALL.map(|c| c.name()).join(", ")
                     ),
                 )
@@ -576,7 +719,9 @@ impl Study {
             points: n,
             rack_m: raw.rack_mm * 1e-3,
             free,
+            rates,
             targets,
+            compliance,
             limits,
             starts: raw.starts,
             seed: raw.seed,
@@ -587,6 +732,241 @@ impl Study {
     pub fn grid(&self) -> Vec<f64> {
         crate::kinematics::grid(self.travel_m.0, self.travel_m.1, self.points)
     }
+}
+
+/// The corner in `slot`, read from `urdf` the first time.
+fn loaded<'a>(slot: &'a mut Option<Mechanism>, urdf: &Path) -> Result<&'a Mechanism> {
+    if slot.is_none() {
+        *slot = Some(crate::model::urdf::load(urdf)?);
+    }
+    slot.as_ref()
+        .ok_or_else(|| Error::usage(format!("{}: not read", urdf.display())))
+}
+
+/// A `[[free]] bushing = …` group read against the corner's bushings; `at` makes an error at
+/// a key of the group.
+fn free_rate(
+    m: &Mechanism,
+    urdf: &Path,
+    b: &OneOrMany,
+    f: &RawFree,
+    seen: &mut Vec<(String, Option<Direction>)>,
+    at: &dyn Fn(&str, String) -> Error,
+) -> Result<FreeRate> {
+    let names: Vec<String> = match b {
+        OneOrMany::One(s) => vec![s.clone()],
+        OneOrMany::Many(v) => v.clone(),
+    };
+    if names.is_empty() {
+        return Err(at("bushing", "no bushing named".into()));
+    }
+    if m.bushings.is_empty() {
+        return Err(at(
+            "bushing",
+            format!("{} has no <wb:bushing>: no rate to free", urdf.display()),
+        ));
+    }
+    let known = m
+        .bushings
+        .iter()
+        .map(|b| b.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let bs = names
+        .iter()
+        .map(|n| {
+            m.bushings.iter().find(|b| &b.name == n).ok_or_else(|| {
+                at(
+                    "bushing",
+                    format!(
+                        "no bushing '{n}' in {}; its bushings: {known}",
+                        urdf.display()
+                    ),
+                )
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let rate = f.rate.as_deref().ok_or_else(|| {
+        at(
+            "rate",
+            "which rate: radial, axial, conical, torsional or all".into(),
+        )
+    })?;
+    let direction = if rate == "all" {
+        None
+    } else {
+        Some(Direction::from_name(rate).ok_or_else(|| {
+            at(
+                "rate",
+                format!("unknown rate direction '{rate}'; expected radial, axial, conical, torsional or all"),
+            )
+        })?)
+    };
+    for b in &bs {
+        if let Some(d) = direction {
+            if b.rates[d.index()].is_none() {
+                return Err(at(
+                    "rate",
+                    format!(
+                        "bushing '{}' leaves its {} direction free: no rate to vary",
+                        b.name,
+                        d.name()
+                    ),
+                ));
+            }
+        }
+        let clash = seen
+            .iter()
+            .any(|(n, d)| *n == b.name && (d.is_none() || direction.is_none() || *d == direction));
+        if clash {
+            return Err(at(
+                "bushing",
+                format!("{}.{rate} is in two [[free]] groups", b.name),
+            ));
+        }
+        seen.push((b.name.clone(), direction));
+    }
+    let (lo, hi) = match (f.bounds, f.factor) {
+        (Some(_), Some(_)) => return Err(at("bounds", "give bounds or factor, not both".into())),
+        (None, None) => {
+            return Err(at(
+                "bounds",
+                "needs bounds = [LOW, HIGH] (N/m or N·m/rad) or factor = [LOW, HIGH] (on the design rates)"
+                    .into(),
+            ))
+        }
+        (Some([a, b]), None) => {
+            let Some(d) = direction.filter(|_| bs.len() == 1) else {
+                return Err(at(
+                    "bounds",
+                    "bounds set one bushing's one rate (N/m or N·m/rad): give factor = [LOW, HIGH] for several bushings or every rate".into(),
+                ));
+            };
+            let k0 = bs[0].rate(d);
+            if !(a.is_finite() && b.is_finite() && a > 0.0 && a <= k0 && k0 <= b && a < b && b <= 1e4 * a)
+            {
+                return Err(at(
+                    "bounds",
+                    format!(
+                        "expected [LOW, HIGH] {} around the design rate {k0:e} (0 < LOW ≤ {k0:e} ≤ HIGH, LOW < HIGH, at most 10⁴ apart)",
+                        d.unit()
+                    ),
+                ));
+            }
+            (a / k0, b / k0)
+        }
+        (None, Some([a, b])) => {
+            if !(a.is_finite() && b.is_finite() && a > 0.0 && a <= 1.0 && 1.0 <= b && a < b && b <= 1e4 * a)
+            {
+                return Err(at(
+                    "factor",
+                    "expected [LOW, HIGH] factors on the design rates (0 < LOW ≤ 1 ≤ HIGH, LOW < HIGH, at most 10⁴ apart)".into(),
+                ));
+            }
+            (a, b)
+        }
+    };
+    Ok(FreeRate {
+        bushings: names,
+        direction,
+        lo,
+        hi,
+        design_rate: direction.map(|d| bs[0].rate(d)),
+    })
+}
+
+/// A `[[target]] compliance = …` read; `study_mm` the study's travel range, `at` an error at a
+/// key of the target.
+fn compliance_target(
+    m: &Mechanism,
+    urdf: &Path,
+    i: usize,
+    q: &str,
+    t: &RawTarget,
+    study_mm: (f64, f64),
+    at: &dyn Fn(&str, String) -> Error,
+) -> Result<ComplianceTarget> {
+    let quantity = compliance_quantities()
+        .into_iter()
+        .find(|n| *n == q)
+        .ok_or_else(|| {
+            at(
+                "compliance",
+                format!(
+                    "unknown compliance gradient '{q}'; expected one of {}",
+                    compliance_quantities().join(", ")
+                ),
+            )
+        })?;
+    if m.bushings.is_empty() {
+        return Err(at(
+            "compliance",
+            format!(
+                "{} has no <wb:bushing>: a rigid linkage has no compliance to set",
+                urdf.display()
+            ),
+        ));
+    }
+    for (k, given) in [
+        ("slope", t.slope.is_some()),
+        ("table", t.table.is_some()),
+        ("match", t.match_urdf.is_some()),
+        ("rack_mm", t.rack_mm.is_some()),
+    ] {
+        if given {
+            return Err(at(
+                k,
+                "a compliance target takes value or band (at at_mm or over travel_mm)".into(),
+            ));
+        }
+    }
+    let (goal, what) = match (t.value, t.band) {
+        (Some(v), None) if v.is_finite() => ((v, v), "value"),
+        (Some(_), None) => return Err(at("value", "not a finite number".into())),
+        (None, Some([a, b])) if a.is_finite() && b.is_finite() && a < b => ((a, b), "band"),
+        (None, Some(_)) => return Err(at("band", "expected [LOW, HIGH] with LOW < HIGH".into())),
+        _ => return Err(at("compliance", "give exactly one of value, band".into())),
+    };
+    let (lo, hi) = study_mm;
+    let travels_m = match (t.at_mm, t.travel_mm) {
+        (Some(_), Some(_)) => return Err(at("at_mm", "give at_mm or travel_mm, not both".into())),
+        (Some(a), None) => {
+            if !(a.is_finite() && a >= lo && a <= hi) {
+                return Err(at("at_mm", format!("a travel inside [{lo}, {hi}] mm")));
+            }
+            vec![a * 1e-3]
+        }
+        (None, Some([a, b])) => {
+            if !(a.is_finite() && b.is_finite() && a < b && a >= lo - 1e-9 && b <= hi + 1e-9) {
+                return Err(at(
+                    "travel_mm",
+                    format!("a range inside the study's travel_mm [{lo}, {hi}]"),
+                ));
+            }
+            crate::kinematics::grid(a, b, COMPLIANCE_TRAVELS)
+                .into_iter()
+                .map(|x| x * 1e-3)
+                .collect()
+        }
+        (None, None) => vec![0.0],
+    };
+    if !(t.weight.is_finite() && t.weight > 0.0) {
+        return Err(at("weight", "a positive weight".into()));
+    }
+    let tolerance = t
+        .tolerance
+        .unwrap_or_else(|| default_compliance_tolerance(quantity));
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(at("tolerance", "a positive tolerance".into()));
+    }
+    Ok(ComplianceTarget {
+        quantity,
+        goal,
+        travels_m,
+        weight: t.weight,
+        tolerance,
+        label: format!("target[{i}] ({quantity} {what})"),
+    })
 }
 
 /// Another corner's curve at (wheel travel, rack travel) points, m.
