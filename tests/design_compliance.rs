@@ -188,3 +188,26 @@ fn bad_compliance_studies_are_refused_with_one_line() {
         assert!(!out.exists(), "case {i}: an output was written");
     }
 }
+
+/// The corner `studies/bump_steer.toml` writes moves both tie-rod ends, its rod's centre of
+/// mass left off the new line: the K&C rig holds the rod's spin about its line idle, so
+/// `wishbone kc` reports it (it refused it before: force residual 3.4e-4 N) with no
+/// compliance to speak of on that rigid corner.
+#[test]
+fn kc_runs_on_the_corner_the_bump_steer_study_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let u = dir.path().join("bs.urdf");
+    let (code, out, err) = wishbone(
+        &[
+            "design",
+            "studies/bump_steer.toml",
+            "--urdf",
+            u.to_str().unwrap(),
+        ],
+        &root(),
+    );
+    assert_eq!(code, 0, "{out}{err}");
+    let c = kc(&u, dir.path());
+    let steer = c["lateral_steer_deg_per_kn"].as_f64().unwrap();
+    assert!(steer.abs() < 1e-6, "{steer} deg/kN on a rigid corner");
+}

@@ -98,7 +98,8 @@ fn help_examples() -> Vec<String> {
     out
 }
 
-/// A scratch folder with the inputs the examples name (scenes refer to `../urdf`, `../cars`).
+/// A scratch folder with the inputs the examples name (scenes refer to `../urdf`, `../cars`,
+/// cars to `../tires`).
 fn scratch() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     fn copy(from: &Path, to: &Path) {
@@ -113,7 +114,7 @@ fn scratch() -> tempfile::TempDir {
             }
         }
     }
-    for d in ["scenes", "urdf", "cars", "studies"] {
+    for d in ["scenes", "urdf", "cars", "studies", "tires"] {
         copy(&root().join(d), &dir.path().join(d));
     }
     dir

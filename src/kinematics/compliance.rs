@@ -868,14 +868,20 @@ impl Rig {
         let h = super::step::NEWTON;
         let mut iterations = 0;
         let mut r = self.residual(&rot, &trans, &lambda, loads, &mut scratch);
-        let norms = |r: &DVector<f64>| {
-            (
-                r.rows(0, n6).amax(),
-                if nl > 0 { r.rows(n6, nl).amax() } else { 0.0 },
-            )
+        // A two-ball link's spin about its own line is idle (it moves nothing else): its moment
+        // about that line — its weight's, once a moved end takes the line off its centre of
+        // mass — is not held to the tolerance, as nothing but that weight acts on the spin.
+        let norms = |r: &DVector<f64>, rot: &[Rotation3<f64>], trans: &[Vector3<f64>]| {
+            let mut f = r.rows(0, n6).into_owned();
+            for (b, u) in self.spins(rot, trans) {
+                let m = f.fixed_rows::<3>(6 * b + 3).into_owned();
+                f.fixed_rows_mut::<3>(6 * b + 3)
+                    .copy_from(&(m - u * u.dot(&m)));
+            }
+            (f.amax(), if nl > 0 { r.rows(n6, nl).amax() } else { 0.0 })
         };
         for it in 0..60 {
-            let (rf, rc) = norms(&r);
+            let (rf, rc) = norms(&r, &rot, &trans);
             if !(rf.is_finite() && rc.is_finite()) {
                 return Err(
                     "the rig's equilibrium diverged (a load beyond what the linkage can carry)"
@@ -911,7 +917,8 @@ impl Rig {
             }
             for (b, u) in self.spins(&rot, &trans) {
                 // A link between two balls spins about their line freely: hold that spin in
-                // the step only (nothing in the residual depends on it).
+                // the step only (only its own weight acts on it, and that moment is left out
+                // of the convergence test above).
                 let mut blk = j.view_mut((6 * b + 3, 6 * b + 3), (3, 3));
                 blk -= u * u.transpose() * SPIN_HOLD;
             }
@@ -937,7 +944,7 @@ impl Rig {
             lambda += step.rows(n6, nl);
             r = self.residual(&rot, &trans, &lambda, loads, &mut scratch);
         }
-        let (rf, rc) = norms(&r);
+        let (rf, rc) = norms(&r, &rot, &trans);
         if !(rf <= tol_f * 10.0 && rc <= tol_c * 10.0) {
             return Err(format!(
                 "the rig's equilibrium did not converge (force residual {rf:.2e} N, gap {rc:.2e} m): a load beyond what the linkage can carry"
