@@ -211,3 +211,68 @@ fn kc_runs_on_the_corner_the_bump_steer_study_writes() {
     let steer = c["lateral_steer_deg_per_kn"].as_f64().unwrap();
     assert!(steer.abs() < 1e-6, "{steer} deg/kN on a rigid corner");
 }
+
+/// The URDF writer on bushings as a user may write them: one without a name (the reader calls
+/// it `lower_pivot_bushing`) and one given by a force–deflection table; both rates free. The
+/// written file's `<wb:bushing>`s read back with the designed rates, and `wishbone kc` on it
+/// gives the study's own compliance steer to 1e-9 deg/kN.
+#[test]
+fn unnamed_and_tabled_bushings_are_written_as_designed() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join(BUSHED)).unwrap();
+    let text = text
+        .replacen("<wb:bushing name=\"lca_front\" ", "<wb:bushing ", 1)
+        .replacen(
+            "radial=\"1.5e6\" axial=\"3e5\"",
+            "radial_table=\"0 0, 0.001 1500, 0.002 3200\" axial=\"3e5\"",
+            1,
+        );
+    assert!(text.contains("radial_table"));
+    let urdf = dir.path().join("corner.urdf");
+    std::fs::write(&urdf, &text).unwrap();
+    let study = study_file(
+        dir.path(),
+        "s.toml",
+        "urdf = \"corner.urdf\"\ntravel_mm = [-50, 50]\npoints = 5\nstarts = 0\n\
+         [[free]]\nbushing = \"lower_pivot_bushing\"\nrate = \"radial\"\nbounds = [2.5e6, 1e7]\n\
+         [[free]]\nbushing = \"lca_rear\"\nrate = \"radial\"\nfactor = [0.5, 4]\n\
+         [[target]]\ncompliance = \"lateral_steer_deg_per_kn\"\nvalue = 0.06\ntolerance = 0.002\n",
+    );
+    let u = dir.path().join("designed.urdf");
+    let (code, out, err) = wishbone(
+        &[
+            "design",
+            study.to_str().unwrap(),
+            "--urdf",
+            u.to_str().unwrap(),
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{out}{err}");
+    let o: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let reported = o["targets"][0]["values"][0].as_f64().unwrap();
+    let m = wishbone::model::urdf::load(&u).unwrap();
+    let (front, rear) = (&m.bushings[0], &m.bushings[1]);
+    assert_eq!(front.name, "lower_pivot_bushing");
+    use wishbone::model::bushing::Direction;
+    let f = o["groups"][0]["rate"]["rate"].as_f64().unwrap();
+    assert!((front.rate(Direction::Radial) - f).abs() <= 1e-8 * f, "{f}");
+    let factor = o["groups"][1]["rate"]["factor"].as_f64().unwrap();
+    let rate = rear.rate(Direction::Radial);
+    assert!(
+        (rate - 1.5e6 * factor).abs() <= 1e-6 * rate,
+        "{rate} against {factor}"
+    );
+    assert!(std::fs::read_to_string(&u)
+        .unwrap()
+        .contains("radial_table=\"0 0, 0.001 "));
+    let steer = kc(&u, dir.path())["lateral_steer_deg_per_kn"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (steer - reported).abs() < 1e-9,
+        "{steer} against {reported}"
+    );
+    assert!((steer - 0.06).abs() <= 0.002, "{steer}");
+}
