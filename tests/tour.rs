@@ -98,7 +98,8 @@ fn help_examples() -> Vec<String> {
     out
 }
 
-/// A scratch folder with the inputs the examples name (scenes refer to `../urdf`, `../cars`).
+/// A scratch folder with the inputs the examples name (scenes refer to `../urdf`, `../cars`,
+/// cars to `../tires`).
 fn scratch() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     fn copy(from: &Path, to: &Path) {
