@@ -248,3 +248,55 @@ fn the_understeer_budget_explains_most_of_the_car_s_gradient() {
         assert!(g.nrmse.is_finite(), "{g:?}");
     }
 }
+
+/// The bushed handling car (cars/passenger_bushed_handling.toml) against the rigid one at ISO
+/// 4138 constant speed: the change in the car's understeer gradient is the budget's compliance
+/// terms (the bushings' steer and camber under the tyres' lateral forces and aligning moments,
+/// from the K&C rig at the static load) plus the change the bushings make to the other terms
+/// (roll steer, static toe under the static load, roll gradient); what is left, the change in
+/// the unexplained part, is bounded. Measured: the car 1.159 → 1.033 deg/g (−0.126), the
+/// compliance terms −0.046 (steer −0.050, camber +0.004), the other terms −0.055, the
+/// unexplained part 0.149 → 0.125 (−0.024).
+#[test]
+fn the_bushed_car_s_gradient_less_the_rigid_s_is_the_budget_s_compliance() {
+    let budget = |scene: &str| {
+        let sc = wishbone::scene::Scene::load(&root().join(scene), &[]).unwrap();
+        let c = sc
+            .cases
+            .iter()
+            .find(|c| c.name == "constant_speed")
+            .unwrap();
+        wishbone::experiment::handling::compare(c)
+            .unwrap()
+            .budget
+            .expect("a steady-state budget")
+    };
+    let rigid = budget("scenes/handling_iso4138_steady_state.toml");
+    let bushed = budget("scenes/handling_bushed_steady_state.toml");
+    println!("{bushed:#?}");
+    assert_eq!(rigid.compliance_steer, 0.0);
+    assert_eq!(rigid.compliance_camber, 0.0);
+    assert!(rigid.compliance_kc.is_none());
+    let compliance = bushed.compliance_steer + bushed.compliance_camber;
+    let d_car = bushed.car - rigid.car;
+    let d_unexplained = bushed.residual - rigid.residual;
+    let d_others = d_car - compliance - d_unexplained;
+    println!(
+        "car {:.3} → {:.3} deg/g ({d_car:+.3}): compliance {compliance:+.3} (steer {:+.3}, camber {:+.3}), the other terms {d_others:+.3}, unexplained {:+.3} → {:+.3} ({d_unexplained:+.3})",
+        rigid.car, bushed.car, bushed.compliance_steer, bushed.compliance_camber, rigid.residual, bushed.residual
+    );
+    // This car's bushings steer its wheels into the turn, the front more than the rear: less
+    // understeer, as the car shows.
+    assert!(d_car < 0.0 && compliance < 0.0, "{d_car} {compliance}");
+    assert!(compliance.abs() >= 0.02, "{compliance}");
+    // The budget follows the bushed car's change to within 0.035 deg/g (measured 0.024): a
+    // third of the change were the compliance terms missing (0.070 would be left).
+    assert!(d_unexplained.abs() <= 0.035, "{d_unexplained:+.3} deg/g");
+    // And it explains the bushed car as well as the rigid one's 20 % (measured 12.1 %).
+    assert!(
+        bushed.residual.abs() <= 0.2 * bushed.car,
+        "{:.3} of {:.3}",
+        bushed.residual,
+        bushed.car
+    );
+}

@@ -204,8 +204,20 @@ pub struct UndersteerBudget {
     pub aligning_moment: f64,
     /// The front and rear pneumatic trails used, m.
     pub pneumatic_trail_m: [f64; 2],
-    /// Compliance steer (bushings): none in this car (its links are rigid, its racks held).
+    /// Compliance steer (bushings): each axle's wheels steered by their lateral forces and
+    /// aligning moments through the bushings, δ_c = s_y·F_y + s_z·M_z (s_y, s_z the K&C
+    /// rig's lateral-force and aligning-moment steer at the static load, the mean of the
+    /// axle's two wheels; F_y each wheel's share of the axle's steady force, M_z = −t·F_y),
+    /// so that the axles need δ_c,r − δ_c,f more steer per a_y. Zero for a car without
+    /// bushings (or with `tire_kinematics = "rigid"`).
     pub compliance_steer: f64,
+    /// Compliance camber: the lateral force's camber through the bushings (the K&C rig's
+    /// lateral-force camber, ISO inclination) and the camber thrust it costs each axle.
+    pub compliance_camber: f64,
+    /// The K&C compliances used, front then rear axle (each the mean of its two wheels):
+    /// steer per lateral force (deg/kN, ISO: a left steer per a leftward force), steer per
+    /// aligning moment (deg/kN·m) and ISO inclination per lateral force (deg/kN).
+    pub compliance_kc: Option<[[f64; 3]; 2]>,
     /// What the causes leave unexplained: car − (bicycle + the causes).
     pub residual: f64,
     /// The roll gradient used, deg/g (the car's, from its record).
@@ -342,7 +354,32 @@ fn understeer_budget(
     let k_mz =
         m / lp * ((bb + tr) / b.front_cornering_n_per_rad - (a - tf) / b.rear_cornering_n_per_rad);
     let aligning_moment = deg_g(k_mz - b.understeer_gradient());
-    let compliance_steer = 0.0;
+    // Compliance steer and camber through the bushings: each wheel of an axle carries half
+    // the axle's steady force, F = m·a_y·(b or a)/L / 2, and the aligning moment −t·F.
+    let kc = if kin > 0.0 {
+        axle_compliance(c).unwrap_or(None)
+    } else {
+        None
+    };
+    let (compliance_steer, compliance_camber) = match kc {
+        Some([kf, kr]) => {
+            let (ff, fr) = (0.5 * m * bb / l, 0.5 * m * a / l);
+            // rad per m/s² of each axle's steer, and its wheels' ISO inclination.
+            let per = |k: [f64; 3], f: f64, t: f64| {
+                let steer = (k[0] * f - k[1] * t * f) * 1e-3;
+                (steer.to_radians(), (k[2] * f * 1e-3).to_radians())
+            };
+            let (sf, cf_) = per(kf, ff, tf);
+            let (sr, cr_) = per(kr, fr, tr);
+            // An axle's camber thrust per m/s², N (its two wheels).
+            let (thr_f, thr_r) = (2.0 * gf * cf_, 2.0 * gr * cr_);
+            (
+                deg_g(sr - sf),
+                deg_g(thr_r / b.rear_cornering_n_per_rad - thr_f / b.front_cornering_n_per_rad),
+            )
+        }
+        None => (0.0, 0.0),
+    };
     let explained = k_b
         + aligning_moment
         + roll_steer
@@ -350,7 +387,8 @@ fn understeer_budget(
         + load_transfer
         + static_toe
         + static_camber
-        + compliance_steer;
+        + compliance_steer
+        + compliance_camber;
     Some(UndersteerBudget {
         car: k_car,
         bicycle: k_b,
@@ -362,9 +400,43 @@ fn understeer_budget(
         aligning_moment,
         pneumatic_trail_m: [tf, tr],
         compliance_steer,
+        compliance_camber,
+        compliance_kc: kc,
         residual: k_car - explained,
         roll_gradient_deg_per_g: deg_g(gphi),
     })
+}
+
+/// Each axle's K&C compliances at the static load (front, rear; each the mean of the axle's
+/// two wheels): steer per lateral force (deg/kN), steer per aligning moment (deg/kN·m), ISO
+/// inclination per lateral force (deg/kN, the wheel's top to the right +). `None` for a car
+/// without bushings. The car's mechanism on the K&C rig, chassis and racks held
+/// ([`super::kc`]).
+fn axle_compliance(c: &crate::scene::CarModel) -> Result<Option<[[f64; 3]; 2]>> {
+    if c.front.bushings.is_empty() && c.rear.bushings.is_empty() {
+        return Ok(None);
+    }
+    let m = crate::kinematics::car::assemble(&c.spec, &c.front, &c.rear)
+        .map_err(|e| Error::usage(format!("{}: {e}", c.car_path.display())))?;
+    let set = super::kc::Settings {
+        points: 3,
+        compliance_points: 0,
+        ..Default::default()
+    };
+    let r = super::kc::run(&m, c.gravity_mps2, &set)
+        .map_err(|e| Error::usage(format!("{}: the K&C rig: {e}", c.car_path.display())))?;
+    let axle = |l: &str, rr: &str| -> Option<[f64; 3]> {
+        let w = |n: &str| r.wheels.iter().find(|w| w.name == n);
+        let (a, b) = (w(l)?, w(rr)?);
+        let (ga, gb) = (&a.compliance, &b.compliance);
+        // ISO inclination: a left wheel's camber (top out +) is its lean to the left.
+        Some([
+            0.5 * (ga.lateral_steer_deg_per_kn + gb.lateral_steer_deg_per_kn),
+            0.5 * (ga.aligning_steer_deg_per_knm + gb.aligning_steer_deg_per_knm),
+            0.5 * (-ga.lateral_camber_deg_per_kn + gb.lateral_camber_deg_per_kn),
+        ])
+    };
+    Ok(axle("fl", "fr").zip(axle("rl", "rr")).map(|(f, r)| [f, r]))
 }
 
 /// The slope (deg/g) of α̃_f − α̃_r (α̃ = −α, the slip that pushes left) over what the

@@ -267,8 +267,12 @@ impl Rig {
         if rack_m != 0.0 && m.rack.is_none() {
             return Err("the corner has no steering rack (<wb:rack>)".into());
         }
+        // A rack on a moving chassis (a steering car's, on the ground) is held where it is on
+        // the chassis: the steering wheel held, as on a K&C rig.
+        let chassis_rack =
+            |j: &crate::model::mechanism::Joint| j.kind == JointKind::Prismatic && !held[j.parent];
         for (ji, j) in m.joints.iter().enumerate() {
-            if (j.kind == JointKind::Fixed || spin(j)) && !bushed_joint(ji) {
+            if (j.kind == JointKind::Fixed || spin(j) || chassis_rack(j)) && !bushed_joint(ji) {
                 let (a, b) = (find(&mut rep, j.parent), find(&mut rep, j.child));
                 rep[b] = a;
             }

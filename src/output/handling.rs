@@ -61,7 +61,7 @@ pub fn report(scene: &str, cmp: &[HandlingComparison]) -> String {
         if let Some(u) = &c.budget {
             let _ = writeln!(
                 o,
-                "  understeer gradient: car {:.3} deg/g = bicycle {:.3} + aligning moments (pneumatic trails {:.1}/{:.1} mm) {:+.3} + roll steer {:+.3} + roll camber thrust {:+.3} + load transfer (tyre load sensitivity, nonlinearity, offsets) {:+.3} + static toe with load transfer {:+.3} + static camber with load transfer {:+.3} + compliance steer {:+.3} + unexplained {:+.3} (the car's roll gradient {:.2} deg/g)",
+                "  understeer gradient: car {:.3} deg/g = bicycle {:.3} + aligning moments (pneumatic trails {:.1}/{:.1} mm) {:+.3} + roll steer {:+.3} + roll camber thrust {:+.3} + load transfer (tyre load sensitivity, nonlinearity, offsets) {:+.3} + static toe with load transfer {:+.3} + static camber with load transfer {:+.3} + compliance steer {:+.3} + compliance camber {:+.3} + unexplained {:+.3} (the car's roll gradient {:.2} deg/g)",
                 u.car,
                 u.bicycle,
                 1e3 * u.pneumatic_trail_m[0],
@@ -73,9 +73,17 @@ pub fn report(scene: &str, cmp: &[HandlingComparison]) -> String {
                 u.static_toe,
                 u.static_camber,
                 u.compliance_steer,
+                u.compliance_camber,
                 u.residual,
                 u.roll_gradient_deg_per_g
             );
+            if let Some([f, r]) = u.compliance_kc {
+                let _ = writeln!(
+                    o,
+                    "    compliance at the static load (K&C rig, front/rear): steer {:+.4}/{:+.4} deg/kN of lateral force, {:+.4}/{:+.4} deg/kN·m of aligning moment; inclination {:+.4}/{:+.4} deg/kN",
+                    f[0], r[0], f[1], r[1], f[2], r[2]
+                );
+            }
         }
         let keys = crate::metrics::handling::METRICS;
         for k in keys {

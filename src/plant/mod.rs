@@ -2,8 +2,8 @@
 //! named signals. The lumped models and (later) the rapier multibody implement [`Plant`], so
 //! every experiment runs on any of them.
 
-pub(crate) mod bushing;
 pub mod bicycle;
+pub(crate) mod bushing;
 pub mod car;
 pub mod frame;
 pub mod frozen_corner;
