@@ -388,3 +388,50 @@ fn the_study_reference_lists_every_key_the_parser_accepts() {
         gaps.join("\n  ")
     );
 }
+
+/// The handling chapter's list of the `.tir` keys read is the loader's own table
+/// (`model::tire::TIR_KEYS`): each section's keys, grouped by the default a file may leave
+/// them at.
+#[test]
+fn the_handling_chapter_lists_the_tir_keys_the_loader_reads() {
+    let mut sections: Vec<(&str, Vec<(String, Vec<&str>)>)> = Vec::new();
+    for (sec, key, default) in wishbone::model::tire::TIR_KEYS {
+        let group = match default {
+            None => "required".to_string(),
+            Some(v) if v.is_nan() => "both or neither (without: no pressure terms)".to_string(),
+            Some(v) => format!("default {v}"),
+        };
+        if sections.last().map(|s| s.0) != Some(*sec) {
+            sections.push((sec, Vec::new()));
+        }
+        let groups = &mut sections.last_mut().unwrap().1;
+        match groups.iter_mut().find(|g| g.0 == group) {
+            Some(g) => g.1.push(key),
+            None => groups.push((group, vec![key])),
+        }
+    }
+    let mut want = String::from("| section | keys read |\n|---|---|\n");
+    for (sec, groups) in &sections {
+        let cells: Vec<String> = groups
+            .iter()
+            .map(|(g, keys)| {
+                let k: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+                format!("{g}: {}", k.join(", "))
+            })
+            .collect();
+        want.push_str(&format!("| `[{sec}]` | {} |\n", cells.join("; ")));
+    }
+    let path = docs().join("handling.md");
+    let text = read(&path);
+    let (a, b) = generated(&text, "tir-keys");
+    if std::env::var_os("WISHBONE_BLESS").is_some() {
+        let new = format!("{}{want}{}", &text[..a], &text[b..]);
+        std::fs::write(&path, new).unwrap();
+        return;
+    }
+    assert_eq!(
+        &text[a..b],
+        want,
+        "docs/src/handling.md is not the loader's .tir table: WISHBONE_BLESS=1 cargo test --release --test manual rewrites it"
+    );
+}

@@ -1,6 +1,6 @@
 //! The manual's quick tour (the README's ten lines are a part of it) and every example of `wishbone --help` and its commands' help run
-//! as written, in order, from a scratch folder holding copies of `scenes/`, `urdf/` and
-//! `cars/`: each exits 0 (the one that opens a viewer refuses cleanly where there is no
+//! as written, in order, from a scratch folder holding copies of `scenes/`, `urdf/`, `cars/`,
+//! `studies/` and `tires/`: each exits 0 (the one that opens a viewer refuses cleanly where there is no
 //! display), what the tour says a command prints is in its output, and the tour writes
 //! nothing outside the git-ignored `out/`.
 
@@ -113,7 +113,7 @@ fn scratch() -> tempfile::TempDir {
             }
         }
     }
-    for d in ["scenes", "urdf", "cars", "studies"] {
+    for d in ["scenes", "urdf", "cars", "studies", "tires"] {
         copy(&root().join(d), &dir.path().join(d));
     }
     dir
@@ -197,7 +197,7 @@ fn the_quick_tour_runs_as_written() {
     let mut stray: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| !["scenes", "urdf", "cars", "studies", "out"].contains(&n.as_str()))
+        .filter(|n| !["scenes", "urdf", "cars", "studies", "tires", "out"].contains(&n.as_str()))
         .collect();
     stray.sort();
     assert!(stray.is_empty(), "the tour left {stray:?} outside out/");
