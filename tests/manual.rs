@@ -394,7 +394,9 @@ fn the_study_reference_lists_every_key_the_parser_accepts() {
 /// them at.
 #[test]
 fn the_handling_chapter_lists_the_tir_keys_the_loader_reads() {
-    let mut sections: Vec<(&str, Vec<(String, Vec<&str>)>)> = Vec::new();
+    /// A section's keys, grouped by their default.
+    type Groups<'a> = Vec<(String, Vec<&'a str>)>;
+    let mut sections: Vec<(&str, Groups)> = Vec::new();
     for (sec, key, default) in wishbone::model::tire::TIR_KEYS {
         let group = match default {
             None => "required".to_string(),

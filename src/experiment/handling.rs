@@ -82,7 +82,7 @@ pub fn bicycle_of(case: &Case, roll: bool) -> Result<(Bicycle, BicycleGeometry)>
         front_relaxation_m: sf,
         rear_relaxation_m: sr,
         steering_ratio: ratio,
-        roll: roll.then(|| BicycleRoll {
+        roll: roll.then_some(BicycleRoll {
             sprung_mass_kg: geo.sprung_mass_kg,
             roll_arm_m: geo.roll_arm_m,
             roll_inertia_kgm2: geo.roll_inertia_kgm2,

@@ -339,7 +339,7 @@ impl Rig {
                 .iter()
                 .any(|b| b.at == crate::model::bushing::Bushed::Loop(li));
             let (a, b) = (side(lp.link1), side(lp.link2));
-            if !bushed && !(a == HELD && b == HELD) && a != b {
+            if !(bushed || a == HELD && b == HELD) && a != b {
                 constraints.push(Constraint::Point { a, b, p: lp.point });
             }
         }
