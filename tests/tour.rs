@@ -1,6 +1,6 @@
 //! The manual's quick tour (the README's ten lines are a part of it) and every example of `wishbone --help` and its commands' help run
-//! as written, in order, from a scratch folder holding copies of `scenes/`, `urdf/` and
-//! `cars/`: each exits 0 (the one that opens a viewer refuses cleanly where there is no
+//! as written, in order, from a scratch folder holding copies of `scenes/`, `urdf/`, `cars/`,
+//! `studies/` and `tires/`: each exits 0 (the one that opens a viewer refuses cleanly where there is no
 //! display), what the tour says a command prints is in its output, and the tour writes
 //! nothing outside the git-ignored `out/`.
 
