@@ -54,7 +54,7 @@ use wishbone::{Error, Result};
     about = "Double-wishbone suspension simulator: multibody and lumped quarter/half/full-car models"
 )]
 #[command(
-    after_help = "Examples:\n  wishbone simulate scenes/default.toml --plot out.png\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --json\n  wishbone simulate scenes/seed003_halfcar_weights.toml --set sim.dt_s=0.0005\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone bench --json"
+    after_help = "Examples:\n  wishbone simulate scenes/default.toml --plot out.png\n  wishbone simulate scenes/seed001_quarter_step.toml --csv out.csv --json\n  wishbone simulate scenes/seed003_halfcar_weights.toml --set sim.dt_s=0.0005\n  wishbone check scenes/seed000_fullcar.toml\n  wishbone bench --bushings-only"
 )]
 pub struct Cli {
     /// Print no report (tables, summaries, progress): only errors and the outputs asked for
