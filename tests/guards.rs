@@ -974,3 +974,152 @@ fn mutated_design_studies_end_in_a_clear_exit() {
     );
     assert!(by_code[2] > 0 && by_code[0] > 0, "{by_code:?}");
 }
+
+/// `bench --work-precision --json` (a short 1.5 s run, one repetition): the JSON's structure
+/// and its internal consistency, no timing asserted. Each of our levels' errors falls as its
+/// step falls; the converged answers are converged by their own check (halving the step
+/// changes them by less than a tenth of the smallest error reported against them); each
+/// observed order is the log-log slope of the reported points; each ratio at equal error is
+/// the quotient of the two reported costs; the goal's verdict follows from the ratios. MuJoCo's
+/// rows are skipped with a reason when it is missing, except under CI.
+#[test]
+fn the_work_precision_study_is_consistent() {
+    let have_mujoco = std::process::Command::new("python3")
+        .args(["-c", "import mujoco"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    assert!(
+        have_mujoco || std::env::var("CI").is_err(),
+        "MuJoCo is missing under CI: scripts/test installs it (pip install mujoco)"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("wp.png");
+    let (code, out, err) = wishbone(
+        &[
+            "bench",
+            "--work-precision",
+            "--duration",
+            "1.5",
+            "--reps",
+            "1",
+            "--json",
+            "--plot",
+            png.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        v["signals"],
+        serde_json::json!(["body_z_m", "wheel_z_m", "tire_force_n"])
+    );
+    assert_eq!(
+        &std::fs::read(&png).unwrap()[1..4],
+        b"PNG",
+        "the plot is a PNG"
+    );
+    let points = v["points"].as_array().unwrap();
+    let of = |engine: &str, method: &str| -> Vec<&serde_json::Value> {
+        points
+            .iter()
+            .filter(|p| p["engine"] == engine && p["method"] == method)
+            .collect()
+    };
+    let err_of = |p: &serde_json::Value, s: usize| p["error"][s].as_f64();
+    for level in ["reference", "fast", "draft"] {
+        let pts = of("wishbone", level);
+        assert!(pts.len() >= 4, "{level}: {pts:?}");
+        for w in pts.windows(2) {
+            assert!(
+                w[1]["dt_s"].as_f64() < w[0]["dt_s"].as_f64(),
+                "coarsest first"
+            );
+            for s in 0..3 {
+                let (a, b) = (err_of(w[0], s).unwrap(), err_of(w[1], s).unwrap());
+                assert!(b < a && b > 0.0, "{level} signal {s}: {a} then {b}");
+            }
+        }
+        for p in &pts {
+            assert!(p["sim_s_per_wall_s"].as_f64().unwrap() > 0.0, "{p}");
+        }
+    }
+    let mut engines = vec!["wishbone"];
+    if have_mujoco {
+        assert!(v["mujoco_skipped"].is_null(), "{}", v["mujoco_skipped"]);
+        engines.push("mujoco");
+        for integrator in ["Euler", "implicitfast", "RK4"] {
+            assert!(of("mujoco", integrator).len() >= 4, "{integrator}");
+        }
+        let a = v["agreement"].as_array().unwrap();
+        assert!(a.len() == 3 && a.iter().all(|x| x.as_f64().unwrap().is_finite()));
+    } else {
+        assert!(v["mujoco_skipped"].as_str().is_some());
+        assert!(v["agreement"].is_null());
+    }
+    // The converged answers and their checks.
+    let conv = v["converged"].as_array().unwrap();
+    assert_eq!(conv.len(), engines.len());
+    for c in conv {
+        let engine = c["engine"].as_str().unwrap();
+        assert!(engines.contains(&engine));
+        assert!(c["check_dt_s"].as_f64().unwrap() < c["dt_s"].as_f64().unwrap());
+        for s in 0..3 {
+            let smallest = points
+                .iter()
+                .filter(|p| p["engine"] == engine)
+                .filter_map(|p| err_of(p, s))
+                .filter(|e| *e > 0.0)
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(c["smallest_error"][s].as_f64().unwrap(), smallest);
+            let change = c["change"][s].as_f64().unwrap();
+            assert!(change < 0.1 * smallest, "{engine} signal {s}: {change}");
+        }
+        assert_eq!(c["converged"], true);
+    }
+    // Each observed order is the slope of its points.
+    for o in v["orders"].as_array().unwrap() {
+        let pts = of(o["engine"].as_str().unwrap(), o["method"].as_str().unwrap());
+        for s in 0..3 {
+            let xy: Vec<(f64, f64)> = pts
+                .iter()
+                .filter_map(|p| Some((p["dt_s"].as_f64()?.ln(), err_of(p, s)?.ln())))
+                .collect();
+            let n = xy.len() as f64;
+            let (mx, my) = (
+                xy.iter().map(|q| q.0).sum::<f64>() / n,
+                xy.iter().map(|q| q.1).sum::<f64>() / n,
+            );
+            let slope = xy.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum::<f64>()
+                / xy.iter().map(|q| (q.0 - mx).powi(2)).sum::<f64>();
+            let got = o["order"][s].as_f64().unwrap();
+            assert!((got - slope).abs() < 1e-9 * slope.abs().max(1.0), "{o}");
+        }
+    }
+    // The ratios at equal error.
+    let eq = v["equal_error"].as_array().unwrap();
+    let errors: Vec<f64> = eq.iter().map(|q| q["error"].as_f64().unwrap()).collect();
+    assert_eq!(errors, [3e-4, 1e-3, 3e-3, 1e-2]);
+    let mut all_met = true;
+    for q in eq {
+        match (
+            q["ours_sim_s_per_wall_s"].as_f64(),
+            q["mujoco_sim_s_per_wall_s"].as_f64(),
+        ) {
+            (Some(o), Some(m)) => {
+                let r = q["ratio"].as_f64().unwrap();
+                assert!((r - o / m).abs() <= 1e-9 * r.abs(), "{q}");
+                all_met &= r >= v["goal_ratio"].as_f64().unwrap();
+            }
+            _ => {
+                assert!(q["ratio"].is_null(), "{q}");
+                all_met = false;
+            }
+        }
+        if !have_mujoco {
+            assert!(q["mujoco_sim_s_per_wall_s"].is_null());
+        }
+    }
+    assert_eq!(v["goal_met"], all_met);
+}

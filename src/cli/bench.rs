@@ -30,6 +30,18 @@ pub struct Args {
     /// Only `compare` and `compare --explain` on seed 002's scene (built in).
     #[arg(long, conflicts_with = "design_only")]
     explain_only: bool,
+    /// Only the work-precision study of the corner: each accuracy level at several steps, and
+    /// MuJoCo's Euler, implicitfast and RK4 (when it is installed), error against each engine's
+    /// converged answer against simulated seconds per wall second, and the two compared at
+    /// equal wheel-travel error.
+    #[arg(long, conflicts_with_all = ["design_only", "bushings_only", "fmu_only", "explain_only"])]
+    work_precision: bool,
+    /// With --work-precision: the log-log PNG of error against cost here.
+    #[arg(long, value_name = "FILE.png", requires = "work_precision")]
+    plot: Option<std::path::PathBuf>,
+    /// With --work-precision: simulated seconds of every run (the post steps at 1 s).
+    #[arg(long, default_value_t = 3.0, requires = "work_precision")]
+    duration: f64,
 }
 
 /// The FMU rows: the corner stepped as an FMU steps it, in process and through the built
@@ -75,6 +87,9 @@ fn library_ratios(step: f64, rows: &[bench::BenchResult]) -> Vec<(String, f64)> 
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
+    if a.work_precision {
+        return work_precision(&a);
+    }
     if a.fmu_only {
         let (step, rows) = fmu_rows(a.reps)?;
         if a.json {
@@ -238,6 +253,35 @@ pub fn run(a: Args) -> Result<ExitCode> {
     print_design(&design);
     print_bushings(&bushings);
     print_explain(&explain);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `bench --work-precision`.
+fn work_precision(a: &Args) -> Result<ExitCode> {
+    use wishbone::experiment::work_precision as wp;
+    if !(a.duration.is_finite() && a.duration > 1.0) {
+        return Err(Error::usage(format!(
+            "--duration {}: must be longer than 1 s (the post steps at 1 s)",
+            a.duration
+        )));
+    }
+    let set = wp::Settings {
+        duration_s: a.duration,
+        reps: a.reps.clamp(1, 5),
+        ..wp::Settings::default()
+    };
+    let r = wp::run(&set, |what| note!("work-precision: {what}"))?;
+    if let Some(why) = &r.mujoco_skipped {
+        eprintln!("bench: the MuJoCo rows skipped: {why}");
+    }
+    if let Some(p) = &a.plot {
+        wishbone::output::work_precision::plot(p, &r)?;
+    }
+    if a.json {
+        super::print_json(&serde_json::to_value(&r).unwrap_or_default());
+    } else {
+        say_part!("{}", wishbone::output::work_precision::table(&r));
+    }
     Ok(ExitCode::SUCCESS)
 }
 

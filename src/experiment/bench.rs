@@ -544,7 +544,7 @@ pub fn cosim_corner(reps: usize, library_step_s: f64) -> crate::Result<BenchResu
 }
 
 /// The independent engine's script, built in (it builds the corner from the URDF).
-const MUJOCO_SCRIPT: &str = include_str!("../../tests/reference/mujoco_corner.py");
+pub(crate) const MUJOCO_SCRIPT: &str = include_str!("../../tests/reference/mujoco_corner.py");
 
 /// MuJoCo stepping the built-in corner (the same URDF, spring, preload, damping and tyre
 /// load), run by `python3` in this run: steps per second, or why it was skipped (no Python,
@@ -638,7 +638,7 @@ fn engine_row(
 
 /// A reference script's JSON, or why there is none (it failed, python3 is missing, or it
 /// skipped itself for want of its module).
-fn python_json(
+pub(crate) fn python_json(
     out: std::io::Result<std::process::Output>,
 ) -> crate::Result<std::result::Result<serde_json::Value, String>> {
     let out = match out {

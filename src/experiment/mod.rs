@@ -17,3 +17,4 @@ pub mod optimize;
 pub mod simulate;
 pub mod sweep;
 pub mod tune;
+pub mod work_precision;

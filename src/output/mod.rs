@@ -22,6 +22,7 @@ pub mod shard;
 pub mod sweep;
 pub mod table;
 pub mod units;
+pub mod work_precision;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -194,7 +194,7 @@ impl Lines {
 
 /// One legend for the figure, in a strip of its own: a line (dashed where the panels' is)
 /// and the name of each.
-fn legend(
+pub(super) fn legend(
     strip: &DrawingArea<BitMapBackend, Shift>,
     entries: &[(String, RGBColor, bool)],
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {

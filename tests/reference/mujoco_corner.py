@@ -11,8 +11,9 @@ not from wishbone's code.
     python3 tests/reference/mujoco_corner.py URDF --spring-rate K --preload F --damping C \
         --tire-load L [--steps N] [--reps R] [--dt S --integrator RK4] [--trajectory CSV]
 
-Prints one JSON object: steps_per_s (best of the repetitions, stepping only), dof, and the
-body and wheel heights at the end (m, from the start) as a sanity check.
+Prints one JSON object: steps_per_s (1 ms of simulated time per wall second, best of the
+repetitions, stepping only: MuJoCo's own loop, mj_step with nstep, not a Python loop), dof, and
+the body height at the end (m, from the design position) as a sanity check.
 """
 import argparse
 import json
@@ -175,9 +176,9 @@ def main():
     ap.add_argument("--tire-load", type=float, required=True)
     ap.add_argument("--steps", type=int, default=10000)
     ap.add_argument("--reps", type=int, default=3)
-    ap.add_argument("--dt", type=float, default=0.001, help="MuJoCo's step, s (--steps counts 1 ms steps)")
+    ap.add_argument("--dt", type=float, default=0.001, help="MuJoCo's step, s (--steps counts 1 ms of simulated time)")
     ap.add_argument("--integrator", choices=["Euler", "implicitfast", "RK4"], default="Euler")
-    ap.add_argument("--trajectory", help="write time_s, body_z_m, wheel_z_m (from the start) of the last repetition as CSV here")
+    ap.add_argument("--trajectory", help="write time_s, body_z_m, wheel_z_m (from the start) and tire_force_n (the tyre tendon's compression force) on the 1 ms grid as CSV here")
     a = ap.parse_args()
     try:
         import mujoco
@@ -190,34 +191,57 @@ def main():
     best = math.inf
     chassis = m.body(1)
     wheel = m.body(root_wheel(a.urdf))
-    rows = []
-    for _ in range(a.reps):
+    tyre = m.tendon("tyre")
+    kt, ct = float(m.tendon_stiffness[tyre.id]), float(m.tendon_damping[tyre.id])
+    tire_rest = float(m.tendon_lengthspring[tyre.id][0])
+    # --steps counts 1 ms of simulated time: n of MuJoCo's steps of --dt (finer or coarser
+    # than 1 ms); the post steps 20 mm at t = 1 s (a whole number of steps at the usual dt's);
+    # the trajectory keeps the states on the 1 ms grid (every step when dt >= 1 ms).
+    n = max(1, round(a.steps * 0.001 / a.dt))
+    jump = min(n, round(1.0 / a.dt))
+    every = max(1, round(0.001 / a.dt))
+
+    def state():
+        mujoco.mj_forward(m, d)
+        ln, lv = float(d.ten_length[tyre.id]), float(d.ten_velocity[tyre.id])
+        return (float(d.xpos[chassis.id][2]), float(d.xpos[wheel.id][2]),
+                kt * (tire_rest - ln) - ct * lv)
+
+    def start():
         mujoco.mj_resetData(m, d)
         d.mocap_pos[0] = [wc[0], wc[1], wc[2] - 1.0]
         mujoco.mj_forward(m, d)
-        z0 = (float(d.xpos[chassis.id][2]), float(d.xpos[wheel.id][2]))
-        rows = [(0.0, 0.0, 0.0)]
-        record = a.trajectory is not None
-        t0 = time.perf_counter()
-        # --steps counts 1 ms steps: at a finer --dt each is several of MuJoCo's, and the
-        # trajectory keeps one row per millisecond; the post steps 20 mm at t = 1 s.
-        sub = max(1, round(0.001 / a.dt))
-        for i in range(a.steps):
-            if i == 1000:
+
+    rows = []
+    if a.trajectory is not None:
+        # Recorded once, apart from the timed repetitions.
+        start()
+        s0 = state()
+        rows = [(0.0, 0.0, 0.0, s0[2])]
+        for j in range(n):
+            mujoco.mj_step(m, d)
+            if j + 1 == jump:
+                # The post steps at the end of the step that reaches 1 s (so that the row at
+                # 1 s has the stepped post, as the road's jumps are applied at their instant).
                 d.mocap_pos[0][2] += 0.02
-            for _ in range(sub):
-                mujoco.mj_step(m, d)
-            if record:
-                mujoco.mj_kinematics(m, d)
-                rows.append(((i + 1) * 0.001, d.xpos[chassis.id][2] - z0[0], d.xpos[wheel.id][2] - z0[1]))
+            if (j + 1) % every == 0:
+                s = state()
+                rows.append(((j + 1) * a.dt, s[0] - s0[0], s[1] - s0[1], s[2]))
+    for _ in range(a.reps):
+        start()
+        # Stepping only, in MuJoCo's own loop (mj_step's nstep), the post moved between.
+        t0 = time.perf_counter()
+        if jump > 0:
+            mujoco.mj_step(m, d, jump)
+        d.mocap_pos[0][2] += 0.02
+        if n > jump:
+            mujoco.mj_step(m, d, n - jump)
         best = min(best, time.perf_counter() - t0)
-        if record:
-            break
     if a.trajectory:
         with open(a.trajectory, "w") as f:
-            f.write("time_s,body_z_m,wheel_z_m\n")
+            f.write("time_s,body_z_m,wheel_z_m,tire_force_n\n")
             for r in rows:
-                f.write("%.12g,%.12g,%.12g\n" % r)
+                f.write("%.12g,%.12g,%.12g,%.12g\n" % r)
     print(json.dumps({
         "steps_per_s": a.steps / best,
         "dof": int(m.nv),
