@@ -295,9 +295,11 @@ impl Mujoco {
             Ok(v) => v,
             Err(why) => return Ok(Err(why)),
         };
-        let cost = (reps > 0)
-            .then(|| v["steps_per_s"].as_f64().map(|s| s * GRID_S))
-            .flatten();
+        let cost = if reps > 0 {
+            v["steps_per_s"].as_f64().map(|s| s * GRID_S)
+        } else {
+            None
+        };
         let mut traj: Traj = vec![None; grid_len(set.duration_s)];
         if record {
             let text = std::fs::read_to_string(&csv)
@@ -315,7 +317,7 @@ impl Mujoco {
             }
             if traj
                 .iter()
-                .any(|v| v.map_or(false, |v| v.iter().any(|x| !x.is_finite())))
+                .any(|v| v.is_some_and(|v| v.iter().any(|x| !x.is_finite())))
             {
                 return Ok(Err("diverged (non-finite states)".into()));
             }
@@ -420,7 +422,7 @@ fn check(
     let converged = change
         .iter()
         .zip(&smallest)
-        .all(|(c, m)| m.map_or(true, |m| *c < 0.1 * m));
+        .all(|(c, m)| m.is_none_or(|m| *c < 0.1 * m));
     Converged {
         engine: engine.into(),
         method: method.into(),
@@ -604,7 +606,7 @@ pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Repo
     let goal_ratio = 2.0;
     let goal_met = equal_error
         .iter()
-        .all(|q| q.ratio.map_or(false, |r| r >= goal_ratio));
+        .all(|q| q.ratio.is_some_and(|r| r >= goal_ratio));
     Ok(Report {
         case: "urdf/quarter_car_double_wishbone.urdf (built in), 20 mm post step at 1 s".into(),
         duration_s: set.duration_s,
