@@ -9,7 +9,9 @@ use wishbone::{Error, Result};
 
 /// Built-in benchmarks of every plant.
 #[derive(clap::Args)]
-#[command(after_help = "Examples (the whole bench, `wishbone bench`, takes minutes):\n  wishbone bench --design-only --json\n  wishbone bench --bushings-only --reps 1")]
+#[command(
+    after_help = "Examples (the whole bench, `wishbone bench`, takes minutes):\n  wishbone bench --design-only --json\n  wishbone bench --bushings-only --reps 1"
+)]
 pub struct Args {
     /// Print JSON keyed by plant name.
     #[arg(long)]

@@ -582,11 +582,11 @@ pub fn run(m: &Mechanism, gravity: f64, set: &Settings) -> Result<Report, String
         sweeps.push((g.clone(), with, without));
     }
     let mut wheels = Vec::new();
-    for k in 0..n {
+    for (k, mk) in moved.iter().enumerate().take(n) {
         let w0 = st.static_wheels[k];
         let (_, with, without) = sweeps
             .iter()
-            .find(|(g, ..)| *g == moved[k])
+            .find(|(g, ..)| g == mk)
             .ok_or("a wheel's sweep is missing")?;
         let sweep: Vec<WheelState> = with.iter().map(|s| st.state(s, k, &w0)).collect();
         let rigid_sweep: Vec<WheelState> = without

@@ -60,12 +60,12 @@ fn implicit_fraction(k: f64, inv_inertia: f64, h: f64) -> f64 {
     }
 }
 
+/// A bushed joint's elastic centre and axis (world, m) and its six combined rates and damping.
+pub(crate) type JointFrame = (Vector3<f64>, Vector3<f64>, [f64; 6], [f64; 6]);
+
 /// A bushed joint's frame: its elastic centre (world at design, m: the bushings' centres
 /// weighted by their radial rates), its axis, and the combined rates and damping there.
-pub(crate) fn joint_frame(
-    m: &Mechanism,
-    ji: usize,
-) -> Option<(Vector3<f64>, Vector3<f64>, [f64; 6], [f64; 6])> {
+pub(crate) fn joint_frame(m: &Mechanism, ji: usize) -> Option<JointFrame> {
     let bs: Vec<_> = m
         .bushings
         .iter()
@@ -220,13 +220,13 @@ pub(crate) fn step_loads(
         let (f1, f2) = (link.joint.data.local_frame1, link.joint.data.local_frame2);
         let qd: Vec<f64> = (0..6).map(|a| mb.generalized_velocity()[aid + a]).collect();
         if let Some(l) = mb.link_mut(id) {
-            for a in 0..6 {
+            for (a, &coord) in coords.iter().enumerate().take(6) {
                 let frac = if bj.half {
                     0.5
                 } else {
                     implicit_fraction(bj.k[a], bj.inv_inertia[a], h)
                 };
-                l.joint.set_spring(a, frac * bj.k[a], coords[a]);
+                l.joint.set_spring(a, frac * bj.k[a], coord);
             }
         }
         let j = &m.joints[bj.joint];

@@ -756,9 +756,9 @@ impl CarPlant {
             self.push(b.l2, -up * f, pb);
         }
         let mut fz = [0.0; 4];
-        for k in 0..4 {
+        for (k, fzk) in fz.iter_mut().enumerate() {
             let (fv, at, f) = self.tire_push(k, lead);
-            fz[k] = f;
+            *fzk = f;
             let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
             let kick = std::mem::take(&mut self.pending_impulse[k]) / h;

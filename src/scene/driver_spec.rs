@@ -161,7 +161,7 @@ fn wheel_angle(src: &Source, s: &SteeringSpec) -> Result<Shape> {
                     ),
                 ));
             }
-            if t.windows(2).any(|w| !(w[1] > w[0])) || t.iter().any(|x| !x.is_finite()) {
+            if t.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) || t.iter().any(|x| !x.is_finite()) {
                 return Err(src.error(&at("times_s"), "must be finite and ascending"));
             }
             let mut rad = Vec::with_capacity(a.len());

@@ -511,9 +511,7 @@ impl CarPlant {
         let h = self.handling.as_mut().expect("handling");
         let forces: Vec<TireForce> = (0..4).map(|k| h.tires[k].force(&kin[k])).collect();
         let (torque, spin, inertia) = (h.torque, h.spin, h.spin_inertia);
-        for k in 0..4 {
-            h.forces[k] = forces[k];
-        }
+        h.forces[..4].copy_from_slice(&forces[..4]);
         let mut axial = [0.0; 4];
         for k in 0..4 {
             let w = self.wheels[k].clone();
@@ -562,8 +560,8 @@ impl CarPlant {
             .map(|k| self.contact(k, self.tire_force(k, 0.0)))
             .collect();
         let h = self.handling.as_mut().expect("handling");
-        for k in 0..4 {
-            h.tires[k].advance(&kin[k], hs);
+        for (t, k) in h.tires.iter_mut().zip(&kin) {
+            t.advance(k, hs);
         }
     }
 

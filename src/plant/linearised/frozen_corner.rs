@@ -13,8 +13,8 @@
 //! start, middle and end of each step.
 
 use super::{Effects, Matrices, SIGNALS};
-use crate::plant::{Plant, WheelSite};
 use crate::model::mechanism::ElementKind;
+use crate::plant::{Plant, WheelSite};
 use crate::reduce::linearised::{ElementAtRest, Linearised};
 use crate::road::{Side, WheelRoad};
 
