@@ -639,7 +639,11 @@ mod tests {
         assert!((mid - (50.0f64 * 100.0).sqrt()).abs() < 1e-9);
         // Between the two methods' ranges the slow one's coarsest point holds.
         assert!((front_cost_at(&f, 0.015).unwrap() - 100.0).abs() < 1e-9);
-        assert!((front_cost_at(&f, 0.03).unwrap() - 200.0f64 * 2f64.sqrt()).abs() < 1e-6);
+        // In log-log, halfway (the geometric mean of the errors) is the geometric mean of
+        // the costs; at 0.03 on this slope-one segment, 200 · 0.03/0.02.
+        let half = (0.02f64 * 0.04).sqrt();
+        assert!((front_cost_at(&f, half).unwrap() - 200.0f64 * 2f64.sqrt()).abs() < 1e-6);
+        assert!((front_cost_at(&f, 0.03).unwrap() - 300.0).abs() < 1e-6);
         assert!((front_cost_at(&f, 1.0).unwrap() - 400.0).abs() < 1e-9);
     }
 
