@@ -54,7 +54,10 @@ impl Default for Settings {
             ours_converged_dt_s: 1e-3 / 64.0,
             mujoco_dt_s: vec![2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4],
             mujoco_rk4_dt_s: vec![4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4],
-            mujoco_converged_dt_s: 5e-5,
+            // Fine: the post's jump delivers its impulse over one step, so MuJoCo's RK4
+            // converges at first order in the wheel (at 0.05 ms its halving was not a tenth
+            // of its smallest error).
+            mujoco_converged_dt_s: 1.25e-5,
         }
     }
 }
