@@ -5,34 +5,12 @@ mod common;
 
 use std::sync::Arc;
 
-use common::{root, sig, undamped};
+use common::{mech, run, sig, undamped};
 use wishbone::model::curve::Curve;
 use wishbone::model::mechanism::Mechanism;
 use wishbone::plant::multibody::{MultibodyPlant, Options};
 use wishbone::plant::Plant;
-use wishbone::road::{Mode, Road, Shape, Track, WheelRoad};
-
-fn mech(file: &str) -> Mechanism {
-    wishbone::model::urdf::load(&root().join(file)).expect("URDF loads")
-}
-
-/// Step a plant for `n` steps of `dt` with the library's stepping loop, calling `f` after each.
-fn run<P: Plant + ?Sized>(
-    p: &mut P,
-    road: &WheelRoad,
-    dt: f64,
-    n: usize,
-    mut f: impl FnMut(usize, &P),
-) {
-    use wishbone::experiment::simulate::{step_loop, At};
-    step_loop(p, road, dt, n, &mut [], |at, _, p, _| {
-        if let At::Step(k) = at {
-            f(k, p);
-        }
-        Ok(())
-    })
-    .expect("the run completes");
-}
+use wishbone::road::{Mode, Road, Shape, Track};
 
 /// Every constrained direction of every bushing at 1e9 (N/m, N·m/rad), the free directions
 /// free, no damping.

@@ -10,35 +10,11 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use wishbone::kinematics::linkage::{self, Geometry, Solver};
-use wishbone::model::mechanism::Mechanism;
 use wishbone::model::params::Accuracy;
 use wishbone::model::params::QuarterCar;
 use wishbone::plant::multibody::{MultibodyPlant, Options};
 use wishbone::plant::{quarter_car, Integrator, Plant};
-use wishbone::road::{Mode, Road, Shape, Table, Track, WheelRoad};
-
-fn mech(file: &str) -> Mechanism {
-    wishbone::model::urdf::load(&root().join(file)).expect("URDF loads")
-}
-
-/// Step a plant through a road for `n` steps of `dt` with the library's one stepping loop
-/// (jumps at their instant, divergence guards), calling `f` after each step.
-fn run<P: Plant + ?Sized>(
-    p: &mut P,
-    road: &WheelRoad,
-    dt: f64,
-    n: usize,
-    mut f: impl FnMut(usize, &P),
-) {
-    use wishbone::experiment::simulate::{step_loop, At};
-    step_loop(p, road, dt, n, &mut [], |at, _, p, _| {
-        if let At::Step(k) = at {
-            f(k, p);
-        }
-        Ok(())
-    })
-    .expect("the run completes");
-}
+use wishbone::road::{Mode, Road, Shape, Table, Track};
 
 /// The plant's options at an accuracy level (substeps and PGS iterations as the scene key).
 fn at_level(level: Accuracy) -> Options {

@@ -320,3 +320,27 @@ pub fn fmu_library() -> PathBuf {
     assert!(lib.is_file(), "{} was not built", lib.display());
     lib
 }
+
+/// A corner's mechanism from its URDF (path relative to the repository).
+pub fn mech(file: &str) -> wishbone::model::mechanism::Mechanism {
+    wishbone::model::urdf::load(&root().join(file)).expect("URDF loads")
+}
+
+/// Step a plant through a road for `n` steps of `dt` with the library's one stepping loop
+/// (jumps at their instant, divergence guards), calling `f` after each step.
+pub fn run<P: wishbone::plant::Plant + ?Sized>(
+    p: &mut P,
+    road: &wishbone::road::WheelRoad,
+    dt: f64,
+    n: usize,
+    mut f: impl FnMut(usize, &P),
+) {
+    use wishbone::experiment::simulate::{step_loop, At};
+    step_loop(p, road, dt, n, &mut [], |at, _, p, _| {
+        if let At::Step(k) = at {
+            f(k, p);
+        }
+        Ok(())
+    })
+    .expect("the run completes");
+}
