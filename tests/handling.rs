@@ -120,15 +120,9 @@ fn at_standstill_nothing_drifts_or_turns_nan() {
     parked("tire = \"linear\"\n");
 }
 
-/// Parked on the Magic Formula tyre: a mode grows as about e^(2.7 t) (y 3.2e-6 m at 3 s; at
-/// 8 s 2.5 cm, 1.4° of yaw and the rear tyres at ±2.8 kN). It appeared when the corner's arm
-/// axes were written to 15 digits (with 5, rapier's axes 3e-6 rad off the hardpoints' lines
-/// held the parked car to 1e-10 m). It is not the step (the same at dt/4), not the speed
-/// controller (coasting: the same), not the formula's slip coupling or aligning moment (the
-/// carcass at rest as two decoupled springs: the same); it is gone with the linear tyre and
-/// with `tire_kinematics = "rigid"`. Open (docs/src/limits.md): run with `--ignored`.
+/// Parked on the Magic Formula tyre (it diverged as e^(2.7 t) while the formula's sgn(V_cx)
+/// flipped each tyre's force with the car's creep of ±1e-9 m/s: `tests/tire.rs`).
 #[test]
-#[ignore = "open: a parked car on the Magic Formula tyre has a growing mode (limits.md)"]
 fn at_standstill_the_magic_formula_car_does_not_drift() {
     parked("");
 }

@@ -267,6 +267,42 @@ fn at_standstill_the_tyre_is_a_spring_that_neither_creeps_nor_turns_nan() {
     assert!(f.mz.is_finite());
 }
 
+/// The lateral force opposes the contact's lateral deflection whichever way the wheel creeps
+/// or rolls: the relaxed slip already carries the rolling direction, so the formula's
+/// sgn(V_cx) must not flip it (it did: a parked car's creep of ±1e-9 m/s flipped each tyre's
+/// force and the car diverged).
+#[test]
+fn the_lateral_force_opposes_the_deflection_whichever_way_the_wheel_creeps_or_rolls() {
+    let m = TireModel::MagicFormula(Box::new(read_tir(&root().join(TIR)).unwrap()));
+    for left in [true, false] {
+        let mut t = Tire::new(&m, 1.0, left);
+        let push = rolling(0.0, 0.0, 1e-3, 3880.0, left);
+        for _ in 0..1000 {
+            t.advance(&push, 5e-4);
+        }
+        let creep = |vx: f64| t.force(&rolling(vx, 0.0, 0.0, 3880.0, left)).fy;
+        let (ahead, back) = (creep(1e-9), creep(-1e-9));
+        println!("left {left}: deflected 0.5 mm, creeping ahead {ahead:.6} N, back {back:.6} N");
+        assert!(ahead < -40.0 && back < -40.0, "{ahead} {back}");
+        assert!((ahead - back).abs() <= 1e-6 * ahead.abs(), "{ahead} {back}");
+    }
+    // Rolling at 10 m/s ahead and astern with the contact sliding left: settled, the force
+    // pushes right in both.
+    for v in [10.0, -10.0] {
+        let mut t = Tire::new(&m, 1.0, true);
+        let k = rolling(v, 0.0, 0.2, 3880.0, true);
+        for _ in 0..4000 {
+            t.advance(&k, 5e-4);
+        }
+        let f = t.force(&k);
+        println!(
+            "rolling at {v} m/s sliding left at 0.2 m/s: Fy {:.3} N",
+            f.fy
+        );
+        assert!(f.fy < -500.0, "{v} m/s: {f:?}");
+    }
+}
+
 #[test]
 fn a_frictionless_road_and_a_lifted_wheel_give_nothing_in_the_plane() {
     let m = TireModel::MagicFormula(Box::new(read_tir(&root().join(TIR)).unwrap()));

@@ -7,7 +7,9 @@
 //! Slip is relaxed, never divided by the speed: each tyre carries the contact's deflections
 //! u, v (m), du/dt = −V_sx − (|V_cx|/σκ)·u and dv/dt = V_sy − (|V_cx|/σα)·v, and the law is
 //! evaluated at κ′ = u/σκ, tan α′ = v/σα (Pacejka's first-order relaxation model; at steady
-//! state κ′ = −V_sx/|V_cx| and tan α′ = V_sy/|V_cx|). At standstill the deflections are a
+//! state κ′ = −V_sx/|V_cx| and tan α′ = V_sy/|V_cx|: the relaxed slip carries the rolling
+//! direction already, so the formula is handed tan α′·sgn(V_cx) and its α* = tan α·sgn(V_cx)
+//! is tan α′ whichever way the wheel rolls or creeps). At standstill the deflections are a
 //! spring of stiffness K/σ (the carcass): a parked car neither creeps nor turns NaN. Below
 //! the tyre's `VXLOW` a damper c = τ·K/σ (τ = [`LOW_SPEED_DAMPING_S`]) on the slip velocity,
 //! fading linearly to zero at `VXLOW`, keeps that spring from ringing, and what the formula
@@ -168,10 +170,15 @@ impl Tire {
         let alpha = tan_a.atan();
         let (mut fx, mut fy, mz, vxlow) = match &self.law {
             Law::Mf(p) => {
+                // The relaxed slip already opposes the sliding whichever way the wheel rolls
+                // (tan α′ → V_sy/|V_cx|); the formula multiplies tan α by sgn(V_cx), so hand it
+                // tan α′·sgn(V_cx) and it sees α* = tan α′. Otherwise the lateral force flips
+                // with the sign of a parked car's creep (a parked car diverged so).
+                let alpha_law = if vcx < 0.0 { -alpha } else { alpha };
                 let inp = MfInput {
                     fz: k.fz,
                     kappa,
-                    alpha,
+                    alpha: alpha_law,
                     gamma,
                     vcx,
                     vc: vcx.hypot(vcy),
