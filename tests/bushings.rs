@@ -18,7 +18,14 @@ fn stiff(mut m: Mechanism) -> Mechanism {
     for b in &mut m.bushings {
         for (d, r) in b.rates.iter_mut().enumerate() {
             // Torsion is a revolute's own freedom: left free.
-            *r = if d == 3 { None } else { Some(Curve::Rate(1e9)) };
+            // 1e10 N/m (N·m/rad): at 1e9 the bushings' own compliance moved camber by 0.085 %
+            // (NRMSE over its standard deviation, falling as 1/rate), above the rigid corner's
+            // own error at 1 ms (0.024 %) once its step became second order.
+            *r = if d == 3 {
+                None
+            } else {
+                Some(Curve::Rate(1e10))
+            };
         }
         b.damping = [0.0; 4];
     }

@@ -103,6 +103,16 @@ pub struct MultibodyPlant {
     bushed: Vec<super::bushing::BushedJoint>,
     /// The tyre damper's impulse of a road jump not yet delivered, N·s (up).
     pending_impulse: f64,
+    /// A road jump (m) whose step has not run yet: that step's tyre spring is the mean of
+    /// the post before and after it.
+    pending_jump: f64,
+    /// Each link's body velocity (linear, angular) before the last rapier step, the base of
+    /// [`Self::vel_at`] (empty at the start, after a jump and after an impulse), a spare
+    /// buffer, the fraction of the last step's change carried forward and that step, s.
+    vel_prev: Vec<(V, V)>,
+    vel_spare: Vec<(V, V)>,
+    vel_lead: f64,
+    last_h: f64,
 }
 /// A copy in the present state ([`Plant::duplicate`]): every field, rapier's world by
 /// [`copy_world`].
@@ -147,6 +157,11 @@ impl Clone for MultibodyPlant {
             rack: self.rack.clone(),
             bushed: self.bushed.clone(),
             pending_impulse: self.pending_impulse,
+            pending_jump: self.pending_jump,
+            vel_prev: self.vel_prev.clone(),
+            vel_spare: Vec::new(),
+            vel_lead: self.vel_lead,
+            last_h: self.last_h,
         }
     }
 }
@@ -347,6 +362,11 @@ impl MultibodyPlant {
             elements,
             bushed,
             pending_impulse: 0.0,
+            pending_jump: 0.0,
+            vel_prev: Vec::new(),
+            vel_spare: Vec::new(),
+            vel_lead: 0.0,
+            last_h: 0.0,
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
@@ -403,9 +423,42 @@ impl MultibodyPlant {
         let d = p1 - p2;
         let len = d.length();
         let u = d / len;
-        let rate =
-            u.dot(self.body(e.l1).velocity_at_point(p1) - self.body(e.l2).velocity_at_point(p2));
+        let rate = u.dot(self.vel_at(e.l1, p1) - self.vel_at(e.l2, p2));
         (len, rate, u, p1, p2)
+    }
+
+    /// The velocity of link `l`'s point `p` (world) at the state's time. Rapier's step
+    /// (symplectic Euler) leaves velocities half a step behind the positions; a damper fed
+    /// them lags by h/2, a first-order error. With `predict_velocity` the velocity is carried
+    /// forward along its change over the last step (second order); at the start, after a
+    /// jump and after an impulse the stored velocity is used.
+    fn vel_at(&self, l: usize, p: V) -> V {
+        let b = self.body(l);
+        let (lin, ang) = match self.vel_prev.get(l) {
+            Some((v0, w0)) if self.opts.predict_velocity => (
+                b.linvel() + (b.linvel() - *v0) * self.vel_lead,
+                b.angvel() + (b.angvel() - *w0) * self.vel_lead,
+            ),
+            _ => (b.linvel(), b.angvel()),
+        };
+        lin + ang.cross(p - b.center_of_mass())
+    }
+
+    /// One rapier step of `h` s; with `impulse` (an impulse delivered in it) nothing is
+    /// carried forward from it. No allocation: the two buffers trade places.
+    fn rapier_step(&mut self, h: f64, impulse: bool) {
+        let mut before = std::mem::take(&mut self.vel_spare);
+        before.clear();
+        if self.opts.predict_velocity && !impulse {
+            before.extend(
+                (0..self.bodies.len()).map(|l| (self.body(l).linvel(), self.body(l).angvel())),
+            );
+        }
+        self.world.integration_parameters.dt = h;
+        super::rapier::step_world(&mut self.world);
+        self.vel_spare = std::mem::replace(&mut self.vel_prev, before);
+        self.vel_lead = h / (h + self.last_h);
+        self.last_h = h;
     }
 
     /// Spring force (N, compression), damper force (N, compression) and damper velocity (m/s,
@@ -446,14 +499,19 @@ impl MultibodyPlant {
     /// Tyre force (N, up, zero when lifted off) for the current state and post, with the
     /// deflection evaluated `lead` seconds ahead.
     fn tire_force_at(&self, lead: f64) -> f64 {
+        self.tire_force_below(lead, 0.0)
+    }
+
+    /// [`Self::tire_force_at`] with the post `drop` m lower.
+    fn tire_force_below(&self, lead: f64, drop: f64) -> f64 {
         if self.surface.is_some() {
             return self.surface_force(lead).map_or(0.0, |f| f.2);
         }
         let t = &self.tire;
         let (c, _, cp) = self.wheel_geometry();
-        let vz = self.body(self.tire.link).velocity_at_point(c).z;
+        let vz = self.vel_at(self.tire.link, c).z;
         let rate = self.road_v - vz;
-        let pen = self.post_z0 + self.road_z - cp.z + rate * lead;
+        let pen = self.post_z0 + self.road_z - drop - cp.z + rate * lead;
         super::rapier::post_tire_force(t.stiffness, t.damping, pen, rate)
     }
 
@@ -550,7 +608,15 @@ impl MultibodyPlant {
                 self.push(self.tire.link, f, p);
             }
         } else {
-            let ft = self.tire_force_at(lead);
+            // The step that starts at a jump: its kick spans half a step before the jump and
+            // half after (rapier's step read as a leapfrog's), so the spring is the mean of
+            // the two; the damper's impulse c_t·dz below.
+            let jump = std::mem::take(&mut self.pending_jump);
+            let ft = if jump != 0.0 {
+                0.5 * (self.tire_force_at(lead) + self.tire_force_below(lead, jump))
+            } else {
+                self.tire_force_at(lead)
+            };
             let (_, _, cp) = self.wheel_geometry();
             // A road jump's damper impulse, over this step.
             let kick = std::mem::take(&mut self.pending_impulse) / h;
@@ -714,6 +780,9 @@ impl Plant for MultibodyPlant {
         self.prev_vz = 0.0;
         self.az = 0.0;
         self.pending_impulse = 0.0;
+        self.pending_jump = 0.0;
+        self.vel_prev.clear();
+        self.last_h = 0.0;
         self.surface = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
             let r = self.tire.radius;
@@ -755,9 +824,9 @@ impl Plant for MultibodyPlant {
                 self.road_z = z[0];
                 self.road_v = vz[0];
             }
+            let impulse = self.pending_impulse != 0.0;
             self.apply_forces(hs);
-            self.world.integration_parameters.dt = hs;
-            super::rapier::step_world(&mut self.world);
+            self.rapier_step(hs, impulse);
             let (c, a, _) = self.wheel_geometry();
             let ts = if i + 1 == n {
                 t + h
@@ -774,6 +843,9 @@ impl Plant for MultibodyPlant {
     }
 
     fn jump(&mut self, _wheel: usize, dz: f64) {
+        // The road's jump changes the forces between steps: nothing to carry forward.
+        self.vel_prev.clear();
+        self.last_h = 0.0;
         if self.surface.is_some() {
             // The surface has the step's edge itself: the tyre rolls over it.
             self.road_z += dz;
@@ -787,6 +859,9 @@ impl Plant for MultibodyPlant {
         let in_contact = self.post_z0 + self.road_z + dz > cp.z;
         if in_contact && ct > 0.0 {
             self.pending_impulse += ct * dz;
+        }
+        if self.opts.predict_velocity {
+            self.pending_jump += dz;
         }
         self.road_z += dz;
     }

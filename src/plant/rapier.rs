@@ -54,8 +54,9 @@ pub struct Options {
     /// step). 1: one rapier step per plant step.
     pub force_steps: usize,
     /// Feed velocity-dependent forces (dampers, tyre damping) the velocities carried from
-    /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time
-    /// (the car's).
+    /// half a step behind (where rapier's symplectic Euler leaves them) to the state's time:
+    /// the step's error falls with dt² instead of dt (corner and car; false: rapier's
+    /// velocities as they are, first order).
     pub predict_velocity: bool,
     /// Rapier's position-stabilisation passes per substep (`None`: rapier's default). They
     /// are sweeps in the joints' order, so they break the mirror symmetry of impulse joints.
@@ -165,7 +166,7 @@ impl Default for Options {
             pgs_iterations: pgs,
             merge_wheel: true,
             force_steps: steps,
-            predict_velocity: false,
+            predict_velocity: true,
             stabilization_iterations: None,
         }
     }
