@@ -83,3 +83,61 @@ fn the_study_of_the_default_car_converges() {
         assert_eq!(s.levels[2].nrmse[j], 0.0);
     }
 }
+
+/// The corner's step is second order: rapier's symplectic Euler leaves velocities half a step
+/// behind the positions, and the dampers and the tyre damper are fed the velocity carried to
+/// the state's time (`plant::multibody`'s `vel_at`). On the 20 mm post step smoothed over
+/// 50 ms (`road.rise_s`), each accuracy level's wheel travel and tyre force against the same
+/// scene at dt/16: the observed order from 1 to 0.5 ms and from 0.5 to 0.25 ms at least 1.8
+/// (the goal; measured 2.1–2.6; with the velocities as rapier leaves them, 1.1–1.2).
+/// Body travel stays nearer first order at a far smaller error (measured 1.1–1.3 at
+/// 2e-6–9e-6 of its peak-to-peak at 1 ms), so it is not held to the order.
+#[test]
+fn the_corner_s_step_is_second_order_on_a_smooth_input() {
+    let names: Vec<String> = ["wheel_z_m", "tire_force_n"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for level in ["reference", "fast", "draft"] {
+        let c = case(
+            "scenes/multibody_bump.toml",
+            &["road.rise_s=0.05", &format!("model.accuracy=\"{level}\"")],
+        );
+        let s = converge::run(&c, 4, &names).unwrap();
+        for (j, n) in names.iter().enumerate() {
+            for i in 0..2 {
+                let o = s.order(i, j).unwrap();
+                eprintln!(
+                    "{level}: {n} {:.5} % at {} ms, order {o:.2} to the next",
+                    100.0 * s.levels[i].nrmse[j],
+                    1e3 * s.levels[i].dt_s
+                );
+                assert!(o >= 1.8, "{level}: {n} order {o} at level {i}");
+            }
+        }
+    }
+}
+
+/// The corner on the bench's 20 mm post step (an exact jump) at 1 ms against dt/16: the
+/// jump's step takes the mean of the post's spring before and after (rapier's step read as a
+/// leapfrog's kick), and the tyre damper's impulse c_t·Δz over it. Measured at the reference
+/// level: body 0.013 %, wheel 0.005 %, tyre 0.032 % (NRMSE over the standard deviation;
+/// before the velocity at the state's time and the mean spring, 0.067, 0.21 and 1.2 %).
+/// Bounds: each with its margin.
+#[test]
+fn the_corner_at_1_ms_on_a_jump_against_the_converged_answer() {
+    let names: Vec<String> = ["body_z_m", "wheel_z_m", "tire_force_n"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let c = case("scenes/multibody_bump.toml", &[]);
+    let s = converge::run(&c, 4, &names).unwrap();
+    for (j, (n, bound)) in names.iter().zip([2.5e-4, 1e-4, 6e-4]).enumerate() {
+        let e = s.levels[0].nrmse_std[j];
+        eprintln!(
+            "reference at 1 ms on the jump: {n} {:.4} % of the converged",
+            100.0 * e
+        );
+        assert!(e < bound, "{n}: {e}");
+    }
+}
