@@ -407,6 +407,17 @@ impl Stepper {
         Ok(())
     }
 
+    /// Set the driver's inputs from outside, held from the next step on until set again or
+    /// [`Stepper::reset`] (see [`crate::plant::DriverInput`]: the steering-wheel angle in rad,
+    /// left positive, and the drive or brake force at the wheels in N, positive forward); a
+    /// usage error when the plant takes none (only the car with tyres in the road's plane
+    /// does) or an input is not finite.
+    pub fn set_driver(&mut self, input: crate::plant::DriverInput) -> Result<()> {
+        self.plant
+            .set_driver(input)
+            .map_err(|e| Error::usage(format!("case '{}': {e}", self.case.name)))
+    }
+
     /// The case's name.
     pub fn case_name(&self) -> &str {
         &self.case.name

@@ -923,6 +923,10 @@ impl Plant for CarPlant {
         &self.act_names
     }
 
+    fn set_driver(&mut self, input: super::DriverInput) -> Result<(), String> {
+        self.set_driver_input(input)
+    }
+
     fn reset(&mut self, road: &WheelRoad, dt: f64) -> Result<(), String> {
         let (mut world, bodies, named) =
             rapier_world(&self.mech, &self.host, &self.start, &self.opts, None, dt)?;

@@ -33,6 +33,25 @@ pub enum Integrator {
     Zoh,
 }
 
+/// The driver's inputs set from outside the plant (a front end closing the loop: a
+/// lane-keeping or path-following controller in Python), held from the next step on until
+/// set again or the plant is reset (a reset clears them). Only the car with tyres in the
+/// road's plane takes them ([`Plant::set_driver`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DriverInput {
+    /// The steering-wheel angle, rad, left positive (ISO 8855: a positive angle turns the car
+    /// to the left, yaw rate positive): the front racks' target at the end of each following
+    /// step, held there (its rate taken as zero: a zero-order hold, as a scripted step with
+    /// `rise_s = 0`). It replaces the scene's steering (a steering-wheel shape or a path
+    /// driver); `None`: the scene's steering.
+    pub steer_wheel_rad: Option<f64>,
+    /// The drive (positive) or brake (negative) force at the wheels' contacts, N, summed over
+    /// the wheels, in place of the speed controller's: a drive force shared equally by the
+    /// driven wheels, a brake force by the wheels' static loads (as the speed controller's).
+    /// `None`: the speed controller holding the scene's `[speed]`.
+    pub drive_n: Option<f64>,
+}
+
 /// A vibration mode of a linear(ised) plant.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Mode {
@@ -123,4 +142,14 @@ pub trait Plant: Send {
     }
     /// The raw state vector (for tests and diagnostics).
     fn state(&self) -> Vec<f64>;
+    /// Set the driver's inputs from outside ([`DriverInput`]); the error says why the plant
+    /// takes none (only the car with tyres in the road's plane steers and drives).
+    fn set_driver(&mut self, input: DriverInput) -> Result<(), String> {
+        let _ = input;
+        Err(format!(
+            "the {} plant takes no steering or drive input: the car with tyres in the road's \
+             plane does (a car file with [tire])",
+            self.kind()
+        ))
+    }
 }

@@ -110,6 +110,8 @@ pub(super) struct Handling {
     x0: V,
     v_prev: V,
     pub(super) accel: V,
+    /// The driver's inputs set from outside, over the scene's steering and speed control.
+    input: crate::plant::DriverInput,
 }
 
 /// The signals the car adds when it handles.
@@ -224,6 +226,7 @@ impl Handling {
             x0: V::ZERO,
             v_prev: V::ZERO,
             accel: V::ZERO,
+            input: crate::plant::DriverInput::default(),
         })
     }
 
@@ -289,6 +292,25 @@ fn servo_rest(x: f64, xv: f64, hold: f64) -> f64 {
 }
 
 impl CarPlant {
+    /// Set the driver's inputs from outside ([`crate::plant::DriverInput`]); an error when
+    /// the car does not handle (no tyres in the road's plane) or an input is not finite.
+    pub fn set_driver_input(&mut self, input: crate::plant::DriverInput) -> Result<(), String> {
+        let h = self.handling.as_mut().ok_or(
+            "the car takes steering and drive inputs with tyres in the road's plane (a car \
+             file with [tire])",
+        )?;
+        for (what, x) in [
+            ("steering-wheel angle (rad)", input.steer_wheel_rad),
+            ("drive force (N)", input.drive_n),
+        ] {
+            if let Some(x) = x.filter(|x| !x.is_finite()) {
+                return Err(format!("{what} {x}: not finite"));
+            }
+        }
+        h.input = input;
+        Ok(())
+    }
+
     /// The contact of corner `k`: its kinematics for the tyre law, the wheel's outboard axis
     /// and the normal load `fz` (N).
     pub(super) fn contact(&self, k: usize, fz: f64) -> Kinematics {
@@ -372,6 +394,7 @@ impl CarPlant {
         h.torque = [0.0; 4];
         h.path_error = 0.0;
         h.sw = (0.0, 0.0);
+        h.input = crate::plant::DriverInput::default();
         if let Steering::Path(d) = &mut h.spec.steering {
             d.reset();
         }
@@ -448,7 +471,9 @@ impl CarPlant {
         // PI, critically damped on the car's mass, its integral bounded to 0.8 g.
         let cap = 0.8 * m * g;
         h.integral = (h.integral + e * dt).clamp(-cap / (m * w * w), cap / (m * w * w));
-        h.drive_n = if h.spec.coast {
+        h.drive_n = if let Some(f) = h.input.drive_n {
+            f
+        } else if h.spec.coast {
             0.0
         } else {
             (m * (2.0 * w * e + w * w * h.integral)).clamp(-cap, cap)
@@ -467,7 +492,9 @@ impl CarPlant {
         }
         // The racks' targets at the step's end.
         let (ratio, wheelbase) = (h.ratio, h.wheelbase);
-        if let Steering::Path(d) = &mut h.spec.steering {
+        if let Some(sw) = h.input.steer_wheel_rad {
+            h.sw = (sw, 0.0);
+        } else if let Steering::Path(d) = &mut h.spec.steering {
             let x0 = [h.x0.x, h.x0.y];
             let (delta, err) = d.steer(
                 [front[0] - x0[0], front[1] - x0[1]],
