@@ -1,12 +1,14 @@
 //! `wishbone._wishbone`: the Python front end over the Wishbone library, beside the CLI. Thin:
 //! each function loads what the CLI loads, calls the same experiment and hands back plain
 //! lists and dicts (the `wishbone` Python package turns them into numpy arrays and pandas
-//! DataFrames). Bad input raises `WishboneError` (a `ValueError`) with the CLI's one-line
+//! DataFrames); the per-step path (`Simulation`, `Batch`, `EnvCore`) takes and returns numpy
+//! arrays filled here, no Python list per step. Bad input raises `WishboneError` (a `ValueError`) with the CLI's one-line
 //! message; a diverged run raises `DivergedError` with its time and cause.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use numpy::{PyArray1, PyReadonlyArrayDyn};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -15,6 +17,8 @@ use wishbone::experiment::design as ex_design;
 use wishbone::experiment::kinematics as ex_kinematics;
 use wishbone::experiment::simulate as ex_simulate;
 use wishbone::Error;
+
+mod env;
 
 create_exception!(
     _wishbone,
@@ -231,6 +235,53 @@ fn builtin_files() -> (String, String) {
     )
 }
 
+/// `obj` as numbers: a float64 numpy array read in place (any shape, flattened in C order),
+/// else any sequence of numbers (a list, an array of another dtype) converted once; `what`
+/// names it in the error.
+fn f64s(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+        return Ok(match a.as_slice() {
+            Ok(s) => s.to_vec(),
+            Err(_) => a.as_array().iter().copied().collect(),
+        });
+    }
+    let np = PyModule::import(obj.py(), "numpy")?;
+    let a = np
+        .call_method1("asarray", (obj, "float64"))
+        .and_then(|a| a.call_method1("reshape", (-1,)))
+        .map_err(|_| usage(format!("{what} {}: numbers", repr(obj))))?;
+    let a = a.extract::<PyReadonlyArrayDyn<'_, f64>>()?;
+    Ok(a.as_array().iter().copied().collect())
+}
+
+/// Optional numbers ([`f64s`]): `None` stays `None`.
+fn opt_f64s(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec<f64>>> {
+    match obj {
+        Some(o) if !o.is_none() => f64s(o, what).map(Some),
+        _ => Ok(None),
+    }
+}
+
+/// The driver's inputs from Python: `steer_rad` (the steering-wheel angle, rad, left
+/// positive) and `drive_n` (the drive or brake force at the wheels, N), each `None` for the
+/// scene's own.
+fn driver_input(steer_rad: Option<f64>, drive_n: Option<f64>) -> wishbone::plant::DriverInput {
+    wishbone::plant::DriverInput {
+        steer_wheel_rad: steer_rad,
+        drive_n,
+    }
+}
+
+/// The handling car's file (the passenger car with a 16:1 steering and the Magic Formula
+/// tyre, `cars/passenger_handling.toml`) and its tyre's property file (`.tir`), as text.
+#[pyfunction]
+fn builtin_handling_files() -> (String, String) {
+    (
+        wishbone::experiment::bench::HANDLING_CAR_TOML.to_string(),
+        wishbone::experiment::bench::TIRE_TIR.to_string(),
+    )
+}
+
 /// One case of a scene stepped from Python: the CLI's stepping loop (road jumps, guards) an
 /// output step at a time, the actuator forces from the case's controller or from the caller.
 #[pyclass(unsendable)]
@@ -358,8 +409,21 @@ impl Simulation {
     /// One output step; `forces` (N, one per actuator, positive extends) replace the case's
     /// controller for this step.
     #[pyo3(signature = (forces=None))]
-    fn step(&mut self, forces: Option<Vec<f64>>) -> PyResult<()> {
-        self.stepper.step(forces.as_deref()).map_err(py_err)
+    fn step(&mut self, forces: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let f = opt_f64s(forces, "forces")?;
+        self.stepper.step(f.as_deref()).map_err(py_err)
+    }
+
+    /// Set the driver's inputs of a car with tyres in the road's plane, held from the next
+    /// step on until set again or reset: `steer_rad` the steering-wheel angle (rad, left
+    /// positive; the racks' target at each step's end, a zero-order hold), `drive_n` the drive
+    /// (positive) or brake (negative) force at the wheels (N, in place of the speed
+    /// controller); `None` gives that input back to the scene.
+    #[pyo3(signature = (steer_rad=None, drive_n=None))]
+    fn set_driver(&mut self, steer_rad: Option<f64>, drive_n: Option<f64>) -> PyResult<()> {
+        self.stepper
+            .set_driver(driver_input(steer_rad, drive_n))
+            .map_err(py_err)
     }
 
     /// `n` steps with the same forces (or the controller); stops at the first error. With
@@ -367,26 +431,30 @@ impl Simulation {
     /// each (`offsets` default 0): a running cost without a call per step. `n` beyond the
     /// steps left before the scene's end is refused before any step is taken.
     #[pyo3(signature = (n, forces=None, watch=Vec::new(), offsets=Vec::new()))]
-    fn run(
+    fn run<'py>(
         &mut self,
-        n: &Bound<'_, PyAny>,
-        forces: Option<Vec<f64>>,
+        py: Python<'py>,
+        n: &Bound<'py, PyAny>,
+        forces: Option<&Bound<'py, PyAny>>,
         watch: Vec<usize>,
         offsets: Vec<f64>,
-    ) -> PyResult<Vec<f64>> {
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n = step_count(&self.stepper, n)?;
+        let f = opt_f64s(forces, "forces")?;
         check_watch(self.stepper.names().len(), &watch, &offsets, 1)?;
-        run_watched(&mut self.stepper, n, forces.as_deref(), &watch, &offsets).map_err(py_err)
+        run_watched(&mut self.stepper, n, f.as_deref(), &watch, &offsets)
+            .map(|v| PyArray1::from_vec(py, v))
+            .map_err(py_err)
     }
 
-    /// Every signal now, in the order of `names`.
-    fn values(&self) -> Vec<f64> {
-        self.stepper.values().to_vec()
+    /// Every signal now, in the order of `names` (a new float64 array).
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.stepper.values())
     }
 
     /// The road height under each wheel `ahead_s` seconds from now, m (a preview).
-    fn road_ahead(&self, ahead_s: f64) -> Vec<f64> {
-        self.stepper.road_ahead(ahead_s)
+    fn road_ahead<'py>(&self, py: Python<'py>, ahead_s: f64) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.stepper.road_ahead(ahead_s))
     }
 
     #[getter]
@@ -399,8 +467,8 @@ impl Simulation {
     }
     /// The forces of the last step, N.
     #[getter]
-    fn forces(&self) -> Vec<f64> {
-        self.stepper.forces().to_vec()
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.stepper.forces())
     }
     #[getter]
     fn time(&self) -> f64 {
@@ -489,16 +557,23 @@ impl Batch {
     /// stops where it diverged). Copies whose `hold` entry is true, or whose count is 0, are
     /// not stepped (a copy just reset). A count beyond a copy's steps left before the scene's
     /// end is refused before any copy steps.
-    #[pyo3(signature = (forces, n, watch=Vec::new(), offsets=Vec::new(), hold=Vec::new()))]
-    fn step(
+    #[pyo3(signature = (forces, n, watch=Vec::new(), offsets=None, hold=Vec::new()))]
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
         &mut self,
-        py: Python<'_>,
-        forces: Vec<f64>,
+        py: Python<'py>,
+        forces: &Bound<'py, PyAny>,
         n: Counts,
         watch: Vec<usize>,
-        offsets: Vec<f64>,
+        offsets: Option<&Bound<'py, PyAny>>,
         hold: Vec<bool>,
-    ) -> PyResult<(Vec<f64>, Vec<f64>, Vec<String>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Vec<String>,
+    )> {
+        let forces = f64s(forces, "forces")?;
+        let offsets = opt_f64s(offsets, "offsets")?.unwrap_or_default();
         let m = self.envs[0].actuators().len();
         let count = self.envs[0].names().len();
         let k = self.envs.len();
@@ -554,15 +629,21 @@ impl Batch {
                 values.extend_from_slice(stepper.values());
             }
         });
-        Ok((values, ms, status))
+        Ok((
+            PyArray1::from_vec(py, values),
+            PyArray1::from_vec(py, ms),
+            status,
+        ))
     }
 
     /// Every copy's signals now (flat, copy-major).
-    fn values(&self) -> Vec<f64> {
-        self.envs
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self
+            .envs
             .iter()
             .flat_map(|s| s.values().iter().copied())
-            .collect()
+            .collect();
+        PyArray1::from_vec(py, v)
     }
 
     /// The road height under each wheel of copy `i`, `ahead_s` seconds from its now, m.
@@ -625,7 +706,9 @@ fn _wishbone(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_urdf, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_files, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_handling_files, m)?)?;
     m.add_class::<Simulation>()?;
     m.add_class::<Batch>()?;
+    m.add_class::<env::EnvCore>()?;
     Ok(())
 }

@@ -78,11 +78,11 @@ def test_actions_are_fractions_of_the_actuator_limit_and_observations_stay_in_bo
             env.step(bad)
     venv = gym.make_vec("wishbone/QuarterCar-v0", num_envs=2, vectorization_mode="vector_entry_point", duration_s=0.3)
     venv.reset(seed=1)
-    t = venv.unwrapped._batch.time(0)
+    t = venv.unwrapped._core.time(0)
     for bad in (np.zeros((3, 1)), np.array([[0.0], [np.nan]]), [["a"], ["b"]]):
         with pytest.raises(wishbone.WishboneError, match="action"):
             venv.step(bad)
-    assert venv.unwrapped._batch.time(0) == t
+    assert venv.unwrapped._core.time(0) == t
     venv.close()
     # A diverged or wild state is clipped into the bounds, NaN to 0.
     wild = np.array([[np.nan, np.inf, -np.inf, 1e9, -1e9]])
@@ -117,7 +117,7 @@ def test_truncation_is_the_scenes_end(decimation):
     venv.reset(seed=2)
     truncs = [venv.step(np.zeros((3, 1)))[3] for _ in range(env.episode_steps)]
     assert truncs[-1].all() and not np.any(truncs[:-1])
-    assert all(venv.unwrapped._batch.time(i) == pytest.approx(0.1) for i in range(3))
+    assert all(venv.unwrapped._core.time(i) == pytest.approx(0.1) for i in range(3))
     venv.close()
 
 

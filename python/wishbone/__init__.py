@@ -60,8 +60,10 @@ def _diverged_as_ours():
         raise DivergedError(*e.args) from None
 
 
-def _forces(forces) -> Optional[List[float]]:
-    return None if forces is None else [float(f) for f in np.atleast_1d(forces)]
+def _forces(forces):
+    """Forces as the extension takes them: a float64 numpy array read in place, anything else
+    (a number, a list) converted there once."""
+    return forces
 
 
 def _sets(overrides) -> List[str]:
@@ -206,8 +208,23 @@ class Simulation:
             self._sim.reseed(sets)
 
     def step(self, forces: Optional[Sequence[float]] = None) -> None:
+        """One step with ``forces`` (N, one per actuator, positive extends; a numpy array is
+        read in place), or the case's controller."""
         with _diverged_as_ours():
             self._sim.step(_forces(forces))
+
+    def set_driver(self, steer_rad: Optional[float] = None, drive_n: Optional[float] = None) -> None:
+        """The driver's inputs of a car with tyres in the road's plane (a car file with
+        ``[tire]``), held from the next step on until set again or ``reset()``:
+        ``steer_rad`` the steering-wheel angle (rad, left positive: the car turns left; the
+        front racks' target at each step's end, held, as a scripted steering whose changes
+        fall between steps), ``drive_n`` the drive (positive) or brake (negative) force at
+        the wheels (N, summed over them; a drive force shared by the driven wheels, a brake
+        force by the static loads) in place of the speed controller. ``None`` gives that input
+        back to the scene (its ``[steering]`` and ``[speed]``). Another plant raises
+        :class:`WishboneError`."""
+        self._sim.set_driver(None if steer_rad is None else float(steer_rad),
+                             None if drive_n is None else float(drive_n))
 
     def run(self, n: int, forces: Optional[Sequence[float]] = None) -> None:
         """``n`` steps with the same forces (or the case's controller). ``n`` beyond
@@ -224,21 +241,22 @@ class Simulation:
 
     @property
     def values(self) -> np.ndarray:
-        return np.asarray(self._sim.values(), dtype=float)
+        """Every signal now, in the order of ``names`` (a new float64 array, filled in Rust)."""
+        return self._sim.values()
 
     @property
     def signals(self) -> Dict[str, float]:
-        return dict(zip(self.names, self._sim.values()))
+        return dict(zip(self.names, self._sim.values().tolist()))
 
     def __getitem__(self, name: str) -> float:
         try:
-            return self._sim.values()[self._index[name]]
+            return float(self._sim.values()[self._index[name]])
         except KeyError:
             raise KeyError(f"no signal '{name}'; the plant reports {', '.join(self.names)}") from None
 
     def road_ahead(self, ahead_s: float) -> np.ndarray:
         """The road height under each wheel ``ahead_s`` seconds from now, m (a preview)."""
-        return np.asarray(self._sim.road_ahead(float(ahead_s)), dtype=float)
+        return self._sim.road_ahead(float(ahead_s))
 
     @property
     def time(self) -> float:
@@ -261,7 +279,7 @@ class Simulation:
     @property
     def forces(self) -> np.ndarray:
         """The actuator forces of the last step, N."""
-        return np.asarray(self._sim.forces, dtype=float)
+        return self._sim.forces
 
     @property
     def case(self) -> str:

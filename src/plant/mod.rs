@@ -42,8 +42,9 @@ pub struct DriverInput {
     /// The steering-wheel angle, rad, left positive (ISO 8855: a positive angle turns the car
     /// to the left, yaw rate positive): the front racks' target at the end of each following
     /// step, held there (its rate taken as zero: a zero-order hold, as a scripted step with
-    /// `rise_s = 0`). It replaces the scene's steering (a steering-wheel shape or a path
-    /// driver); `None`: the scene's steering.
+    /// `rise_s = 0`). It replaces the scene's steering (a steering-wheel shape, or a path
+    /// driver's angle: the driver still reports its lateral error, `path_error_m`, for path
+    /// following from outside); `None`: the scene's steering.
     pub steer_wheel_rad: Option<f64>,
     /// The drive (positive) or brake (negative) force at the wheels' contacts, N, summed over
     /// the wheels, in place of the speed controller's: a drive force shared equally by the

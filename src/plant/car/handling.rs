@@ -492,9 +492,7 @@ impl CarPlant {
         }
         // The racks' targets at the step's end.
         let (ratio, wheelbase) = (h.ratio, h.wheelbase);
-        if let Some(sw) = h.input.steer_wheel_rad {
-            h.sw = (sw, 0.0);
-        } else if let Steering::Path(d) = &mut h.spec.steering {
+        if let Steering::Path(d) = &mut h.spec.steering {
             let x0 = [h.x0.x, h.x0.y];
             let (delta, err) = d.steer(
                 [front[0] - x0[0], front[1] - x0[1]],
@@ -503,9 +501,15 @@ impl CarPlant {
                 wheelbase,
                 dt,
             );
-            let sw = ratio * delta;
-            h.sw = (sw, (sw - h.sw.0) / dt);
+            // A steering-wheel angle set from outside over the driver's (whose path error
+            // is still reported: path following by the caller).
+            h.sw = match h.input.steer_wheel_rad {
+                Some(sw) => (sw, 0.0),
+                None => (ratio * delta, (ratio * delta - h.sw.0) / dt),
+            };
             h.path_error = err;
+        } else if let Some(sw) = h.input.steer_wheel_rad {
+            h.sw = (sw, 0.0);
         } else {
             h.sw = h.steering_at(t + dt);
         }
