@@ -104,6 +104,12 @@ def main() -> int:
         "road_class": ["C", "A", "H", "Z", "", 3, None],
         "speed_kmh": [60.0, 0, -1, nan, 1e308, 1e-9],
         "normalize_obs": [True, False],
+        "handling": [True, False, 1, "yes", None],
+        "drive": [True, False, 0],
+        "max_steer_rad": [1.57, 0, -1, nan, inf, 1e308],
+        "max_drive_n": [5000.0, 0, nan, 1e308],
+        "lane_limit_m": [1.75, 0, 1e-9, nan],
+        "w_lane": [1.0, -1, nan],
     }
     num_envs = [1, 2, 3, 0, -1, 10**9, 10**30, 2.5, True, "2", None]
     seeds = [None, 0, 1, -1, 2**40, 2.5, "s"]
