@@ -322,3 +322,89 @@ fn the_bushed_car_s_gradient_less_the_rigid_s_is_the_budget_s_compliance() {
         bushed.car
     );
 }
+
+/// The driver's inputs set from outside through the library's stepper (as Python sets them):
+/// a steering-wheel angle held from a step on is the same plant under the same input as that
+/// angle scripted in the scene (a table whose change falls inside the step before, so that
+/// every step's end sees the held angle): every signal agrees to 1e-9 (the same arithmetic,
+/// so in fact bit for bit), the car turning (yaw rate beyond 0.05 rad/s). A drive force
+/// speeds the car up, a NaN is refused, and a reset gives the inputs back to the scene.
+#[test]
+fn a_steering_angle_set_from_outside_is_the_same_angle_scripted() {
+    use wishbone::experiment::simulate::Stepper;
+    use wishbone::plant::DriverInput;
+    let base = "[sim]\nduration_s = 0.5\ndt_s = 0.001\n[speed]\nspeed_kmh = 80\n";
+    let (_d1, free) = scene_text(base);
+    let (_d2, scripted) = scene_text(&format!(
+        "{base}[steering]\ntype = \"table\"\ntimes_s = [0.0, 0.1002, 0.1008, 10.0]\n\
+         angles_deg = [0.0, 0.0, 20.0, 20.0]\n"
+    ));
+    let stepper = |p: &std::path::Path| {
+        let sc = wishbone::scene::Scene::load(p, &[]).unwrap();
+        Stepper::new(&sc.cases[0]).unwrap()
+    };
+    let (mut a, mut b) = (stepper(&free), stepper(&scripted));
+    let yaw = a
+        .names()
+        .iter()
+        .position(|n| n == "yaw_rate_radps")
+        .unwrap();
+    let zero = [0.0; 4];
+    let (mut worst, mut turn) = (0.0f64, 0.0f64);
+    for k in 0..500 {
+        if k == 100 {
+            // The step from 0.1 s ends at 0.101 s, where the table holds 20°.
+            a.set_driver(DriverInput {
+                steer_wheel_rad: Some(20f64.to_radians()),
+                drive_n: None,
+            })
+            .unwrap();
+        }
+        a.step(Some(&zero)).unwrap();
+        b.step(Some(&zero)).unwrap();
+        for (x, y) in a.values().iter().zip(b.values()) {
+            worst = worst.max((x - y).abs());
+        }
+        turn = turn.max(a.values()[yaw].abs());
+    }
+    println!("steering from outside against scripted: worst signal gap {worst:.3e}, peak yaw rate {turn:.3} rad/s");
+    assert!(worst <= 1e-9, "{worst}");
+    assert!(turn > 0.05, "{turn} rad/s");
+    // A NaN is refused with one line, the input kept.
+    let e = a
+        .set_driver(DriverInput {
+            steer_wheel_rad: Some(f64::NAN),
+            drive_n: None,
+        })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not finite") && !e.contains('\n'), "{e}");
+    // A drive force of 2000 N for 0.2 s: the speed up by about F·t/m (m ≈ 1.4 t).
+    a.reset().unwrap();
+    let speed = a.names().iter().position(|n| n == "speed_mps").unwrap();
+    let v0 = a.values()[speed];
+    a.set_driver(DriverInput {
+        steer_wheel_rad: None,
+        drive_n: Some(2000.0),
+    })
+    .unwrap();
+    for _ in 0..200 {
+        a.step(Some(&zero)).unwrap();
+    }
+    let dv = a.values()[speed] - v0;
+    assert!(dv > 0.2 && dv < 0.3, "{dv} m/s");
+    // A reset gives the speed back to the controller: it holds 80 km/h.
+    a.reset().unwrap();
+    for _ in 0..200 {
+        a.step(Some(&zero)).unwrap();
+    }
+    assert!((a.values()[speed] - v0).abs() < 1e-3);
+    // A plant without tyres in the road's plane takes no driver input.
+    let sc = wishbone::scene::Scene::load(&root().join("scenes/default.toml"), &[]).unwrap();
+    let mut q = Stepper::new(&sc.cases[0]).unwrap();
+    let e = q
+        .set_driver(DriverInput::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("takes no steering"), "{e}");
+}

@@ -232,7 +232,7 @@ class Simulation:
         ``run(sim.steps_left)`` runs to the end."""
         self.run_watch(n, forces, (), ())
 
-    def run_watch(self, n: int, forces, watch: Sequence[int], offsets: Sequence[float]) -> List[float]:
+    def run_watch(self, n: int, forces, watch: Sequence[int], offsets: Sequence[float]) -> np.ndarray:
         """``n`` steps with the same forces (``None``: the case's controller); returns, for each
         signal index in ``watch``, the mean over the steps of (value − offset)². ``n`` must be
         a whole number from 0 to ``steps_left``, else :class:`WishboneError` before any step."""
