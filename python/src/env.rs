@@ -250,6 +250,8 @@ pub(crate) struct EnvCore {
     copies: Vec<Copy>,
     l: Layout,
     u: Vec<f64>,
+    /// The threads the vectorised step spreads its copies over (1: the calling thread).
+    threads: usize,
 }
 
 impl EnvCore {
@@ -386,6 +388,7 @@ impl EnvCore {
             copies,
             u: vec![0.0; l.n_force],
             l,
+            threads: 1,
         };
         let n = core.n_obs();
         if core.l.scales.len() != n || core.l.high.len() != n {
@@ -465,6 +468,23 @@ impl EnvCore {
         Ok((obs, r, term, trunc, status))
     }
 
+    /// The threads `step` spreads the copies over, from 1 (the calling thread, the default) to
+    /// 64; each thread takes a consecutive run of copies, so the results do not depend on it.
+    #[setter]
+    fn set_threads(&mut self, n: usize) -> PyResult<()> {
+        if !(1..=64).contains(&n) {
+            return Err(usage(format!("threads = {n}: from 1 to 64")));
+        }
+        self.threads = n;
+        Ok(())
+    }
+
+    /// The threads `step` spreads the copies over.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.threads
+    }
+
     /// Refuses `actions` (copies × actions) as `step` would, without stepping.
     fn check_actions(&self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
         let (k, na) = (self.copies.len(), self.l.n_action());
@@ -475,7 +495,7 @@ impl EnvCore {
     /// in [-1, 1], clipped): (observations, rewards, terminated, truncated, the divergence
     /// messages, "" where none). A copy held by its reset is not stepped (reward 0, neither
     /// terminated nor truncated); a diverged copy stops where it diverged (reward −100,
-    /// terminated). The physics runs without the GIL.
+    /// terminated). The physics runs without the GIL, on `threads` threads.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -496,27 +516,49 @@ impl EnvCore {
                     .map_err(|err| usage(format!("copy {e}: {err}")))?;
             }
         }
-        let mut rew = vec![0.0; k];
-        let mut term = vec![false; k];
-        let mut trunc = vec![false; k];
-        let mut status = vec![String::new(); k];
-        let (copies, l, u) = (&mut self.copies, &self.l, &mut self.u);
+        // Each copy's outcome: (reward, terminated, truncated, divergence message).
+        let mut out: Vec<(f64, bool, bool, Option<String>)> = vec![(0.0, false, false, None); k];
+        let (copies, l) = (&mut self.copies, &self.l);
+        let threads = self.threads.clamp(1, k);
         let res: wishbone::Result<()> = py.detach(|| {
-            for (e, c) in copies.iter_mut().enumerate() {
-                if c.hold {
-                    c.hold = false;
-                    continue;
-                }
-                let (r, te, tr, st) = c.step(l, &a[e * na..(e + 1) * na], u)?;
-                rew[e] = r;
-                term[e] = te;
-                trunc[e] = tr;
-                if let Some(m) = st {
-                    status[e] = m;
-                }
+            // The copies in `threads` consecutive runs, each on a thread of its own (one: here).
+            let chunk = k.div_ceil(threads);
+            let run =
+                |cs: &mut [Copy], os: &mut [(f64, bool, bool, Option<String>)], first: usize| {
+                    let mut u = vec![0.0; l.n_force];
+                    for (j, (c, o)) in cs.iter_mut().zip(os.iter_mut()).enumerate() {
+                        if c.hold {
+                            c.hold = false;
+                            continue;
+                        }
+                        let e = first + j;
+                        *o = c.step(l, &a[e * na..(e + 1) * na], &mut u)?;
+                    }
+                    Ok(())
+                };
+            if threads == 1 {
+                return run(copies, &mut out, 0);
             }
-            Ok(())
+            std::thread::scope(|sc| {
+                let handles: Vec<_> = copies
+                    .chunks_mut(chunk)
+                    .zip(out.chunks_mut(chunk))
+                    .enumerate()
+                    .map(|(t, (cs, os))| sc.spawn(move || run(cs, os, t * chunk)))
+                    .collect();
+                handles.into_iter().try_for_each(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(Error::usage(
+                            "a stepping thread stopped on a panic".to_string(),
+                        ))
+                    })
+                })
+            })
         });
+        let rew: Vec<f64> = out.iter().map(|o| o.0).collect();
+        let term: Vec<bool> = out.iter().map(|o| o.1).collect();
+        let trunc: Vec<bool> = out.iter().map(|o| o.2).collect();
+        let status: Vec<String> = out.into_iter().map(|o| o.3.unwrap_or_default()).collect();
         res.map_err(py_err)?;
         Ok((
             self.observe(py),

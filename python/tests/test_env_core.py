@@ -99,6 +99,26 @@ def test_the_vector_form_of_the_corner_and_the_car_is_the_single_environment(env
     single.close()
 
 
+def test_the_vector_form_on_two_threads_is_the_same():
+    """``num_threads=2`` spreads the copies over two threads: the same observations, rewards,
+    terminations and truncations as one thread, bit for bit, through an autoreset."""
+    runs = []
+    for threads in (1, 2):
+        venv = gym.make_vec("wishbone/QuarterCar-v0", num_envs=7, vectorization_mode="vector_entry_point",
+                            duration_s=0.1, num_threads=threads)
+        assert venv.unwrapped._core.threads == threads
+        rng = np.random.default_rng(4)
+        out = [venv.reset(seed=3)[0]]
+        for _ in range(15):
+            o, r, te, tr, _ = venv.step(rng.uniform(-1, 1, size=(7, 1)))
+            out += [o, r, te, tr]
+        runs.append(out)
+        venv.close()
+    assert all(np.array_equal(x, y) for x, y in zip(*runs))
+    with pytest.raises(wishbone.WishboneError, match="num_threads"):
+        gym.make_vec("wishbone/QuarterCar-v0", num_envs=2, vectorization_mode="vector_entry_point", num_threads=0)
+
+
 def _handling_scene(tmp_path, steering=""):
     """A handling car on the level road at 80 km/h for 0.6 s, with ``steering`` (a TOML
     ``[steering]`` table) or none."""

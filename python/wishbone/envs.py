@@ -606,7 +606,8 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
     after a copy ends resets it (reward 0). Same observation, action, reward, termination and
     truncation as the single environment, for every plant (the 2-DOF, the corner, the car
     and the handling car); at most ``MAX_ENVS[model]`` copies, checked before anything is
-    built."""
+    built. ``num_threads`` (default 1) spreads the copies' physics over that many threads,
+    the results the same."""
 
     metadata = {"render_modes": [], "autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP}
 
@@ -617,11 +618,12 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
                  w_tyre: float = 1.0, w_effort: float = 0.01, normalize_obs: bool = False,
                  handling: bool = False, drive: bool = False, max_steer_rad: float = math.pi / 2,
                  max_drive_n: float = 5000.0, lane_limit_m: float = 1.75, w_lane: float = 1.0,
-                 w_steer: float = 0.01):
+                 w_steer: float = 0.01, num_threads: int = 1):
         if model not in _MODELS:
             raise WishboneError(f"model {model!r}: expected one of {', '.join(_MODELS)}")
         # Before anything is built: the copies' list and plants grow with the count.
         self.num_envs = _whole(num_envs, f"num_envs (copies of the {model} environment)", 1, MAX_ENVS[model])
+        self.num_threads = _whole(num_threads, "num_threads", 1, 64)
         hk = _handling_kwargs(handling, drive, max_steer_rad, max_drive_n, lane_limit_m, w_lane, w_steer)
         scene = _scene_for(self, model, road_class, speed_kmh, duration_s, decimation, max_force_n, travel_limit_m,
                            handling=hk)
@@ -630,6 +632,7 @@ class SuspensionVectorEnv(gym.vector.VectorEnv):
         sim = Simulation(scene)
         sets = [[f"road.seed={i + 1}"] for i in range(self.num_envs)]
         self._core = _core(self, sets, sim, preview_s, normalize_obs)
+        self._core.threads = self.num_threads
         L = self._layout
         self.normalize_obs = L.normalize_obs
         self.observation_names = list(L.names)
