@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use wishbone::experiment::simulate::Stepper;
@@ -201,17 +201,20 @@ impl Copy {
 /// `obj` as a float64 array of `len` entries (any shape): read in place when it is one, else
 /// converted once (numpy.asarray); a one-line `WishboneError` naming the action otherwise, or
 /// when an entry is not finite.
-fn action(obj: &Bound<'_, PyAny>, len: usize, shape: &str) -> PyResult<Vec<f64>> {
-    let take = |a: PyReadonlyArrayDyn<'_, f64>| -> PyResult<Vec<f64>> {
+fn action(obj: &Bound<'_, PyAny>, len: usize, shape: impl Fn() -> String) -> PyResult<Vec<f64>> {
+    let take = |a: &Bound<'_, PyArrayDyn<f64>>| -> PyResult<Vec<f64>> {
         if a.len() != len {
             return Err(usage(format!(
-                "action of shape {:?}: the environment takes {shape} (numbers in [-1, 1])",
-                a.shape()
+                "action of shape {:?}: the environment takes {} (numbers in [-1, 1])",
+                a.shape(),
+                shape()
             )));
         }
-        let v: Vec<f64> = match a.as_slice() {
-            Ok(s) => s.to_vec(),
-            Err(_) => a.as_array().iter().copied().collect(),
+        // A contiguous array copied at once (under the GIL: no borrow to track), else read
+        // through a borrow.
+        let v: Vec<f64> = match a.to_vec() {
+            Ok(v) => v,
+            Err(_) => a.try_readonly()?.as_array().iter().copied().collect(),
         };
         if v.iter().any(|x| !x.is_finite()) {
             return Err(usage(format!(
@@ -220,23 +223,22 @@ fn action(obj: &Bound<'_, PyAny>, len: usize, shape: &str) -> PyResult<Vec<f64>>
         }
         Ok(v)
     };
-    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         return take(a);
     }
     let np = PyModule::import(obj.py(), "numpy")?;
     let bad = || {
         usage(format!(
-            "action {}: numbers in [-1, 1], shape {shape}",
-            repr(obj)
+            "action {}: numbers in [-1, 1], shape {}",
+            repr(obj),
+            shape()
         ))
     };
     let a = np
         .call_method1("asarray", (obj, "float64"))
         .map_err(|_| bad())?;
-    let a = a
-        .extract::<PyReadonlyArrayDyn<'_, f64>>()
-        .map_err(|_| bad())?;
-    take(a)
+    let a = a.cast_into::<PyArrayDyn<f64>>().map_err(|_| bad())?;
+    take(&a)
 }
 
 /// The per-step core of `wishbone.envs`' environments: one or more copies of a scene's case
@@ -252,6 +254,8 @@ pub(crate) struct EnvCore {
     u: Vec<f64>,
     /// The threads the vectorised step spreads its copies over (1: the calling thread).
     threads: usize,
+    /// The observations per copy.
+    n_obs: usize,
 }
 
 impl EnvCore {
@@ -265,7 +269,7 @@ impl EnvCore {
     }
 
     fn n_obs(&self) -> usize {
-        self.l.obs_idx.len() + self.l.preview_s.len() * self.copies[0].s.road_ahead(0.0).len()
+        self.n_obs
     }
 }
 
@@ -389,8 +393,12 @@ impl EnvCore {
             u: vec![0.0; l.n_force],
             l,
             threads: 1,
+            n_obs: 0,
         };
-        let n = core.n_obs();
+        let n =
+            core.l.obs_idx.len() + core.l.preview_s.len() * core.copies[0].s.road_ahead(0.0).len();
+        let mut core = core;
+        core.n_obs = n;
         if core.l.scales.len() != n || core.l.high.len() != n {
             return Err(usage(format!(
                 "{n} observations; scales or bounds of another length"
@@ -430,7 +438,7 @@ impl EnvCore {
         let c = self.copy(i)?;
         let mut o = vec![0.0; self.n_obs()];
         c.observe(&self.l, &mut o);
-        Ok(PyArray1::from_vec(py, o))
+        Ok(PyArray1::from_slice(py, &o))
     }
 
     /// Every copy's observation now (copies × observations).
@@ -458,7 +466,7 @@ impl EnvCore {
         action: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, Option<String>)> {
         let na = self.l.n_action();
-        let a = self::action(action, na, &format!("({na},)"))?;
+        let a = self::action(action, na, || format!("({na},)"))?;
         let c = &mut self.copies[0];
         if c.s.steps_left() == 0 {
             c.s.check_steps(self.l.decimation).map_err(py_err)?;
@@ -488,7 +496,7 @@ impl EnvCore {
     /// Refuses `actions` (copies × actions) as `step` would, without stepping.
     fn check_actions(&self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
         let (k, na) = (self.copies.len(), self.l.n_action());
-        self::action(actions, k * na, &format!("({k}, {na})")).map(|_| ())
+        self::action(actions, k * na, || format!("({k}, {na})")).map(|_| ())
     }
 
     /// One agent step of every copy, copy `i` with `actions[i]` (copies × actions, fractions
@@ -509,7 +517,7 @@ impl EnvCore {
         Vec<String>,
     )> {
         let (k, na) = (self.copies.len(), self.l.n_action());
-        let a = self::action(actions, k * na, &format!("({k}, {na})"))?;
+        let a = self::action(actions, k * na, || format!("({k}, {na})"))?;
         for (e, c) in self.copies.iter().enumerate() {
             if !c.hold && c.s.steps_left() == 0 {
                 c.s.check_steps(self.l.decimation)

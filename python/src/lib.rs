@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyReadonlyArrayDyn};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -239,11 +239,14 @@ fn builtin_files() -> (String, String) {
 /// else any sequence of numbers (a list, an array of another dtype) converted once; `what`
 /// names it in the error.
 fn f64s(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
-        return Ok(match a.as_slice() {
-            Ok(s) => s.to_vec(),
-            Err(_) => a.as_array().iter().copied().collect(),
-        });
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        // A contiguous array copied at once (no borrow to track: copied under the GIL).
+        if let Ok(v) = a.to_vec() {
+            return Ok(v);
+        }
+        if let Ok(r) = a.try_readonly() {
+            return Ok(r.as_array().iter().copied().collect());
+        }
     }
     let np = PyModule::import(obj.py(), "numpy")?;
     let a = np
@@ -334,6 +337,12 @@ fn check_watch(count: usize, watch: &[usize], offsets: &[f64], copies: usize) ->
 /// a [`WishboneError`] naming what is wrong, before any step (10**30 too, which fits no
 /// integer type here).
 fn step_count(stepper: &ex_simulate::Stepper, n: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if n.is_exact_instance_of::<pyo3::types::PyInt>() {
+        if let Ok(k) = n.extract::<usize>() {
+            stepper.check_steps(k).map_err(py_err)?;
+            return Ok(k);
+        }
+    }
     let whole = || usage(format!("n = {}: a whole number of steps", repr(n)));
     if n.is_instance_of::<pyo3::types::PyBool>() {
         return Err(whole());

@@ -9,7 +9,8 @@ included) at its decimation of 10, twice: **before**, each step in numpy over th
 signals (``wishbone.envs._PythonStep``: how the environments stepped before their core moved
 to Rust; wrapped as ``gym.make`` wraps), and **after**, one call into the Rust core
 (``EnvCore``). For the 2-DOF also the vectorised environment (``--copies`` copies), before
-(``Batch.step`` and the numpy formulas) and after (the core). Every rate is physics steps per
+(``Batch.step`` and the numpy formulas) and after (the core), on one thread and on
+``--threads``. Every rate is physics steps per
 second (agent steps × 10; summed over the copies), the agent steps per second beside the
 environments'; ratios are to the library's loop, and after over before, in this run.
 """
@@ -96,8 +97,10 @@ def main():
     ap = argparse.ArgumentParser(description="Wishbone's Python overhead beside its own stepping")
     ap.add_argument("--seconds", type=float, default=2.0, help="time per measurement, s")
     ap.add_argument("--copies", type=int, default=256, help="copies of the vectorised 2-DOF")
+    ap.add_argument("--threads", type=int, default=2, help="threads of the last vectorised column")
     a = ap.parse_args()
-    cols = ("library loop", "python step", "env before", "env after", "vec before", "vec after")
+    cols = ("library loop", "python step", "env before", "env after", "vec before", "vec after",
+            f"vec {a.threads} thr")
     print(f"{'plant':<12}" + "".join(f"{c:>14}" for c in cols) + "   (physics steps/s)")
     for model, (env_id, kw) in IDS.items():
         dur = 60.0
@@ -138,18 +141,24 @@ def main():
         r_py = _rate(py, a.seconds)
         r_before = _rate(stepper(before), a.seconds)
         r_after = _rate(stepper(after), a.seconds)
-        r_vb = r_va = float("nan")
+        r_vb = r_va = r_vt = float("nan")
         if model == "quarter_car":
             r_vb = _rate(_vector_before(env_id, a.copies), a.seconds)
-            venv = gym.make_vec(env_id, num_envs=a.copies, vectorization_mode="vector_entry_point", duration_s=dur)
-            venv.reset(seed=1)
             act = np.zeros((a.copies, 1))
-            r_va = _rate(lambda: (venv.step(act), a.copies * 10)[1], a.seconds)
-            venv.close()
-        rates = (r_lib, r_py, r_before, r_after, r_vb, r_va)
+            for threads in (1, a.threads):
+                venv = gym.make_vec(env_id, num_envs=a.copies, vectorization_mode="vector_entry_point", duration_s=dur,
+                                    num_threads=threads)
+                venv.reset(seed=1)
+                r = _rate(lambda: (venv.step(act), a.copies * 10)[1], a.seconds)
+                venv.close()
+                if threads == 1:
+                    r_va = r
+                else:
+                    r_vt = r
+        rates = (r_lib, r_py, r_before, r_after, r_vb, r_va, r_vt)
         print(f"{model:<12}" + "".join(f"{r:>14.4g}" for r in rates))
         print(f"{'':<12}" + "".join(f"{r / r_lib:>14.3f}" for r in rates) + "   (ratio to the loop)")
-        agent = (r_before / 10, r_after / 10, r_vb / 10, r_va / 10)
+        agent = (r_before / 10, r_after / 10, r_vb / 10, r_va / 10, r_vt / 10)
         print(f"{'':<12}{'':>28}" + "".join(f"{r:>14.4g}" for r in agent) + "   (agent steps/s)")
         print(f"{'':<12}{'':>28}{'':>14}{r_after / r_before:>14.3f}{'':>14}{r_va / r_vb:>14.3f}   (after / before)")
         after.close()
