@@ -1,6 +1,6 @@
 """Per-step overhead from Python, measured against the library's own stepping in the same run:
 
-    python -m wishbone.bench [--seconds 2] [--copies 256]
+    python -m wishbone.bench [--seconds 2] [--copies 256] [--threads 2] [--before PYTHON]
 
 For the 2-DOF quarter car, the multibody corner (fast level), the whole car and the handling
 car: the library's loop stepping alone (one call for many steps, the CLI's loop), one Python
@@ -13,9 +13,16 @@ to Rust; wrapped as ``gym.make`` wraps), and **after**, one call into the Rust c
 ``--threads``. Every rate is physics steps per
 second (agent steps × 10; summed over the copies), the agent steps per second beside the
 environments'; ratios are to the library's loop, and after over before, in this run.
+
+The in-process "before" shares this build's extension, whose ``Simulation`` and ``Batch`` now
+take and return numpy arrays (no list per call): it is the old per-step Python, not the old
+wheel. ``--before PYTHON`` (an interpreter with an earlier wheel installed) runs that wheel's
+own ``python -m wishbone.bench`` right after, in the same invocation, for the whole old path
+(its environment column is the unwrapped environment).
 """
 
 import argparse
+import subprocess
 import time
 
 import gymnasium as gym
@@ -98,6 +105,7 @@ def main():
     ap.add_argument("--seconds", type=float, default=2.0, help="time per measurement, s")
     ap.add_argument("--copies", type=int, default=256, help="copies of the vectorised 2-DOF")
     ap.add_argument("--threads", type=int, default=2, help="threads of the last vectorised column")
+    ap.add_argument("--before", help="a Python with an earlier wheel: its own bench run after this one")
     a = ap.parse_args()
     cols = ("library loop", "python step", "env before", "env after", "vec before", "vec after",
             f"vec {a.threads} thr")
@@ -163,6 +171,9 @@ def main():
         print(f"{'':<12}{'':>28}{'':>14}{r_after / r_before:>14.3f}{'':>14}{r_va / r_vb:>14.3f}   (after / before)")
         after.close()
         before.close()
+    if a.before:
+        print(f"\nthe earlier wheel ({a.before} -m wishbone.bench --seconds {a.seconds:g}):", flush=True)
+        subprocess.run([a.before, "-m", "wishbone.bench", "--seconds", f"{a.seconds:g}"], check=True, cwd="/")
 
 
 if __name__ == "__main__":
