@@ -1552,3 +1552,263 @@ fn one_quantity_is_one_colour_in_every_recording_kind() {
         }
     }
 }
+
+/// The rows of `entity`'s temporal chunk holding `component` (`Arrows3D:vectors` …): each
+/// row's time (s) and its `[[x, y, z]]` cells in order (for a strip, its first points: the
+/// printer cuts a long cell).
+fn rows_of(text: &str, entity: &str, component: &str) -> Vec<(f64, Vec<[f64; 3]>)> {
+    let tail = format!(" - {entity} - ");
+    let mut out = Vec::new();
+    for chunk in text.split("\nChunk(").skip(1) {
+        let head = chunk.lines().next().unwrap_or("");
+        if !head.contains(&tail) || !chunk.contains(component) || !chunk.contains("sim_time") {
+            continue;
+        }
+        for l in chunk.lines().filter(|l| l.contains("row_")) {
+            let cells: Vec<&str> = l.split('┆').map(|c| c.trim()).collect();
+            // Every innermost `[x, y, z]` after the time cell (a strip's `[[[x, y, z], …`
+            // cut short ends in a partial one, left out).
+            let rest = &l[l.find(cells[1]).unwrap() + cells[1].len()..];
+            let pts = rest
+                .split('[')
+                .filter_map(|p| {
+                    let v: Vec<f64> = p
+                        .split(']')
+                        .next()?
+                        .split(',')
+                        .map(|x| x.trim().parse().ok())
+                        .collect::<Option<_>>()?;
+                    (v.len() == 3 && p.contains(']')).then(|| [v[0], v[1], v[2]])
+                })
+                .collect();
+            out.push((print_time(cells[1]), pts));
+        }
+    }
+    out
+}
+
+/// The quaternions (x, y, z, w) of `entity`'s temporal `Transform3D` rows, by time (s).
+fn quaternions_of(text: &str, entity: &str) -> Vec<(f64, [f64; 4], [f64; 3])> {
+    let tail = format!(" - {entity} - ");
+    let mut out = Vec::new();
+    for chunk in text.split("\nChunk(").skip(1) {
+        let head = chunk.lines().next().unwrap_or("");
+        if !head.contains(&tail) || !chunk.contains("Transform3D:quaternion") {
+            continue;
+        }
+        for l in chunk.lines().filter(|l| l.contains("row_")) {
+            let cells: Vec<&str> = l.split('┆').map(|c| c.trim()).collect();
+            let q: Vec<f64> = cells[2]
+                .trim_matches(['[', ']'])
+                .split(',')
+                .map(|x| x.trim().parse().unwrap())
+                .collect();
+            let t: Vec<f64> = cells[3]
+                .trim_matches(['[', ']', ' ', '│'])
+                .split(',')
+                .map(|x| x.trim().parse().unwrap())
+                .collect();
+            out.push((
+                print_time(cells[1]),
+                [q[0], q[1], q[2], q[3]],
+                [t[0], t[1], t[2]],
+            ));
+        }
+    }
+    out
+}
+
+/// A `.tir` file's numeric keys (`PDY1 = 0.8785 $ comment`).
+fn tir_keys(path: &std::path::Path) -> std::collections::HashMap<String, f64> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter_map(|l| {
+            let l = l.split(['$', '!']).next()?;
+            let (k, v) = l.split_once('=')?;
+            Some((k.trim().to_uppercase(), v.trim().parse().ok()?))
+        })
+        .collect()
+}
+
+/// A handling car's top view: per case the car, its path and its footprint; per corner one
+/// in-plane force arrow, one normal-load arrow and one friction ellipse (four of each, no
+/// more), at every frame: the force arrow is the CSV's (fx, fy) times the scale in the tyre's
+/// axes, the load the CSV's normal load, the ellipse's semi-axes the peak forces computed here
+/// from the `.tir`'s coefficients at the CSV's load on the scene's road friction (0.8), the
+/// car at the CSV's path and yaw, and each tyre turned to its heading (the front-left's within
+/// a degree of the yaw plus the road-wheel steer in the turn). The layout has the top view
+/// following the car and the handling plots.
+#[test]
+fn a_handling_car_s_top_view_draws_its_tyres_forces_and_friction_ellipses() {
+    let Some(tool) = rerun() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let car = root().join("cars/passenger_handling.toml");
+    let scene = dir.path().join("turn.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "name = \"turn\"\n[model]\ntype = \"car\"\ncar = \"{}\"\nroad_friction = 0.8\n\
+             [sim]\nduration_s = 2.0\ndt_s = 0.001\noutput_dt_s = 0.005\n[speed]\nspeed_kmh = 80\n\
+             [steering]\ntype = \"step\"\nangle_deg = 25\nat_s = 0.5\nrise_s = 0.1\n\
+             [[case]]\nname = \"turn\"\n",
+            car.display()
+        ),
+    )
+    .unwrap();
+    let text = recorded(
+        tool,
+        dir.path(),
+        &[
+            "simulate",
+            scene.to_str().unwrap(),
+            "--rrd",
+            "t.rrd",
+            "--csv",
+            "t.csv",
+            "-q",
+        ],
+        "t.rrd",
+    );
+    let csv = dir.path().join("t.csv");
+    let col = |s: &str| csv_column(&csv, "turn", "", s);
+    let s = wishbone::output::rerun::handling::FORCE_SCALE_M_PER_N;
+    let n_pts = wishbone::output::rerun::handling::ELLIPSE_POINTS as f64;
+    // Exactly four of each per case.
+    let st = stats(tool, &dir.path().join("t.rrd"));
+    for what in ["force", "load", "ellipse", "tyre"] {
+        let n = st
+            .lines()
+            .filter(|l| l.starts_with("/top/turn/") && l.contains(&format!("/{what}:")))
+            .count();
+        assert_eq!(n, 4, "{what}: {n} entities\n{st}");
+    }
+    for e in ["car", "car/body", "path"] {
+        assert!(st.contains(&format!("/top/turn/{e}:")), "no /top/turn/{e}");
+    }
+    // The law's peaks, from the .tir apart from the program (MF 6.1's D_x, D_y).
+    let k = tir_keys(&root().join("tires/205_60R15_mf61.tir"));
+    let mu_road = 0.8;
+    let peaks = |fz: f64, gamma: f64| {
+        let fz0 = k["FNOMIN"] * k["LFZO"];
+        let dfz = fz / fz0 - 1.0;
+        let dpi = k["INFLPRES"] / k["NOMPRES"] - 1.0;
+        let mux = (k["PDX1"] + k["PDX2"] * dfz)
+            * (1.0 + k["PPX3"] * dpi + k["PPX4"] * dpi * dpi)
+            * (1.0 - k["PDX3"] * gamma * gamma)
+            * k["LMUX"]
+            * mu_road;
+        let muy = (k["PDY1"] + k["PDY2"] * dfz)
+            * (1.0 + k["PPY3"] * dpi + k["PPY4"] * dpi * dpi)
+            * (1.0 - k["PDY3"] * gamma.sin().powi(2))
+            * k["LMUY"]
+            * mu_road;
+        (mux * fz, muy * fz)
+    };
+    let close = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() <= 1e-5 * b.abs().max(1.0) + 2e-6,
+            "{what}: drawn {a}, want {b}"
+        );
+    };
+    let (yaw, steer) = (col("yaw_rad"), col("steer_deg"));
+    let (x, y) = (col("x_m"), col("y_m"));
+    for c in ["fl", "fr", "rl", "rr"] {
+        let (fx, fy, fz) = (
+            col(&format!("{c}_tire_fx_n")),
+            col(&format!("{c}_tire_fy_n")),
+            col(&format!("{c}_tire_force_n")),
+        );
+        let (px, py) = (
+            col(&format!("{c}_peak_fx_n")),
+            col(&format!("{c}_peak_fy_n")),
+        );
+        let camber = col(&format!("{c}_camber_deg"));
+        let force = rows_of(&text, &format!("/top/turn/{c}/force"), "Arrows3D:vectors");
+        let load = rows_of(&text, &format!("/top/turn/{c}/load"), "Arrows3D:vectors");
+        let ellipse = rows_of(
+            &text,
+            &format!("/top/turn/{c}/ellipse"),
+            "LineStrips3D:strips",
+        );
+        assert!(force.len() >= 200, "{c}: {} force rows", force.len());
+        assert_eq!(force.len(), load.len());
+        assert_eq!(force.len(), ellipse.len());
+        let mut used: f64 = 0.0;
+        for ((t, f), ((_, l), (_, e))) in force.iter().zip(load.iter().zip(&ellipse)) {
+            let ms = (t * 1e3).round() as i64;
+            let what = format!("{c} at {t} s");
+            // Origin, then vector.
+            assert_eq!(f[0], [0.0; 3], "{what}");
+            close(f[1][0], fx[&ms] * s, &format!("{what} fx"));
+            close(f[1][1], fy[&ms] * s, &format!("{what} fy"));
+            close(f[1][2], 0.0, &format!("{what} f in the road plane"));
+            close(
+                f[1][0].hypot(f[1][1]),
+                fx[&ms].hypot(fy[&ms]) * s,
+                &format!("{what} arrow length"),
+            );
+            close(l[1][2], fz[&ms] * s, &format!("{what} load"));
+            // The ellipse from +x counter-clockwise: its semi-axes from its first two points.
+            let th = 2.0 * std::f64::consts::PI / n_pts;
+            let (a, b) = (e[0][0] / s, e[1][1] / (s * th.sin()));
+            close(e[1][0], a * s * th.cos(), &format!("{what} on the ellipse"));
+            let (wx, wy) = peaks(fz[&ms], camber[&ms].to_radians());
+            close(a, wx, &format!("{what} peak fx"));
+            close(b, wy, &format!("{what} peak fy"));
+            close(a, px[&ms], &format!("{what} recorded peak fx"));
+            close(b, py[&ms], &format!("{what} recorded peak fy"));
+            used = used.max((fx[&ms] / wx).hypot(fy[&ms] / wy));
+        }
+        eprintln!("{c}: largest use of the friction ellipse {used:.3}");
+        // The turn uses a good part of the grip and stays inside the ellipse.
+        assert!(
+            used > 0.2 && used < 1.0,
+            "{c}: largest use of the ellipse {used}"
+        );
+        // The tyre's heading: the yaw ∓ its toe; the front left's in the turn within a
+        // degree of the yaw plus the road-wheel steer.
+        for (t, q, _) in quaternions_of(&text, &format!("/top/turn/{c}")) {
+            let ms = (t * 1e3).round() as i64;
+            assert!(q[0].abs() < 1e-6 && q[1].abs() < 1e-6, "{c}: not about z");
+            let psi = 2.0 * q[2].atan2(q[3]);
+            if c == "fl" && t > 1.5 {
+                let want = yaw[&ms] + steer[&ms].to_radians();
+                assert!(
+                    (psi - want).abs() < 1f64.to_radians(),
+                    "{c} at {t}: {psi} vs {want}"
+                );
+            }
+        }
+    }
+    // The car at the CSV's path and yaw (its centre of gravity starts at x = y = 0).
+    let car_rows = quaternions_of(&text, "/top/turn/car");
+    assert!(car_rows.len() >= 200);
+    for (t, q, p) in &car_rows {
+        let ms = (t * 1e3).round() as i64;
+        close(2.0 * q[2].atan2(q[3]), yaw[&ms], &format!("yaw at {t}"));
+        close(p[0], x[&ms], &format!("x at {t}"));
+        close(p[1], y[&ms], &format!("y at {t}"));
+    }
+    let last = car_rows.last().unwrap();
+    assert!(last.2[1] > 1.0, "a left turn: y {} m", last.2[1]);
+    // The layout: the top view following the car, the handling plots.
+    assert!(text.contains("[top view, following turn"), "no top view");
+    assert!(
+        text.contains("[top/turn/car]"),
+        "the top view does not follow the car"
+    );
+    for p in [
+        "plots/steer_wheel_deg",
+        "plots/steer_deg",
+        "plots/yaw_rate_degps",
+        "plots/lat_accel_mps2",
+        "plots/sideslip_deg",
+    ] {
+        assert!(text.contains(&format!("[{p}]")), "no plot of {p}");
+    }
+    assert!(
+        text.contains("[+ $origin/fl_slip_angle_deg/**, + $origin/fr_slip_angle_deg/**"),
+        "no slip-angle plot"
+    );
+}

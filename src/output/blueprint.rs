@@ -42,6 +42,12 @@ pub struct Framing {
     /// A comparison: a plot of each case's difference (multibody − lumped) and the NRMSE
     /// table beside the plots.
     pub compare: bool,
+    /// A car that handles (tyres in the road's plane): the entity of its chassis link
+    /// (`world/<case>/<link>`), which its front three-quarter view follows. Its layout is the
+    /// top view following the car (`top/<case>/car`, see `output::rerun::handling`) over that
+    /// view and the attitude view, and the handling plots: steering-wheel angle, road-wheel
+    /// steer, yaw rate, lateral acceleration, sideslip and the four slip angles.
+    pub handling: Option<String>,
 }
 
 /// The cameras framed on a car whose chassis's centre of gravity is at `c`: front
@@ -85,6 +91,17 @@ pub fn car_eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
             },
         ),
     ]
+}
+
+/// The top view's camera over a car whose centre of gravity is at `c` (m): 22 m above it,
+/// looking down the road's normal, the car's heading (+X) up the screen.
+pub fn top_eye(c: [f64; 3]) -> Eye {
+    let c = [c[0] as f32, c[1] as f32];
+    Eye {
+        position: [c[0], c[1], 22.0],
+        target: [c[0], c[1], 0.0],
+        up: [1.0, 0.0, 0.0],
+    }
 }
 
 /// A camera of the layout: eye position and look target (world, m), up +Z unless given.
@@ -199,6 +216,16 @@ impl Writer {
         Ok(path)
     }
 
+    /// Make `view`'s eye follow `entity` (its `EyeControls3D` tracking entity).
+    fn track(&self, view: &str, entity: &str) -> Result<()> {
+        self.rec
+            .log(
+                format!("{view}/EyeControls3D"),
+                &bp::EyeControls3D::new().with_tracking_entity(entity),
+            )
+            .map_err(err)
+    }
+
     /// Hide `entities` in `view` until the user turns them on (rerun's `EntityBehavior`
     /// override, where the SDK's builder logs it).
     fn hide(&self, view: &str, entities: &[String]) -> Result<()> {
@@ -308,6 +335,7 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         )
     };
     let car = framing.and_then(|f| f.car);
+    let handling = framing.and_then(|f| f.handling.as_deref());
     let own = framing.map(|f| f.plots.as_slice()).unwrap_or_default();
     let plots = if !own.is_empty() {
         own.iter()
@@ -320,6 +348,25 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 }
             })
             .collect::<Result<Vec<_>>>()?
+    } else if car.is_some() && handling.is_some() {
+        // A car that handles: its driver's input and its response, each case in its colour,
+        // its corners' slip angles in the case's shades.
+        vec![
+            plot("steering-wheel angle, left +", "steer_wheel_deg")?,
+            plot("road-wheel steer, left +", "steer_deg")?,
+            plot("yaw rate, left +", "yaw_rate_radps")?,
+            plot("lateral acceleration, left +", "lat_accel_mps2")?,
+            plot("sideslip, left +", "sideslip_rad")?,
+            plot_of(
+                "slip angles, FL FR RL RR",
+                &[
+                    "fl_slip_angle_deg",
+                    "fr_slip_angle_deg",
+                    "rl_slip_angle_deg",
+                    "rr_slip_angle_deg",
+                ],
+            )?,
+        ]
     } else if car.is_some() {
         // The car's signals beside the 7-DOF's of the same quantity.
         vec![
@@ -376,12 +423,29 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 None => eyes(f.wheel),
             };
             let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
+            let top = match (&f.handling, f.car) {
+                (Some(chassis), Some(c)) => {
+                    // The car that handles leaves its start: its three-quarter view follows
+                    // its chassis, the top view (every case's) its footprint.
+                    w.track(&main, chassis)?;
+                    let top = w.view(
+                        "3D",
+                        &format!("top view, following {} (forces 0.1 m/kN)", f.case),
+                        "top",
+                        "$origin/**",
+                        Some(top_eye(c)),
+                    )?;
+                    w.track(&top, &format!("top/{}/car", f.case))?;
+                    Some(top)
+                }
+                _ => None,
+            };
             let one_case = format!("$origin/{}/**", f.case);
             // A car's last camera is its attitude view's, the others look at the world.
-            let world = if f.car.is_some() {
-                &rest[..2]
-            } else {
-                &rest[..]
+            let world = match (&top, f.car) {
+                (Some(_), _) => &rest[..0],
+                (None, Some(_)) => &rest[..2],
+                (None, None) => &rest[..],
             };
             let mut row: Vec<String> = world
                 .iter()
@@ -409,7 +473,7 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             for g in ["ghost_2dof/body", "ghost_2dof/wheel", "ghost_7dof/body"] {
                 quiet.push((format!("world/{}/{g}", f.case), "Boxes3D"));
             }
-            for v in &row[1..] {
+            for v in row.iter().skip(1) {
                 w.labels_on_hover(v, &quiet)?;
             }
             if f.car.is_some() {
@@ -443,11 +507,22 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             } else {
                 readout
             };
-            w.container(
-                bc::ContainerKind::Vertical,
-                &[main, row, text],
-                &[3.0, 2.0, 1.0],
-            )?
+            match top {
+                // The top view over the three-quarter and attitude views.
+                Some(top) => {
+                    let row = w.container(bc::ContainerKind::Horizontal, &[main, row], &[])?;
+                    w.container(
+                        bc::ContainerKind::Vertical,
+                        &[top, row, text],
+                        &[3.0, 2.0, 0.7],
+                    )?
+                }
+                None => w.container(
+                    bc::ContainerKind::Vertical,
+                    &[main, row, text],
+                    &[3.0, 2.0, 1.0],
+                )?,
+            }
         }
         None => {
             let main = w.view("3D", "corner", "world", "$origin/**", None)?;

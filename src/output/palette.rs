@@ -66,6 +66,13 @@ pub fn before(c: [u8; 3]) -> [u8; 3] {
 /// line it sits on.
 pub const TARGET: [u8; 3] = [110, 110, 110];
 
+/// The top view's colours of a handling car's tyres (`output::rerun::handling`), one per
+/// quantity: the in-plane force (red), the normal load (green) and the friction ellipse the
+/// force stays inside (grey).
+pub const TYRE_FORCE: [u8; 3] = [214, 39, 40];
+pub const NORMAL_LOAD: [u8; 3] = [44, 160, 44];
+pub const FRICTION_ELLIPSE: [u8; 3] = [170, 170, 170];
+
 /// A sequential colour map (viridis, sampled at nine stops) at `t` in [0, 1]: dark blue (low)
 /// to yellow (high), ordered in lightness so a heat map reads in grey too.
 pub fn sequential(t: f64) -> [u8; 3] {

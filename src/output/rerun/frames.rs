@@ -628,7 +628,7 @@ impl Sink {
 
 /// Line strips sent to `entity` as one columnar chunk on `time`, `per_frame` strips at each
 /// time; with `style` (colour, radius m) that style logged as static.
-fn send_strips(
+pub(super) fn send_strips(
     r: &RecordingStream,
     entity: &str,
     time: rerun::TimeColumn,

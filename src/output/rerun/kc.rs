@@ -48,6 +48,7 @@ impl Sink {
             plots,
             hidden: Vec::new(),
             compare: false,
+            handling: None,
         }))?;
         self.mechanism(case, m, urdf_dir)?;
         self.on_steps("kc_step");

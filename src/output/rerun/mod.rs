@@ -17,6 +17,7 @@ use crate::plant::Frame3d;
 use crate::record::Record;
 
 mod frames;
+pub mod handling;
 mod kc;
 mod views;
 mod visuals;

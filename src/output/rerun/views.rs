@@ -4,6 +4,19 @@
 use super::*;
 
 impl Sink {
+    /// Case `case` is a car that handles: when the layout is framed on it, lay it out with
+    /// its top view and handling plots, its three-quarter view following its chassis `m`.
+    fn handles(&self, case: &str, m: &Mechanism) {
+        if let Ok(mut p) = self.pending.lock() {
+            if let Some(f) = p.as_mut().filter(|f| f.case == case) {
+                f.handling = Some(match m.free_chassis() {
+                    Some(ch) => format!("world/{case}/{}", m.links[ch].name),
+                    None => format!("top/{case}/car"),
+                });
+            }
+        }
+    }
+
     /// Remember the order of a scene's cases (named with `prefix`), which sets their colours.
     pub(super) fn register_cases(&self, sc: &crate::scene::Scene, prefix: &str) {
         if let Ok(mut m) = self.case_order.lock() {
@@ -127,6 +140,7 @@ impl Sink {
         for (c, r) in sc.cases.iter().zip(results) {
             let name = format!("{prefix}{}", c.name);
             self.frames(&name, &r.frames)?;
+            self.top_view(&name, &r.record, &r.frames)?;
             self.plots(&name, &r.record)?;
         }
         self.scene_after(sc, prefix, results)
@@ -151,6 +165,9 @@ impl Sink {
                     let dir = car.car_path.parent().unwrap_or(Path::new("."));
                     self.mechanism(&name, &mech, dir)?;
                     self.place_case(&name, i, &mech)?;
+                    if car.tire.is_some() {
+                        self.handles(&name, &mech);
+                    }
                 }
                 _ => {}
             }
@@ -317,6 +334,9 @@ impl Sink {
                 let dir = car.car_path.parent().unwrap_or(Path::new("."));
                 self.mechanism(&c.name, &mech, dir)?;
                 self.place_case(&c.name, i, &mech)?;
+                if car.tire.is_some() {
+                    self.handles(&c.name, &mech);
+                }
                 let st = crate::kinematics::car::statics(
                     &car.spec,
                     &car.front,
@@ -934,6 +954,7 @@ impl Sink {
             plots,
             hidden: Vec::new(),
             compare: false,
+            handling: None,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         self.kinematics_statics(m, g, values, suffix)?;
@@ -1088,6 +1109,7 @@ impl crate::experiment::simulate::Live for LiveView<'_> {
     fn batch(&self, case: &str, part: &Record, frames: &[(f64, Frame3d)]) -> Result<()> {
         let name = format!("{}{case}", self.prefix);
         self.sink.frames(&name, frames)?;
+        self.sink.top_view(&name, part, frames)?;
         self.sink.plots(&name, part)
     }
 }
@@ -1121,6 +1143,7 @@ impl crate::experiment::simulate::Live for CompareView<'_> {
         match &self.ghosts {
             None => {
                 self.sink.frames(case, frames)?;
+                self.sink.top_view(case, part, frames)?;
                 self.sink.plots(&format!("{case}/multibody"), part)
             }
             Some(g) => match g.get(case) {

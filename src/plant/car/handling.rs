@@ -132,8 +132,17 @@ pub(super) const SIGNALS: [&str; 16] = [
     "path_error_m",
 ];
 
-/// Each corner's signals it adds (after the corner prefix).
-pub(super) const CORNER_SIGNALS: [&str; 3] = ["slip_angle_deg", "slip_ratio", "aligning_nm"];
+/// Each corner's signals it adds (after the corner prefix): the slip angle α′ (deg, ISO W:
+/// positive sliding left), the slip ratio κ′, the aligning moment (N·m, about the road's
+/// normal), and the tyre's peak longitudinal and lateral force at the recorded normal load
+/// and its inclination on this road (N, magnitudes: its friction ellipse's semi-axes).
+pub(super) const CORNER_SIGNALS: [&str; 5] = [
+    "slip_angle_deg",
+    "slip_ratio",
+    "aligning_nm",
+    "peak_fx_n",
+    "peak_fy_n",
+];
 
 impl Handling {
     /// Set up the handling of `car` (already built with its wheels unfolded).
@@ -630,8 +639,9 @@ impl CarPlant {
             h.drive_n,
             h.path_error,
         ]);
-        for f in &h.forces {
-            vals.extend([f.alpha.to_degrees(), f.kappa, f.mz]);
+        for (k, f) in h.forces.iter().enumerate() {
+            let (px, py) = h.tires[k].peak_forces(self.tire_force(k, 0.0), f.gamma);
+            vals.extend([f.alpha.to_degrees(), f.kappa, f.mz, px, py]);
         }
     }
 }

@@ -256,6 +256,29 @@ pub fn stiffness(p: &Mf61, fz: f64, gamma: f64) -> (f64, f64, f64, f64) {
     (kxk, kya, sigma_kappa, sigma_alpha)
 }
 
+/// The peak factors of the pure-slip curves, N: D_x = μ_x·F_z (longitudinal) and
+/// D_y = μ_y·F_z (lateral), at load `fz` (N) and inclination `gamma` (rad), with the file's
+/// friction scales λμx, λμy (a road's friction is in them: [`Mf61::on_road`]). Both are
+/// magnitudes (≥ 0); the side the tyre is mounted on does not change them.
+pub fn peaks(p: &Mf61, fz: f64, gamma: f64) -> (f64, f64) {
+    if fz <= 0.0 || !fz.is_finite() {
+        return (0.0, 0.0);
+    }
+    let fz0p = p.fnomin * p.lfzo;
+    let dfz = fz / fz0p - 1.0;
+    let dpi = p.inflpres / p.nompres - 1.0;
+    let gs = gamma.sin();
+    let mux = (p.pdx1 + p.pdx2 * dfz)
+        * (1.0 + p.ppx3 * dpi + p.ppx4 * dpi * dpi)
+        * (1.0 - p.pdx3 * gamma * gamma)
+        * p.lmux;
+    let muy = (p.pdy1 + p.pdy2 * dfz)
+        * (1.0 + p.ppy3 * dpi + p.ppy4 * dpi * dpi)
+        * (1.0 - p.pdy3 * gs * gs)
+        * p.lmuy;
+    ((mux * fz).abs(), (muy * fz).abs())
+}
+
 /// [`evaluate`] for a tyre mounted on the left (`left`) or right side of a car: a tyre
 /// measured on the other side is mirrored (α, γ → −α, −γ in; Fy, Mz, Kyα's sign kept → −Fy,
 /// −Mz out), so that a car with one `.tir` on all four wheels is mirror-symmetric.

@@ -154,6 +154,22 @@ impl Tire {
         }
     }
 
+    /// The largest longitudinal and lateral force the tyre can give (N, magnitudes) at load
+    /// `fz` (N) and inclination `gamma` (rad) on its road: the friction ellipse's semi-axes.
+    /// A Magic Formula tyre's peak factors D_x = μ_x·F_z and D_y = μ_y·F_z
+    /// ([`magic_formula::peaks`], the road's friction in μ); a linear tyre's friction circle,
+    /// friction × F_z on both; none on a frictionless road or off the ground.
+    pub fn peak_forces(&self, fz: f64, gamma: f64) -> (f64, f64) {
+        if fz <= 0.0 {
+            return (0.0, 0.0);
+        }
+        match &self.law {
+            Law::Mf(p) => magic_formula::peaks(p, fz, gamma),
+            Law::Linear(l) => (l.friction * fz, l.friction * fz),
+            Law::None => (0.0, 0.0),
+        }
+    }
+
     /// The force and moment now (from the deflections and the contact's kinematics).
     pub fn force(&self, k: &Kinematics) -> TireForce {
         if k.fz <= 0.0 || matches!(self.law, Law::None) {
