@@ -1795,9 +1795,19 @@ fn a_handling_car_s_top_view_draws_its_tyres_forces_and_friction_ellipses() {
     // The layout: the top view following the car, the handling plots.
     assert!(text.contains("[top view, following turn"), "no top view");
     assert!(
-        text.contains("[top/turn/car]"),
-        "the top view does not follow the car"
+        text.contains("[top/turn/follow]") && text.contains("[world/turn/follow]"),
+        "the top and three-quarter views do not follow the car"
     );
+    // What the three-quarter view follows moves with the car: its box's first corner at the
+    // car's centre less the half size.
+    let follow = rows_of(&text, "/world/turn/follow", "Points3D:positions");
+    assert!(follow.len() >= 200, "{} follow rows", follow.len());
+    let h = wishbone::output::rerun::handling::FOLLOW_3D_HALF_M;
+    for (t, p) in &follow {
+        let ms = (t * 1e3).round() as i64;
+        close(p[0][0], x[&ms] - h, &format!("follow x at {t}"));
+        close(p[0][1], y[&ms] - h, &format!("follow y at {t}"));
+    }
     for p in [
         "plots/steer_wheel_deg",
         "plots/steer_deg",

@@ -321,3 +321,65 @@ fn the_right_tyre_mirrors_the_left_one() {
         assert_eq!(fl.gamma, -fr.gamma);
     }
 }
+
+/// The friction ellipse's semi-axes are the law's own peaks: with the curves' shifts taken
+/// out of the file (PHX*, PVX*, PHY*, PVY*: the sine form alone), the largest |Fx0| over
+/// the slip ratio and |Fy0| over the slip angle are `peak_forces`' D_x and D_y, at three
+/// loads, on a road of friction 0.7 (the road's friction scales both); a linear tyre's are
+/// its friction circle's, and a frictionless road or a lifted wheel has none.
+#[test]
+fn the_peak_forces_are_the_pure_slip_curves_maxima() {
+    let mut p = read_tir(&root().join(TIR)).unwrap();
+    (p.phx1, p.phx2, p.pvx1, p.pvx2) = (0.0, 0.0, 0.0, 0.0);
+    (p.phy1, p.phy2, p.pvy1, p.pvy2, p.pvy3, p.pvy4) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mu = 0.7;
+    let road = p.on_road(mu);
+    let tire = Tire::new(&TireModel::MagicFormula(Box::new(p.clone())), mu, true);
+    for fz in [2000.0, 4000.0, 6500.0] {
+        let (dx, dy) = tire.peak_forces(fz, 0.0);
+        let (mut mx, mut my) = (0.0f64, 0.0f64);
+        for i in 0..=20000 {
+            let s = -1.0 + 2.0 * i as f64 / 20000.0;
+            let at = |kappa: f64, alpha: f64| {
+                evaluate_mounted(
+                    &road,
+                    true,
+                    &MfInput {
+                        fz,
+                        kappa,
+                        alpha,
+                        gamma: 0.0,
+                        vcx: 20.0,
+                        vc: 20.0,
+                    },
+                )
+            };
+            mx = mx.max(at(s, 0.0).fx0.abs());
+            my = my.max(at(0.0, 0.6 * s).fy0.abs());
+        }
+        assert!(
+            (mx - dx).abs() < 1e-4 * dx,
+            "fz {fz}: max |Fx0| {mx}, D_x {dx}"
+        );
+        assert!(
+            (my - dy).abs() < 1e-4 * dy,
+            "fz {fz}: max |Fy0| {my}, D_y {dy}"
+        );
+        // On the measured road they are 1/0.7 times larger.
+        let dry = Tire::new(&TireModel::MagicFormula(Box::new(p.clone())), 1.0, true);
+        let (ux, uy) = dry.peak_forces(fz, 0.0);
+        assert!((ux * mu - dx).abs() < 1e-9 * dx && (uy * mu - dy).abs() < 1e-9 * dy);
+    }
+    let lin = LinearTire {
+        cornering_stiffness_n_per_rad: 60000.0,
+        longitudinal_stiffness_n: 80000.0,
+        nominal_load_n: 4000.0,
+        relaxation_length_m: 0.3,
+        friction: 0.9,
+    };
+    let t = Tire::new(&TireModel::Linear(lin.clone()), 0.5, false);
+    assert_eq!(t.peak_forces(3000.0, 0.0), (0.45 * 3000.0, 0.45 * 3000.0));
+    assert_eq!(t.peak_forces(0.0, 0.0), (0.0, 0.0));
+    let ice = Tire::new(&TireModel::Linear(lin), 0.0, false);
+    assert_eq!(ice.peak_forces(3000.0, 0.0), (0.0, 0.0));
+}

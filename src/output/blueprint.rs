@@ -42,12 +42,12 @@ pub struct Framing {
     /// A comparison: a plot of each case's difference (multibody − lumped) and the NRMSE
     /// table beside the plots.
     pub compare: bool,
-    /// A car that handles (tyres in the road's plane): the entity of its chassis link
-    /// (`world/<case>/<link>`), which its front three-quarter view follows. Its layout is the
-    /// top view following the car (`top/<case>/car`, see `output::rerun::handling`) over that
-    /// view and the attitude view, and the handling plots: steering-wheel angle, road-wheel
-    /// steer, yaw rate, lateral acceleration, sideslip and the four slip angles.
-    pub handling: Option<String>,
+    /// A car that handles (tyres in the road's plane): its layout is the top view following
+    /// the car (`top/<case>/`, see `output::rerun::handling`) over its front three-quarter
+    /// view (following it too; no attitude view, which stays at the start), and the handling
+    /// plots: steering-wheel angle, road-wheel steer, yaw rate, lateral acceleration, sideslip
+    /// and the slip angles.
+    pub handling: bool,
 }
 
 /// The cameras framed on a car whose chassis's centre of gravity is at `c`: front
@@ -93,14 +93,16 @@ pub fn car_eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
     ]
 }
 
-/// The top view's camera over a car whose centre of gravity is at `c` (m): 22 m above it,
-/// looking down the road's normal, the car's heading (+X) up the screen.
+/// The top view's camera over a car whose centre of gravity is at `c` (m): 9 m above it (the
+/// distance rerun's tracking eye takes to `output::rerun::handling::follow_top`'s points),
+/// looking down the road's normal, the car's start heading (+X) to the right of the screen
+/// and its left (+Y) up: the car's length along the view's long side.
 pub fn top_eye(c: [f64; 3]) -> Eye {
     let c = [c[0] as f32, c[1] as f32];
     Eye {
-        position: [c[0], c[1], 22.0],
+        position: [c[0], c[1], 9.0],
         target: [c[0], c[1], 0.0],
-        up: [1.0, 0.0, 0.0],
+        up: [0.0, 1.0, 0.0],
     }
 }
 
@@ -335,7 +337,7 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         )
     };
     let car = framing.and_then(|f| f.car);
-    let handling = framing.and_then(|f| f.handling.as_deref());
+    let handling = framing.is_some_and(|f| f.handling);
     let own = framing.map(|f| f.plots.as_slice()).unwrap_or_default();
     let plots = if !own.is_empty() {
         own.iter()
@@ -348,7 +350,7 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 }
             })
             .collect::<Result<Vec<_>>>()?
-    } else if car.is_some() && handling.is_some() {
+    } else if car.is_some() && handling {
         // A car that handles: its driver's input and its response, each case in its colour,
         // its corners' slip angles in the case's shades.
         vec![
@@ -423,19 +425,20 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 None => eyes(f.wheel),
             };
             let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
-            let top = match (&f.handling, f.car) {
-                (Some(chassis), Some(c)) => {
-                    // The car that handles leaves its start: its three-quarter view follows
-                    // its chassis, the top view (every case's) its footprint.
-                    w.track(&main, chassis)?;
+            let top = match (f.handling, f.car) {
+                (true, Some(c)) => {
+                    // The car that handles leaves its start: its three-quarter view and the top
+                    // view (every case's) follow it, each by the box it tracks (rerun frames a
+                    // tracked entity by its bounds: `output::rerun::handling`).
+                    w.track(&main, &crate::output::rerun::handling::follow_3d(&f.case))?;
                     let top = w.view(
                         "3D",
-                        &format!("top view, following {} (forces 0.1 m/kN)", f.case),
+                        &format!("top view, following {} (forces 0.15 m/kN)", f.case),
                         "top",
                         "$origin/**",
                         Some(top_eye(c)),
                     )?;
-                    w.track(&top, &format!("top/{}/car", f.case))?;
+                    w.track(&top, &crate::output::rerun::handling::follow_top(&f.case))?;
                     Some(top)
                 }
                 _ => None,
@@ -476,8 +479,10 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             for v in row.iter().skip(1) {
                 w.labels_on_hover(v, &quiet)?;
             }
-            if f.car.is_some() {
-                // The car's body with its roll and pitch exaggerated.
+            // The car's body with its roll and pitch exaggerated (not for a car that handles:
+            // that view draws the body over its contact patches about its start, which a
+            // car driving away leaves).
+            if f.car.is_some() && top.is_none() {
                 row.push(w.view(
                     "3D",
                     &format!("roll and pitch ×{ATTITUDE_GAIN:.0}"),
@@ -486,7 +491,10 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                     Some(rest[2].1),
                 )?);
             }
-            let row = w.container(bc::ContainerKind::Horizontal, &row, &[])?;
+            let row = match top {
+                Some(_) => None,
+                None => Some(w.container(bc::ContainerKind::Horizontal, &row, &[])?),
+            };
             // A text view shows one document: the first case's readout.
             let readout = w.view(
                 "TextDocument",
@@ -507,19 +515,16 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             } else {
                 readout
             };
-            match top {
-                // The top view over the three-quarter and attitude views.
-                Some(top) => {
-                    let row = w.container(bc::ContainerKind::Horizontal, &[main, row], &[])?;
-                    w.container(
-                        bc::ContainerKind::Vertical,
-                        &[top, row, text],
-                        &[3.0, 2.0, 0.7],
-                    )?
-                }
-                None => w.container(
+            match (top, row) {
+                // The top view over the three-quarter view.
+                (Some(top), _) => w.container(
                     bc::ContainerKind::Vertical,
-                    &[main, row, text],
+                    &[top, main, text],
+                    &[4.0, 2.0, 0.6],
+                )?,
+                (None, row) => w.container(
+                    bc::ContainerKind::Vertical,
+                    &[main, row.unwrap_or_default(), text],
                     &[3.0, 2.0, 1.0],
                 )?,
             }

@@ -7,6 +7,8 @@
 //! - `car`: a transform at that point turned by `yaw_rad`, holding the car's footprint
 //!   (`car/body`: the box over its four contact patches, 0.4 m beyond the axles and 0.1 m
 //!   beyond the tracks, as the attitude view's) and a point at its centre (`car/cg`);
+//! - `follow`: invisible points about the car's centre, which the top view's camera tracks
+//!   ([`follow_top`]);
 //! - per corner `<fl|fr|rl|rr>`: a transform at the contact point (the frame's) turned to the
 //!   tyre's heading (yaw ∓ the recorded toe: the left wheel's toe-in turns it right, the
 //!   right's left), so that its children are in the tyre's axes (x heading, y left, z the
@@ -18,15 +20,41 @@
 //!   `peak_fy_n` along y at the same scale, [`ELLIPSE_POINTS`] points from +x counter-
 //!   clockwise, closed).
 //!
-//! A sink only: everything drawn is a recorded signal or a frame's point.
+//! The car's front three-quarter view tracks `world/<case>/follow` ([`follow_3d`]), invisible
+//! points about the same centre. A sink only: everything drawn is a recorded signal or a
+//! frame's point.
 
 use super::*;
 
-/// The top view's force scale, m per N: 1 kN is drawn 0.1 m long.
-pub const FORCE_SCALE_M_PER_N: f64 = 1e-4;
+/// The top view's force scale, m per N: 1 kN is drawn 0.15 m long (a loaded front tyre's
+/// ellipse, about 0.6 m across the car, stays clear of its neighbour's).
+pub const FORCE_SCALE_M_PER_N: f64 = 1.5e-4;
 
 /// The points of a friction ellipse's outline, the first repeated at the end to close it.
 pub const ELLIPSE_POINTS: usize = 36;
+
+/// The half sizes (m, along the world's x and y) of the rectangle of invisible points the top
+/// view's camera tracks ([`follow_top`]): rerun's tracking eye looks at a tracked entity's
+/// bounding box from 1.5 times its bounding sphere's radius, 9 m here.
+pub const FOLLOW_TOP_HALF_M: [f64; 2] = [5.0, 3.35];
+
+/// The half size (m, each axis) of the box the front three-quarter view tracks
+/// ([`follow_3d`]): a 4 m eye distance, as the car's three-quarter camera stands.
+pub const FOLLOW_3D_HALF_M: f64 = 1.54;
+
+/// The entity the top view's camera tracks for case `case`: four invisible points at the
+/// car's centre ± [`FOLLOW_TOP_HALF_M`] (world axes: the box does not turn with the car, so
+/// the eye's distance does not depend on the heading the viewer opens at).
+pub fn follow_top(case: &str) -> String {
+    format!("top/{case}/follow")
+}
+
+/// The entity the car's three-quarter view tracks for case `case`: eight invisible points,
+/// the corners of a cube of half size [`FOLLOW_3D_HALF_M`] about the car's centre (at 0.45 of
+/// its centre of gravity's start height, where that camera looks).
+pub fn follow_3d(case: &str) -> String {
+    format!("world/{case}/follow")
+}
 
 /// The path keeps a point every this many frames (and the car's point now).
 const PATH_EVERY: usize = 5;
@@ -158,6 +186,7 @@ impl Sink {
                 )
                 .with_colors([colour])
                 .with_radii([0.02])
+                .with_fill_mode(rerun::FillMode::MajorWireframe)
                 .with_labels([case])
                 .with_show_labels(false),
             )
@@ -169,6 +198,10 @@ impl Sink {
                     .with_radii([0.08]),
             )
             .map_err(err)?;
+            for e in [follow_top(case), follow_3d(case)] {
+                r.log_static(e, &rerun::Points3D::update_fields().with_radii([0.0]))
+                    .map_err(err)?;
+            }
             r.log_static(
                 path("path"),
                 &rerun::LineStrips3D::update_fields()
@@ -235,6 +268,42 @@ impl Sink {
             .columns_of_unit_batches()
             .map_err(err)?;
         r.send_columns(path("car"), [times()], cols).map_err(err)?;
+        // The three-quarter view's box about the car.
+        let h = FOLLOW_3D_HALF_M;
+        let low = 0.45 * cg0[2];
+        let corners: Vec<[f32; 3]> = frames
+            .iter()
+            .zip(&at)
+            .flat_map(|(f, &j)| {
+                let c = centre(&f.1, j);
+                (0..8).map(move |i| {
+                    let s = |b: usize| if i >> b & 1 == 1 { h } else { -h };
+                    f3([c[0] + s(0), c[1] + s(1), low + s(2)])
+                })
+            })
+            .collect();
+        let cols = rerun::Points3D::update_fields()
+            .with_positions(corners)
+            .columns(vec![8; n])
+            .map_err(err)?;
+        r.send_columns(follow_3d(case), [times()], cols)
+            .map_err(err)?;
+        // The top view's rectangle about it.
+        let [a, b] = FOLLOW_TOP_HALF_M;
+        let corners: Vec<[f32; 3]> = frames
+            .iter()
+            .zip(&at)
+            .flat_map(|(f, &j)| {
+                let c = centre(&f.1, j);
+                [[a, b], [-a, b], [-a, -b], [a, -b]].map(|d| f3([c[0] + d[0], c[1] + d[1], c[2]]))
+            })
+            .collect();
+        let cols = rerun::Points3D::update_fields()
+            .with_positions(corners)
+            .columns(vec![4; n])
+            .map_err(err)?;
+        r.send_columns(follow_top(case), [times()], cols)
+            .map_err(err)?;
         // The path so far, carried across batches.
         {
             let mut history = self.paths.lock().map_err(|_| err("path lock"))?;

@@ -48,7 +48,7 @@ impl Sink {
             plots,
             hidden: Vec::new(),
             compare: false,
-            handling: None,
+            handling: false,
         }))?;
         self.mechanism(case, m, urdf_dir)?;
         self.on_steps("kc_step");

@@ -5,14 +5,11 @@ use super::*;
 
 impl Sink {
     /// Case `case` is a car that handles: when the layout is framed on it, lay it out with
-    /// its top view and handling plots, its three-quarter view following its chassis `m`.
-    fn handles(&self, case: &str, m: &Mechanism) {
+    /// its top view and handling plots.
+    fn handles(&self, case: &str) {
         if let Ok(mut p) = self.pending.lock() {
             if let Some(f) = p.as_mut().filter(|f| f.case == case) {
-                f.handling = Some(match m.free_chassis() {
-                    Some(ch) => format!("world/{case}/{}", m.links[ch].name),
-                    None => format!("top/{case}/car"),
-                });
+                f.handling = true;
             }
         }
     }
@@ -166,7 +163,7 @@ impl Sink {
                     self.mechanism(&name, &mech, dir)?;
                     self.place_case(&name, i, &mech)?;
                     if car.tire.is_some() {
-                        self.handles(&name, &mech);
+                        self.handles(&name);
                     }
                 }
                 _ => {}
@@ -335,7 +332,7 @@ impl Sink {
                 self.mechanism(&c.name, &mech, dir)?;
                 self.place_case(&c.name, i, &mech)?;
                 if car.tire.is_some() {
-                    self.handles(&c.name, &mech);
+                    self.handles(&c.name);
                 }
                 let st = crate::kinematics::car::statics(
                     &car.spec,
@@ -954,7 +951,7 @@ impl Sink {
             plots,
             hidden: Vec::new(),
             compare: false,
-            handling: None,
+            handling: false,
         }))?;
         let p3 = |v: &nalgebra::Vector3<f64>| f3((*v).into());
         self.kinematics_statics(m, g, values, suffix)?;

@@ -115,7 +115,7 @@ impl Sink {
                             plots: Vec::new(),
                             hidden,
                             compare: false,
-                            handling: None,
+                            handling: false,
                         }
                     })
                 }
