@@ -433,7 +433,11 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                     w.track(&main, &crate::output::rerun::handling::follow_3d(&f.case))?;
                     let top = w.view(
                         "3D",
-                        &format!("top view, following {} (forces 0.15 m/kN)", f.case),
+                        &format!(
+                            "top view, following {} (forces {} m/kN)",
+                            f.case,
+                            crate::output::rerun::handling::FORCE_SCALE_M_PER_N * 1e3
+                        ),
                         "top",
                         "$origin/**",
                         Some(top_eye(c)),
