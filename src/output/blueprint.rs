@@ -42,6 +42,12 @@ pub struct Framing {
     /// A comparison: a plot of each case's difference (multibody − lumped) and the NRMSE
     /// table beside the plots.
     pub compare: bool,
+    /// A car that handles (tyres in the road's plane): its layout is the top view following
+    /// the car (`top/<case>/`, see `output::rerun::handling`) over its front three-quarter
+    /// view (following it too; no attitude view, which stays at the start), and the handling
+    /// plots: steering-wheel angle, road-wheel steer, yaw rate, lateral acceleration, sideslip
+    /// and the slip angles.
+    pub handling: bool,
 }
 
 /// The cameras framed on a car whose chassis's centre of gravity is at `c`: front
@@ -85,6 +91,19 @@ pub fn car_eyes(c: [f64; 3]) -> [(&'static str, Eye); 4] {
             },
         ),
     ]
+}
+
+/// The top view's camera over a car whose centre of gravity is at `c` (m): 9 m above it (the
+/// distance rerun's tracking eye takes to `output::rerun::handling::follow_top`'s points),
+/// looking down the road's normal, the car's start heading (+X) to the right of the screen
+/// and its left (+Y) up: the car's length along the view's long side.
+pub fn top_eye(c: [f64; 3]) -> Eye {
+    let c = [c[0] as f32, c[1] as f32];
+    Eye {
+        position: [c[0], c[1], 9.0],
+        target: [c[0], c[1], 0.0],
+        up: [0.0, 1.0, 0.0],
+    }
 }
 
 /// A camera of the layout: eye position and look target (world, m), up +Z unless given.
@@ -199,6 +218,16 @@ impl Writer {
         Ok(path)
     }
 
+    /// Make `view`'s eye follow `entity` (its `EyeControls3D` tracking entity).
+    fn track(&self, view: &str, entity: &str) -> Result<()> {
+        self.rec
+            .log(
+                format!("{view}/EyeControls3D"),
+                &bp::EyeControls3D::new().with_tracking_entity(entity),
+            )
+            .map_err(err)
+    }
+
     /// Hide `entities` in `view` until the user turns them on (rerun's `EntityBehavior`
     /// override, where the SDK's builder logs it).
     fn hide(&self, view: &str, entities: &[String]) -> Result<()> {
@@ -308,6 +337,7 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
         )
     };
     let car = framing.and_then(|f| f.car);
+    let handling = framing.is_some_and(|f| f.handling);
     let own = framing.map(|f| f.plots.as_slice()).unwrap_or_default();
     let plots = if !own.is_empty() {
         own.iter()
@@ -320,6 +350,25 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 }
             })
             .collect::<Result<Vec<_>>>()?
+    } else if car.is_some() && handling {
+        // A car that handles: its driver's input and its response, each case in its colour,
+        // its corners' slip angles in the case's shades.
+        vec![
+            plot("steering-wheel angle, left +", "steer_wheel_deg")?,
+            plot("road-wheel steer, left +", "steer_deg")?,
+            plot("yaw rate, left +", "yaw_rate_radps")?,
+            plot("lateral acceleration, left +", "lat_accel_mps2")?,
+            plot("sideslip, left +", "sideslip_rad")?,
+            plot_of(
+                "slip angles, FL FR RL RR",
+                &[
+                    "fl_slip_angle_deg",
+                    "fr_slip_angle_deg",
+                    "rl_slip_angle_deg",
+                    "rr_slip_angle_deg",
+                ],
+            )?,
+        ]
     } else if car.is_some() {
         // The car's signals beside the 7-DOF's of the same quantity.
         vec![
@@ -376,12 +425,34 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                 None => eyes(f.wheel),
             };
             let main = w.view("3D", main.0, "world", "$origin/**", Some(main.1))?;
+            let top = match (f.handling, f.car) {
+                (true, Some(c)) => {
+                    // The car that handles leaves its start: its three-quarter view and the top
+                    // view (every case's) follow it, each by the box it tracks (rerun frames a
+                    // tracked entity by its bounds: `output::rerun::handling`).
+                    w.track(&main, &crate::output::rerun::handling::follow_3d(&f.case))?;
+                    let top = w.view(
+                        "3D",
+                        &format!(
+                            "top view, following {} (forces {} m/kN)",
+                            f.case,
+                            crate::output::rerun::handling::FORCE_SCALE_M_PER_N * 1e3
+                        ),
+                        "top",
+                        "$origin/**",
+                        Some(top_eye(c)),
+                    )?;
+                    w.track(&top, &crate::output::rerun::handling::follow_top(&f.case))?;
+                    Some(top)
+                }
+                _ => None,
+            };
             let one_case = format!("$origin/{}/**", f.case);
             // A car's last camera is its attitude view's, the others look at the world.
-            let world = if f.car.is_some() {
-                &rest[..2]
-            } else {
-                &rest[..]
+            let world = match (&top, f.car) {
+                (Some(_), _) => &rest[..0],
+                (None, Some(_)) => &rest[..2],
+                (None, None) => &rest[..],
             };
             let mut row: Vec<String> = world
                 .iter()
@@ -409,11 +480,13 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             for g in ["ghost_2dof/body", "ghost_2dof/wheel", "ghost_7dof/body"] {
                 quiet.push((format!("world/{}/{g}", f.case), "Boxes3D"));
             }
-            for v in &row[1..] {
+            for v in row.iter().skip(1) {
                 w.labels_on_hover(v, &quiet)?;
             }
-            if f.car.is_some() {
-                // The car's body with its roll and pitch exaggerated.
+            // The car's body with its roll and pitch exaggerated (not for a car that handles:
+            // that view draws the body over its contact patches about its start, which a
+            // car driving away leaves).
+            if f.car.is_some() && top.is_none() {
                 row.push(w.view(
                     "3D",
                     &format!("roll and pitch ×{ATTITUDE_GAIN:.0}"),
@@ -422,7 +495,10 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
                     Some(rest[2].1),
                 )?);
             }
-            let row = w.container(bc::ContainerKind::Horizontal, &row, &[])?;
+            let row = match top {
+                Some(_) => None,
+                None => Some(w.container(bc::ContainerKind::Horizontal, &row, &[])?),
+            };
             // A text view shows one document: the first case's readout.
             let readout = w.view(
                 "TextDocument",
@@ -443,11 +519,19 @@ pub fn send(rec: &RecordingStream, app: &'static str, framing: Option<&Framing>)
             } else {
                 readout
             };
-            w.container(
-                bc::ContainerKind::Vertical,
-                &[main, row, text],
-                &[3.0, 2.0, 1.0],
-            )?
+            match (top, row) {
+                // The top view over the three-quarter view.
+                (Some(top), _) => w.container(
+                    bc::ContainerKind::Vertical,
+                    &[top, main, text],
+                    &[4.0, 2.0, 0.6],
+                )?,
+                (None, row) => w.container(
+                    bc::ContainerKind::Vertical,
+                    &[main, row.unwrap_or_default(), text],
+                    &[3.0, 2.0, 1.0],
+                )?,
+            }
         }
         None => {
             let main = w.view("3D", "corner", "world", "$origin/**", None)?;
