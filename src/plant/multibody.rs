@@ -191,6 +191,11 @@ impl Rack {
     }
 }
 
+/// A road jump smaller than this (m) is rounding, not a step of the road (an FMU master's
+/// interpolation of a held height moves it by an ulp): it moves the post without the jump's
+/// impulse and its step's mean spring, so that the step stays the same as without it.
+pub const JUMP_FLOOR_M: f64 = 1e-9;
+
 /// Stiffness (N/m) and damping (N·s/m) holding the rack on its input: 50 µm per kN.
 pub(crate) const RACK_K: f64 = 2e7;
 pub(crate) const RACK_C: f64 = 5e3;
@@ -843,6 +848,11 @@ impl Plant for MultibodyPlant {
     }
 
     fn jump(&mut self, _wheel: usize, dz: f64) {
+        if dz.abs() < JUMP_FLOOR_M {
+            // Rounding, not a road: a held input interpolated by a master moves by an ulp.
+            self.road_z += dz;
+            return;
+        }
         // The road's jump changes the forces between steps: nothing to carry forward.
         self.vel_prev.clear();
         self.last_h = 0.0;
