@@ -173,18 +173,13 @@ pub struct CarPlant {
     /// The chassis's pitch and roll rates a step ago, rad/s, and their derivatives.
     prev_rates: [f64; 2],
     ang_acc: [f64; 2],
-    /// Each body's velocity (linear, angular) before the last rapier step, and the ratio
-    /// that takes the last step's velocity to the state's time (see [`Self::vel_at`]); empty
-    /// at the start and after a jump. `vel_spare` is the buffer the next step fills.
-    vel_prev: Vec<(V, V)>,
+    /// The velocities the dampers see ([`Self::vel_at`]; nothing kept at the start and after
+    /// a jump).
+    carried: super::rapier::CarriedVelocity,
     /// Each tyre damper's impulse of a road jump not yet delivered, N·s (up): on the tree it
     /// goes as a force over the next rapier step (an impulse on a link's rigid body is lost:
     /// rapier writes a tree's link velocities from its generalized ones).
     pending_impulse: [f64; 4],
-    vel_spare: Vec<(V, V)>,
-    vel_lead: f64,
-    /// The last rapier step, s (0 after a jump or at the start).
-    last_h: f64,
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
     /// The bushed joints (their implicit parts; the bushings' forces are the mechanism's).
@@ -232,10 +227,7 @@ impl Clone for CarPlant {
             accel_now: self.accel_now,
             prev_rates: self.prev_rates,
             ang_acc: self.ang_acc,
-            vel_prev: self.vel_prev.clone(),
-            vel_spare: self.vel_spare.clone(),
-            vel_lead: self.vel_lead,
-            last_h: self.last_h,
+            carried: self.carried.clone(),
             drawings: self.drawings.clone(),
             bushed: self.bushed.clone(),
             pending_impulse: self.pending_impulse,
@@ -526,11 +518,8 @@ impl CarPlant {
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
-            vel_prev: Vec::new(),
+            carried: Default::default(),
             pending_impulse: [0.0; 4],
-            vel_spare: Vec::new(),
-            vel_lead: 0.0,
-            last_h: 0.0,
             drawings,
             bushed,
             handling: None,
@@ -596,44 +585,17 @@ impl CarPlant {
         &self.world.bodies[self.bodies[l]]
     }
 
-    /// The velocity of link `l`'s point `p` (world) at the state's time. Rapier's step
-    /// (symplectic Euler) leaves velocities half a step behind the positions; a damper fed
-    /// them lags by h/2, a first-order error. The velocity is carried forward along the
-    /// change over the last step (second order); a step after a jump or at the start uses
-    /// the stored velocity.
+    /// The velocity of link `l`'s point `p` (world) at the state's time
+    /// ([`super::rapier::CarriedVelocity`]).
     fn vel_at(&self, l: usize, p: V) -> V {
-        let b = self.body(l);
-        let (lin, ang) = match self.vel_prev.get(l) {
-            Some((v0, w0)) if self.opts.predict_velocity => (
-                b.linvel() + (b.linvel() - *v0) * self.vel_lead,
-                b.angvel() + (b.angvel() - *w0) * self.vel_lead,
-            ),
-            _ => (b.linvel(), b.angvel()),
-        };
-        lin + ang.cross(p - b.center_of_mass())
+        self.carried.at(l, self.body(l), p)
     }
 
-    /// One rapier step of `h` s. The velocities before it become the base of
-    /// [`Self::vel_at`]: they stand at the middle of the step before (of `last_h` s; 0 at
-    /// the start or after a jump, when they are the state's own). No allocation: the two
-    /// buffers trade places.
+    /// One rapier step of `h` s, its velocities kept for [`Self::vel_at`] when the car
+    /// predicts them.
     fn rapier_step(&mut self, h: f64) {
-        let mut before = std::mem::take(&mut self.vel_spare);
-        if self.opts.predict_velocity {
-            before.clear();
-            before.extend(
-                (0..self.bodies.len()).map(|l| (self.body(l).linvel(), self.body(l).angvel())),
-            );
-        }
-        self.world.integration_parameters.dt = h;
-        super::rapier::step_world(&mut self.world);
-        if self.opts.predict_velocity {
-            self.vel_spare = std::mem::replace(&mut self.vel_prev, before);
-            self.vel_lead = h / (h + self.last_h);
-        } else {
-            self.vel_spare = before;
-        }
-        self.last_h = h;
+        let keep = self.opts.predict_velocity;
+        self.carried.step(&mut self.world, &self.bodies, h, keep);
     }
 
     fn point(&self, l: usize, p: V) -> V {
@@ -955,8 +917,7 @@ impl Plant for CarPlant {
         self.ang_acc = [0.0; 2];
         self.accel_now = [0.0; 2];
         self.act_n = [0.0; 4];
-        self.vel_prev.clear();
-        self.last_h = 0.0;
+        self.carried.clear();
         self.reset_handling(&named)?;
         Ok(())
     }
@@ -1005,8 +966,7 @@ impl Plant for CarPlant {
 
     fn jump(&mut self, wheel: usize, dz: f64) {
         // The impulse changes the velocities between steps: none to carry forward.
-        self.vel_prev.clear();
-        self.last_h = 0.0;
+        self.carried.clear();
         if !self.surfaces.is_empty() {
             // The surface has the step's edge itself: the tyre rolls over it.
             self.road_z[wheel] += dz;
@@ -1229,11 +1189,8 @@ impl Plant for CarPlant {
             accel_now: [0.0; 2],
             prev_rates: [0.0; 2],
             ang_acc: [0.0; 2],
-            vel_prev: Vec::new(),
+            carried: Default::default(),
             pending_impulse: [0.0; 4],
-            vel_spare: Vec::new(),
-            vel_lead: 0.0,
-            last_h: 0.0,
             drawings: self.drawings.clone(),
             bushed: self.bushed.clone(),
             handling: self.handling.clone(),

@@ -106,13 +106,9 @@ pub struct MultibodyPlant {
     /// A road jump (m) whose step has not run yet: that step's tyre spring is the mean of
     /// the post before and after it.
     pending_jump: f64,
-    /// Each link's body velocity (linear, angular) before the last rapier step, the base of
-    /// [`Self::vel_at`] (empty at the start, after a jump and after an impulse), a spare
-    /// buffer, the fraction of the last step's change carried forward and that step, s.
-    vel_prev: Vec<(V, V)>,
-    vel_spare: Vec<(V, V)>,
-    vel_lead: f64,
-    last_h: f64,
+    /// The velocities the dampers see ([`Self::vel_at`]; nothing kept at the start, after a
+    /// jump and after an impulse).
+    carried: super::rapier::CarriedVelocity,
 }
 /// A copy in the present state ([`Plant::duplicate`]): every field, rapier's world by
 /// [`copy_world`].
@@ -158,10 +154,7 @@ impl Clone for MultibodyPlant {
             bushed: self.bushed.clone(),
             pending_impulse: self.pending_impulse,
             pending_jump: self.pending_jump,
-            vel_prev: self.vel_prev.clone(),
-            vel_spare: Vec::new(),
-            vel_lead: self.vel_lead,
-            last_h: self.last_h,
+            carried: self.carried.clone(),
         }
     }
 }
@@ -368,10 +361,7 @@ impl MultibodyPlant {
             bushed,
             pending_impulse: 0.0,
             pending_jump: 0.0,
-            vel_prev: Vec::new(),
-            vel_spare: Vec::new(),
-            vel_lead: 0.0,
-            last_h: 0.0,
+            carried: Default::default(),
         };
         p.drawing = linkage::Geometry::from_mechanism(&p.mech)
             .ok()
@@ -432,38 +422,10 @@ impl MultibodyPlant {
         (len, rate, u, p1, p2)
     }
 
-    /// The velocity of link `l`'s point `p` (world) at the state's time. Rapier's step
-    /// (symplectic Euler) leaves velocities half a step behind the positions; a damper fed
-    /// them lags by h/2, a first-order error. With `predict_velocity` the velocity is carried
-    /// forward along its change over the last step (second order); at the start, after a
-    /// jump and after an impulse the stored velocity is used.
+    /// The velocity of link `l`'s point `p` (world) at the state's time
+    /// ([`super::rapier::CarriedVelocity`]).
     fn vel_at(&self, l: usize, p: V) -> V {
-        let b = self.body(l);
-        let (lin, ang) = match self.vel_prev.get(l) {
-            Some((v0, w0)) if self.opts.predict_velocity => (
-                b.linvel() + (b.linvel() - *v0) * self.vel_lead,
-                b.angvel() + (b.angvel() - *w0) * self.vel_lead,
-            ),
-            _ => (b.linvel(), b.angvel()),
-        };
-        lin + ang.cross(p - b.center_of_mass())
-    }
-
-    /// One rapier step of `h` s; with `impulse` (an impulse delivered in it) nothing is
-    /// carried forward from it. No allocation: the two buffers trade places.
-    fn rapier_step(&mut self, h: f64, impulse: bool) {
-        let mut before = std::mem::take(&mut self.vel_spare);
-        before.clear();
-        if self.opts.predict_velocity && !impulse {
-            before.extend(
-                (0..self.bodies.len()).map(|l| (self.body(l).linvel(), self.body(l).angvel())),
-            );
-        }
-        self.world.integration_parameters.dt = h;
-        super::rapier::step_world(&mut self.world);
-        self.vel_spare = std::mem::replace(&mut self.vel_prev, before);
-        self.vel_lead = h / (h + self.last_h);
-        self.last_h = h;
+        self.carried.at(l, self.body(l), p)
     }
 
     /// Spring force (N, compression), damper force (N, compression) and damper velocity (m/s,
@@ -786,8 +748,7 @@ impl Plant for MultibodyPlant {
         self.az = 0.0;
         self.pending_impulse = 0.0;
         self.pending_jump = 0.0;
-        self.vel_prev.clear();
-        self.last_h = 0.0;
+        self.carried.clear();
         self.surface = None;
         if let (Contact::Surface, Some(v)) = (self.opts.contact, road.speed_mps()) {
             let r = self.tire.radius;
@@ -829,9 +790,10 @@ impl Plant for MultibodyPlant {
                 self.road_z = z[0];
                 self.road_v = vz[0];
             }
-            let impulse = self.pending_impulse != 0.0;
+            // Nothing is carried across a step that delivers an impulse.
+            let keep = self.opts.predict_velocity && self.pending_impulse == 0.0;
             self.apply_forces(hs);
-            self.rapier_step(hs, impulse);
+            self.carried.step(&mut self.world, &self.bodies, hs, keep);
             let (c, a, _) = self.wheel_geometry();
             let ts = if i + 1 == n {
                 t + h
@@ -854,8 +816,7 @@ impl Plant for MultibodyPlant {
             return;
         }
         // The road's jump changes the forces between steps: nothing to carry forward.
-        self.vel_prev.clear();
-        self.last_h = 0.0;
+        self.carried.clear();
         if self.surface.is_some() {
             // The surface has the step's edge itself: the tyre rolls over it.
             self.road_z += dz;

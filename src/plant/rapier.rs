@@ -443,6 +443,69 @@ pub(crate) fn step_world(w: &mut PhysicsWorld) {
     sync_link_velocities(w);
 }
 
+/// Velocities at the state's time for the forces that depend on them. Rapier's step
+/// (symplectic Euler) leaves velocities half a step behind the positions; a damper fed them
+/// lags by h/2, a first-order error. Each body's velocity before the last rapier step is kept
+/// and the velocity now carried forward along the change over that step (second order);
+/// where nothing is kept (the start, after a jump, a step not kept) the stored velocity is
+/// used.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CarriedVelocity {
+    /// Each body's velocity (linear, angular) before the last rapier step, and the buffer
+    /// the next step fills (the two trade places: no allocation).
+    prev: Vec<(V, V)>,
+    spare: Vec<(V, V)>,
+    /// The fraction of the last step's change that takes its velocity to the state's time.
+    lead: f64,
+    /// The last rapier step, s (0 at the start or after a jump).
+    last_h: f64,
+}
+
+impl CarriedVelocity {
+    /// Nothing to carry forward (the start, a jump).
+    pub(crate) fn clear(&mut self) {
+        self.prev.clear();
+        self.last_h = 0.0;
+    }
+
+    /// The velocity of body `b` (the body of index `i`) at world point `p` at the state's
+    /// time.
+    pub(crate) fn at(&self, i: usize, b: &RigidBody, p: V) -> V {
+        let (lin, ang) = match self.prev.get(i) {
+            Some((v0, w0)) => (
+                b.linvel() + (b.linvel() - *v0) * self.lead,
+                b.angvel() + (b.angvel() - *w0) * self.lead,
+            ),
+            None => (b.linvel(), b.angvel()),
+        };
+        lin + ang.cross(p - b.center_of_mass())
+    }
+
+    /// One rapier step of `h` s of `w` ([`step_world`]); with `keep` the velocities of
+    /// `bodies` before it become the base of [`Self::at`], else nothing is carried from it.
+    pub(crate) fn step(
+        &mut self,
+        w: &mut PhysicsWorld,
+        bodies: &[RigidBodyHandle],
+        h: f64,
+        keep: bool,
+    ) {
+        let mut before = std::mem::take(&mut self.spare);
+        before.clear();
+        if keep {
+            before.extend(bodies.iter().map(|hd| {
+                let b = &w.bodies[*hd];
+                (b.linvel(), b.angvel())
+            }));
+        }
+        w.integration_parameters.dt = h;
+        step_world(w);
+        self.spare = std::mem::replace(&mut self.prev, before);
+        self.lead = h / (h + self.last_h);
+        self.last_h = h;
+    }
+}
+
 /// Every multibody link's rigid-body velocity set from the tree's generalized velocities
 /// (its body Jacobian at the current pose times them): after a step, or after the
 /// generalized velocities were set (a car started at speed).
