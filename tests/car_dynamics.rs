@@ -610,9 +610,10 @@ fn braking_on_the_rig_settles_where_the_statics_under_load_put_it() {
 /// With every damper off the car conserves its energy (kinetic, gravity, springs, anti-roll
 /// bars, tyres) over 10 s after a 20 mm step under its left wheels, measured as the corner's
 /// is: the change of the mean energy from the first to the last second after the step,
-/// relative to the energy of the motion. The goal is 0.5 %; it holds for the default tree
-/// (2 rapier steps of 2 substeps: −0.35 %; 5 × 2: −0.04 %), not at one rapier step of one
-/// substep (+1.46 %) nor of two (−2.3 %).
+/// relative to the energy of the motion. The goal is 0.5 %; the default tree (3 rapier steps
+/// of one substep) meets it at its edge, +0.499 %. Measured: the drift falls as 1/n with n
+/// rapier steps of one substep (+1.46, +0.76, +0.50, +0.37 % at 1–4), so it is first order in
+/// the rapier step; 2 steps of 2 substeps (the default before) gave −0.35 %, 5 × 2 −0.04 %.
 #[test]
 fn the_undamped_car_keeps_its_energy() {
     let drift = undamped_energy_drift(wishbone::plant::car::tree_options(9.81), "tree");

@@ -141,3 +141,64 @@ fn the_corner_at_1_ms_on_a_jump_against_the_converged_answer() {
         assert!(e < bound, "{n}: {e}");
     }
 }
+
+/// The car on its posts, the left two stepping up 20 mm at 0.5 s (`scenes/car_post_step.toml`,
+/// an exact jump), at 1 ms against dt/16. The default tree takes 3 rapier steps of one substep
+/// a step: rapier's own substeps hold our forces through them, a first-order error (2 steps of
+/// 2 substeps, the default before, gave 0.075 % heave and 0.64 % tyre force here at the same
+/// cost). A jump's step takes the mean tyre spring of the post before and after and carries no
+/// velocity across the impulse (without them, at 3 × 1: 0.883 % tyre force). Measured: heave /
+/// pitch / roll 0.019 / 0.035 / 0.015 %, tyre forces 0.031–0.047 % (NRMSE over the standard
+/// deviation). Bounds: each with its margin (the old default fails both).
+#[test]
+fn the_car_at_1_ms_on_a_post_jump_against_the_converged_answer() {
+    let names: Vec<String> = ATTITUDE
+        .iter()
+        .chain(&TYRES)
+        .map(|s| s.to_string())
+        .collect();
+    let c = case("scenes/car_post_step.toml", &[]);
+    let s = converge::run(&c, 4, &names).unwrap();
+    for (j, n) in names.iter().enumerate() {
+        let e = s.levels[0].nrmse_std[j];
+        eprintln!(
+            "the car at 1 ms on the jump: {n} {:.4} % of the converged",
+            100.0 * e
+        );
+        let bound = if n.ends_with("_n") { 8e-4 } else { 6e-4 };
+        assert!(e < bound, "{n}: {e}");
+    }
+}
+
+/// The car's step is second order where the input is smooth: the same post step over 50 ms,
+/// from 2 ms to dt/16. The left tyres (the side that steps) at least 1.8 from 2 to 1 ms and
+/// from 1 to 0.5 ms (measured 2.13 / 2.19 front, 2.00 / 2.02 rear). The attitude and the right
+/// tyres stay nearer first order (1.1–1.4) at a far smaller error (0.0004–0.003 % of their
+/// peak-to-peak at 1 ms), as the corner's body travel, so they are not held to the order.
+#[test]
+fn the_car_s_step_is_second_order_on_a_smooth_input() {
+    let names: Vec<String> = ["fl_tire_force_n", "rl_tire_force_n"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let c = case(
+        "scenes/car_post_step.toml",
+        &[
+            "road.rise_s=0.05",
+            "sim.dt_s=0.002",
+            "sim.output_dt_s=0.002",
+        ],
+    );
+    let s = converge::run(&c, 4, &names).unwrap();
+    for (j, n) in names.iter().enumerate() {
+        for i in 0..2 {
+            let o = s.order(i, j).unwrap();
+            eprintln!(
+                "the car: {n} {:.5} % at {} ms, order {o:.2} to the next",
+                100.0 * s.levels[i].nrmse[j],
+                1e3 * s.levels[i].dt_s
+            );
+            assert!(o >= 1.8, "{n} order {o} at level {i}");
+        }
+    }
+}

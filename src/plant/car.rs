@@ -68,20 +68,21 @@ struct Wheel {
 
 /// Reduced coordinates, the default (`formulation = "reduced"`): the chassis the root of one
 /// rapier multibody tree holding every corner (each wheel folded into its upright), the loops
-/// closed by impulse ball joints; 2 rapier steps of 2 substeps and 2 Gauss–Seidel iterations
-/// per step, the forces and the road evaluated before each rapier step, the dampers fed the
-/// velocity at the state's time, the links' velocities brought to the step's end
-/// ([`super::rapier::step_world`]), no position-stabilisation pass (a sweep in the joints'
-/// order that breaks the mirror). Against MuJoCo on the one-side bump at dt 1 ms: 0.06 %
-/// NRMSE (of the standard deviation) in heave, 0.05–0.09 % in tyre force; a symmetric input
-/// rolls it 2e-10 rad; loops closed to 6e-7 m (manual: "The whole car").
+/// closed by impulse ball joints; 3 rapier steps of one substep and 4 Gauss–Seidel iterations
+/// per step, the forces and the road evaluated before each rapier step (rapier's own substeps
+/// would hold them: a first-order error, 0.64 % in tyre force at 1 ms on a post jump with 2 × 2
+/// against 0.044 % with 3 × 1), the dampers fed the velocity at the state's time, a road jump's
+/// step given the mean tyre spring and nothing carried across it, the links' velocities brought
+/// to the step's end ([`super::rapier::step_world`]), no position-stabilisation pass (a sweep
+/// in the joints' order that breaks the mirror). Figures against MuJoCo and the converged
+/// answer: the manual's "The whole car".
 pub fn tree_options(gravity: f64) -> Options {
     Options {
         gravity,
         multibody_tree: true,
-        solver_iterations: 2,
-        pgs_iterations: 2,
-        force_steps: 2,
+        solver_iterations: 1,
+        pgs_iterations: 4,
+        force_steps: 3,
         predict_velocity: true,
         stabilization_iterations: Some(0),
         ..Options::default()
@@ -180,6 +181,9 @@ pub struct CarPlant {
     /// goes as a force over the next rapier step (an impulse on a link's rigid body is lost:
     /// rapier writes a tree's link velocities from its generalized ones).
     pending_impulse: [f64; 4],
+    /// Each post's road jump at the start of the coming step, m (the step's tyre spring is the
+    /// mean of the post before and after it; with `predict_velocity`).
+    pending_jump: [f64; 4],
     /// Each corner's hardpoints, for the 3D view.
     drawings: Vec<super::CornerDrawing>,
     /// The bushed joints (their implicit parts; the bushings' forces are the mechanism's).
@@ -231,6 +235,7 @@ impl Clone for CarPlant {
             drawings: self.drawings.clone(),
             bushed: self.bushed.clone(),
             pending_impulse: self.pending_impulse,
+            pending_jump: self.pending_jump,
             handling: self.handling.clone(),
             steering: self.steering.clone(),
             front_template: self.front_template.clone(),
@@ -520,6 +525,7 @@ impl CarPlant {
             ang_acc: [0.0; 2],
             carried: Default::default(),
             pending_impulse: [0.0; 4],
+            pending_jump: [0.0; 4],
             drawings,
             bushed,
             handling: None,
@@ -592,9 +598,9 @@ impl CarPlant {
     }
 
     /// One rapier step of `h` s, its velocities kept for [`Self::vel_at`] when the car
-    /// predicts them.
-    fn rapier_step(&mut self, h: f64) {
-        let keep = self.opts.predict_velocity;
+    /// predicts them and `carry` (false for a step that delivers an impulse).
+    fn rapier_step(&mut self, h: f64, carry: bool) {
+        let keep = self.opts.predict_velocity && carry;
         self.carried.step(&mut self.world, &self.bodies, h, keep);
     }
 
@@ -625,6 +631,11 @@ impl CarPlant {
     /// surface's normal on a surface), where it acts (world) and its size (N; none when lifted
     /// off).
     fn tire_push(&self, k: usize, lead: f64) -> (V, V, f64) {
+        self.tire_push_below(k, lead, 0.0)
+    }
+
+    /// [`Self::tire_push`] with post `k` `drop` m lower (no effect on a surface).
+    fn tire_push_below(&self, k: usize, lead: f64, drop: f64) -> (V, V, f64) {
         let w = &self.wheels[k];
         let (c, _, cp) = self.wheel_geometry(w);
         if let Some(s) = self.surfaces.get(k) {
@@ -633,7 +644,7 @@ impl CarPlant {
                 .unwrap_or((V::ZERO, cp, 0.0));
         }
         let rate = self.road_v[k] - self.vel_at(w.link, c).z;
-        let pen = self.road_z[k] - cp.z + rate * lead;
+        let pen = self.road_z[k] - drop - cp.z + rate * lead;
         let f = post_tire_force(w.stiffness, w.damping, pen, rate);
         (V::new(0.0, 0.0, f), cp, f)
     }
@@ -719,7 +730,15 @@ impl CarPlant {
         }
         let mut fz = [0.0; 4];
         for (k, fzk) in fz.iter_mut().enumerate() {
-            let (fv, at, f) = self.tire_push(k, lead);
+            let (mut fv, at, mut f) = self.tire_push(k, lead);
+            let jump = std::mem::take(&mut self.pending_jump[k]);
+            if jump != 0.0 {
+                // The step that starts at a jump: its kick spans half a step before the jump
+                // and half after (rapier's step read as a leapfrog's), so the spring is the
+                // mean of the two; the damper's impulse c_t·dz below.
+                f = 0.5 * (f + self.tire_push_below(k, lead, jump).2);
+                fv = V::new(0.0, 0.0, f);
+            }
             *fzk = f;
             let (c, axis, cp) = self.wheel_geometry(&self.wheels[k]);
             let link = self.wheels[k].link;
@@ -897,6 +916,7 @@ impl Plant for CarPlant {
         self.bodies = bodies;
         road.sample(0.0, false, &mut self.road_z, &mut self.road_v);
         self.pending_impulse = [0.0; 4];
+        self.pending_jump = [0.0; 4];
         self.surfaces.clear();
         self.driver = None;
         self.fault = None;
@@ -951,8 +971,10 @@ impl Plant for CarPlant {
                 self.accel[0].eval(mid, false).0,
                 self.accel[1].eval(mid, false).0,
             ];
+            // Nothing is carried across a step that delivers an impulse.
+            let carry = self.pending_impulse.iter().all(|&i| i == 0.0);
             self.apply_forces(hs);
-            self.rapier_step(hs);
+            self.rapier_step(hs, carry);
             self.advance_tires(hs);
             for k in 0..self.surfaces.len() {
                 let (c, a, _) = self.wheel_geometry(&self.wheels[k]);
@@ -965,6 +987,11 @@ impl Plant for CarPlant {
     }
 
     fn jump(&mut self, wheel: usize, dz: f64) {
+        if dz.abs() < super::multibody::JUMP_FLOOR_M {
+            // Rounding, not a road: a held input interpolated by a master moves by an ulp.
+            self.road_z[wheel] += dz;
+            return;
+        }
         // The impulse changes the velocities between steps: none to carry forward.
         self.carried.clear();
         if !self.surfaces.is_empty() {
@@ -983,6 +1010,9 @@ impl Plant for CarPlant {
                 let imp = V::new(0.0, 0.0, w.damping * dz);
                 self.world.bodies[hd].apply_impulse_at_point(imp, cp, false);
             }
+        }
+        if self.opts.predict_velocity {
+            self.pending_jump[wheel] += dz;
         }
         self.road_z[wheel] += dz;
     }
@@ -1191,6 +1221,7 @@ impl Plant for CarPlant {
             ang_acc: [0.0; 2],
             carried: Default::default(),
             pending_impulse: [0.0; 4],
+            pending_jump: [0.0; 4],
             drawings: self.drawings.clone(),
             bushed: self.bushed.clone(),
             handling: self.handling.clone(),
