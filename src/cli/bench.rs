@@ -32,10 +32,11 @@ pub struct Args {
     /// Only `compare` and `compare --explain` on seed 002's scene (built in).
     #[arg(long, conflicts_with = "design_only")]
     explain_only: bool,
-    /// Only the work-precision study of the corner: each accuracy level at several steps, and
-    /// MuJoCo's Euler, implicitfast and RK4 (when it is installed), error against each engine's
-    /// converged answer against simulated seconds per wall second, and the two compared at
-    /// equal wheel-travel error.
+    /// Only the work-precision studies of the corner and the car: each accuracy level at
+    /// several steps, and MuJoCo's Euler, implicitfast and RK4 (when it is installed), error
+    /// against each engine's converged answer against simulated seconds per wall second, and
+    /// the two compared at equal error (the corner's wheel travel; the car's largest of heave
+    /// and the tyre forces). The JSON is the corner's study with the car's in its `car` field.
     #[arg(long, conflicts_with_all = ["design_only", "bushings_only", "fmu_only", "explain_only"])]
     work_precision: bool,
     /// With --work-precision: the log-log PNG of error against cost here.
@@ -44,6 +45,17 @@ pub struct Args {
     /// With --work-precision: simulated seconds of every run (the post steps at 1 s).
     #[arg(long, default_value_t = 3.0, requires = "work_precision")]
     duration: f64,
+    /// With --work-precision: which study (`car`: the car's alone, its JSON at the top).
+    #[arg(long, value_enum, default_value = "both", requires = "work_precision")]
+    study: Study,
+}
+
+/// The work-precision studies to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Study {
+    Corner,
+    Car,
+    Both,
 }
 
 /// The FMU rows: the corner stepped as an FMU steps it, in process and through the built
@@ -272,7 +284,26 @@ fn work_precision(a: &Args) -> Result<ExitCode> {
         reps: a.reps.clamp(1, 5),
         ..wp::Settings::default()
     };
-    let r = wp::run(&set, |what| note!("work-precision: {what}"))?;
+    let car = (a.study != Study::Corner)
+        .then(|| {
+            let set = wp::Settings {
+                duration_s: a.duration,
+                reps: a.reps.clamp(1, 5),
+                ..wishbone::experiment::work_precision_car::settings()
+            };
+            wishbone::experiment::work_precision_car::run(&set, |what| {
+                note!("work-precision, car: {what}")
+            })
+        })
+        .transpose()?;
+    let r = match (a.study, car) {
+        (Study::Car, Some(car)) => car,
+        (_, car) => {
+            let mut r = wp::run(&set, |what| note!("work-precision: {what}"))?;
+            r.car = car.map(Box::new);
+            r
+        }
+    };
     if let Some(why) = &r.mujoco_skipped {
         eprintln!("bench: the MuJoCo rows skipped: {why}");
     }

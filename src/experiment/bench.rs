@@ -244,7 +244,7 @@ const CAR_SPEED_MPS: f64 = 10.0;
 /// The passenger car (built in, both axles on the built-in corner) in reduced coordinates
 /// (`reduced`, the default: the multibody tree, `plant::car::tree_options`) or maximal
 /// (`plant::car::maximal_options`).
-fn builtin_car(reduced: bool) -> crate::Result<crate::scene::CarModel> {
+pub(crate) fn builtin_car(reduced: bool) -> crate::Result<crate::scene::CarModel> {
     let path = std::path::PathBuf::from("cars/passenger.toml (built in)");
     let spec: crate::model::car::CarSpec = toml::from_str(CAR_TOML)
         .map_err(|e| crate::Error::usage(format!("{}: {e}", path.display())))?;
@@ -580,7 +580,7 @@ pub fn mujoco_corner(reps: usize) -> crate::Result<std::result::Result<BenchResu
 }
 
 /// The independent engine's car script, built in (it builds the car from the assembled URDF).
-const MUJOCO_CAR_SCRIPT: &str = include_str!("../../tests/reference/mujoco_car.py");
+pub(crate) const MUJOCO_CAR_SCRIPT: &str = include_str!("../../tests/reference/mujoco_car.py");
 
 /// MuJoCo stepping the built-in car (the assembled URDF of [`builtin_car`]) through the
 /// same 10 s at 1 ms over the same bump, with its recommended integrator (`implicitfast`) and

@@ -18,3 +18,4 @@ pub mod simulate;
 pub mod sweep;
 pub mod tune;
 pub mod work_precision;
+pub mod work_precision_car;

@@ -7,7 +7,8 @@
 //! is checked by halving its step once more; the two converged answers are compared (the
 //! model agreement, the floor below which the engines' errors say nothing of each other); and
 //! the two engines' costs are set side by side at equal wheel-travel error on their Pareto
-//! fronts.
+//! fronts. The same study on the whole car is [`super::work_precision_car`]; both run through
+//! [`study`].
 
 use std::time::Instant;
 
@@ -103,7 +104,7 @@ pub struct Order {
     pub order: Vec<Option<f64>>,
 }
 
-/// The engines side by side at one wheel-travel error.
+/// The engines side by side at one error of the compared signals (the corner: wheel travel).
 #[derive(Debug, Clone, Serialize)]
 pub struct EqualError {
     /// Wheel-travel NRMSE, a fraction.
@@ -123,8 +124,15 @@ pub struct EqualError {
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub case: String,
+    /// What the plot's title says the study is.
+    pub title: String,
     pub duration_s: f64,
     pub signals: Vec<String>,
+    /// Indices into `signals`: a point's largest error among them is the equal-error
+    /// comparison's (the corner: wheel travel alone).
+    pub compared: Vec<usize>,
+    /// That figure in words.
+    pub equal_error_on: String,
     pub reps: usize,
     pub points: Vec<Point>,
     pub converged: Vec<Converged>,
@@ -139,24 +147,31 @@ pub struct Report {
     pub mujoco_skipped: Option<String>,
     /// The machine's 1-minute load average at the start, when it can be read.
     pub load_average: Option<f64>,
+    /// The same study on the whole car ([`super::work_precision_car`]), when it was run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub car: Option<Box<Report>>,
 }
 
-/// A signal set on the 1 ms grid: per grid index, the three signals when the run landed there.
-type Traj = Vec<Option<[f64; 3]>>;
+/// A signal set on the 1 ms grid: per grid index, the signals when the run landed there.
+pub(crate) type Traj = Vec<Option<Vec<f64>>>;
 
-fn grid_len(duration_s: f64) -> usize {
+/// A run's trajectory and (when timed) its simulated s per wall s, or why it stopped.
+pub(crate) type Run = std::result::Result<(Traj, Option<f64>), String>;
+
+pub(crate) fn grid_len(duration_s: f64) -> usize {
     (duration_s / GRID_S).round() as usize + 1
 }
 
 /// RMS over the grid points both have, over `reference`'s standard deviation (all its
 /// points), per signal; `from_start` compares each from its first sample.
 fn nrmse(run: &Traj, reference: &Traj, from_start: bool) -> Vec<f64> {
-    let origin = |t: &Traj| match (from_start, t.first().copied().flatten()) {
+    let n = reference.iter().flatten().map(Vec::len).next().unwrap_or(0);
+    let origin = |t: &Traj| match (from_start, t.first().cloned().flatten()) {
         (true, Some(v)) => v,
-        _ => [0.0; 3],
+        _ => vec![0.0; n],
     };
     let (o_run, o_ref) = (origin(run), origin(reference));
-    (0..3)
+    (0..n)
         .map(|s| {
             let vals: Vec<f64> = reference
                 .iter()
@@ -188,18 +203,30 @@ fn level_name(a: Accuracy) -> &'static str {
 
 /// Our corner at `level` and step `dt`: its trajectory on the grid and (with `reps` > 0) its
 /// cost, or why it stopped.
-fn ours(
-    level: Accuracy,
+fn ours(level: Accuracy, dt: f64, set: &Settings, reps: usize) -> crate::Result<Run> {
+    ours_case(
+        bench::multibody_case(level, None, true)?,
+        SIGNALS.as_slice(),
+        dt,
+        set,
+        reps,
+    )
+}
+
+/// A case at step `dt`: the named signals on the grid and (with `reps` > 0) the cost of its
+/// stepping alone, or why it stopped.
+pub(crate) fn ours_case(
+    mut c: crate::scene::Case,
+    signals: &[&str],
     dt: f64,
     set: &Settings,
     reps: usize,
-) -> crate::Result<std::result::Result<(Traj, Option<f64>), String>> {
-    let mut c = bench::multibody_case(level, None, true)?;
+) -> crate::Result<Run> {
     c.sim.dt_s = dt;
     c.sim.duration_s = set.duration_s;
     let mut plant = super::simulate::build_plant(&c).map_err(crate::Error::usage)?;
     let road = c.road.bind(plant.wheel_sites());
-    let idx: Vec<usize> = SIGNALS
+    let idx: Vec<usize> = signals
         .iter()
         .map(|s| {
             plant
@@ -211,11 +238,13 @@ fn ours(
         .collect::<crate::Result<_>>()?;
     let n = (set.duration_s / dt).round() as usize;
     let mut traj: Traj = vec![None; grid_len(set.duration_s)];
+    let mut out = vec![0.0; plant.signals().len()];
     let r = super::simulate::step_loop(plant.as_mut(), &road, dt, n, &mut [], |_, t, p, _| {
         let g = t / GRID_S;
         let k = g.round();
         if (g - k).abs() < 1e-6 && (k as usize) < traj.len() {
-            traj[k as usize] = Some([p.signal(idx[0]), p.signal(idx[1]), p.signal(idx[2])]);
+            p.outputs(&mut out);
+            traj[k as usize] = Some(idx.iter().map(|&i| out[i]).collect());
         }
         Ok(())
     });
@@ -239,14 +268,18 @@ fn ours(
     Ok(Ok((traj, Some(n as f64 * dt / wall))))
 }
 
-/// MuJoCo on the built-in corner through `tests/reference/mujoco_corner.py` (built in).
-struct Mujoco {
-    dir: tempfile::TempDir,
-    args: Vec<String>,
+/// MuJoCo through one of the reference scripts (built in), written with its model to a
+/// temporary directory: the script's arguments before `--dt`, and the signals its trajectory
+/// CSV has after its time column.
+pub(crate) struct Mujoco {
+    pub(crate) dir: tempfile::TempDir,
+    pub(crate) args: Vec<String>,
+    pub(crate) signals: usize,
 }
 
 impl Mujoco {
-    fn new() -> crate::Result<Self> {
+    /// The built-in corner through `tests/reference/mujoco_corner.py`.
+    fn corner() -> crate::Result<Self> {
         let dir = tempfile::tempdir().map_err(|e| crate::Error::usage(e.to_string()))?;
         let io = |e: std::io::Error| crate::Error::usage(format!("work-precision: {e}"));
         let (script, urdf) = (
@@ -270,7 +303,11 @@ impl Mujoco {
             "--tire-load".into(),
             eq.tire_load_n.to_string(),
         ];
-        Ok(Mujoco { dir, args })
+        Ok(Mujoco {
+            dir,
+            args,
+            signals: SIGNALS.len(),
+        })
     }
 
     /// One run: the trajectory (when `record`) and the cost (when `reps` > 0), or why not.
@@ -281,7 +318,7 @@ impl Mujoco {
         set: &Settings,
         reps: usize,
         record: bool,
-    ) -> crate::Result<std::result::Result<(Traj, Option<f64>), String>> {
+    ) -> crate::Result<Run> {
         let csv = self
             .dir
             .path()
@@ -303,26 +340,30 @@ impl Mujoco {
         } else {
             None
         };
+        let n = self.signals;
         let mut traj: Traj = vec![None; grid_len(set.duration_s)];
         if record {
             let text = std::fs::read_to_string(&csv)
                 .map_err(|e| crate::Error::usage(format!("work-precision: {e}")))?;
             for line in text.lines().skip(1) {
                 let f: Vec<f64> = line.split(',').filter_map(|x| x.parse().ok()).collect();
-                if f.len() < 4 {
+                if f.len() < n + 1 {
                     continue;
                 }
                 let g = f[0] / GRID_S;
                 let k = g.round();
                 if (g - k).abs() < 1e-6 && (k as usize) < traj.len() {
-                    traj[k as usize] = Some([f[1], f[2], f[3]]);
+                    traj[k as usize] = Some(f[1..=n].to_vec());
                 }
             }
             if traj
                 .iter()
-                .any(|v| v.is_some_and(|v| v.iter().any(|x| !x.is_finite())))
+                .any(|v| v.as_ref().is_some_and(|v| v.iter().any(|x| !x.is_finite())))
             {
                 return Ok(Err("diverged (non-finite states)".into()));
+            }
+            if traj.last().is_some_and(Option::is_none) {
+                return Ok(Err("stopped before the end".into()));
             }
         }
         Ok(Ok((traj, cost)))
@@ -412,7 +453,7 @@ fn check(
     points: &[Point],
 ) -> Converged {
     let change = nrmse(half, reference, false);
-    let smallest: Vec<Option<f64>> = (0..3)
+    let smallest: Vec<Option<f64>> = (0..change.len())
         .map(|s| {
             points
                 .iter()
@@ -437,14 +478,74 @@ fn check(
     }
 }
 
-/// Run the study; `progress` hears each run as it starts.
-pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Report> {
+/// What a study compares: its signals, the equal-error figure and our side's methods.
+pub(crate) struct Spec<'a> {
+    pub case: String,
+    pub title: String,
+    pub signals: &'a [&'a str],
+    /// The signals whose largest error is the equal-error comparison's.
+    pub compared: Vec<usize>,
+    /// Our methods' names (the first is the converged answer's method).
+    pub ours_methods: Vec<&'a str>,
+    /// Our run: method index, step, repetitions (0: untimed).
+    pub ours: &'a dyn Fn(usize, f64, usize) -> crate::Result<Run>,
+    /// MuJoCo's runner, or why there is none.
+    pub mujoco: &'a dyn Fn() -> crate::Result<std::result::Result<Mujoco, String>>,
+}
+
+/// Run the corner's study; `progress` hears each run as it starts.
+pub fn run(set: &Settings, progress: impl FnMut(&str)) -> crate::Result<Report> {
+    let levels = [Accuracy::Reference, Accuracy::Fast, Accuracy::Draft];
+    let spec = Spec {
+        case: "urdf/quarter_car_double_wishbone.urdf (built in), 20 mm post step at 1 s".into(),
+        title: "the corner on a 20 mm post step".into(),
+        signals: SIGNALS.as_slice(),
+        compared: vec![WHEEL],
+        ours_methods: levels.iter().map(|l| level_name(*l)).collect(),
+        ours: &|m, dt, reps| ours(levels[m], dt, set, reps),
+        mujoco: &|| match mujoco_available() {
+            Ok(()) => Mujoco::corner().map(Ok),
+            Err(why) => Ok(Err(why)),
+        },
+    };
+    study(set, &spec, progress)
+}
+
+/// The largest error among `compared` (None when any is missing).
+fn compared_error(error: &[Option<f64>], compared: &[usize]) -> Option<f64> {
+    compared
+        .iter()
+        .map(|&s| error.get(s).copied().flatten())
+        .try_fold(0.0f64, |m, e| e.map(|e| m.max(e)))
+}
+
+impl Report {
+    /// A point's error in the equal-error comparison (the largest of [`Report::compared`]).
+    pub fn compared_error(&self, p: &Point) -> Option<f64> {
+        compared_error(&p.error, &self.compared)
+    }
+
+    /// The model agreement in the same figure.
+    pub fn compared_agreement(&self) -> Option<f64> {
+        let a: Vec<Option<f64>> = self.agreement.as_ref()?.iter().copied().map(Some).collect();
+        compared_error(&a, &self.compared)
+    }
+}
+
+/// A study: our methods at their steps and MuJoCo's integrators at theirs, each against its
+/// engine's converged answer (checked at half its step), the orders, fronts and ratios.
+pub(crate) fn study(
+    set: &Settings,
+    spec: &Spec,
+    mut progress: impl FnMut(&str),
+) -> crate::Result<Report> {
     let load = load_average();
+    let ns = spec.signals.len();
     let mut points = Vec::new();
     let mut converged = Vec::new();
     // Ours: the converged answer and its check first.
     let fine = |dt: f64| -> crate::Result<Traj> {
-        match ours(Accuracy::Reference, dt, set, 0)? {
+        match (spec.ours)(0, dt, 0)? {
             Ok((t, _)) => Ok(t),
             Err(why) => Err(crate::Error::usage(format!(
                 "work-precision: the converged answer at {dt:e} s {why}"
@@ -452,96 +553,83 @@ pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Repo
         }
     };
     progress(&format!(
-        "wishbone reference at {:e} s and {:e} s (the converged answer)",
+        "wishbone {} at {:e} s and {:e} s (the converged answer)",
+        spec.ours_methods[0],
         set.ours_converged_dt_s,
         set.ours_converged_dt_s / 2.0
     ));
     let ours_ref = fine(set.ours_converged_dt_s)?;
     let ours_half = fine(set.ours_converged_dt_s / 2.0)?;
-    for level in [Accuracy::Reference, Accuracy::Fast, Accuracy::Draft] {
+    let point = |engine: &str, method: &str, dt: f64, r: Run, reference: &Traj| match r {
+        Ok((t, cost)) => Point {
+            engine: engine.into(),
+            method: method.into(),
+            dt_s: dt,
+            error: nrmse(&t, reference, false).into_iter().map(Some).collect(),
+            sim_s_per_wall_s: cost,
+            stopped: None,
+        },
+        Err(why) => Point {
+            engine: engine.into(),
+            method: method.into(),
+            dt_s: dt,
+            error: vec![None; ns],
+            sim_s_per_wall_s: None,
+            stopped: Some(why),
+        },
+    };
+    for (m, name) in spec.ours_methods.iter().enumerate() {
         for &dt in &set.ours_dt_s {
-            progress(&format!("wishbone {} at {dt:e} s", level_name(level)));
-            let p = match ours(level, dt, set, set.reps.max(1))? {
-                Ok((t, cost)) => Point {
-                    engine: "wishbone".into(),
-                    method: level_name(level).into(),
-                    dt_s: dt,
-                    error: nrmse(&t, &ours_ref, false).into_iter().map(Some).collect(),
-                    sim_s_per_wall_s: cost,
-                    stopped: None,
-                },
-                Err(why) => Point {
-                    engine: "wishbone".into(),
-                    method: level_name(level).into(),
-                    dt_s: dt,
-                    error: vec![None; 3],
-                    sim_s_per_wall_s: None,
-                    stopped: Some(why),
-                },
-            };
-            points.push(p);
+            progress(&format!("wishbone {name} at {dt:e} s"));
+            let r = (spec.ours)(m, dt, set.reps.max(1))?;
+            points.push(point("wishbone", name, dt, r, &ours_ref));
         }
     }
     converged.push(check(
         "wishbone",
-        "reference",
+        spec.ours_methods[0],
         (set.ours_converged_dt_s, &ours_ref),
         (set.ours_converged_dt_s / 2.0, &ours_half),
         &points,
     ));
     // MuJoCo.
     let mut agreement = None;
-    let mut skipped = mujoco_available().err();
-    if skipped.is_none() {
-        let mj = Mujoco::new()?;
-        let dt = set.mujoco_converged_dt_s;
-        progress(&format!(
-            "mujoco RK4 at {dt:e} s and {:e} s (the converged answer)",
-            dt / 2.0
-        ));
-        let conv = mj.run("RK4", dt, set, 0, true)?;
-        let half = mj.run("RK4", dt / 2.0, set, 0, true)?;
-        match (conv, half) {
-            (Ok((mref, _)), Ok((mhalf, _))) => {
-                for integrator in ["Euler", "implicitfast", "RK4"] {
-                    let steps = if integrator == "RK4" {
-                        &set.mujoco_rk4_dt_s
-                    } else {
-                        &set.mujoco_dt_s
-                    };
-                    for &dt in steps {
-                        progress(&format!("mujoco {integrator} at {dt:e} s"));
-                        let p = match mj.run(integrator, dt, set, set.reps.max(1), true)? {
-                            Ok((t, cost)) => Point {
-                                engine: "mujoco".into(),
-                                method: integrator.into(),
-                                dt_s: dt,
-                                error: nrmse(&t, &mref, false).into_iter().map(Some).collect(),
-                                sim_s_per_wall_s: cost,
-                                stopped: None,
-                            },
-                            Err(why) => Point {
-                                engine: "mujoco".into(),
-                                method: integrator.into(),
-                                dt_s: dt,
-                                error: vec![None; 3],
-                                sim_s_per_wall_s: None,
-                                stopped: Some(why),
-                            },
+    let mut skipped = None;
+    match (spec.mujoco)()? {
+        Err(why) => skipped = Some(why),
+        Ok(mj) => {
+            let dt = set.mujoco_converged_dt_s;
+            progress(&format!(
+                "mujoco RK4 at {dt:e} s and {:e} s (the converged answer)",
+                dt / 2.0
+            ));
+            let conv = mj.run("RK4", dt, set, 0, true)?;
+            let half = mj.run("RK4", dt / 2.0, set, 0, true)?;
+            match (conv, half) {
+                (Ok((mref, _)), Ok((mhalf, _))) => {
+                    for integrator in ["Euler", "implicitfast", "RK4"] {
+                        let steps = if integrator == "RK4" {
+                            &set.mujoco_rk4_dt_s
+                        } else {
+                            &set.mujoco_dt_s
                         };
-                        points.push(p);
+                        for &dt in steps {
+                            progress(&format!("mujoco {integrator} at {dt:e} s"));
+                            let r = mj.run(integrator, dt, set, set.reps.max(1), true)?;
+                            points.push(point("mujoco", integrator, dt, r, &mref));
+                        }
                     }
+                    converged.push(check(
+                        "mujoco",
+                        "RK4",
+                        (dt, &mref),
+                        (dt / 2.0, &mhalf),
+                        &points,
+                    ));
+                    agreement = Some(nrmse(&mref, &ours_ref, true));
                 }
-                converged.push(check(
-                    "mujoco",
-                    "RK4",
-                    (dt, &mref),
-                    (dt / 2.0, &mhalf),
-                    &points,
-                ));
-                agreement = Some(nrmse(&mref, &ours_ref, true));
+                (Err(why), _) | (_, Err(why)) => skipped = Some(why),
             }
-            (Err(why), _) | (_, Err(why)) => skipped = Some(why),
         }
     }
     // Orders, fronts, ratios.
@@ -564,7 +652,7 @@ pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Repo
         orders.push(Order {
             engine: engine.clone(),
             method: method.clone(),
-            order: (0..3).map(|s| slope(&of(s))).collect(),
+            order: (0..ns).map(|s| slope(&of(s))).collect(),
         });
     }
     let curves = |engine: &str| -> Vec<Vec<(f64, f64)>> {
@@ -575,7 +663,12 @@ pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Repo
                 points
                     .iter()
                     .filter(|p| &p.engine == e && &p.method == m)
-                    .filter_map(|p| Some((p.error[WHEEL]?, p.sim_s_per_wall_s?)))
+                    .filter_map(|p| {
+                        Some((
+                            compared_error(&p.error, &spec.compared)?,
+                            p.sim_s_per_wall_s?,
+                        ))
+                    })
                     .collect()
             })
             .collect()
@@ -610,10 +703,18 @@ pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Repo
     let goal_met = equal_error
         .iter()
         .all(|q| q.ratio.is_some_and(|r| r >= goal_ratio));
+    let compared_names: Vec<&str> = spec.compared.iter().map(|&s| spec.signals[s]).collect();
     Ok(Report {
-        case: "urdf/quarter_car_double_wishbone.urdf (built in), 20 mm post step at 1 s".into(),
+        case: spec.case.clone(),
+        title: spec.title.clone(),
         duration_s: set.duration_s,
-        signals: SIGNALS.iter().map(|s| s.to_string()).collect(),
+        signals: spec.signals.iter().map(|s| s.to_string()).collect(),
+        compared: spec.compared.clone(),
+        equal_error_on: if compared_names.len() == 1 {
+            compared_names[0].to_string()
+        } else {
+            format!("the largest of {}", compared_names.join(", "))
+        },
         reps: set.reps.max(1),
         points,
         converged,
@@ -624,6 +725,7 @@ pub fn run(set: &Settings, mut progress: impl FnMut(&str)) -> crate::Result<Repo
         goal_met,
         mujoco_skipped: skipped,
         load_average: load,
+        car: None,
     })
 }
 

@@ -1,6 +1,6 @@
-//! The work-precision study's table and its log-log PNG (wheel-travel error on x, simulated
-//! seconds per wall second on y; one line per accuracy level or integrator, ours solid,
-//! MuJoCo's dashed).
+//! The work-precision study's table and its log-log PNG (the compared error on x: the
+//! corner's wheel travel, the car's largest of heave and tyre forces; simulated seconds per
+//! wall second on y; one line per accuracy level or integrator, ours solid, MuJoCo's dashed).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::palette;
 use crate::error::{Error, Result};
-use crate::experiment::work_precision::{Report, SIGNALS, WHEEL};
+use crate::experiment::work_precision::Report;
 
 fn pct(v: Option<f64>) -> String {
     v.map_or("-".into(), pct1)
@@ -25,30 +25,36 @@ fn pct1(v: f64) -> String {
     }
 }
 
+/// A signal's short name: its name without the unit (`body_z_m` → `body_z`).
+fn short(name: &str) -> &str {
+    name.rsplit_once('_').map_or(name, |(a, _)| a)
+}
+
 /// The study as text: the points, the converged answers' checks, the model agreement, the
-/// observed orders and the ratios at equal error.
+/// observed orders and the ratios at equal error (and the car's study after, when it ran).
 pub fn table(r: &Report) -> String {
     let mut s = String::new();
+    let names: Vec<&str> = r.signals.iter().map(|n| short(n)).collect();
+    let w = names.iter().map(|n| n.len() + 2).max().unwrap_or(0).max(10);
+    let listed = names.join(", ");
     let _ = writeln!(
         s,
         "work and precision: {}, {} s, errors NRMSE over the converged signal's standard deviation (%), cost simulated s per wall s (stepping only, best of {})",
         r.case, r.duration_s, r.reps
     );
-    let _ = writeln!(
-        s,
-        "{:<9} {:<13} {:>9} {:>10} {:>10} {:>10} {:>14}",
-        "engine", "method", "dt_ms", "body_%", "wheel_%", "tyre_%", "sim_s/wall_s"
-    );
+    let _ = write!(s, "{:<9} {:<13} {:>9}", "engine", "method", "dt_ms");
+    for n in &names {
+        let _ = write!(s, " {:>w$}", format!("{n}_%"));
+    }
+    let _ = writeln!(s, " {:>14}", "sim_s/wall_s");
     for p in &r.points {
+        let _ = write!(s, "{:<9} {:<13} {:>9.3}", p.engine, p.method, p.dt_s * 1e3);
+        for e in &p.error {
+            let _ = write!(s, " {:>w$}", pct(*e));
+        }
         let _ = write!(
             s,
-            "{:<9} {:<13} {:>9.3} {:>10} {:>10} {:>10} {:>14}",
-            p.engine,
-            p.method,
-            p.dt_s * 1e3,
-            pct(p.error[0]),
-            pct(p.error[1]),
-            pct(p.error[2]),
+            " {:>14}",
             p.sim_s_per_wall_s.map_or("-".into(), |c| format!("{c:.2}"))
         );
         if let Some(why) = &p.stopped {
@@ -59,7 +65,7 @@ pub fn table(r: &Report) -> String {
     for c in &r.converged {
         let _ = writeln!(
             s,
-            "converged answer, {} {} at {:.4} ms: halving the step changes it by {} % (body, wheel, tyre); the smallest errors reported against it {} %: {}",
+            "converged answer, {} {} at {:.4} ms: halving the step changes it by {} % ({listed}); the smallest errors reported against it {} %: {}",
             c.engine,
             c.method,
             c.dt_s * 1e3,
@@ -72,10 +78,13 @@ pub fn table(r: &Report) -> String {
         (Some(a), _) => {
             let _ = writeln!(
                 s,
-                "model agreement (MuJoCo's converged answer against ours, each from its start): body {:.4} %, wheel {:.4} %, tyre {:.4} %",
-                100.0 * a[0],
-                100.0 * a[1],
-                100.0 * a[2]
+                "model agreement (MuJoCo's converged answer against ours, each from its start): {}",
+                names
+                    .iter()
+                    .zip(a)
+                    .map(|(n, v)| format!("{n} {:.4} %", 100.0 * v))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
         }
         (None, Some(why)) => {
@@ -86,7 +95,7 @@ pub fn table(r: &Report) -> String {
     for o in &r.orders {
         let _ = writeln!(
             s,
-            "observed order in dt, {} {}: {} (body, wheel, tyre; log-log slope over its steps)",
+            "observed order in dt, {} {}: {} ({listed}; log-log slope over its steps)",
             o.engine,
             o.method,
             o.order
@@ -99,7 +108,7 @@ pub fn table(r: &Report) -> String {
     let _ = writeln!(
         s,
         "at equal {} error (each engine's best over its methods, each interpolated in log-log along its steps): ours / MuJoCo's simulated s per wall s (goal ≥ {}):",
-        SIGNALS[WHEEL], r.goal_ratio
+        r.equal_error_on, r.goal_ratio
     );
     for q in &r.equal_error {
         let _ = match (q.ours_sim_s_per_wall_s, q.mujoco_sim_s_per_wall_s) {
@@ -137,10 +146,23 @@ pub fn table(r: &Report) -> String {
         r.goal_ratio,
         if r.goal_met { "met" } else { "not met" }
     );
+    if let Some(car) = &r.car {
+        s.push('\n');
+        s.push_str(&table(car));
+    }
     s
 }
 
-/// The log-log PNG of every method's wheel-travel error against its cost.
+/// The car's PNG beside the corner's: `wp.png` → `wp_car.png`.
+pub fn car_path(path: &Path) -> std::path::PathBuf {
+    let stem = path.file_stem().map_or("work_precision".into(), |s| {
+        s.to_string_lossy().into_owned()
+    });
+    path.with_file_name(format!("{stem}_car.png"))
+}
+
+/// The log-log PNG of every method's compared error (the corner's wheel travel) against its
+/// cost; the car's study, when it ran, to [`car_path`] beside it.
 pub fn plot(path: &Path, r: &Report) -> Result<()> {
     super::plot::register_font_public();
     let lines = lines(r);
@@ -149,7 +171,11 @@ pub fn plot(path: &Path, r: &Report) -> Result<()> {
     }
     let tmp = super::stage(path, ".png")?;
     draw(tmp.path(), r, &lines).map_err(|e| Error::output(path, e))?;
-    tmp.publish()
+    tmp.publish()?;
+    match &r.car {
+        Some(car) => plot(&car_path(path), car),
+        None => Ok(()),
+    }
 }
 
 struct Line {
@@ -185,7 +211,7 @@ fn lines(r: &Report) -> Vec<Line> {
                 out.len() - 1
             }
         };
-        if let (Some(e), Some(c)) = (p.error[WHEEL], p.sim_s_per_wall_s) {
+        if let (Some(e), Some(c)) = (r.compared_error(p), p.sim_s_per_wall_s) {
             if e > 0.0 && c > 0.0 {
                 out[k].points.push((100.0 * e, c, p.dt_s * 1e3));
             }
@@ -213,7 +239,10 @@ fn draw(
     root.fill(&WHITE)?;
     let (top, body) = root.split_vertically(44);
     top.titled(
-        "Work and precision: the corner on a 20 mm post step (each engine against its own converged answer)",
+        &format!(
+            "Work and precision: {} (each engine against its own converged answer)",
+            r.title
+        ),
         ("sans-serif", 19),
     )?;
     let (strip, body) = body.split_vertically(30);
@@ -250,7 +279,10 @@ fn draw(
     };
     chart
         .configure_mesh()
-        .x_desc("wheel travel error, NRMSE over its standard deviation (%)")
+        .x_desc(format!(
+            "{} error, NRMSE over its standard deviation (%)",
+            r.equal_error_on
+        ))
         .y_desc("simulated s per wall s")
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 14))
@@ -298,8 +330,8 @@ fn draw(
             ))?;
         }
     }
-    if let Some(a) = &r.agreement {
-        let e = 100.0 * a[WHEEL];
+    if let Some(a) = r.compared_agreement() {
+        let e = 100.0 * a;
         if e > x0 && e < x1 {
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(e, y0), (e, y1)],
