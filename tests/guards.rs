@@ -999,6 +999,8 @@ fn the_work_precision_study_is_consistent() {
         &[
             "bench",
             "--work-precision",
+            "--study",
+            "corner",
             "--duration",
             "1.5",
             "--reps",
@@ -1015,6 +1017,7 @@ fn the_work_precision_study_is_consistent() {
         v["signals"],
         serde_json::json!(["body_z_m", "wheel_z_m", "tire_force_n"])
     );
+    assert!(v["car"].is_null(), "--study corner runs the corner's alone");
     assert_eq!(
         &std::fs::read(&png).unwrap()[1..4],
         b"PNG",
@@ -1122,4 +1125,84 @@ fn the_work_precision_study_is_consistent() {
         }
     }
     assert_eq!(v["goal_met"], all_met);
+}
+
+/// The car's work-precision study in reduced form (1.5 s, three steps a method, one
+/// repetition, converged answers at coarser steps than the bench's): each engine's converged
+/// answer passes its own check; every method's error falls as its step falls, at first order
+/// (the post's jump is an impulse delivered over one step); the ratios are the quotients of
+/// the costs; and the two engines' converged answers agree within 3× what was measured on
+/// 2026-12-23 (heave 0.56 %, front-left travel 7.5 %, the left tyres 4.8 % and 3.4 %, the
+/// right ones, barely excited, 30 % and 34 %: MuJoCo's tyre pushes vertically at the wheel's
+/// centre and its bars are linearised at design). Skipped without MuJoCo, except under CI.
+#[test]
+fn the_cars_work_precision_study_is_consistent() {
+    use wishbone::experiment::{work_precision as wp, work_precision_car as car};
+    if wp::mujoco_available().is_err() {
+        assert!(std::env::var("CI").is_err(), "MuJoCo is missing under CI");
+        eprintln!("skipped: MuJoCo is not installed");
+        return;
+    }
+    let set = wp::Settings {
+        duration_s: 1.5,
+        reps: 1,
+        ours_dt_s: vec![2e-3, 1e-3, 5e-4],
+        ours_converged_dt_s: 1e-3 / 32.0,
+        mujoco_dt_s: vec![1e-3, 5e-4, 2.5e-4],
+        mujoco_rk4_dt_s: vec![2e-3, 1e-3, 5e-4],
+        mujoco_converged_dt_s: 2.5e-5,
+    };
+    let r = car::run(&set, |_| {}).unwrap();
+    assert_eq!(r.signals, car::SIGNALS);
+    assert!(r.mujoco_skipped.is_none(), "{:?}", r.mujoco_skipped);
+    assert_eq!(r.converged.len(), 2);
+    for c in &r.converged {
+        assert!(c.converged, "{c:?}");
+    }
+    for (engine, method) in [
+        ("wishbone", "default"),
+        ("mujoco", "Euler"),
+        ("mujoco", "implicitfast"),
+        ("mujoco", "RK4"),
+    ] {
+        let pts: Vec<&wp::Point> = r
+            .points
+            .iter()
+            .filter(|p| p.engine == engine && p.method == method)
+            .collect();
+        assert_eq!(pts.len(), 3, "{engine} {method}");
+        for w in pts.windows(2) {
+            for s in 0..car::SIGNALS.len() {
+                let (a, b) = (w[0].error[s].unwrap(), w[1].error[s].unwrap());
+                assert!(
+                    b < a && b > 0.0,
+                    "{engine} {method} signal {s}: {a} then {b}"
+                );
+            }
+        }
+        let o = r
+            .orders
+            .iter()
+            .find(|o| o.engine == engine && o.method == method)
+            .unwrap();
+        for (s, q) in o.order.iter().enumerate() {
+            let q = q.unwrap();
+            assert!(
+                (0.8..1.5).contains(&q),
+                "{engine} {method} signal {s}: order {q}"
+            );
+        }
+    }
+    let measured = [0.0056, 0.075, 0.048, 0.30, 0.034, 0.34];
+    let a = r.agreement.as_ref().unwrap();
+    for (s, (got, m)) in a.iter().zip(measured).enumerate() {
+        assert!(*got < 3.0 * m, "agreement of {}: {got}", car::SIGNALS[s]);
+    }
+    for q in &r.equal_error {
+        if let (Some(o), Some(m)) = (q.ours_sim_s_per_wall_s, q.mujoco_sim_s_per_wall_s) {
+            assert!((q.ratio.unwrap() - o / m).abs() <= 1e-9 * o / m, "{q:?}");
+        } else {
+            assert!(q.ratio.is_none());
+        }
+    }
 }

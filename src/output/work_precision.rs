@@ -298,9 +298,10 @@ fn draw(
         } else {
             chart.draw_series(LineSeries::new(pts, style))?;
         }
-        // Each point a dot; the steps named beside ours at the reference level and MuJoCo's
-        // (fast and draft lie on the reference's line, a step apart).
-        let named = l.dashed || l.label.ends_with("reference");
+        // Each point a dot; the steps named beside ours at the reference level (the car's
+        // one level, default) and MuJoCo's (fast and draft lie on the reference's line, a
+        // step apart).
+        let named = l.dashed || l.label.ends_with("reference") || l.label.ends_with("default");
         for p in &l.points {
             chart.draw_series(std::iter::once(Circle::new(
                 (p.0, p.1),
@@ -337,9 +338,11 @@ fn draw(
                 vec![(e, y0), (e, y1)],
                 RGBColor(0, 0, 0).stroke_width(1),
             )))?;
+            // Its label left of the line when the line is within a decade of the right edge.
+            let at = if e * 10.0 > x1 { e / 9.0 } else { e };
             chart.draw_series(std::iter::once(Text::new(
                 "engines' answers apart",
-                (e, y1 * 0.8),
+                (at, y1 * 0.8),
                 ("sans-serif", 12).into_font(),
             )))?;
         }
