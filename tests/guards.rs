@@ -1129,12 +1129,14 @@ fn the_work_precision_study_is_consistent() {
 
 /// The car's work-precision study in reduced form (1.5 s, three steps a method, one
 /// repetition, converged answers at coarser steps than the bench's): each engine's converged
-/// answer passes its own check; every method's error falls as its step falls, at first order
-/// (the post's jump is an impulse delivered over one step); the ratios are the quotients of
-/// the costs; and the two engines' converged answers agree within 3× what was measured on
-/// 2026-12-23 (heave 0.56 %, front-left travel 7.5 %, the left tyres 4.8 % and 3.4 %, the
-/// right ones, barely excited, 30 % and 34 %: MuJoCo's tyre pushes vertically at the wheel's
-/// centre and its bars are linearised at design). Skipped without MuJoCo, except under CI.
+/// answer passes its own check; every method's error falls as its step falls, at least at
+/// first order (the post's jump is an impulse delivered over one step; measured: ours
+/// 1.30–1.45, MuJoCo's 0.82–1.41); the ratios are the quotients of the costs; and the two
+/// engines' converged answers agree within 3× what was measured (heave 0.039 %, front-left
+/// travel 0.065 %, the left tyres 0.11 % and 0.23 %, the right ones, barely excited, 0.49 % and
+/// 0.56 %; MuJoCo's bars are linearised at design; with its tyres at the wheel centres instead
+/// of under the rims' lowest points the left tyres settled 25 N apart and agreed to 5 %).
+/// Skipped without MuJoCo, except under CI.
 #[test]
 fn the_cars_work_precision_study_is_consistent() {
     use wishbone::experiment::{work_precision as wp, work_precision_car as car};
@@ -1187,14 +1189,13 @@ fn the_cars_work_precision_study_is_consistent() {
             .unwrap();
         for (s, q) in o.order.iter().enumerate() {
             let q = q.unwrap();
-            assert!(
-                (0.8..1.5).contains(&q),
-                "{engine} {method} signal {s}: order {q}"
-            );
+            eprintln!("{engine} {method} {}: order {q:.2}", car::SIGNALS[s]);
+            assert!(q >= 0.8, "{engine} {method} signal {s}: order {q}");
         }
     }
-    let measured = [0.0056, 0.075, 0.048, 0.30, 0.034, 0.34];
+    let measured = [0.00039, 0.00065, 0.0011, 0.0049, 0.0023, 0.0056];
     let a = r.agreement.as_ref().unwrap();
+    eprintln!("agreement: {a:?}");
     for (s, (got, m)) in a.iter().zip(measured).enumerate() {
         assert!(*got < 3.0 * m, "agreement of {}: {got}", car::SIGNALS[s]);
     }

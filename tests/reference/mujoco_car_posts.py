@@ -6,9 +6,9 @@ The tree, the loop closures (stiff `connect` equalities) and the springs and dam
 tendons) are mujoco_car.py's `build` (beside this file), written from the URDF, the `wb`
 extension's reference (docs/src/reference/urdf.md) and MuJoCo's documentation. What
 mujoco_car.py does in its Python callback is done here by MuJoCo's own elements:
-- each <wb:tire> a vertical tendon spring-damper from the wheel's centre to a post (a mocap
-  body) far below it (see DROP), as tests/reference/mujoco_corner.py's tyre: F = k·(r − (z_c − z_post))
-  − c·ż_c, two-sided (the trajectory's smallest tyre force says whether a tyre would have left
+- each <wb:tire> a vertical tendon spring-damper from the rim's lowest point (a site there at
+  design on the wheel's upright) to a post (a mocap body) far below it (see DROP), as
+  tests/reference/mujoco_corner.py's tyre: F = k·(z_post − z_cp) − c·ż_cp, two-sided (the trajectory's smallest tyre force says whether a tyre would have left
   the road: it must stay positive);
 - each <wb:antirollbar> a fixed tendon over the two arms' hinge joints (the joints that carry
   its two links from the chassis), L = r₁·θ₁ − r₂·θ₂ with rᵢ the rise of the bar's point in
@@ -81,7 +81,8 @@ def cross(a, b):
 def native(urdf, dt, gravity, integrator):
     """The MJCF text with the tyres and bars as MuJoCo elements; the tyres (link, side) and the
     bars' linearisation."""
-    xml, _, _, chassis = mc.build(urdf, dt, gravity, integrator)
+    xml, mtires, _, chassis = mc.build(urdf, dt, gravity, integrator)
+    axis_of = {t["link"]: t["axis"] for t in mtires}
     root = ET.parse(urdf).getroot()
     pose, parent_of = design_poses(root)
     mj = ET.fromstring(xml)
@@ -93,15 +94,29 @@ def native(urdf, dt, gravity, integrator):
         link = t.get("link")
         c = pose[link][0]
         name = CORNERS[k] if k < 4 else "t%d" % k
-        ET.SubElement(bodies[link], "site", name=name + "_hub", pos="0 0 0")
+        # The tyre acts under the rim's lowest point (the centre less the radius along the
+        # wheel plane's steepest descent), as wb:tire says: a site there at design on the
+        # body that carries the wheel (its upright: on the spinning wheel a point below the
+        # axis pushed up is an inverted pendulum about the spin axis). A camber or steer
+        # change turns the site and that point alike, to first order.
+        carrier = parent_of[link].find("parent").get("link")
+        a = mc.qrot(pose[link][1], axis_of[link])
+        down = [-a[0] * a[2], -a[1] * a[2], 1.0 - a[2] * a[2]]
+        n = math.sqrt(sum(x * x for x in down))
+        r = float(t.get("radius"))
+        cp = [c[i] - r * down[i] / n for i in range(3)]
+        cq, co = pose[carrier][1], pose[carrier][0]
+        off = mc.qrot([cq[0], -cq[1], -cq[2], -cq[3]], [cp[i] - co[i] for i in range(3)])
+        ET.SubElement(bodies[carrier], "site", name=name + "_hub",
+                      pos="%.15g %.15g %.15g" % tuple(off))
         post = ET.SubElement(world, "body", name=name + "_post", mocap="true",
-                             pos="%.15g %.15g %.15g" % (c[0], c[1], -DROP))
+                             pos="%.15g %.15g %.15g" % (cp[0], cp[1], -DROP))
         ET.SubElement(post, "site", name=name + "_road", pos="0 0 0")
-        # The tendon's length is z_c − z_post (vertical, DROP long): the tyre's deflection
-        # r − (z_c − z_road) at rest length DROP + r.
+        # The tendon's length is z_cp − z_post (vertical, DROP long): the tyre's deflection
+        # z_road − z_cp at rest length DROP.
         sp = ET.SubElement(tendon, "spatial", name=name + "_tyre",
                            stiffness="%.15g" % float(t.get("stiffness")),
-                           springlength="%.15g" % (DROP + float(t.get("radius"))),
+                           springlength="%.15g" % DROP,
                            damping="%.15g" % float(t.get("damping") or 0.0))
         ET.SubElement(sp, "site", site=name + "_hub")
         ET.SubElement(sp, "site", site=name + "_road")
