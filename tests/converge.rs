@@ -25,7 +25,8 @@ const TYRES: [&str; 4] = [
 /// The one-side bump (40 mm under the left wheels at 36 km/h): the car's default (the tree)
 /// and its maximal formulation at dt 1 ms against the tree at dt/16, the converged answer
 /// (MuJoCo on the same URDF agrees with it: `tests/mujoco.rs`). The goal: attitude within
-/// 0.3 %, tyre forces within 1 %. Measured: the tree 0.025–0.056 % and 0.047–0.091 %; the
+/// 0.3 %, tyre forces within 1 %. Measured: the tree 0.006–0.017 % and 0.012–0.026 % (at 2
+/// rapier steps of 2 substeps, the default before, 0.025–0.056 % and 0.047–0.091 %); the
 /// maximal formulation 0.010–0.014 % and 0.014–0.025 % (before the tree's link velocities were
 /// brought to the step's end the tree read 0.29–0.37 % and 0.95–1.74 % here, against a
 /// reference of its own that was 0.1 % off). Bounds: each figure with its margin.
@@ -41,7 +42,7 @@ fn the_car_at_1_ms_against_the_converged_answer() {
         ],
     );
     let reference = simulate::run_case(&fine).unwrap().record;
-    for (formulation, b_att, b_tyre) in [("maximal", 3e-4, 5e-4), ("reduced", 8e-4, 1.3e-3)] {
+    for (formulation, b_att, b_tyre) in [("maximal", 3e-4, 5e-4), ("reduced", 4e-4, 6e-4)] {
         let c = case(scene, &[&format!("model.formulation=\"{formulation}\"")]);
         let r = simulate::run_case(&c).unwrap().record;
         for (names, bound) in [(&ATTITUDE[..], b_att), (&TYRES[..], b_tyre)] {
@@ -59,8 +60,8 @@ fn the_car_at_1_ms_against_the_converged_answer() {
 
 /// `wishbone converge`'s study of the default car (the tree): each halving of dt brings it
 /// nearer the finest level (dt/4 here), and the 1 ms level is where the manual puts it:
-/// heave 0.044 %, roll 0.021 %, front-left tyre 0.062 % of the finest (bounds 8e-4, 8e-4,
-/// 1.2e-3).
+/// heave 0.013 %, roll 0.006 %, front-left tyre 0.011 % of the finest (bounds 4e-4, 4e-4,
+/// 6e-4; at 2 rapier steps of 2 substeps, the default before, 0.044 %, 0.021 %, 0.062 %).
 #[test]
 fn the_study_of_the_default_car_converges() {
     let c = case("scenes/car_bump_one_side.toml", &[]);
@@ -78,7 +79,7 @@ fn the_study_of_the_default_car_converges() {
             100.0 * b
         );
         assert!(b < a, "{n}: {b} after {a}");
-        let bound = if n.ends_with("_n") { 1.2e-3 } else { 8e-4 };
+        let bound = if n.ends_with("_n") { 6e-4 } else { 4e-4 };
         assert!(a < bound, "{n}: {a}");
         assert_eq!(s.levels[2].nrmse[j], 0.0);
     }

@@ -103,9 +103,10 @@ fn every_accuracy_level_agrees_with_mujoco_on_the_same_urdf() {
 /// the reference's standard deviation. Measured: the maximal formulation at dt/8 agrees with it
 /// to 0.006 % (heave), 0.001 % (pitch, roll, tyres) — two engines written apart on one answer;
 /// at the shipped 1 ms the maximal formulation is 0.010–0.015 % / 0.013–0.025 % off it and the
-/// default tree 0.03–0.06 % / 0.05–0.09 % (the goal: 0.3 % and 1 %; before its links' velocities
-/// were brought to the step's end, 0.31–0.41 % / 1.02–1.85 %). Bounds: each figure with its
-/// margin.
+/// default tree (3 rapier steps of one substep) 0.007–0.020 % / 0.012–0.026 % (the goal: 0.3 %
+/// and 1 %; at 2 rapier steps of 2 substeps 0.03–0.06 % / 0.05–0.09 %; before its links'
+/// velocities were brought to the step's end, 0.31–0.41 % / 1.02–1.85 %). Bounds: each figure
+/// with its margin.
 #[test]
 fn the_car_agrees_with_mujoco_on_a_one_side_bump() {
     if !have_mujoco() {
@@ -165,7 +166,7 @@ fn the_car_agrees_with_mujoco_on_a_one_side_bump() {
             4e-4,
             5e-4,
         ),
-        ("the default tree at 1 ms", vec![], 8e-4, 1.3e-3),
+        ("the default tree at 1 ms", vec![], 4e-4, 6e-4),
     ] {
         let r = run_case("scenes/car_bump_one_side.toml", "left_bump", &sets).record;
         for n in names {

@@ -485,6 +485,8 @@ pub(crate) struct Spec<'a> {
     pub signals: &'a [&'a str],
     /// The signals whose largest error is the equal-error comparison's.
     pub compared: Vec<usize>,
+    /// Those signals in words, for tables and axes (e.g. "wheel travel").
+    pub compared_in_words: String,
     /// Our methods' names (the first is the converged answer's method).
     pub ours_methods: Vec<&'a str>,
     /// Our run: method index, step, repetitions (0: untimed).
@@ -501,6 +503,7 @@ pub fn run(set: &Settings, progress: impl FnMut(&str)) -> crate::Result<Report> 
         title: "the corner on a 20 mm post step".into(),
         signals: SIGNALS.as_slice(),
         compared: vec![WHEEL],
+        compared_in_words: "wheel travel".into(),
         ours_methods: levels.iter().map(|l| level_name(*l)).collect(),
         ours: &|m, dt, reps| ours(levels[m], dt, set, reps),
         mujoco: &|| match mujoco_available() {
@@ -703,18 +706,13 @@ pub(crate) fn study(
     let goal_met = equal_error
         .iter()
         .all(|q| q.ratio.is_some_and(|r| r >= goal_ratio));
-    let compared_names: Vec<&str> = spec.compared.iter().map(|&s| spec.signals[s]).collect();
     Ok(Report {
         case: spec.case.clone(),
         title: spec.title.clone(),
         duration_s: set.duration_s,
         signals: spec.signals.iter().map(|s| s.to_string()).collect(),
         compared: spec.compared.clone(),
-        equal_error_on: if compared_names.len() == 1 {
-            compared_names[0].to_string()
-        } else {
-            format!("the largest of {}", compared_names.join(", "))
-        },
+        equal_error_on: spec.compared_in_words.clone(),
         reps: set.reps.max(1),
         points,
         converged,

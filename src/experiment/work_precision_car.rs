@@ -98,6 +98,7 @@ pub fn run(set: &Settings, progress: impl FnMut(&str)) -> crate::Result<Report> 
         title: "the car, 20 mm jump under the left wheels".into(),
         signals: SIGNALS.as_slice(),
         compared: COMPARED.to_vec(),
+        compared_in_words: "worst (heave, tyre forces)".into(),
         ours_methods: vec!["default"],
         ours: &|_, dt, reps| ours(dt, set, reps),
         mujoco: &mujoco,
