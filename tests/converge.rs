@@ -9,9 +9,15 @@ use common::*;
 use wishbone::experiment::{converge, simulate};
 use wishbone::scene::Scene;
 
+fn strings(s: &[&str]) -> Vec<String> {
+    s.iter().map(|s| s.to_string()).collect()
+}
+
 fn case(scene: &str, sets: &[&str]) -> wishbone::scene::Case {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Scene::load(&root().join(scene), &sets).unwrap().cases[0].clone()
+    Scene::load(&root().join(scene), &strings(sets))
+        .unwrap()
+        .cases[0]
+        .clone()
 }
 
 const ATTITUDE: [&str; 3] = ["heave_m", "pitch_rad", "roll_rad"];
@@ -65,10 +71,7 @@ fn the_car_at_1_ms_against_the_converged_answer() {
 #[test]
 fn the_study_of_the_default_car_converges() {
     let c = case("scenes/car_bump_one_side.toml", &[]);
-    let names: Vec<String> = ["heave_m", "roll_rad", "fl_tire_force_n"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = strings(&["heave_m", "roll_rad", "fl_tire_force_n"]);
     let s = converge::run(&c, 2, &names).unwrap();
     assert_eq!(s.levels.len(), 3);
     for (j, n) in names.iter().enumerate() {
@@ -95,10 +98,7 @@ fn the_study_of_the_default_car_converges() {
 /// 2e-6–9e-6 of its peak-to-peak at 1 ms), so it is not held to the order.
 #[test]
 fn the_corner_s_step_is_second_order_on_a_smooth_input() {
-    let names: Vec<String> = ["wheel_z_m", "tire_force_n"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = strings(&["wheel_z_m", "tire_force_n"]);
     for level in ["reference", "fast", "draft"] {
         let c = case(
             "scenes/multibody_bump.toml",
@@ -127,10 +127,7 @@ fn the_corner_s_step_is_second_order_on_a_smooth_input() {
 /// Bounds: each with its margin.
 #[test]
 fn the_corner_at_1_ms_on_a_jump_against_the_converged_answer() {
-    let names: Vec<String> = ["body_z_m", "wheel_z_m", "tire_force_n"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = strings(&["body_z_m", "wheel_z_m", "tire_force_n"]);
     let c = case("scenes/multibody_bump.toml", &[]);
     let s = converge::run(&c, 4, &names).unwrap();
     for (j, (n, bound)) in names.iter().zip([2.5e-4, 1e-4, 6e-4]).enumerate() {
@@ -178,10 +175,7 @@ fn the_car_at_1_ms_on_a_post_jump_against_the_converged_answer() {
 /// peak-to-peak at 1 ms), as the corner's body travel, so they are not held to the order.
 #[test]
 fn the_car_s_step_is_second_order_on_a_smooth_input() {
-    let names: Vec<String> = ["fl_tire_force_n", "rl_tire_force_n"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let names = strings(&["fl_tire_force_n", "rl_tire_force_n"]);
     let c = case(
         "scenes/car_post_step.toml",
         &[

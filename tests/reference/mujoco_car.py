@@ -74,14 +74,12 @@ def origin(el):
     return floats(o.get("xyz")), rpy_quat(*floats(o.get("rpy")))
 
 
-def build(urdf, dt, gravity, integrator):
-    """MJCF text, and what the loop needs: the tyres, bars and link world poses at design."""
-    root = ET.parse(urdf).getroot()
-    links = {l.get("name"): l for l in root.findall("link")}
-    joints = root.findall("joint")
-    balls = {b.get("joint") for b in root.findall(WB + "ball")}
+def design_tree(root):
+    """The URDF's tree: each link's child joints, each link's parent joint, the root link, and
+    every link frame's world pose (position, quaternion) at design."""
+    links = [l.get("name") for l in root.findall("link")]
     children, parent_of = {}, {}
-    for j in joints:
+    for j in root.findall("joint"):
         children.setdefault(j.find("parent").get("link"), []).append(j)
         parent_of[j.find("child").get("link")] = j
     base = next(n for n in links if n not in parent_of)
@@ -95,6 +93,15 @@ def build(urdf, dt, gravity, integrator):
             pp, pq = pose[p]
             pose[ch] = ([a + b for a, b in zip(pp, qrot(pq, xyz))], qmul(pq, q))
             stack.append(ch)
+    return children, parent_of, base, pose
+
+
+def build(urdf, dt, gravity, integrator):
+    """MJCF text, and what the loop needs: the tyres, bars and link world poses at design."""
+    root = ET.parse(urdf).getroot()
+    links = {l.get("name"): l for l in root.findall("link")}
+    balls = {b.get("joint") for b in root.findall(WB + "ball")}
+    children, parent_of, base, pose = design_tree(root)
 
     def local(link, x):
         lp, (w, a, b, c) = pose[link]

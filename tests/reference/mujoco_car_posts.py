@@ -52,28 +52,6 @@ CORNERS = ["fl", "fr", "rl", "rr"]
 DROP = 1e4
 
 
-def design_poses(root):
-    """World pose (position, quaternion) of every link frame at design, and each link's parent
-    joint."""
-    links = [l.get("name") for l in root.findall("link")]
-    children, parent_of = {}, {}
-    for j in root.findall("joint"):
-        children.setdefault(j.find("parent").get("link"), []).append(j)
-        parent_of[j.find("child").get("link")] = j
-    base = next(n for n in links if n not in parent_of)
-    pose = {base: ([0.0] * 3, [1.0, 0.0, 0.0, 0.0])}
-    stack = [base]
-    while stack:
-        p = stack.pop()
-        for j in children.get(p, []):
-            ch = j.find("child").get("link")
-            xyz, q = mc.origin(j)
-            pp, pq = pose[p]
-            pose[ch] = ([a + b for a, b in zip(pp, mc.qrot(pq, xyz))], mc.qmul(pq, q))
-            stack.append(ch)
-    return pose, parent_of
-
-
 def cross(a, b):
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
@@ -84,7 +62,7 @@ def native(urdf, dt, gravity, integrator):
     xml, mtires, _, chassis = mc.build(urdf, dt, gravity, integrator)
     axis_of = {t["link"]: t["axis"] for t in mtires}
     root = ET.parse(urdf).getroot()
-    pose, parent_of = design_poses(root)
+    _, parent_of, _, pose = mc.design_tree(root)
     mj = ET.fromstring(xml)
     bodies = {b.get("name"): b for b in mj.iter("body")}
     world = mj.find("worldbody")
